@@ -1,0 +1,88 @@
+cmake_minimum_required(VERSION 3.25)
+project(epclutch VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Electropneumatic clutch actuator: model, switched control, adaptive observers, load fit")
+
+option(EPCLUTCH_BUILD_TESTS "Build the tests" ON)
+option(EPCLUTCH_BUILD_BENCH "Build the benchmarks" ON)
+option(EPCLUTCH_BUILD_APPS "Build the epclutch CLI" ON)
+option(EPCLUTCH_WERROR "Treat warnings in the project's own code as errors" ON)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED)
+find_package(tomlplusplus 3.3 REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(fmt 9 REQUIRED)
+find_package(CLI11 2.1 REQUIRED)
+
+# Warnings for the project's own targets only (third-party headers come in as SYSTEM).
+add_library(epclutch_warnings INTERFACE)
+target_compile_options(epclutch_warnings INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Wnon-virtual-dtor
+  -Wold-style-cast -Wcast-align -Wunused -Woverloaded-virtual -Wnull-dereference -Wdouble-promotion
+  -Wno-restrict  # GCC 12 false positives in std::string concatenation (GCC bug 105651)
+  $<$<BOOL:${EPCLUTCH_WERROR}>:-Werror>)
+
+# ---------------------------------------------------------------------------
+# The library: physics, plant (header-mostly), sim, io.
+add_library(epclutch
+  src/physics/load.cpp
+  src/plant/presets.cpp
+  src/plant/plant.cpp
+  src/sim/reference.cpp
+  src/sim/simulation.cpp
+  src/sim/metrics.cpp
+  src/io/errors.cpp
+  src/io/csv.cpp
+  src/io/scenario.cpp
+  src/io/scenario_writer.cpp
+  src/io/output.cpp)
+add_library(epclutch::epclutch ALIAS epclutch)
+target_compile_features(epclutch PUBLIC cxx_std_20)
+target_include_directories(epclutch PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(epclutch
+  PUBLIC Eigen3::Eigen Boost::headers
+  PRIVATE $<BUILD_INTERFACE:epclutch_warnings> tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt)
+set_target_properties(epclutch PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME epclutch)
+
+if(EPCLUTCH_BUILD_APPS)
+  add_subdirectory(apps/epclutch)
+endif()
+
+if(EPCLUTCH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(EPCLUTCH_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+# ---------------------------------------------------------------------------
+# Install and package config: find_package(epclutch) gives epclutch::epclutch.
+install(TARGETS epclutch EXPORT epclutchTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/epclutch DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT epclutchTargets NAMESPACE epclutch:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/epclutch)
+configure_package_config_file(cmake/epclutchConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/epclutchConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/epclutch)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/epclutchConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/epclutchConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/epclutchConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/epclutch)
+install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/epclutch/scenarios)

@@ -1,0 +1,74 @@
+// epclutch simulate SCENARIO.toml --out DIR [--set KEY=VALUE]... [--seed N]
+// epclutch replay COMMANDS.csv --plant PRESET_OR_SCENARIO --out DIR
+
+#include <memory>
+
+#include "commands.hpp"
+#include "epclutch/io/csv.hpp"
+#include "epclutch/io/scenario.hpp"
+#include "run.hpp"
+
+namespace epclutch::cli {
+namespace {
+struct SimulateArgs {
+  std::string scenario;
+  std::vector<std::string> sets;
+  std::optional<std::int64_t> seed;
+  RunOptions run;
+  std::string plant;  // replay
+};
+
+void add_common(CLI::App* c, SimulateArgs& a) {
+  c->add_option("--out", a.run.out, "Output folder (created; replaced only with --force)")->required();
+  c->add_flag("--force", a.run.force, "Replace an existing output folder");
+  c->add_flag("--quiet", a.run.quiet, "No progress or summary");
+  c->add_option("--set", a.sets, "Override a scenario key: KEY=VALUE (TOML value), repeatable");
+  c->add_option("--seed", a.seed, "Noise seed (overrides simulation.seed)")->check(CLI::NonNegativeNumber);
+}
+
+std::optional<std::uint64_t> seed_of(const SimulateArgs& a) {
+  if (!a.seed) return std::nullopt;
+  return static_cast<std::uint64_t>(*a.seed);
+}
+}  // namespace
+
+std::function<int()> register_simulate(CLI::App& app) {
+  auto a = std::make_shared<SimulateArgs>();
+  CLI::App* c = app.add_subcommand("simulate", "Run a scenario: plant, valves, sensors, commands or controller, reference");
+  c->add_option("scenario", a->scenario, "Scenario TOML file")->required();
+  add_common(c, *a);
+  return [a, c]() -> int {
+    if (!c->parsed()) return -1;
+    a->run.command = "simulate";
+    const io::Scenario s = io::load_scenario(a->scenario, a->sets, seed_of(*a));
+    return run_scenario(s, a->run);
+  };
+}
+
+std::function<int()> register_replay(CLI::App& app) {
+  auto a = std::make_shared<SimulateArgs>();
+  CLI::App* c = app.add_subcommand("replay", "Feed recorded valve commands to the plant model (open loop, 6.1.1)");
+  c->add_option("commands", a->scenario, "COMMANDS.csv: t_s,u_supply,u_exhaust or t_s,u")->required();
+  c->add_option("--plant", a->plant, "Plant preset name or scenario file")->required();
+  add_common(c, *a);
+  return [a, c]() -> int {
+    if (!c->parsed()) return -1;
+    a->run.command = "replay";
+    namespace fs = std::filesystem;
+    const bool is_file = a->plant.find(".toml") != std::string::npos || fs::exists(a->plant);
+    std::vector<std::string> sets = a->sets;
+    sets.insert(sets.begin(), {"controller.kind=\"open-loop\"", "controller.commands=" + std::string("\"") +
+                                                                   fs::absolute(a->scenario).generic_string() + "\""});
+    io::Scenario s;
+    if (is_file) {
+      s = io::load_scenario(a->plant, sets, seed_of(*a));
+    } else {
+      s = io::scenario_from_plant_preset(a->plant);
+      s = io::parse_scenario("[plant]\npreset = \"" + s.plant_preset + "\"\n", "--plant", sets, seed_of(*a));
+    }
+    s.config.duration = s.config.commands.end();  // every row held for one period
+    return run_scenario(s, a->run);
+  };
+}
+
+}  // namespace epclutch::cli

@@ -1,0 +1,46 @@
+// epclutch: the command-line front of the toolkit (CONTRACT.md).
+// Exit codes: 0 success, 2 bad input (file, line, key named), 1 internal failure.
+
+#include <fmt/core.h>
+
+#include <vector>
+
+#include "commands.hpp"
+#include "epclutch/io/errors.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"epclutch: electropneumatic clutch actuator model, switched control, adaptive observers, load fit"};
+  app.require_subcommand(1);
+  std::vector<std::function<int()>> actions = {
+      epclutch::cli::register_simulate(app),
+      epclutch::cli::register_replay(app),
+      epclutch::cli::register_load_curve(app),
+      epclutch::cli::register_presets(app),
+  };
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    fmt::print(stderr, "epclutch: {}\n", e.what());
+    return 2;
+  }
+  try {
+    for (auto& act : actions) {
+      const int rc = act();
+      if (rc >= 0) return rc;
+    }
+  } catch (const epclutch::io::InputError& e) {
+    fmt::print(stderr, "epclutch: {}\n", e.what());
+    return 2;
+  } catch (const epclutch::io::SimulationFailure& e) {
+    fmt::print(stderr, "epclutch: {}\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "epclutch: internal error: {}\n", e.what());
+    return 1;
+  }
+  return 1;
+}

@@ -1,0 +1,20 @@
+#pragma once
+// Shared by simulate and replay: run a scenario and write trace.csv, metrics.json, scenario.toml.
+
+#include <filesystem>
+
+#include "epclutch/io/scenario.hpp"
+
+namespace epclutch::cli {
+
+struct RunOptions {
+  std::filesystem::path out;
+  bool force = false;
+  bool quiet = false;
+  const char* command = "simulate";
+};
+
+//! Runs the scenario; throws io::InputError / io::SimulationFailure. Returns 0.
+int run_scenario(const io::Scenario& s, const RunOptions& o);
+
+}  // namespace epclutch::cli

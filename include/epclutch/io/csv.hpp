@@ -1,0 +1,44 @@
+#pragma once
+//! Strict CSV reading of logs, commands and references (CONTRACT.md): a header row, then numeric
+//! rows. Missing columns, non-numeric cells, NaN/Inf, ragged rows, non-increasing or irregular
+//! time stamps are InputErrors naming the file, the line and the column.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "epclutch/sim/reference.hpp"
+#include "epclutch/sim/simulation.hpp"
+
+namespace epclutch::io {
+
+struct CsvTable {
+  std::string file;                          //!< the file as named by the user
+  std::vector<std::string> header;           //!< column names
+  std::vector<std::vector<double>> columns;  //!< values by column
+  std::vector<long> lines;                   //!< file line of each row (1-based)
+  std::size_t rows() const noexcept { return lines.size(); }
+  //! Index of a column, -1 if absent.
+  int index(const std::string& name) const noexcept;
+  //! Index of a required column; InputError naming line 1 if absent.
+  int require(const std::string& name) const;
+};
+
+//! Parses a CSV file; InputError on any malformed content.
+CsvTable read_csv(const std::filesystem::path& path);
+//! Parses CSV text (the file name is used in messages).
+CsvTable parse_csv(const std::string& text, const std::string& file);
+
+//! Checks the time column: strictly increasing and, if `regular`, at a fixed period (relative
+//! tolerance 1e-6). Returns the period (0 for a single row).
+double check_time_column(const CsvTable& t, const std::string& name, bool regular);
+
+//! COMMANDS.csv: t_s,u_supply,u_exhaust (duties in [0, 1]) or t_s,u (u in {-1, 0, 1}), fixed period.
+sim::CommandSchedule read_commands(const std::filesystem::path& path);
+sim::CommandSchedule commands_from_csv(const CsvTable& t);
+
+//! REFERENCE.csv: t_s,ref_m, each set point held until the next row. `length` <= 0 takes the
+//! last time plus the last interval as the cycle length.
+sim::ReferenceProfile read_reference_csv(const std::filesystem::path& path, double length, int repeat);
+
+}  // namespace epclutch::io

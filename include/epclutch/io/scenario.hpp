@@ -1,0 +1,45 @@
+#pragma once
+//! Scenario files (CONTRACT.md): TOML read with toml++, every key validated, presets applied,
+//! `--set KEY=VALUE` overrides, and the fully resolved scenario written back so that it
+//! reproduces the run bit for bit.
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "epclutch/sim/simulation.hpp"
+
+namespace epclutch::io {
+
+struct Scenario {
+  sim::SimulationConfig config;
+  std::string file;                    //!< the scenario file as named ("" when built from a preset)
+  std::string plant_preset;            //!< plant.preset
+  std::string valve_preset;            //!< valves.preset ("" = the 6.1.1 default delays)
+  std::filesystem::path commands_file; //!< controller.commands, resolved
+  std::filesystem::path reference_file;//!< reference.file, resolved (kind = csv)
+};
+
+//! Loads and validates a scenario. `overrides` are "KEY=VALUE" strings applied before
+//! validation (VALUE is a TOML value; a bare word is taken as a string). `seed` overrides
+//! simulation.seed. Throws InputError.
+Scenario load_scenario(const std::filesystem::path& path, const std::vector<std::string>& overrides = {},
+                       std::optional<std::uint64_t> seed = std::nullopt);
+
+//! Parses scenario text (for tests and bindings); `file` names it in messages and anchors
+//! relative paths at its directory.
+Scenario parse_scenario(const std::string& text, const std::string& file, const std::vector<std::string>& overrides = {},
+                        std::optional<std::uint64_t> seed = std::nullopt);
+
+//! A scenario with the plant preset and every other table at its default (replay --plant NAME).
+Scenario scenario_from_plant_preset(const std::string& preset);
+
+//! Writes the fully resolved scenario: every table, every key, defaults included. Files it
+//! refers to are named by `commands_name` / `reference_name` (copied beside it by the caller).
+void write_scenario(std::ostream& out, const Scenario& s, const std::string& commands_name = "commands.csv",
+                    const std::string& reference_name = "reference.csv");
+
+}  // namespace epclutch::io

@@ -1,0 +1,50 @@
+#pragma once
+//! LuGre friction, thesis Section 3.2 (3.7)/(3.8), Appendix A (A.2)/(A.3), and its normalized
+//! form of Section 5.1.1 (5.1)/(5.2).
+
+#include <cmath>
+
+namespace epclutch::physics {
+
+//! Parameters of the LuGre model with constant dry friction f_d = F_C.
+struct FrictionParams {
+  double viscous = 2500.0;            //!< D (D_v in Appendix A), viscous damping [N s/m]
+  double coulomb = 400.0;             //!< F = F_C = f_d, Coulomb (dry) friction [N]
+  double stiffness = 1e6;             //!< K_z, asperity (deflection) stiffness [N/m]
+  double deflection_damping = 0.0;    //!< D_z of (3.8)/(A.2), deflection damping [N s/m]; 0 in Chapters 5 and 6
+};
+
+//! Pre-sliding deflection rate (3.7)/(A.3): zdot = v - K_z / F_C |v| z, with z the deflection [m].
+template <class T>
+T lugre_deflection_rate(const FrictionParams& p, const T& v, const T& z) {
+  using std::abs;
+  return v - T(p.stiffness / p.coulomb) * abs(v) * z;
+}
+
+//! Friction force (3.8)/(A.2): f_f = K_z z + D_z zdot + D v [N], z the deflection [m].
+template <class T>
+T lugre_friction_force(const FrictionParams& p, const T& v, const T& z) {
+  return T(p.stiffness) * z + T(p.deflection_damping) * lugre_deflection_rate(p, v, z) + T(p.viscous) * v;
+}
+
+//! Normalized deflection rate (5.1): (F/K_z) zdot = v - |v| z, z = K_z z_defl / F dimensionless, |z| <= 1.
+template <class T>
+T normalized_deflection_rate(const FrictionParams& p, const T& v, const T& z) {
+  using std::abs;
+  return T(p.stiffness / p.coulomb) * (v - abs(v) * z);
+}
+
+//! Normalized friction force (5.2) f_f = F z + D v, extended by the deflection damping of (3.8)
+//! written in normalized units, D_z (F/K_z) zdot, so that the full LuGre model of Appendix A and
+//! the model of Chapters 5 and 6 (D_z = 0) are one function. Equal to lugre_friction_force under
+//! z_defl = (F/K_z) z (checked by a test).
+template <class T>
+T normalized_friction_force(const FrictionParams& p, const T& v, const T& z) {
+  T f = T(p.coulomb) * z + T(p.viscous) * v;
+  if (p.deflection_damping != 0.0) {
+    f += T(p.deflection_damping * p.coulomb / p.stiffness) * normalized_deflection_rate(p, v, z);
+  }
+  return f;
+}
+
+}  // namespace epclutch::physics

@@ -1,0 +1,42 @@
+#pragma once
+//! The simulated actuator: model (6.1), integrator, end stops and the numerical guard.
+
+#include "epclutch/plant/integrators.hpp"
+#include "epclutch/plant/model.hpp"
+#include "epclutch/signals.hpp"
+
+namespace epclutch::plant {
+
+struct IntegratorSettings {
+  Integrator kind = Integrator::Euler;  //!< method
+  double step = 1e-4;                   //!< plant step [s] (0.1 ms, 6.1.1)
+  Dopri5Settings dopri5{};              //!< tolerances of the adaptive method
+};
+
+//! Checks a state for NaN/Inf and pressures outside (0, 1.2 P_S].
+Status check_state(const PlantParams& p, const PlantState& x) noexcept;
+
+class Plant {
+ public:
+  Plant(const PlantParams& p, const IntegratorSettings& s) noexcept : p_(p), s_(s), x_(initial_state(p)) {}
+
+  void reset(const PlantState& x) noexcept {
+    x_ = x;
+    h_ = 0.0;
+  }
+  //! Advances one step with the given duties (those reaching the valves, after the delays),
+  //! converted to mean openings by (3.19)/(3.20). Returns the state check.
+  Status step(const ValveCommand& duties) noexcept;
+
+  const PlantState& state() const noexcept { return x_; }
+  const PlantParams& params() const noexcept { return p_; }
+  const IntegratorSettings& settings() const noexcept { return s_; }
+
+ private:
+  PlantParams p_;
+  IntegratorSettings s_;
+  PlantState x_;
+  double h_ = 0.0;  // substep carried by the adaptive method
+};
+
+}  // namespace epclutch::plant

@@ -1,0 +1,79 @@
+#pragma once
+//! The simulation loop (ARCHITECTURE.md, sim floor): each sample sense -> decide -> record ->
+//! actuate -> integrate, the plant at its own step. Open-loop commands for now; controllers and
+//! observers plug in at `decide` and `observe`.
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "epclutch/plant/plant.hpp"
+#include "epclutch/plant/sensors.hpp"
+#include "epclutch/plant/valves.hpp"
+#include "epclutch/sim/reference.hpp"
+
+namespace epclutch::sim {
+
+//! Recorded valve commands, each held from its time until the next (COMMANDS.csv).
+struct CommandSchedule {
+  std::vector<double> times;          //!< command times, increasing at a fixed period [s]
+  std::vector<ValveCommand> duties;   //!< duties at each time
+  std::vector<int> switched;          //!< u in {-1, 0, 1} when the file had a `u` column, else empty
+  double period = 0.0;                //!< row period [s]
+  bool is_switched() const noexcept { return !switched.empty(); }
+  double end() const noexcept { return times.empty() ? 0.0 : times.back() + period; }
+};
+
+enum class ControllerKind { None, OpenLoop };
+
+//! Settings of the metrics (CONTRACT.md [metrics]).
+struct MetricsSettings {
+  double engage_zone_low = 3e-3;       //!< lower end of the engagement zone [m]
+  double engage_zone_high = 8e-3;      //!< upper end [m]
+  double tolerance_engage = 2e-4;      //!< position tolerance inside the zone [m] (2.2.1)
+  double tolerance_other = 5e-4;       //!< position tolerance elsewhere [m]
+};
+
+struct SimulationConfig {
+  plant::PlantParams plant{};
+  plant::IntegratorSettings integrator{};
+  plant::ValveSetParams valves{};
+  plant::SensorParams sensors{};
+  std::optional<ReferenceProfile> reference{};
+  ControllerKind controller = ControllerKind::None;
+  CommandSchedule commands{};
+  MetricsSettings metrics{};
+  double duration = 0.0;        //!< simulated time [s]
+  std::uint64_t seed = 1;       //!< noise seed
+};
+
+//! Column-wise trace, one row per sample (CONTRACT.md trace.csv).
+struct Trace {
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> columns;
+  std::size_t rows() const noexcept { return columns.empty() ? 0 : columns.front().size(); }
+  //! Column by name, nullptr if absent.
+  const std::vector<double>* column(const std::string& name) const noexcept;
+};
+
+struct SimulationResult {
+  Trace trace;
+  Status status = Status::Ok;       //!< Ok, or why the run stopped
+  double fail_time = 0.0;           //!< time of the failure [s]
+  plant::PlantState fail_state{};   //!< the offending state
+  long input_switches = 0;          //!< changes of the valve command
+  long valve_openings = 0;          //!< closed-to-open transitions of either valve
+  double wall_time = 0.0;           //!< wall-clock time of the loop [s]
+};
+
+using ProgressFn = std::function<void(double fraction)>;
+
+//! Number of plant steps per sample; the io floor validates that the step divides the period.
+int steps_per_sample(const SimulationConfig& c) noexcept;
+
+//! Runs the configured experiment.
+SimulationResult simulate(const SimulationConfig& c, const ProgressFn& progress = {});
+
+}  // namespace epclutch::sim

@@ -1,0 +1,156 @@
+#include <charconv>
+#include <string>
+
+#include "epclutch/io/scenario.hpp"
+
+namespace epclutch::io {
+namespace {
+
+//! Shortest round-trip text of a double, always recognisable as a TOML float.
+std::string num(double v) {
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  std::string s(buf, res.ptr);
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s;
+}
+
+std::string quoted(const std::string& s) {
+  std::string out = "\"";
+  for (const char ch : s) {
+    if (ch == '"' || ch == '\\') {
+      out += '\\';
+      out += ch;
+    } else if (static_cast<unsigned char>(ch) < 0x20) {
+      char b[8];
+      std::snprintf(b, sizeof b, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(ch)));
+      out += b;
+    } else {
+      out += ch;
+    }
+  }
+  return out + "\"";
+}
+
+std::string array(const double* v, std::size_t n) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < n; ++i) s += (i ? ", " : "") + num(v[i]);
+  return s + "]";
+}
+
+const char* integrator_name(plant::Integrator k) {
+  switch (k) {
+    case plant::Integrator::Euler: return "euler";
+    case plant::Integrator::Rk4: return "rk4";
+    case plant::Integrator::Dopri5: return "dopri5";
+  }
+  return "euler";
+}
+
+}  // namespace
+
+void write_scenario(std::ostream& o, const Scenario& s, const std::string& commands_name, const std::string& reference_name) {
+  const auto& c = s.config;
+  const auto& p = c.plant;
+  auto kv = [&o](const char* k, const std::string& v) { o << k << " = " << v << "\n"; };
+  auto kd = [&](const char* k, double v) { kv(k, num(v)); };
+
+  o << "# Fully resolved scenario written by epclutch: every value in force, defaults included.\n"
+       "# `epclutch simulate` of this file reproduces the run bit for bit.\n\n";
+  o << "[plant]\n";
+  kv("preset", quoted(s.plant_preset));
+  kd("mass_kg", p.mass);
+  kd("area_a_m2", p.chamber.area_a);
+  kd("area_b_m2", p.chamber.area_b);
+  kd("area_rod_m2", p.chamber.area_rod);
+  kd("volume_a0_m3", p.chamber.volume_a0);
+  kd("volume_b0_m3", p.chamber.volume_b0);
+  kd("ambient_pressure_pa", p.chamber.ambient_pressure);
+  kd("supply_pressure_pa", p.flow.supply_pressure);
+  kd("temperature_k", p.chamber.temperature);
+  kd("gas_constant", p.chamber.gas_constant);
+  kd("density_kg_m3", p.flow.density);
+  kd("viscous_damping", p.friction.viscous);
+  kd("coulomb_friction_n", p.friction.coulomb);
+  kd("asperity_stiffness", p.friction.stiffness);
+  kd("deflection_damping", p.friction.deflection_damping);
+  kd("conductance_supply", p.flow.conductance_supply);
+  kd("conductance_exhaust", p.flow.conductance_exhaust);
+  kd("conductance_restriction", p.flow.conductance_restriction);
+  kd("flow_parameter_supply", p.flow.b_supply);
+  kd("flow_parameter_exhaust", p.flow.b_exhaust);
+  kd("flow_parameter_in", p.flow.b_in);
+  kd("flow_parameter_out", p.flow.b_out);
+  kd("critical_pressure_ratio", p.flow.critical_ratio);
+  kd("duty_start_supply", p.flow.duty_start_supply);
+  kd("duty_full_supply", p.flow.duty_full_supply);
+  kd("duty_start_exhaust", p.flow.duty_start_exhaust);
+  kd("duty_full_exhaust", p.flow.duty_full_exhaust);
+  kd("stroke_m", p.stroke);
+  kd("initial_position_m", p.initial_position);
+  kv("load_basis", quoted(std::string(p.load.basis.name())));
+  if (p.load.basis.kind() == physics::LoadBasisKind::Exponential) {
+    kd("load_exp_k_n", p.load.basis.exponential_params().k);
+    kd("load_exp_l_per_m", p.load.basis.exponential_params().l);
+    kd("load_exp_m_n_per_m", p.load.basis.exponential_params().m);
+  } else {
+    kv("load_knots_m", array(p.load.basis.knots().data(), p.load.basis.knots().size()));
+  }
+  kv("theta", array(p.load.theta.data(), static_cast<std::size_t>(p.load.basis.size())));
+  kv("integrator", quoted(integrator_name(c.integrator.kind)));
+  kd("step_s", c.integrator.step);
+  kd("dopri5_rel_tol", c.integrator.dopri5.rel_tol);
+  kd("dopri5_abs_tol", c.integrator.dopri5.abs_tol);
+
+  o << "\n[valves]\n";
+  if (!s.valve_preset.empty()) kv("preset", quoted(s.valve_preset));
+  kd("supply_delay_s", c.valves.supply_delay);
+  kd("exhaust_delay_s", c.valves.exhaust_delay);
+  kd("min_open_interval_s", c.valves.min_open_interval);
+
+  o << "\n[sensors]\n";
+  kd("sample_period_s", c.sensors.sample_period);
+  kd("position_noise_mean_m", c.sensors.position_noise_mean);
+  kd("position_noise_std_m", c.sensors.position_noise_std);
+  kd("position_noise_correlation_s", c.sensors.position_noise_correlation);
+  kv("pressure", c.sensors.pressure ? "true" : "false");
+  kd("pressure_noise_std_pa", c.sensors.pressure_noise_std);
+
+  o << "\n[observer]\n";
+  kv("kind", quoted("none"));
+
+  o << "\n[controller]\n";
+  if (c.controller == sim::ControllerKind::OpenLoop) {
+    kv("kind", quoted("open-loop"));
+    kv("commands", quoted(commands_name));
+  } else {
+    kv("kind", quoted("none"));
+  }
+
+  if (c.reference) {
+    const auto& r = *c.reference;
+    o << "\n[reference]\n";
+    kv("kind", quoted(r.kind));
+    o << "repeat = " << r.repeat << "\n";
+    if (r.kind == "steps") {
+      std::string steps = "[";
+      for (std::size_t i = 0; i < r.times.size(); ++i) steps += (i ? ", [" : "[") + num(r.times[i]) + ", " + num(r.values[i]) + "]";
+      kv("steps", steps + "]");
+    } else if (r.kind == "csv") {
+      kv("file", quoted(reference_name));
+    }
+    if (r.kind != "clutch-sequence") kd("length_s", r.length);
+  }
+
+  o << "\n[metrics]\n";
+  const double zone[2] = {c.metrics.engage_zone_low, c.metrics.engage_zone_high};
+  kv("engage_zone_m", array(zone, 2));
+  kd("tolerance_engage_m", c.metrics.tolerance_engage);
+  kd("tolerance_other_m", c.metrics.tolerance_other);
+
+  o << "\n[simulation]\n";
+  kd("duration_s", c.duration);
+  o << "seed = " << c.seed << "\n";
+}
+
+}  // namespace epclutch::io

@@ -1,0 +1,143 @@
+#include "epclutch/sim/simulation.hpp"
+
+#include <chrono>
+#include <cmath>
+
+namespace epclutch::sim {
+
+const std::vector<double>* Trace::column(const std::string& name) const noexcept {
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (names[i] == name) return &columns[i];
+  }
+  return nullptr;
+}
+
+int steps_per_sample(const SimulationConfig& c) noexcept {
+  return static_cast<int>(std::lround(c.sensors.sample_period / c.integrator.step));
+}
+
+namespace {
+
+//! Cursor over a command schedule: the command held at time t.
+class ScheduleCursor {
+ public:
+  explicit ScheduleCursor(const CommandSchedule& s) : s_(s) {}
+  //! Index of the row in force at t (-1 before the first row).
+  long index_at(double t) noexcept {
+    const double eps = 1e-9 * (s_.period > 0.0 ? s_.period : 1.0);
+    while (next_ < s_.times.size() && s_.times[next_] <= t + eps) ++next_;
+    return static_cast<long>(next_) - 1;
+  }
+  ValveCommand at(double t) noexcept {
+    const long i = index_at(t);
+    return i < 0 ? ValveCommand{} : s_.duties[static_cast<std::size_t>(i)];
+  }
+  int switched_at(double t) noexcept {
+    const long i = index_at(t);
+    return i < 0 ? 0 : s_.switched[static_cast<std::size_t>(i)];
+  }
+
+ private:
+  const CommandSchedule& s_;
+  std::size_t next_ = 0;
+};
+
+}  // namespace
+
+SimulationResult simulate(const SimulationConfig& c, const ProgressFn& progress) {
+  SimulationResult r;
+  const double ts = c.sensors.sample_period;
+  const double dt = c.integrator.step;
+  const int n_steps = steps_per_sample(c);
+  const long n_samples = std::lround(c.duration / ts);
+  const bool open_loop = c.controller == ControllerKind::OpenLoop;
+  const bool has_u = open_loop && c.commands.is_switched();
+  const bool has_ref = c.reference.has_value();
+  const bool has_p = c.sensors.pressure;
+
+  // Columns in the order of CONTRACT.md, each present only when it applies.
+  Trace& tr = r.trace;
+  auto add = [&](const char* name) {
+    tr.names.emplace_back(name);
+    tr.columns.emplace_back();
+    tr.columns.back().reserve(static_cast<std::size_t>(n_samples + 1));
+    return tr.columns.size() - 1;
+  };
+  const std::size_t c_t = add("t_s");
+  const std::size_t c_ref = has_ref ? add("ref_m") : 0;
+  const std::size_t c_y = add("y_m"), c_v = add("v_m_s"), c_pa = add("p_a_pa"), c_pb = add("p_b_pa"), c_z = add("z");
+  const std::size_t c_ym = add("y_meas_m");
+  const std::size_t c_pm = has_p ? add("p_a_meas_pa") : 0;
+  const std::size_t c_u = has_u ? add("u") : 0;
+  const std::size_t c_us = add("u_supply"), c_ue = add("u_exhaust"), c_mode = add("mode");
+  const double mode = open_loop ? 4.0 : 0.0;
+
+  plant::Plant plant(c.plant, c.integrator);
+  plant.reset(plant::initial_state(c.plant));
+  plant::ValveDriver driver(c.valves);
+  plant::Sensors sensors(c.sensors, c.seed);
+  ScheduleCursor cursor(c.commands);
+  const double tol = 0.5 * dt;
+
+  const auto t0 = std::chrono::steady_clock::now();
+  for (long k = 0; k <= n_samples; ++k) {
+    const double tk = static_cast<double>(k) * ts;
+    const plant::PlantState& x = plant.state();
+    // sense
+    const double y_meas = sensors.position(x.y);
+    const double p_meas = has_p ? sensors.pressure(x.p_a) : 0.0;
+    // decide (open loop: the recorded command in force)
+    if (open_loop) {
+      const Status s = driver.command(tk, cursor.at(tk));
+      if (s != Status::Ok) {
+        r.status = s;
+        r.fail_time = tk;
+        r.fail_state = x;
+        break;
+      }
+    }
+    // record
+    auto& col = tr.columns;
+    col[c_t].push_back(tk);
+    if (has_ref) col[c_ref].push_back(c.reference->value_at(tk));
+    col[c_y].push_back(x.y);
+    col[c_v].push_back(x.v);
+    col[c_pa].push_back(x.p_a);
+    col[c_pb].push_back(x.p_b);
+    col[c_z].push_back(x.z);
+    col[c_ym].push_back(y_meas);
+    if (has_p) col[c_pm].push_back(p_meas);
+    if (has_u) col[c_u].push_back(static_cast<double>(cursor.switched_at(tk)));
+    col[c_us].push_back(driver.commanded().supply);
+    col[c_ue].push_back(driver.commanded().exhaust);
+    col[c_mode].push_back(mode);
+    if (k == n_samples) break;
+    // actuate + integrate at the plant step; recorded commands faster than the sample period
+    // take effect at the plant step they fall on
+    Status s = Status::Ok;
+    for (int j = 0; j < n_steps; ++j) {
+      const double t = tk + static_cast<double>(j) * dt;
+      if (open_loop && j > 0) {
+        s = driver.command(t, cursor.at(t));
+        if (s != Status::Ok) break;
+      }
+      s = plant.step(driver.applied(t, tol));
+      if (s != Status::Ok) {
+        r.fail_time = t + dt;
+        break;
+      }
+    }
+    if (s != Status::Ok) {
+      r.status = s;
+      r.fail_state = plant.state();
+      break;
+    }
+    if (progress && (k % 5000) == 0) progress(static_cast<double>(k) / static_cast<double>(n_samples));
+  }
+  r.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.input_switches = driver.input_switches();
+  r.valve_openings = driver.valve_openings();
+  return r;
+}
+
+}  // namespace epclutch::sim

@@ -1,0 +1,25 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+add_executable(epclutch_tests
+  physics/test_pressure_ratio.cpp
+  physics/test_valve_flow.cpp
+  physics/test_friction.cpp
+  physics/test_load.cpp
+  plant/test_model.cpp
+  plant/test_integrators.cpp
+  plant/test_valves_sensors.cpp
+  sim/test_simulation.cpp
+  io/test_csv.cpp
+  io/test_scenario.cpp)
+target_link_libraries(epclutch_tests PRIVATE epclutch::epclutch epclutch_warnings GTest::gtest_main)
+target_compile_definitions(epclutch_tests PRIVATE EPCLUTCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(epclutch_tests DISCOVERY_TIMEOUT 60)
+
+if(EPCLUTCH_BUILD_APPS)
+  add_executable(epclutch_acceptance acceptance/test_cli.cpp)
+  target_link_libraries(epclutch_acceptance PRIVATE epclutch::epclutch epclutch_warnings GTest::gtest_main)
+  target_compile_definitions(epclutch_acceptance PRIVATE
+    EPCLUTCH_CLI="$<TARGET_FILE:epclutch_cli>" EPCLUTCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(epclutch_acceptance epclutch_cli)
+  gtest_discover_tests(epclutch_acceptance DISCOVERY_TIMEOUT 60 PROPERTIES LABELS acceptance)
+endif()

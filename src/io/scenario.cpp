@@ -64,9 +64,11 @@ class Reader {
   std::string full(std::string_view key) const { return prefix_.empty() ? std::string(key) : prefix_ + "." + std::string(key); }
 
   [[noreturn]] void fail(const toml::node* n, std::string_view key, const std::string& msg) const {
+    fail_at(n != nullptr ? n->source() : t_.source(), key, msg);
+  }
+  [[noreturn]] void fail_at(const toml::source_region& src, std::string_view key, const std::string& msg) const {
     const std::string fk = full(key);
     if (ctx_.overridden.count(fk) > 0) throw InputError("--set", 0, 0, fk, msg);
-    const auto& src = n != nullptr ? n->source() : t_.source();
     throw InputError(ctx_.file, static_cast<long>(src.begin.line), static_cast<long>(src.begin.column), fk, msg);
   }
   [[noreturn]] void fail(std::string_view key, const std::string& msg) { fail(t_.get(key), key, msg); }
@@ -146,7 +148,9 @@ class Reader {
   //! Every key not read is an error (CONTRACT.md: unknown tables or keys are errors).
   void finish() const {
     for (const auto& [k, v] : t_) {
-      if (used_.count(std::string(k.str())) == 0) fail(&v, k.str(), prefix_.empty() ? "unknown table or key" : "unknown key");
+      if (used_.count(std::string(k.str())) == 0) {
+        fail_at(k.source().begin.line > 0 ? k.source() : v.source(), k.str(), prefix_.empty() ? "unknown table or key" : "unknown key");
+      }
     }
   }
   const Context& context() const { return ctx_; }
@@ -487,12 +491,10 @@ Scenario parse_document(toml::table doc, Context ctx, const std::vector<std::str
   if (auto t = root.table("reference")) read_reference(*t, s);
   if (auto t = root.table("metrics")) read_metrics(*t, s);
   if (auto t = root.table("faults")) t->finish();  // no fault keys exist yet: any key is unknown
-  {
-    auto t = root.table("simulation");
-    toml::table empty;
-    read_simulation(t ? *t : Reader(empty, "simulation", ctx), s, seed);
-  }
-  root.finish();
+  auto sim_table = root.table("simulation");
+  root.finish();  // unknown tables are reported before what they might have supplied
+  toml::table empty;
+  read_simulation(sim_table ? *sim_table : Reader(empty, "simulation", ctx), s, seed);
   check_timing(root, s);
   return s;
 }

@@ -1,0 +1,206 @@
+// Acceptance tests: run the epclutch CLI as a user would, on scenario files and logs.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "epclutch/io/csv.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+struct CliRun {
+  int rc;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+fs::path work_dir() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  fs::path d = fs::temp_directory_path() / "epclutch-acceptance" / (std::string(info->test_suite_name()) + "." + info->name());
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+CliRun cli(const std::string& args, const fs::path& dir) {
+  const fs::path o = dir / "stdout.txt", e = dir / "stderr.txt";
+  const std::string cmd = std::string(EPCLUTCH_CLI) + " " + args + " > '" + o.string() + "' 2> '" + e.string() + "'";
+  const int status = std::system(cmd.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(o), slurp(e)};
+}
+
+void write(const fs::path& p, const std::string& text) {
+  std::ofstream f(p, std::ios::binary);
+  f << text;
+}
+
+const std::string kSrc = EPCLUTCH_SOURCE_DIR;
+const std::string kCommands = kSrc + "/scenarios/data/thesis-ch6-validation-commands.csv";
+
+// Asserts a bad-input run: exit 2, one message naming file (and line) and key, no output folder.
+void expect_bad_input(const CliRun& r, const fs::path& out, const std::string& where, const std::string& key) {
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_NE(r.err.find(where), std::string::npos) << "expected '" << where << "' in: " << r.err;
+  EXPECT_NE(r.err.find(key), std::string::npos) << "expected key '" << key << "' in: " << r.err;
+  EXPECT_FALSE(fs::exists(out)) << "nothing may be written on failure";
+  for (const auto& entry : fs::directory_iterator(out.parent_path())) {
+    EXPECT_EQ(entry.path().filename().string().find(".tmp."), std::string::npos) << "leftover " << entry.path();
+  }
+}
+}  // namespace
+
+TEST(Cli, PresetsListsEveryPresetWithItsSource) {
+  const auto d = work_dir();
+  const CliRun r = cli("presets", d);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  for (const char* name : {"thesis-ch4", "Table 4.2", "thesis-ch5", "Table 5.1", "thesis-ch6", "Table 6.1", "thesis-appendix-a",
+                           "pre-prototype", "prototype", "ideal"}) {
+    EXPECT_NE(r.out.find(name), std::string::npos) << name;
+  }
+}
+
+TEST(Cli, LoadCurvePrintsBasisAndForce) {
+  const auto d = work_dir();
+  const CliRun r = cli("load-curve --basis thesis-ch3 --theta 4,5 --from 0 --to 0.01 --step 0.005", d);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_EQ(r.out.substr(0, r.out.find('\n')), "y_m,phi_1,phi_2,f_l_N");
+  EXPECT_NE(r.out.find("0.01,"), std::string::npos);
+  const std::string last = r.out.substr(r.out.rfind('\n', r.out.size() - 2) + 1);
+  EXPECT_NEAR(std::stod(last.substr(last.rfind(',') + 1)), 3725.0, 1e-9) << r.out;  // 4 * 400 + 5 * 425 beyond 8 mm
+  EXPECT_EQ(cli("load-curve --basis appendix-a --theta 1,2", d).rc, 2);
+  EXPECT_EQ(cli("load-curve --basis nonsense", d).rc, 2);
+  const CliRun e = cli("load-curve --basis exponential", d);
+  EXPECT_EQ(e.rc, 0);
+  EXPECT_EQ(e.out.substr(0, e.out.find('\n')), "y_m,phi_1,f_l_N");
+}
+
+TEST(Cli, ReplayWithThesisCh6IsPhysicallySoundAndReproducible) {
+  const auto d = work_dir();
+  const fs::path out = d / "run";
+  const CliRun r = cli("replay " + kCommands + " --plant thesis-ch6 --out " + out.string() + " --quiet", d);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  for (const char* f : {"trace.csv", "metrics.json", "scenario.toml", "commands.csv"}) EXPECT_TRUE(fs::exists(out / f)) << f;
+  const auto t = epclutch::io::read_csv(out / "trace.csv");
+  const auto& pa = t.columns[static_cast<std::size_t>(t.require("p_a_pa"))];
+  const auto& y = t.columns[static_cast<std::size_t>(t.require("y_m"))];
+  ASSERT_EQ(t.rows(), 1201u);
+  for (std::size_t i = 0; i < t.rows(); ++i) {
+    ASSERT_GE(pa[i], 0.9e5);
+    ASSERT_LE(pa[i], 9.5e5);
+    ASSERT_GE(y[i], 0.0);
+    ASSERT_LE(y[i], 0.025);
+  }
+  const std::string metrics = slurp(out / "metrics.json");
+  for (const char* k : {"\"duration_s\"", "\"samples\"", "\"input_switches\"", "\"valve_openings\"", "\"realtime_factor\""}) {
+    EXPECT_NE(metrics.find(k), std::string::npos) << k;
+  }
+  // the resolved scenario reproduces the run bit for bit
+  const fs::path again = d / "again";
+  const CliRun r2 = cli("simulate " + (out / "scenario.toml").string() + " --out " + again.string() + " --quiet", d);
+  ASSERT_EQ(r2.rc, 0) << r2.err;
+  EXPECT_EQ(slurp(out / "trace.csv"), slurp(again / "trace.csv"));
+  EXPECT_EQ(slurp(out / "scenario.toml"), slurp(again / "scenario.toml"));
+  // an existing folder is replaced only with --force
+  const CliRun r3 = cli("simulate " + (out / "scenario.toml").string() + " --out " + again.string() + " --quiet", d);
+  EXPECT_EQ(r3.rc, 2);
+  EXPECT_NE(r3.err.find("--force"), std::string::npos);
+  EXPECT_EQ(cli("simulate " + (out / "scenario.toml").string() + " --out " + again.string() + " --quiet --force", d).rc, 0);
+}
+
+TEST(Cli, SeedChangesNoiseOnlyAndSameSeedIsBitIdentical) {
+  const auto d = work_dir();
+  const std::string sc = kSrc + "/scenarios/thesis-ch6-model-validation.toml";
+  ASSERT_EQ(cli("simulate " + sc + " --out " + (d / "a").string() + " --quiet --seed 3", d).rc, 0);
+  ASSERT_EQ(cli("simulate " + sc + " --out " + (d / "b").string() + " --quiet --seed 3", d).rc, 0);
+  ASSERT_EQ(cli("simulate " + sc + " --out " + (d / "c").string() + " --quiet --seed 4", d).rc, 0);
+  EXPECT_EQ(slurp(d / "a" / "trace.csv"), slurp(d / "b" / "trace.csv"));
+  EXPECT_NE(slurp(d / "a" / "trace.csv"), slurp(d / "c" / "trace.csv"));
+}
+
+TEST(Cli, BadScenariosExitTwoNamingFileLineAndKey) {
+  const auto d = work_dir();
+  const fs::path out = d / "out";
+  struct Case {
+    std::string text, where, key;
+  };
+  const std::string head = "[plant]\npreset = \"thesis-ch6\"\n";
+  const std::vector<Case> cases = {
+      {head + "mass_kg = -10\n", "bad.toml:3", "plant.mass_kg"},                                      // negative mass
+      {head + "volume_a0_m3 = -1e-4\n", "bad.toml:3", "plant.volume_a0_m3"},                          // negative volume
+      {head + "conductance_exhaust = -2e-8\n", "bad.toml:3", "plant.conductance_exhaust"},            // negative conductance
+      {head + "mass_kg = nan\n", "bad.toml:3", "plant.mass_kg"},                                      // NaN
+      {head + "mass_kg = \"ten\"\n", "bad.toml:3", "plant.mass_kg"},                                  // wrong type
+      {head + "colour = \"red\"\n", "bad.toml:3", "plant.colour"},                                    // unknown key
+      {head + "[sensor]\n", "bad.toml:3", "sensor"},                                                  // unknown table
+      {head + "step_s = 2e-3\n", "bad.toml", "plant.step_s"},                                         // step larger than 1 ms
+      {head + "step_s = 1e-3\n[sensors]\nsample_period_s = 5e-4\n[simulation]\nduration_s = 1\n", "bad.toml", "plant"},  // step > sample period
+      {head + "duty_full_supply = 1.5\n", "bad.toml:3", "plant.duty_full_supply"},                    // duty outside [0, 1]
+      {head + "[controller]\nkind = \"open-loop\"\ncommands = \"missing.csv\"\n", "bad.toml:5", "controller.commands"},
+      {"[plant\n", "bad.toml:1", ""},                                                                 // TOML syntax
+  };
+  for (const auto& c : cases) {
+    write(d / "bad.toml", c.text);
+    SCOPED_TRACE(c.text);
+    expect_bad_input(cli("simulate " + (d / "bad.toml").string() + " --out " + out.string(), d), out, c.where, c.key);
+  }
+  // --set errors name --set and the key
+  write(d / "ok.toml", head + "[simulation]\nduration_s = 0.01\n");
+  expect_bad_input(cli("simulate " + (d / "ok.toml").string() + " --set plant.mass_kg=-1 --out " + out.string(), d), out, "--set",
+                   "plant.mass_kg");
+  expect_bad_input(cli("simulate " + (d / "missing.toml").string() + " --out " + out.string(), d), out, "missing.toml", "");
+}
+
+TEST(Cli, BadCommandCsvsExitTwoNamingLineAndColumn) {
+  const auto d = work_dir();
+  const fs::path out = d / "out";
+  struct Case {
+    std::string text, where, key;
+  };
+  const std::vector<Case> cases = {
+      {"t_s,u_supply\n0,1\n0.001,0\n", "bad.csv:1", "u_exhaust"},                       // missing column
+      {"t_s,u\n0,1\n0.001,x\n", "bad.csv:3", "u"},                                       // non-numeric
+      {"t_s,u\n0,1\n0.001,nan\n", "bad.csv:3", "u"},                                     // NaN
+      {"t_s,u\n0,1\n0.002,0\n0.001,1\n", "bad.csv:4", "t_s"},                            // non-increasing
+      {"t_s,u\n0,1\n0.001,0\n0.003,1\n", "bad.csv:4", "t_s"},                            // irregular
+      {"t_s,u_supply,u_exhaust\n0,1.2,0\n0.001,0,0\n", "bad.csv:2", "u_supply"},         // duty outside [0, 1]
+      {"", "bad.csv:1", ""},                                                             // empty
+  };
+  for (const auto& c : cases) {
+    write(d / "bad.csv", c.text);
+    SCOPED_TRACE(c.text);
+    expect_bad_input(cli("replay " + (d / "bad.csv").string() + " --plant thesis-ch6 --out " + out.string(), d), out, c.where, c.key);
+  }
+  expect_bad_input(cli("replay " + kCommands + " --plant thesis-ch99 --out " + out.string(), d), out, "--plant", "thesis-ch99");
+}
+
+TEST(Cli, NumericalTroubleExitsOneAndWritesNothing) {
+  const auto d = work_dir();
+  const fs::path out = d / "out";
+  // a 1 g piston: D dt / M = 250 at the 0.1 ms Euler step, which diverges
+  const CliRun r = cli("replay " + kCommands + " --plant thesis-ch6 --set plant.mass_kg=1e-3 --out " + out.string(), d);
+  EXPECT_EQ(r.rc, 1) << r.err;
+  EXPECT_NE(r.err.find("t = "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("step"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(Cli, HelpOnEveryCommand) {
+  const auto d = work_dir();
+  for (const char* c : {"", "simulate ", "replay ", "load-curve ", "presets "}) {
+    const CliRun r = cli(std::string(c) + "--help", d);
+    EXPECT_EQ(r.rc, 0) << c;
+    EXPECT_NE(r.out.find("Usage"), std::string::npos) << c;
+  }
+  EXPECT_EQ(cli("frobnicate", d).rc, 2);
+}

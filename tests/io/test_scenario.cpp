@@ -1,0 +1,116 @@
+// Scenario validation: unknown keys, wrong types, NaN, ranges, cross-checks, --set, and the
+// resolved write-back reproducing every value.
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+#include "epclutch/io/errors.hpp"
+#include "epclutch/io/scenario.hpp"
+
+using namespace epclutch;
+using io::InputError;
+
+namespace {
+const std::string kBase = "[plant]\npreset = \"thesis-ch6\"\n[simulation]\nduration_s = 0.1\n";
+
+InputError scenario_error(const std::string& text, const std::vector<std::string>& sets = {}) {
+  try {
+    io::parse_scenario(text, "s.toml", sets);
+  } catch (const InputError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "no error for:\n" << text;
+  return InputError("", 0, 0, "", "");
+}
+}  // namespace
+
+TEST(Scenario, PresetAndOverride) {
+  const auto s = io::parse_scenario("[plant]\npreset = \"thesis-ch6\"\nmass_kg = 12\ntheta = [3.5, 6]\n[simulation]\nduration_s = 1\n", "s.toml");
+  EXPECT_EQ(s.config.plant.mass, 12.0);
+  EXPECT_EQ(s.config.plant.load.theta[0], 3.5);
+  EXPECT_EQ(s.config.plant.friction.coulomb, 200.0);  // Table 6.1
+  EXPECT_EQ(s.config.valves.supply_delay, 2e-3);      // 6.1.1 default
+  EXPECT_EQ(s.config.duration, 1.0);
+}
+
+TEST(Scenario, UnknownKeyAndTable) {
+  auto e = scenario_error(kBase + "[plant2]\n");
+  EXPECT_EQ(e.key(), "plant2");
+  EXPECT_EQ(e.line(), 5);
+  e = scenario_error("[plant]\npreset = \"thesis-ch6\"\nmas_kg = 1\n[simulation]\nduration_s = 1\n");
+  EXPECT_EQ(e.key(), "plant.mas_kg");
+  EXPECT_EQ(e.line(), 3);
+  EXPECT_NE(std::string(e.what()).find("s.toml:3:1: plant.mas_kg: unknown key"), std::string::npos) << e.what();
+}
+
+TEST(Scenario, WrongTypeNaNAndRanges) {
+  EXPECT_EQ(scenario_error(kBase + "[sensors]\npressure = 1\n").key(), "sensors.pressure");
+  EXPECT_EQ(scenario_error("[plant]\npreset = \"thesis-ch6\"\nmass_kg = \"ten\"\n").key(), "plant.mass_kg");
+  auto e = scenario_error("[plant]\npreset = \"thesis-ch6\"\nmass_kg = nan\n");
+  EXPECT_NE(e.message().find("finite"), std::string::npos);
+  e = scenario_error("[plant]\npreset = \"thesis-ch6\"\nmass_kg = -10\n");
+  EXPECT_EQ(e.key(), "plant.mass_kg");
+  EXPECT_EQ(e.line(), 3);
+  EXPECT_EQ(scenario_error("[plant]\npreset = \"thesis-ch6\"\nvolume_a0_m3 = 0\n").key(), "plant.volume_a0_m3");
+  EXPECT_EQ(scenario_error("[plant]\npreset = \"thesis-ch6\"\nconductance_supply = -1e-9\n").key(), "plant.conductance_supply");
+  EXPECT_EQ(scenario_error("[plant]\npreset = \"thesis-ch6\"\nduty_start_supply = 1.2\n").key(), "plant.duty_start_supply");
+  EXPECT_EQ(scenario_error("[plant]\npreset = \"thesis-ch6\"\ntheta = [1, 2, 3]\n").key(), "plant.theta");
+  EXPECT_EQ(scenario_error("[plant]\npreset = \"thesis-ch9\"\n").key(), "plant.preset");
+  EXPECT_EQ(scenario_error("[plant]\nmass_kg = 1\n").key(), "plant.preset");
+  EXPECT_EQ(scenario_error("[plant]\npreset = \"thesis-ch6\"\nmass_kg = = 3\n").line(), 3);  // TOML syntax error
+}
+
+TEST(Scenario, CrossChecks) {
+  EXPECT_EQ(scenario_error("[plant]\npreset = \"thesis-ch6\"\narea_rod_m2 = 1e-3\n").key(), "plant.area_rod_m2");
+  EXPECT_EQ(scenario_error("[plant]\npreset = \"thesis-ch6\"\nvolume_b0_m3 = 1.2e-4\n").key(), "plant.volume_b0_m3");
+  EXPECT_EQ(scenario_error("[plant]\npreset = \"thesis-ch6\"\nsupply_pressure_pa = 9e4\n").key(), "plant.supply_pressure_pa");
+  auto e = scenario_error("[plant]\npreset = \"thesis-ch6\"\nstep_s = 3e-4\n[simulation]\nduration_s = 1\n");
+  EXPECT_EQ(e.key(), "plant");
+  EXPECT_NE(e.message().find("divide"), std::string::npos);
+  e = scenario_error("[plant]\npreset = \"thesis-ch6\"\nstep_s = 1e-3\n[sensors]\nsample_period_s = 5e-4\n[simulation]\nduration_s = 1\n");
+  EXPECT_NE(e.message().find("larger than the sample period"), std::string::npos);
+  EXPECT_EQ(scenario_error("[plant]\npreset = \"thesis-ch6\"\nload_knots_m = [0, 0.008, 0.0005]\n").key(), "plant.load_knots_m");
+  EXPECT_EQ(scenario_error("[plant]\npreset = \"thesis-ch6\"\n").key(), "simulation.duration_s");
+  EXPECT_EQ(scenario_error(kBase + "[controller]\nkind = \"local\"\n").key(), "controller.kind");
+  EXPECT_EQ(scenario_error(kBase + "[controller]\nkind = \"open-loop\"\n").key(), "controller.kind");
+  EXPECT_EQ(scenario_error(kBase + "[reference]\nkind = \"steps\"\nsteps = [[0, 0.01], [0.1, 0.03]]\nlength_s = 1\n").key(), "reference.steps");
+  EXPECT_EQ(scenario_error(kBase + "[faults]\nsensor_stuck = true\n").key(), "faults.sensor_stuck");
+}
+
+TEST(Scenario, SetOverridesAndTheirErrors) {
+  const auto s = io::parse_scenario(kBase, "s.toml", {"plant.theta=[5,9]", "plant.integrator=rk4", "sensors.pressure=true"});
+  EXPECT_EQ(s.config.plant.load.theta[1], 9.0);
+  EXPECT_EQ(s.config.integrator.kind, plant::Integrator::Rk4);
+  EXPECT_TRUE(s.config.sensors.pressure);
+  auto e = scenario_error(kBase, {"plant.mass_kg=-1"});
+  EXPECT_EQ(e.file(), "--set");
+  EXPECT_EQ(e.key(), "plant.mass_kg");
+  EXPECT_EQ(scenario_error(kBase, {"nonsense"}).file(), "--set");
+  EXPECT_EQ(scenario_error(kBase, {"plant.bogus=1"}).key(), "plant.bogus");
+}
+
+TEST(Scenario, LoadBasisSwitchBringsItsDefaults) {
+  const auto s = io::parse_scenario(kBase, "s.toml", {"plant.load_basis=exponential", "plant.load_exp_k_n=3500"});
+  EXPECT_EQ(s.config.plant.load.basis.kind(), physics::LoadBasisKind::Exponential);
+  EXPECT_EQ(s.config.plant.load.basis.exponential_params().k, 3500.0);
+  EXPECT_EQ(s.config.plant.load.basis.exponential_params().l, 500.0);
+  EXPECT_EQ(scenario_error(kBase, {"plant.load_exp_k_n=3500"}).key(), "plant.load_exp_k_n");
+}
+
+TEST(Scenario, ResolvedWriteBackReproducesEveryValue) {
+  const std::string text = kBase + "[valves]\npreset = \"prototype\"\n[sensors]\npressure = true\nposition_noise_correlation_s = 0.01\n"
+                                   "[reference]\nkind = \"steps\"\nsteps = [[0, 0], [0.05, 0.006]]\nlength_s = 0.1\nrepeat = 3\n";
+  const auto a = io::parse_scenario(text, "s.toml", {"plant.theta=[3.1, 6.7]", "plant.initial_position_m=0.001"}, 77);
+  std::ostringstream out;
+  io::write_scenario(out, a);
+  const auto b = io::parse_scenario(out.str(), "resolved.toml");
+  std::ostringstream again;
+  io::write_scenario(again, b);
+  EXPECT_EQ(out.str(), again.str());  // a fixed point: every value survives the round trip
+  EXPECT_EQ(b.config.seed, 77u);
+  EXPECT_EQ(b.config.plant.load.theta[1], 6.7);
+  EXPECT_EQ(b.config.valves.supply_delay, 5e-3);
+  EXPECT_EQ(b.config.reference->repeat, 3);
+  EXPECT_EQ(b.config.duration, 0.1);
+  EXPECT_EQ(b.config.sensors.position_noise_std, a.config.sensors.position_noise_std);
+}

@@ -1,0 +1,110 @@
+// Valve delays, the opening restriction and wear counters; seeded sensor noise.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "epclutch/plant/sensors.hpp"
+#include "epclutch/plant/valves.hpp"
+
+using namespace epclutch;
+using namespace epclutch::plant;
+
+TEST(Valves, TransportDelaysPerValve) {
+  ValveDriver d({2e-3, 3.5e-3, 0.0});
+  const double dt = 1e-4, tol = 0.5 * dt;
+  ASSERT_EQ(d.command(0.0, {1.0, 1.0}), Status::Ok);
+  double supply_on = -1, exhaust_on = -1;
+  for (int j = 0; j < 100; ++j) {
+    const double t = j * dt;
+    const auto a = d.applied(t, tol);
+    if (a.supply > 0 && supply_on < 0) supply_on = t;
+    if (a.exhaust > 0 && exhaust_on < 0) exhaust_on = t;
+  }
+  EXPECT_NEAR(supply_on, 2e-3, 1e-12);
+  EXPECT_NEAR(exhaust_on, 3.5e-3, 1e-12);
+}
+
+TEST(Valves, NoDelayActsAtOnce) {
+  ValveDriver d({0.0, 0.0, 0.0});
+  d.command(0.0, {0.3, 0.0});
+  EXPECT_EQ(d.applied(0.0, 0.0).supply, 0.3);
+}
+
+TEST(Valves, CountsSwitchesAndOpenings) {
+  ValveDriver d({0.0, 0.0, 0.0});
+  const int u[] = {0, 1, 1, 0, -1, -1, 1, 0, 0, 1};
+  for (int k = 0; k < 10; ++k) d.command(k * 1e-3, ValveCommand::from_switched(u[k]));
+  EXPECT_EQ(d.input_switches(), 6);   // 0>1, 1>0, 0>-1, -1>1, 1>0, 0>1
+  EXPECT_EQ(d.valve_openings(), 4);   // supply 3 times, exhaust once
+}
+
+TEST(Valves, MinimumIntervalBetweenOpenings) {
+  ValveDriver d({0.0, 0.0, 20e-3});
+  // open for 2 ms every 5 ms: an opening within 20 ms of the last one is held back
+  for (int k = 0; k < 100; ++k) {
+    const bool want = (k % 5) < 2;
+    d.command(k * 1e-3, {want ? 1.0 : 0.0, 0.0});
+    if (k == 5 || k == 15) {
+      EXPECT_EQ(d.commanded().supply, 0.0) << k;
+    }
+    if (k == 20) {
+      EXPECT_EQ(d.commanded().supply, 1.0);
+    }
+  }
+  EXPECT_EQ(d.valve_openings(), 5);  // at 0, 20, 40, 60, 80 ms
+}
+
+TEST(Sensors, SameSeedSameSamplesBitForBit) {
+  SensorParams p;
+  p.pressure = true;
+  Sensors a(p, 42), b(p, 42), c(p, 43);
+  bool differs = false;
+  for (int i = 0; i < 10000; ++i) {
+    const double ya = a.position(1e-3), yb = b.position(1e-3), yc = c.position(1e-3);
+    ASSERT_EQ(ya, yb);
+    ASSERT_EQ(a.pressure(2e5), b.pressure(2e5));
+    c.pressure(2e5);
+    differs = differs || ya != yc;
+  }
+  EXPECT_TRUE(differs);
+}
+
+namespace {
+struct Moments {
+  double mean, var, lag1;
+};
+Moments moments(Sensors& s, int n) {
+  std::vector<double> e(static_cast<std::size_t>(n));
+  for (auto& v : e) v = s.position(0.0);
+  double m = 0;
+  for (double v : e) m += v;
+  m /= n;
+  double var = 0, cov = 0;
+  for (int i = 0; i < n; ++i) {
+    var += (e[static_cast<std::size_t>(i)] - m) * (e[static_cast<std::size_t>(i)] - m);
+    if (i > 0) cov += (e[static_cast<std::size_t>(i)] - m) * (e[static_cast<std::size_t>(i - 1)] - m);
+  }
+  return {m, var / n, cov / var};
+}
+}  // namespace
+
+TEST(Sensors, WhiteNoiseHasTheProductionMoments) {
+  SensorParams p;  // 2.2.4: mean -0.0183 mm, variance 9.72e-3 mm^2
+  Sensors s(p, 7);
+  const int n = 400000;
+  const Moments m = moments(s, n);
+  const double sd = std::sqrt(9.72e-9);
+  EXPECT_NEAR(m.mean, -0.0183e-3, 5 * sd / std::sqrt(n));
+  EXPECT_NEAR(m.var, 9.72e-9, 5 * 9.72e-9 * std::sqrt(2.0 / n));
+  EXPECT_NEAR(m.lag1, 0.0, 5 / std::sqrt(n));
+}
+
+TEST(Sensors, ColouredNoiseKeepsVarianceAndHasItsCorrelation) {
+  SensorParams p;
+  p.position_noise_correlation = 10e-3;
+  Sensors s(p, 9);
+  const Moments m = moments(s, 2000000);
+  EXPECT_NEAR(m.var, 9.72e-9, 0.05 * 9.72e-9);
+  EXPECT_NEAR(m.lag1, std::exp(-1e-3 / 10e-3), 0.01);
+}

@@ -1,0 +1,99 @@
+// The loop: determinism, the valve delay seen in the loop, the reference generator, and the
+// done-when check of the foundation issue (a 1.2 s replay with thesis-ch6 is physically sound).
+#include <gtest/gtest.h>
+
+#include "epclutch/io/csv.hpp"
+#include "epclutch/plant/presets.hpp"
+#include "epclutch/sim/metrics.hpp"
+#include "epclutch/sim/simulation.hpp"
+
+using namespace epclutch;
+
+namespace {
+sim::SimulationConfig validation_run() {
+  sim::SimulationConfig c;
+  c.plant = *plant::plant_preset("thesis-ch6");
+  c.controller = sim::ControllerKind::OpenLoop;
+  c.commands = io::read_commands(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/data/thesis-ch6-validation-commands.csv");
+  c.duration = c.commands.end();
+  return c;
+}
+}  // namespace
+
+TEST(Simulation, ReplayOfTheValidationProfileIsPhysicallySound) {
+  const auto c = validation_run();
+  const auto r = sim::simulate(c);
+  ASSERT_EQ(r.status, Status::Ok);
+  ASSERT_EQ(r.trace.rows(), 1201u);
+  const double p0 = c.plant.chamber.ambient_pressure, ps = c.plant.flow.supply_pressure;
+  const auto& pa = *r.trace.column("p_a_pa");
+  const auto& y = *r.trace.column("y_m");
+  double ymax = 0;
+  for (std::size_t i = 0; i < pa.size(); ++i) {
+    ASSERT_GE(pa[i], 0.9 * p0) << i;
+    ASSERT_LE(pa[i], ps) << i;
+    ASSERT_GE(y[i], 0.0);
+    ASSERT_LE(y[i], c.plant.stroke);
+    ymax = std::max(ymax, y[i]);
+  }
+  EXPECT_GT(ymax, 5e-3) << "the profile crosses the engagement zone";
+  EXPECT_LT(y.back(), 0.5e-3) << "and vents back to engaged";
+}
+
+TEST(Simulation, SameSeedSameTraceDifferentSeedDifferentNoise) {
+  auto c = validation_run();
+  c.seed = 5;
+  const auto a = sim::simulate(c), b = sim::simulate(c);
+  c.seed = 6;
+  const auto d = sim::simulate(c);
+  ASSERT_EQ(a.trace.names, b.trace.names);
+  for (std::size_t k = 0; k < a.trace.columns.size(); ++k) EXPECT_EQ(a.trace.columns[k], b.trace.columns[k]) << a.trace.names[k];
+  EXPECT_NE(*a.trace.column("y_meas_m"), *d.trace.column("y_meas_m"));
+  EXPECT_EQ(*a.trace.column("y_m"), *d.trace.column("y_m"));  // noise does not feed back in open loop
+}
+
+TEST(Simulation, SupplyDelayIsSeenInThePressure) {
+  sim::SimulationConfig c;
+  c.plant = *plant::plant_preset("thesis-ch6");
+  c.controller = sim::ControllerKind::OpenLoop;
+  c.commands.period = 1e-3;
+  for (int k = 0; k < 20; ++k) {
+    c.commands.times.push_back(k * 1e-3);
+    c.commands.duties.push_back({k >= 5 ? 1.0 : 0.0, 0.0});
+  }
+  c.duration = 0.02;
+  const auto r = sim::simulate(c);
+  const auto& pa = *r.trace.column("p_a_pa");
+  EXPECT_EQ(pa[7], c.plant.chamber.ambient_pressure);  // commanded at 5 ms, arrives at 7 ms
+  EXPECT_GT(pa[8], c.plant.chamber.ambient_pressure);
+}
+
+TEST(Reference, ClutchSequenceOfTheContract) {
+  const auto r = sim::ReferenceProfile::clutch_sequence(2);
+  EXPECT_EQ(r.duration(), 5.0);
+  EXPECT_EQ(r.value_at(0.1), 0.0);
+  EXPECT_EQ(r.value_at(0.2), 20e-3);
+  EXPECT_EQ(r.value_at(0.69), 20e-3);
+  EXPECT_EQ(r.value_at(0.7), 8e-3);
+  EXPECT_EQ(r.value_at(1.0), 6.5e-3);
+  EXPECT_EQ(r.value_at(1.3), 5e-3);
+  EXPECT_EQ(r.value_at(1.6), 3.5e-3);
+  EXPECT_EQ(r.value_at(1.9), 0.0);
+  EXPECT_EQ(r.value_at(2.7), 20e-3);  // second cycle
+  EXPECT_EQ(r.value_at(4.4), 0.0);
+}
+
+TEST(Metrics, PositionErrorAndCountsOnAHandMadeTrace) {
+  sim::SimulationResult r;
+  r.trace.names = {"t_s", "ref_m", "y_m"};
+  r.trace.columns = {{0.0, 0.001, 0.002, 0.003}, {0.0, 1e-3, 1e-3, 1e-3}, {0.0, 0.0, 0.5e-3, 1.5e-3}};
+  r.input_switches = 3;
+  r.valve_openings = 2;
+  r.wall_time = 0.001;
+  const auto m = sim::compute_metrics({}, r);
+  EXPECT_DOUBLE_EQ(m.number("mean_abs_position_error_m"), (0 + 1e-3 + 0.5e-3 + 0.5e-3) / 4);
+  EXPECT_DOUBLE_EQ(m.number("max_abs_position_error_m"), 1e-3);
+  EXPECT_EQ(m.number("samples"), 4);
+  EXPECT_EQ(m.number("input_switches"), 3);
+  EXPECT_DOUBLE_EQ(m.number("realtime_factor"), 3.0);
+}

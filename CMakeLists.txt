@@ -24,6 +24,7 @@ find_package(tomlplusplus 3.3 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(fmt 9 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
+find_package(Threads REQUIRED)
 
 # Warnings for the project's own targets only (third-party headers come in as SYSTEM).
 add_library(epclutch_warnings INTERFACE)
@@ -53,7 +54,7 @@ target_include_directories(epclutch PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(epclutch
-  PUBLIC Eigen3::Eigen Boost::headers
+  PUBLIC Eigen3::Eigen Boost::headers Threads::Threads
   PRIVATE $<BUILD_INTERFACE:epclutch_warnings> tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt)
 set_target_properties(epclutch PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME epclutch)
 

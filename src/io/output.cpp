@@ -3,7 +3,10 @@
 #include <unistd.h>
 
 #include <charconv>
+#include <algorithm>
 #include <fstream>
+#include <thread>
+#include <vector>
 #include <nlohmann/json.hpp>
 
 #include "epclutch/io/errors.hpp"
@@ -43,29 +46,43 @@ void OutputDir::commit() {
   committed_ = true;
 }
 
-void write_trace_csv(std::ostream& out, const sim::Trace& t) {
-  std::string line;
-  for (std::size_t i = 0; i < t.names.size(); ++i) line += (i ? "," : "") + t.names[i];
-  line += '\n';
-  out << line;
-  const std::size_t n = t.rows();
+namespace {
+//! Rows [begin, end) of the trace as CSV text.
+std::string format_rows(const sim::Trace& t, std::size_t begin, std::size_t end) {
   const std::size_t m = t.names.size();
   std::string buf;
-  buf.reserve(1 << 20);
+  buf.reserve((end - begin) * m * 12);
   char num[32];
-  for (std::size_t r = 0; r < n; ++r) {
+  for (std::size_t r = begin; r < end; ++r) {
     for (std::size_t c = 0; c < m; ++c) {
       if (c) buf += ',';
       const auto res = std::to_chars(num, num + sizeof num, t.columns[c][r]);
       buf.append(num, res.ptr);
     }
     buf += '\n';
-    if (buf.size() > (1 << 20) - 1024) {
-      out.write(buf.data(), static_cast<std::streamsize>(buf.size()));
-      buf.clear();
-    }
   }
-  out.write(buf.data(), static_cast<std::streamsize>(buf.size()));
+  return buf;
+}
+}  // namespace
+
+void write_trace_csv(std::ostream& out, const sim::Trace& t) {
+  std::string header;
+  for (std::size_t i = 0; i < t.names.size(); ++i) header += (i ? "," : "") + t.names[i];
+  header += '\n';
+  out << header;
+  // Formatting numbers dominates; long traces are formatted in blocks on up to 4 threads and
+  // written in order, so the bytes do not depend on the thread count.
+  const std::size_t n = t.rows();
+  const unsigned hw = std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
+  const std::size_t blocks = n < 20000 ? 1 : hw;
+  std::vector<std::string> text(blocks);
+  std::vector<std::thread> workers;
+  for (std::size_t b = 1; b < blocks; ++b) {
+    workers.emplace_back([&, b] { text[b] = format_rows(t, n * b / blocks, n * (b + 1) / blocks); });
+  }
+  text[0] = format_rows(t, 0, n / blocks);
+  for (auto& w : workers) w.join();
+  for (const auto& s : text) out.write(s.data(), static_cast<std::streamsize>(s.size()));
 }
 
 void write_trace_csv(const std::filesystem::path& path, const sim::Trace& t) {

@@ -31,7 +31,7 @@ T lugre_friction_force(const FrictionParams& p, const T& v, const T& z) {
 template <class T>
 T normalized_deflection_rate(const FrictionParams& p, const T& v, const T& z) {
   using std::abs;
-  return T(p.stiffness / p.coulomb) * (v - abs(v) * z);
+  return T(p.stiffness) * (v - abs(v) * z) / T(p.coulomb);
 }
 
 //! Normalized friction force (5.2) f_f = F z + D v, extended by the deflection damping of (3.8)

@@ -5,6 +5,13 @@
 
 #include <cmath>
 
+//! Small hot functions the compiler must inline into the plant step (GCC/Clang).
+#if defined(__GNUC__)
+#define EPCLUTCH_INLINE inline __attribute__((always_inline))
+#else
+#define EPCLUTCH_INLINE inline
+#endif
+
 namespace epclutch::physics {
 
 //! Isentropic critical pressure ratio of air B0 (3.14). Appendix A prints 0.582, a digit
@@ -14,7 +21,7 @@ inline constexpr double kCriticalPressureRatio = 0.528;
 //! Omega_0(r) of (3.13) and the simplified pressure-ratio function (3.16):
 //! sqrt(1 - r^2) for r in [0, 1], 0 for r > 1. r = p_low / p_high >= 0.
 template <class T>
-T omega0(const T& r) {
+EPCLUTCH_INLINE T omega0(const T& r) {
   using std::sqrt;
   if (r >= T(1.0)) return T(0.0);
   if (r <= T(0.0)) return T(1.0);
@@ -47,7 +54,7 @@ T omega1_laminar(const T& r) {
 //! General pressure-ratio function omega(r, B) = Omega_0(r) + B Omega_1(r, sgn B), B in [-1, 1] (3.12).
 //! B = 0 gives (3.16) exactly; B > 0 blends towards isentropic flow, B < 0 towards laminar flow.
 template <class T>
-T omega(const T& r, double b, double b0 = kCriticalPressureRatio) {
+EPCLUTCH_INLINE T omega(const T& r, double b, double b0 = kCriticalPressureRatio) {
   if (b == 0.0) return omega0(r);
   if (b > 0.0) return omega0(r) + T(b) * omega1_isentropic(r, b0);
   return omega0(r) + T(b) * omega1_laminar(r);

@@ -38,7 +38,7 @@ T mean_valve_opening(const T& duty, double r0, double r1) {
 
 //! Orifice flow (3.11): w = rho_0 C omega(r, B) p_h with r = p_l / p_h.
 template <class T>
-T orifice_flow(double density, double conductance, const T& p_low, const T& p_high, double b, double b0) {
+EPCLUTCH_INLINE T orifice_flow(double density, double conductance, const T& p_low, const T& p_high, double b, double b0) {
   return T(density * conductance) * omega(p_low / p_high, b, b0) * p_high;
 }
 
@@ -49,9 +49,15 @@ template <class T>
 T valve_flow(const FlowParams& f, double ambient_pressure, const T& p_a, const T& opening_supply, const T& opening_exhaust) {
   const T ps(f.supply_pressure);
   const T p0(ambient_pressure);
-  const T w_supply = orifice_flow(f.density, f.conductance_supply, p_a, ps, f.b_supply, f.critical_ratio);
-  const T w_exhaust = orifice_flow(f.density, f.conductance_exhaust, p0, p_a, f.b_exhaust, f.critical_ratio);
-  return w_supply * opening_supply - w_exhaust * opening_exhaust;
+  T w(0.0);
+  // a closed valve contributes nothing: skip its orifice function (the common case on/off)
+  if (opening_supply != T(0.0)) {
+    w += orifice_flow(f.density, f.conductance_supply, p_a, ps, f.b_supply, f.critical_ratio) * opening_supply;
+  }
+  if (opening_exhaust != T(0.0)) {
+    w -= orifice_flow(f.density, f.conductance_exhaust, p0, p_a, f.b_exhaust, f.critical_ratio) * opening_exhaust;
+  }
+  return w;
 }
 
 //! Net flow into chamber B through its fixed outlet restriction (3.21), C_r in both directions

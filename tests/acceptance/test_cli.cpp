@@ -118,6 +118,32 @@ TEST(Cli, ReplayWithThesisCh6IsPhysicallySoundAndReproducible) {
   EXPECT_EQ(cli("simulate " + (out / "scenario.toml").string() + " --out " + again.string() + " --quiet --force", d).rc, 0);
 }
 
+TEST(Cli, ReferenceGeneratorsAndTheirWriteBack) {
+  const auto d = work_dir();
+  write(d / "ref.csv", "t_s,ref_m\n0,0\n0.02,0.005\n0.05,0.002\n");
+  const std::string head = "[plant]\npreset = \"thesis-ch6\"\n[controller]\nkind = \"open-loop\"\ncommands = \"" + kCommands + "\"\n";
+  write(d / "csv.toml", head + "[reference]\nkind = \"csv\"\nfile = \"ref.csv\"\nrepeat = 2\n");
+  write(d / "steps.toml", head + "[reference]\nkind = \"steps\"\nsteps = [[0, 0], [0.02, 0.005], [0.05, 0.002]]\nlength_s = 0.08\nrepeat = 2\n");
+  for (const char* name : {"csv", "steps"}) {
+    SCOPED_TRACE(name);
+    const fs::path out = d / (std::string(name) + "-run");
+    const CliRun r = cli("simulate " + (d / (std::string(name) + ".toml")).string() + " --out " + out.string() + " --quiet", d);
+    ASSERT_EQ(r.rc, 0) << r.err;
+    const auto t = epclutch::io::read_csv(out / "trace.csv");
+    const auto& ref = t.columns[static_cast<std::size_t>(t.require("ref_m"))];
+    // csv: the last set point holds for the last interval (length 0.08 s); two cycles = 0.16 s
+    ASSERT_EQ(t.rows(), 161u);
+    EXPECT_EQ(ref[10], 0.0);
+    EXPECT_EQ(ref[30], 0.005);
+    EXPECT_EQ(ref[60], 0.002);
+    EXPECT_EQ(ref[110], 0.005);
+    EXPECT_NE(slurp(out / "metrics.json").find("mean_abs_position_error_m"), std::string::npos);
+    const fs::path again = d / (std::string(name) + "-again");
+    ASSERT_EQ(cli("simulate " + (out / "scenario.toml").string() + " --out " + again.string() + " --quiet", d).rc, 0);
+    EXPECT_EQ(slurp(out / "trace.csv"), slurp(again / "trace.csv"));
+  }
+}
+
 TEST(Cli, SeedChangesNoiseOnlyAndSameSeedIsBitIdentical) {
   const auto d = work_dir();
   const std::string sc = kSrc + "/scenarios/thesis-ch6-model-validation.toml";

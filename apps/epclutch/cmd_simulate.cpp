@@ -59,13 +59,8 @@ std::function<int()> register_replay(CLI::App& app) {
     std::vector<std::string> sets = a->sets;
     sets.insert(sets.begin(), {"controller.kind=\"open-loop\"", "controller.commands=" + std::string("\"") +
                                                                    fs::absolute(a->scenario).generic_string() + "\""});
-    io::Scenario s;
-    if (is_file) {
-      s = io::load_scenario(a->plant, sets, seed_of(*a));
-    } else {
-      s = io::scenario_from_plant_preset(a->plant);
-      s = io::parse_scenario("[plant]\npreset = \"" + s.plant_preset + "\"\n", "--plant", sets, seed_of(*a));
-    }
+    io::Scenario s = is_file ? io::load_scenario(a->plant, sets, seed_of(*a))
+                             : io::scenario_from_plant_preset(a->plant, sets, seed_of(*a));
     s.config.duration = s.config.commands.end();  // every row held for one period
     return run_scenario(s, a->run);
   };

@@ -525,11 +525,12 @@ Scenario load_scenario(const std::filesystem::path& path, const std::vector<std:
   return parse_scenario(ss.str(), path.string(), overrides, seed);
 }
 
-Scenario scenario_from_plant_preset(const std::string& preset) {
+Scenario scenario_from_plant_preset(const std::string& preset, const std::vector<std::string>& overrides,
+                                    std::optional<std::uint64_t> seed) {
   if (!plant::plant_preset(preset)) {
     throw InputError("--plant", 0, 0, preset, "unknown plant preset or scenario file (presets: thesis-ch4, thesis-ch5, thesis-ch6, thesis-appendix-a)");
   }
-  return parse_scenario("[plant]\npreset = \"" + preset + "\"\n[simulation]\nduration_s = 1.0\n", "--plant");
+  return parse_scenario("[plant]\npreset = \"" + preset + "\"\n", "--plant", overrides, seed);
 }
 
 }  // namespace epclutch::io

@@ -31,7 +31,7 @@ double Metrics::number(const std::string& key) const {
   throw std::invalid_argument("metric " + key + " is not a number");
 }
 
-Metrics compute_metrics(const SimulationConfig& c, const SimulationResult& r) {
+Metrics compute_metrics(const SimulationResult& r) {
   Metrics m;
   const std::size_t n = r.trace.rows();
   const double duration = n > 0 ? r.trace.columns.front().back() : 0.0;
@@ -51,7 +51,6 @@ Metrics compute_metrics(const SimulationConfig& c, const SimulationResult& r) {
   }
   m.set("input_switches", r.input_switches);
   m.set("valve_openings", r.valve_openings);
-  (void)c;
   m.set("wall_time_s", r.wall_time);
   m.set("realtime_factor", r.wall_time > 0.0 ? duration / r.wall_time : 0.0);
   return m;

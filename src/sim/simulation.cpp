@@ -72,8 +72,7 @@ SimulationResult simulate(const SimulationConfig& c, const ProgressFn& progress)
   const std::size_t c_us = add("u_supply"), c_ue = add("u_exhaust"), c_mode = add("mode");
   const double mode = open_loop ? 4.0 : 0.0;
 
-  plant::Plant plant(c.plant, c.integrator);
-  plant.reset(plant::initial_state(c.plant));
+  plant::Plant plant(c.plant, c.integrator);  // starts in the state of (A.24)
   plant::ValveDriver driver(c.valves);
   plant::Sensors sensors(c.sensors, c.seed);
   ScheduleCursor cursor(c.commands);

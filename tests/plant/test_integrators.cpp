@@ -53,28 +53,26 @@ TEST(Integrators, StretchStaysSmooth) {
   }
 }
 
-TEST(Integrators, EulerConvergesAtOrderOne) {
+// Observed order log2(e(h) / e(h/2)) for each halving from n0 steps over the stretch.
+template <class Step>
+void expect_order(Step step, int n0, int halvings, double order, double tolerance) {
   Stretch s;
-  const auto step = [](const PlantParams& p, const PlantState& x, double os, double oe, double h) { return euler_step(p, x, os, oe, h); };
-  double prev = error_with(s, 40, step);
-  for (int n : {80, 160, 320}) {
+  double prev = error_with(s, n0, step);
+  for (int n = 2 * n0, i = 0; i < halvings; n *= 2, ++i) {
     const double e = error_with(s, n, step);
-    const double order = std::log2(prev / e);
-    EXPECT_NEAR(order, 1.0, 0.15) << "n=" << n;
+    EXPECT_NEAR(std::log2(prev / e), order, tolerance) << "n=" << n << " e=" << e;
     prev = e;
   }
 }
 
+TEST(Integrators, EulerConvergesAtOrderOne) {
+  expect_order([](const PlantParams& p, const PlantState& x, double os, double oe, double h) { return euler_step(p, x, os, oe, h); },
+               40, 3, 1.0, 0.15);
+}
+
 TEST(Integrators, Rk4ConvergesAtOrderFour) {
-  Stretch s;
-  const auto step = [](const PlantParams& p, const PlantState& x, double os, double oe, double h) { return rk4_step(p, x, os, oe, h); };
-  double prev = error_with(s, 20, step);
-  for (int n : {40, 80, 160}) {
-    const double e = error_with(s, n, step);
-    const double order = std::log2(prev / e);
-    EXPECT_NEAR(order, 4.0, 0.3) << "n=" << n << " e=" << e;
-    prev = e;
-  }
+  expect_order([](const PlantParams& p, const PlantState& x, double os, double oe, double h) { return rk4_step(p, x, os, oe, h); },
+               20, 3, 4.0, 0.3);
 }
 
 TEST(Integrators, OurDopri5AgreesWithBoostOdeint) {

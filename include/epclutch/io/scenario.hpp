@@ -34,8 +34,10 @@ Scenario load_scenario(const std::filesystem::path& path, const std::vector<std:
 Scenario parse_scenario(const std::string& text, const std::string& file, const std::vector<std::string>& overrides = {},
                         std::optional<std::uint64_t> seed = std::nullopt);
 
-//! A scenario with the plant preset and every other table at its default (replay --plant NAME).
-Scenario scenario_from_plant_preset(const std::string& preset);
+//! A scenario with the plant preset and every other table at its default (replay --plant NAME),
+//! then the overrides. InputError naming --plant for an unknown preset.
+Scenario scenario_from_plant_preset(const std::string& preset, const std::vector<std::string>& overrides = {},
+                                    std::optional<std::uint64_t> seed = std::nullopt);
 
 //! Writes the fully resolved scenario: every table, every key, defaults included. Files it
 //! refers to are named by `commands_name` / `reference_name` (copied beside it by the caller).

@@ -139,11 +139,7 @@ struct LoadModel {
   //! f_l(y) [N], (3.24)/(A.14)/(4.2).
   template <class T>
   T force(const T& y) const {
-    std::array<T, kMaxBasisFunctions> phi{};
-    basis.evaluate(y, phi.data());
-    T f = T(0.0);
-    for (int i = 0; i < basis.size(); ++i) f += phi[static_cast<std::size_t>(i)] * T(theta[static_cast<std::size_t>(i)]);
-    return f;
+    return force_with(y, theta.data());
   }
   //! f_l'(y) [N/m].
   template <class T>
@@ -151,7 +147,7 @@ struct LoadModel {
     std::array<T, kMaxBasisFunctions> dphi{};
     basis.evaluate_slope(y, dphi.data());
     T f = T(0.0);
-    for (int i = 0; i < basis.size(); ++i) f += dphi[static_cast<std::size_t>(i)] * T(theta[static_cast<std::size_t>(i)]);
+    for (int i = 0; i < basis.size(); ++i) f += dphi[static_cast<std::size_t>(i)] * theta[static_cast<std::size_t>(i)];
     return f;
   }
 };

@@ -22,6 +22,6 @@ struct Metrics {
 
 //! Metrics of a simulate/replay run: duration, samples, position errors against the reference,
 //! input switches, valve openings, wall time and real-time factor.
-Metrics compute_metrics(const SimulationConfig& c, const SimulationResult& r);
+Metrics compute_metrics(const SimulationResult& r);
 
 }  // namespace epclutch::sim

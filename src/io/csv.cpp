@@ -16,8 +16,9 @@ std::string_view trim(std::string_view s) {
   return s;
 }
 
-std::vector<std::string_view> split(std::string_view line) {
-  std::vector<std::string_view> cells;
+//! Splits a line at commas into `cells` (reused between lines: no allocation per row).
+void split(std::string_view line, std::vector<std::string_view>& cells) {
+  cells.clear();
   std::size_t start = 0;
   for (;;) {
     const std::size_t comma = line.find(',', start);
@@ -25,7 +26,6 @@ std::vector<std::string_view> split(std::string_view line) {
     if (comma == std::string_view::npos) break;
     start = comma + 1;
   }
-  return cells;
 }
 
 std::string printable(std::string_view s) {
@@ -64,6 +64,7 @@ CsvTable parse_csv(const std::string& text, const std::string& file) {
   std::size_t pos = 0;
   long line_no = 0;
   bool have_header = false;
+  std::vector<std::string_view> cells;
   while (pos <= text.size()) {
     const std::size_t nl = text.find('\n', pos);
     std::string_view line(text.data() + pos, (nl == std::string::npos ? text.size() : nl) - pos);
@@ -73,7 +74,7 @@ CsvTable parse_csv(const std::string& text, const std::string& file) {
       if (pos > text.size()) break;  // a final newline
       throw InputError(file, line_no, 0, "", "empty line");
     }
-    const auto cells = split(line);
+    split(line, cells);
     if (!have_header) {
       for (const auto c : cells) {
         if (c.empty()) throw InputError(file, line_no, 0, "", "empty column name in the header");

@@ -38,6 +38,9 @@ target_compile_options(epclutch_warnings INTERFACE
 # The library: physics, plant (header-mostly), sim, io.
 add_library(epclutch
   src/physics/load.cpp
+  src/control/switched.cpp
+  src/control/presets.cpp
+  src/control/analysis.cpp
   src/plant/presets.cpp
   src/plant/plant.cpp
   src/sim/reference.cpp

@@ -11,5 +11,6 @@ std::function<int()> register_simulate(CLI::App& app);
 std::function<int()> register_replay(CLI::App& app);
 std::function<int()> register_load_curve(CLI::App& app);
 std::function<int()> register_presets(CLI::App& app);
+std::function<int()> register_analyze(CLI::App& app);
 
 }  // namespace epclutch::cli

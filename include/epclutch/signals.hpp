@@ -2,6 +2,7 @@
 //! Value types at the seams between floors (ARCHITECTURE.md): plant, control and
 //! estimation all speak these without knowing each other.
 
+#include <array>
 #include <cstdint>
 
 namespace epclutch {
@@ -44,6 +45,30 @@ struct Measurement {
   double y = 0.0;           //!< measured position [m]
   bool has_pressure = false;
   double p_a = 0.0;         //!< measured chamber-A pressure [Pa] (when has_pressure)
+};
+
+//! What a controller sees of the system (ARCHITECTURE.md): from the sensors with a velocity
+//! filter (Chapter 4) or from an observer (Chapter 6). The controller does not know which.
+struct StateEstimate {
+  double y = 0.0;    //!< position x_1 [m]
+  double v = 0.0;    //!< velocity x_2 [m/s]
+  double x3 = 0.0;   //!< accumulated air x_3 = p_A V_A(y) = R T_0 m_A [J] (4.1.1)
+  double p_a = 0.0;  //!< chamber-A pressure [Pa]
+  //! With an adaptive observer: the estimated load weights and viscous friction, which the
+  //! controller uses instead of its own (Remark 6.1.1).
+  bool has_load = false;
+  std::array<double, 4> theta{};  //!< load weights theta_hat [-]
+  double d = 0.0;                 //!< viscous friction D_hat [N s/m]
+};
+
+//! Which law produced a command (trace column `mode`, CONTRACT.md).
+enum class ControlMode : std::int8_t { Off = 0, Local = 1, Global = 2, PdPwm = 3, OpenLoop = 4 };
+
+//! A controller's output for one sample.
+struct ControlDecision {
+  ValveCommand duties{};            //!< what goes to the valve driver
+  int u = 0;                        //!< switched input in {-1, 0, 1} (0 for PWM duties)
+  ControlMode mode = ControlMode::Off;
 };
 
 }  // namespace epclutch

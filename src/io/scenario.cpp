@@ -7,6 +7,8 @@
 #include <sstream>
 #include <toml++/toml.h>
 
+#include "epclutch/control/analysis.hpp"
+#include "epclutch/control/presets.hpp"
 #include "epclutch/io/csv.hpp"
 #include "epclutch/io/errors.hpp"
 #include "epclutch/plant/presets.hpp"
@@ -350,25 +352,82 @@ void read_sensors(Reader r, Scenario& s) {
   r.number_into("position_noise_correlation_s", p.position_noise_correlation, Range{0.0, 10.0});
   if (auto b = r.boolean("pressure")) p.pressure = *b;
   r.number_into("pressure_noise_std_pa", p.pressure_noise_std, Range{0.0, 1e5});
+  r.number_into("velocity_filter_pole_rad_s", s.config.velocity_filter_pole, Range{0.0, 1e4, true, false});
   r.finish();
+}
+
+void read_switched(Reader& r, Scenario& s, const std::string& kind) {
+  auto& c = s.config.switched;
+  const auto preset = r.string("preset", {"pre-prototype", "prototype"});
+  s.controller_preset = preset.value_or("pre-prototype");
+  c = *control::controller_preset(s.controller_preset);
+  c.kind = kind == "local" ? control::SwitchedKind::Local
+           : kind == "global" ? control::SwitchedKind::Global
+                              : control::SwitchedKind::DualMode;
+  r.number_into("deadband_m", c.deadband, Range{0.0, 5e-3});
+  r.number_into("k", c.local.k, kPositive);
+  r.number_into("alpha1", c.local.alpha1, kPositive);
+  r.number_into("beta1", c.local.beta1, kPositive);
+  r.number_into("lambda1", c.local.lambda1, kPositive);
+  r.number_into("b", c.local.b, kPositive);
+  r.number_into("alpha2", c.global.alpha2, kPositive);
+  r.number_into("lambda2", c.global.lambda2, kPositive);
+  r.number_into("viscous_damping", c.model.viscous, kNonNegative);
+  r.number_into("conductance", c.model.conductance, kPositive);
+  physics::ExponentialLoadParams e = c.model.load.basis.exponential_params();
+  r.number_into("load_exp_k_n", e.k);
+  r.number_into("load_exp_l_per_m", e.l, kPositive);
+  r.number_into("load_exp_m_n_per_m", e.m);
+  c.model.load.basis = physics::LoadBasis::exponential(e);
+  if (const toml::node* n = r.get("epsilon")) {
+    if (kind != "dual-mode") r.fail(n, "epsilon", "applies only to kind = \"dual-mode\"");
+    if (n->is_string()) {
+      if (*n->value<std::string>() != "auto") r.fail(n, "epsilon", "must be \"auto\" or a number > 0");
+      s.epsilon_auto = true;
+    } else {
+      c.epsilon = r.to_number(n, "epsilon", kPositive);
+      s.epsilon_auto = false;
+    }
+  } else {
+    s.epsilon_auto = kind == "dual-mode";
+  }
+  if (s.epsilon_auto) c.epsilon = control::attraction_level(c).epsilon;
+}
+
+void read_pd_pwm(Reader& r, Scenario& s) {
+  auto& p = s.config.pd_pwm;
+  p.duty_start = s.config.plant.flow.duty_start_supply;  // the production knows its valves
+  p.duty_full = s.config.plant.flow.duty_full_supply;
+  r.number_into("kp", p.kp, kNonNegative);
+  r.number_into("kd", p.kd, kNonNegative);
+  r.number_into("derivative_tau_s", p.derivative_tau, kNonNegative);
+  r.number_into("deadband_m", p.deadband, Range{0.0, 5e-3});
+  r.number_into("duty_start", p.duty_start, Range{0.0, 1.0, false, true});
+  r.number_into("duty_full", p.duty_full, Range{0.0, 1.0, true, false});
+  if (!(p.duty_full > p.duty_start)) r.fail("duty_full", "must exceed duty_start");
 }
 
 void read_controller(Reader r, Scenario& s) {
   auto kind = r.string("kind", {"none", "open-loop", "local", "global", "dual-mode", "pd-pwm"});
   if (!kind) kind = "none";
-  if (*kind != "none" && *kind != "open-loop") {
-    r.fail("kind", "controller \"" + *kind + "\" is not available in this version (only \"none\" and \"open-loop\")");
-  }
-  s.config.controller = *kind == "open-loop" ? sim::ControllerKind::OpenLoop : sim::ControllerKind::None;
+  s.controller_kind = *kind;
+  auto& c = s.config;
+  const bool switched = *kind == "local" || *kind == "global" || *kind == "dual-mode";
+  c.controller = *kind == "open-loop" ? sim::ControllerKind::OpenLoop
+                 : switched           ? sim::ControllerKind::Switched
+                 : *kind == "pd-pwm"  ? sim::ControllerKind::PdPwm
+                                      : sim::ControllerKind::None;
   const auto file = r.string("commands");
-  if (s.config.controller == sim::ControllerKind::OpenLoop) {
+  if (c.controller == sim::ControllerKind::OpenLoop) {
     if (!file) r.fail("kind", "open-loop needs commands = \"COMMANDS.csv\"");
     s.commands_file = r.context().dir / *file;
     if (!std::filesystem::exists(s.commands_file)) r.fail("commands", "file not found: " + s.commands_file.string());
-    s.config.commands = read_commands(s.commands_file);
+    c.commands = read_commands(s.commands_file);
   } else if (file) {
     r.fail("commands", "applies only to kind = \"open-loop\"");
   }
+  if (switched) read_switched(r, s, *kind);
+  if (c.controller == sim::ControllerKind::PdPwm) read_pd_pwm(r, s);
   r.finish();
 }
 
@@ -467,6 +526,11 @@ void check_timing(Reader& root, const Scenario& s) {
   const double longest = std::max(c.valves.supply_delay, c.valves.exhaust_delay);
   if (longest / c.integrator.step >= 1000.0) {
     root.fail("valves", "a delay of " + show(longest) + " s spans more than 1000 plant steps");
+  }
+  const bool closed = c.controller == sim::ControllerKind::Switched || c.controller == sim::ControllerKind::PdPwm;
+  if (closed && !c.reference) root.fail("controller", "a closed-loop controller needs a [reference]");
+  if (c.controller == sim::ControllerKind::Switched && !c.sensors.pressure) {
+    root.fail("controller", "the switched controllers use full-state feedback: set [sensors] pressure = true");
   }
   if (c.controller == sim::ControllerKind::OpenLoop && c.commands.period < c.integrator.step * (1.0 - 1e-9)) {
     root.fail("controller", "the command period " + show(c.commands.period) + " s is shorter than the plant step " +

@@ -115,16 +115,43 @@ void write_scenario(std::ostream& o, const Scenario& s, const std::string& comma
   kd("position_noise_correlation_s", c.sensors.position_noise_correlation);
   kv("pressure", c.sensors.pressure ? "true" : "false");
   kd("pressure_noise_std_pa", c.sensors.pressure_noise_std);
+  kd("velocity_filter_pole_rad_s", c.velocity_filter_pole);
 
   o << "\n[observer]\n";
   kv("kind", quoted("none"));
 
   o << "\n[controller]\n";
-  if (c.controller == sim::ControllerKind::OpenLoop) {
-    kv("kind", quoted("open-loop"));
-    kv("commands", quoted(commands_name));
-  } else {
-    kv("kind", quoted("none"));
+  kv("kind", quoted(s.controller_kind));
+  if (c.controller == sim::ControllerKind::OpenLoop) kv("commands", quoted(commands_name));
+  if (c.controller == sim::ControllerKind::Switched) {
+    const auto& w = c.switched;
+    kv("preset", quoted(s.controller_preset));
+    kd("deadband_m", w.deadband);
+    if (w.kind == control::SwitchedKind::DualMode) {
+      if (s.epsilon_auto) o << "# epsilon computed by the attraction analysis (epsilon = \"auto\")\n";
+      kd("epsilon", w.epsilon);
+    }
+    kd("k", w.local.k);
+    kd("alpha1", w.local.alpha1);
+    kd("beta1", w.local.beta1);
+    kd("lambda1", w.local.lambda1);
+    kd("b", w.local.b);
+    kd("alpha2", w.global.alpha2);
+    kd("lambda2", w.global.lambda2);
+    kd("viscous_damping", w.model.viscous);
+    kd("conductance", w.model.conductance);
+    kd("load_exp_k_n", w.model.load.basis.exponential_params().k);
+    kd("load_exp_l_per_m", w.model.load.basis.exponential_params().l);
+    kd("load_exp_m_n_per_m", w.model.load.basis.exponential_params().m);
+  }
+  if (c.controller == sim::ControllerKind::PdPwm) {
+    const auto& w = c.pd_pwm;
+    kd("kp", w.kp);
+    kd("kd", w.kd);
+    kd("derivative_tau_s", w.derivative_tau);
+    kd("deadband_m", w.deadband);
+    kd("duty_start", w.duty_start);
+    kd("duty_full", w.duty_full);
   }
 
   if (c.reference) {

@@ -31,7 +31,55 @@ double Metrics::number(const std::string& key) const {
   throw std::invalid_argument("metric " + key + " is not a number");
 }
 
-Metrics compute_metrics(const SimulationResult& r) {
+std::vector<StepResponse> step_responses(const MetricsSettings& s, const Trace& t) {
+  std::vector<StepResponse> out;
+  const auto* time = t.column("t_s");
+  const auto* ref = t.column("ref_m");
+  const auto* y = t.column("y_m");
+  if (time == nullptr || ref == nullptr || y == nullptr || time->empty()) return out;
+  const std::size_t n = time->size();
+  const double dt = n > 1 ? (*time)[1] - (*time)[0] : 0.0;
+  std::size_t start = 0;
+  for (std::size_t i = 1; i <= n; ++i) {
+    if (i < n && (*ref)[i] == (*ref)[i - 1]) continue;
+    // hold [start, i)
+    if (start > 0) {
+      StepResponse st;
+      st.t_start = (*time)[start];
+      st.t_end = i < n ? (*time)[i] : (*time)[n - 1] + dt;
+      st.ref = (*ref)[start];
+      st.in_zone = st.ref >= s.engage_zone_low && st.ref <= s.engage_zone_high;
+      st.tolerance = st.in_zone ? s.tolerance_engage : s.tolerance_other;
+      std::size_t last_out = start;  // last sample outside the band
+      bool any_out = false;
+      double sum = 0.0;
+      long cnt = 0;
+      for (std::size_t j = start; j < i; ++j) {
+        const double e = std::abs((*y)[j] - st.ref);
+        if (e <= st.tolerance && !st.reached) {
+          st.reached = true;
+          st.reach_time = (*time)[j] - st.t_start;
+        }
+        if (e > st.tolerance) {
+          last_out = j;
+          any_out = true;
+        }
+        if ((*time)[j] >= st.t_end - 0.1 - 1e-9) {
+          sum += e;
+          ++cnt;
+        }
+      }
+      st.settled = !any_out || last_out + 1 < i;
+      st.settle_time = any_out ? (*time)[std::min(last_out + 1, i - 1)] - st.t_start : 0.0;
+      st.steady_error = cnt > 0 ? sum / static_cast<double>(cnt) : 0.0;
+      out.push_back(st);
+    }
+    start = i;
+  }
+  return out;
+}
+
+Metrics compute_metrics(const MetricsSettings& s, const SimulationResult& r) {
   Metrics m;
   const std::size_t n = r.trace.rows();
   const double duration = n > 0 ? r.trace.columns.front().back() : 0.0;
@@ -48,9 +96,53 @@ Metrics compute_metrics(const SimulationResult& r) {
     }
     m.set("mean_abs_position_error_m", sum / static_cast<double>(n));
     m.set("max_abs_position_error_m", mx);
+    const auto steps = step_responses(s, r.trace);
+    double reach_sum = 0.0, reach_max = 0.0, settle_sum = 0.0, ss_sum = 0.0;
+    long reached = 0, settled = 0, zone = 0, meeting = 0;
+    for (const auto& st : steps) {
+      if (st.reached) {
+        ++reached;
+        reach_sum += st.reach_time;
+        reach_max = std::max(reach_max, st.reach_time);
+      }
+      if (st.settled) {
+        ++settled;
+        settle_sum += st.settle_time;
+      }
+      if (st.in_zone) {
+        ++zone;
+        ss_sum += st.steady_error;
+        if (st.reached && st.reach_time <= 0.1 && st.steady_error < s.tolerance_engage) ++meeting;
+      }
+    }
+    m.set("steps", static_cast<long>(steps.size()));
+    if (reached > 0) {
+      m.set("reach_time_mean_s", reach_sum / static_cast<double>(reached));
+      m.set("reach_time_max_s", reach_max);
+    }
+    m.set("unreached_steps", static_cast<long>(steps.size()) - reached);
+    if (settled > 0) m.set("settle_time_mean_s", settle_sum / static_cast<double>(settled));
+    m.set("unsettled_steps", static_cast<long>(steps.size()) - settled);
+    if (zone > 0) {
+      m.set("steady_state_error_mean_m", ss_sum / static_cast<double>(zone));
+      m.set("engagement_steps_meeting_requirement", static_cast<double>(meeting) / static_cast<double>(zone));
+    }
   }
   m.set("input_switches", r.input_switches);
   m.set("valve_openings", r.valve_openings);
+  if (const auto* mode = r.trace.column("mode")) {
+    long switches = 0;
+    int last = 0;
+    for (double v : *mode) {
+      const int md = static_cast<int>(v);
+      if (md != 1 && md != 2) continue;  // only local (1) and global (2) count
+      if (last != 0 && md != last) ++switches;
+      last = md;
+    }
+    if (std::any_of(mode->begin(), mode->end(), [](double v) { return v == 1.0 || v == 2.0; })) {
+      m.set("controller_switches", switches);
+    }
+  }
   m.set("wall_time_s", r.wall_time);
   m.set("realtime_factor", r.wall_time > 0.0 ? duration / r.wall_time : 0.0);
   return m;

@@ -2,6 +2,9 @@
 
 #include <chrono>
 #include <cmath>
+#include <optional>
+
+#include "epclutch/estimation/velocity_filter.hpp"
 
 namespace epclutch::sim {
 
@@ -51,7 +54,9 @@ SimulationResult simulate(const SimulationConfig& c, const ProgressFn& progress)
   const int n_steps = steps_per_sample(c);
   const long n_samples = std::lround(c.duration / ts);
   const bool open_loop = c.controller == ControllerKind::OpenLoop;
-  const bool has_u = open_loop && c.commands.is_switched();
+  const bool switched = c.controller == ControllerKind::Switched;
+  const bool pd = c.controller == ControllerKind::PdPwm;
+  const bool has_u = (open_loop && c.commands.is_switched()) || switched;
   const bool has_ref = c.reference.has_value();
   const bool has_p = c.sensors.pressure;
 
@@ -70,24 +75,46 @@ SimulationResult simulate(const SimulationConfig& c, const ProgressFn& progress)
   const std::size_t c_pm = has_p ? add("p_a_meas_pa") : 0;
   const std::size_t c_u = has_u ? add("u") : 0;
   const std::size_t c_us = add("u_supply"), c_ue = add("u_exhaust"), c_mode = add("mode");
-  const double mode = open_loop ? 4.0 : 0.0;
+  const std::size_t c_vh = switched ? add("v_hat_m_s") : 0;
 
   plant::Plant plant(c.plant, c.integrator);  // starts in the state of (A.24)
   plant::ValveDriver driver(c.valves);
   plant::Sensors sensors(c.sensors, c.seed);
   ScheduleCursor cursor(c.commands);
+  estimation::VelocityFilter velocity(c.velocity_filter_pole, ts);
+  const control::SwitchedController switched_ctrl(c.switched);
+  control::PdPwmController pd_ctrl(c.pd_pwm);
   const double tol = 0.5 * dt;
 
   const auto t0 = std::chrono::steady_clock::now();
   for (long k = 0; k <= n_samples; ++k) {
     const double tk = static_cast<double>(k) * ts;
     const plant::PlantState& x = plant.state();
+    const double ref = has_ref ? c.reference->value_at(tk) : 0.0;
     // sense
     const double y_meas = sensors.position(x.y);
     const double p_meas = has_p ? sensors.pressure(x.p_a) : 0.0;
-    // decide (open loop: the recorded command in force)
+    // estimate + decide
+    ControlDecision d;
+    double v_hat = 0.0;
     if (open_loop) {
-      const Status s = driver.command(tk, cursor.at(tk));
+      d.duties = cursor.at(tk);
+      d.u = c.commands.is_switched() ? cursor.switched_at(tk) : 0;
+      d.mode = ControlMode::OpenLoop;
+    } else if (switched) {
+      v_hat = velocity.update(y_meas);
+      StateEstimate e;
+      e.y = y_meas;
+      e.v = v_hat;
+      e.p_a = p_meas;
+      e.x3 = p_meas * c.switched.model.volume(y_meas);  // x3 = p V(x1) of 4.1.1
+      d = switched_ctrl.decide(e, ref);
+    } else if (pd) {
+      d = pd_ctrl.decide(y_meas, ref);
+    }
+    // actuate
+    if (c.controller != ControllerKind::None) {
+      const Status s = driver.command(tk, d.duties);
       if (s != Status::Ok) {
         r.status = s;
         r.fail_time = tk;
@@ -98,7 +125,7 @@ SimulationResult simulate(const SimulationConfig& c, const ProgressFn& progress)
     // record
     auto& col = tr.columns;
     col[c_t].push_back(tk);
-    if (has_ref) col[c_ref].push_back(c.reference->value_at(tk));
+    if (has_ref) col[c_ref].push_back(ref);
     col[c_y].push_back(x.y);
     col[c_v].push_back(x.v);
     col[c_pa].push_back(x.p_a);
@@ -106,13 +133,14 @@ SimulationResult simulate(const SimulationConfig& c, const ProgressFn& progress)
     col[c_z].push_back(x.z);
     col[c_ym].push_back(y_meas);
     if (has_p) col[c_pm].push_back(p_meas);
-    if (has_u) col[c_u].push_back(static_cast<double>(cursor.switched_at(tk)));
+    if (has_u) col[c_u].push_back(static_cast<double>(d.u));
     col[c_us].push_back(driver.commanded().supply);
     col[c_ue].push_back(driver.commanded().exhaust);
-    col[c_mode].push_back(mode);
+    col[c_mode].push_back(static_cast<double>(static_cast<int>(d.mode)));
+    if (switched) col[c_vh].push_back(v_hat);
     if (k == n_samples) break;
-    // actuate + integrate at the plant step; recorded commands faster than the sample period
-    // take effect at the plant step they fall on
+    // integrate at the plant step; recorded commands faster than the sample period take effect
+    // at the plant step they fall on
     Status s = Status::Ok;
     for (int j = 0; j < n_steps; ++j) {
       const double t = tk + static_cast<double>(j) * dt;

@@ -90,7 +90,7 @@ TEST(Metrics, PositionErrorAndCountsOnAHandMadeTrace) {
   r.input_switches = 3;
   r.valve_openings = 2;
   r.wall_time = 0.001;
-  const auto m = sim::compute_metrics(r);
+  const auto m = sim::compute_metrics({}, r);
   EXPECT_DOUBLE_EQ(m.number("mean_abs_position_error_m"), (0 + 1e-3 + 0.5e-3 + 0.5e-3) / 4);
   EXPECT_DOUBLE_EQ(m.number("max_abs_position_error_m"), 1e-3);
   EXPECT_EQ(m.number("samples"), 4);

@@ -17,7 +17,7 @@ namespace epclutch::control {
 
 struct PdPwmParams {
   double kp = 1000.0;            //!< proportional gain: full opening at 1 mm error [1/m]
-  double kd = 12.0;              //!< derivative gain [s/m]
+  double kd = 10.0;              //!< derivative gain [s/m]
   double derivative_tau = 5e-3;  //!< low-pass time constant of the derivative [s]
   double deadband = 0.2e-3;      //!< both valves closed while |ref - y| < deadband [m]
   double duty_start = 0.07;      //!< R_0 of the valves (3.19)/(3.20) [-]
@@ -41,7 +41,10 @@ class PdPwmController {
     ControlDecision d;
     d.mode = ControlMode::PdPwm;
     const double err = ref - y;
-    if (std::abs(err) < p_.deadband) return d;
+    if (std::abs(err) < p_.deadband) {
+      d.mode = ControlMode::Off;
+      return d;
+    }
     const double effort = p_.kp * err - p_.kd * rate_;
     const double duty = p_.duty_start + (p_.duty_full - p_.duty_start) * std::min(std::abs(effort), 1.0);
     if (effort > 0.0) d.duties.supply = duty;

@@ -21,6 +21,9 @@ struct Scenario {
   std::string valve_preset;            //!< valves.preset ("" = the 6.1.1 default delays)
   std::filesystem::path commands_file; //!< controller.commands, resolved
   std::filesystem::path reference_file;//!< reference.file, resolved (kind = csv)
+  std::string controller_kind = "none";//!< controller.kind as written
+  std::string controller_preset;       //!< controller.preset (switched controllers)
+  bool epsilon_auto = false;           //!< dual-mode epsilon computed by the analysis
 };
 
 //! Loads and validates a scenario. `overrides` are "KEY=VALUE" strings applied before

@@ -1,5 +1,5 @@
 #pragma once
-//! Metrics of a run (CONTRACT.md metrics.json), computed once, here.
+//! Metrics of a run (CONTRACT.md metrics.json), computed once, here, from the trace.
 
 #include <string>
 #include <utility>
@@ -20,8 +20,28 @@ struct Metrics {
   double number(const std::string& key) const;  //!< a double or long metric as double; throws if absent
 };
 
-//! Metrics of a simulate/replay run: duration, samples, position errors against the reference,
-//! input switches, valve openings, wall time and real-time factor.
-Metrics compute_metrics(const SimulationResult& r);
+//! Per reference step (every change of the reference; the initial hold is not a step).
+struct StepResponse {
+  double t_start = 0.0;      //!< time of the reference change [s]
+  double t_end = 0.0;        //!< end of the hold (next change or end of run) [s]
+  double ref = 0.0;          //!< set point [m]
+  double tolerance = 0.0;    //!< tolerance band: engage or other [m]
+  bool in_zone = false;      //!< set point inside the engagement zone
+  bool reached = false;      //!< |y - ref| fell within tolerance during the hold
+  double reach_time = 0.0;   //!< first time within tolerance, from t_start [s]
+  bool settled = false;      //!< within tolerance at the end of the hold
+  double settle_time = 0.0;  //!< from t_start until it stays within tolerance to the end [s]
+  double steady_error = 0.0; //!< mean |y - ref| over the last 100 ms of the hold [m]
+};
+
+//! The step responses of a trace with columns t_s, ref_m, y_m (true position).
+std::vector<StepResponse> step_responses(const MetricsSettings& s, const Trace& t);
+
+//! Metrics of a simulate/replay run: duration, samples; with a reference the position errors,
+//! reach and settle times, unsettled steps, steady-state error in the engagement zone and the
+//! share of engagement steps meeting 2.2.1 (reach within 0.1 s, steady-state error under the
+//! engagement tolerance); input switches, valve openings, controller switches (local/global
+//! changes, ignoring deadband samples); wall time and real-time factor.
+Metrics compute_metrics(const MetricsSettings& s, const SimulationResult& r);
 
 }  // namespace epclutch::sim

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "epclutch/control/pd_pwm.hpp"
+#include "epclutch/control/switched.hpp"
 #include "epclutch/plant/plant.hpp"
 #include "epclutch/plant/sensors.hpp"
 #include "epclutch/plant/valves.hpp"
@@ -26,7 +28,9 @@ struct CommandSchedule {
   double end() const noexcept { return times.empty() ? 0.0 : times.back() + period; }
 };
 
-enum class ControllerKind { None, OpenLoop };
+//! none: valves closed; open-loop: recorded commands; switched: local / global / dual-mode of
+//! Chapter 4 with full-state feedback; pd-pwm: the production baseline.
+enum class ControllerKind { None, OpenLoop, Switched, PdPwm };
 
 //! Settings of the metrics (CONTRACT.md [metrics]).
 struct MetricsSettings {
@@ -44,6 +48,9 @@ struct SimulationConfig {
   std::optional<ReferenceProfile> reference{};
   ControllerKind controller = ControllerKind::None;
   CommandSchedule commands{};
+  control::SwitchedControllerParams switched{};  //!< when controller == Switched
+  control::PdPwmParams pd_pwm{};                 //!< when controller == PdPwm
+  double velocity_filter_pole = 40.0;            //!< pole of the velocity filter of 4.1.1 [rad/s]
   MetricsSettings metrics{};
   double duration = 0.0;        //!< simulated time [s]
   std::uint64_t seed = 1;       //!< noise seed

@@ -10,10 +10,19 @@ add_executable(epclutch_tests
   plant/test_valves_sensors.cpp
   sim/test_simulation.cpp
   io/test_csv.cpp
-  io/test_scenario.cpp)
+  io/test_scenario.cpp
+  control/test_switched.cpp
+  control/test_analysis.cpp
+  control/test_pd_pwm.cpp
+  estimation/test_velocity_filter.cpp)
 target_link_libraries(epclutch_tests PRIVATE epclutch::epclutch epclutch_warnings GTest::gtest_main)
 target_compile_definitions(epclutch_tests PRIVATE EPCLUTCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(epclutch_tests DISCOVERY_TIMEOUT 60)
+
+# Allocation counting replaces the global operator new: a binary of its own.
+add_executable(epclutch_alloc_tests control/test_no_allocation.cpp)
+target_link_libraries(epclutch_alloc_tests PRIVATE epclutch::epclutch epclutch_warnings GTest::gtest_main)
+gtest_discover_tests(epclutch_alloc_tests DISCOVERY_TIMEOUT 60)
 
 if(EPCLUTCH_BUILD_APPS)
   add_executable(epclutch_acceptance acceptance/test_cli.cpp)

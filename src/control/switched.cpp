@@ -8,7 +8,7 @@ double global_lyapunov(const ControlModelParams& m, const LoadView& l, const Glo
   static constexpr double nodes[5] = {0.0, -0.5384693101056831, 0.5384693101056831, -0.9061798459386640, 0.9061798459386640};
   static constexpr double weights[5] = {0.5688888888888889, 0.4786286704993665, 0.4786286704993665, 0.2369268850561891,
                                         0.2369268850561891};
-  constexpr int panels = 8;
+  constexpr int panels = 32;
   const double h = (x.x1 - x1s) / panels;
   double load_integral = 0.0;
   for (int p = 0; p < panels; ++p) {

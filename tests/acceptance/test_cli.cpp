@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -223,10 +224,62 @@ TEST(Cli, NumericalTroubleExitsOneAndWritesNothing) {
 
 TEST(Cli, HelpOnEveryCommand) {
   const auto d = work_dir();
-  for (const char* c : {"", "simulate ", "replay ", "load-curve ", "presets "}) {
+  for (const char* c : {"", "simulate ", "replay ", "load-curve ", "presets ", "analyze "}) {
     const CliRun r = cli(std::string(c) + "--help", d);
     EXPECT_EQ(r.rc, 0) << c;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << c;
   }
   EXPECT_EQ(cli("frobnicate", d).rc, 2);
+}
+
+TEST(Cli, EveryScenarioRunsAndWritesItsMetrics) {
+  const auto d = work_dir();
+  int count = 0;
+  for (const auto& entry : fs::directory_iterator(kSrc + "/scenarios")) {
+    if (entry.path().extension() != ".toml") continue;
+    SCOPED_TRACE(entry.path().string());
+    const std::string text = slurp(entry.path());
+    // closed-loop scenarios shortened to one clutch sequence for CI
+    const std::string shorten = text.find("[reference]") != std::string::npos ? " --set reference.repeat=1" : "";
+    const fs::path out = d / entry.path().stem();
+    const CliRun r = cli("simulate " + entry.path().string() + " --out " + out.string() + " --quiet" + shorten, d);
+    ASSERT_EQ(r.rc, 0) << r.err;
+    const std::string m = slurp(out / "metrics.json");
+    EXPECT_NE(m.find("\"input_switches\""), std::string::npos);
+    if (!shorten.empty()) {
+      EXPECT_NE(m.find("\"mean_abs_position_error_m\""), std::string::npos);
+      EXPECT_NE(m.find("\"unsettled_steps\""), std::string::npos);
+    }
+    ++count;
+  }
+  EXPECT_GE(count, 16);
+}
+
+TEST(Cli, ClosedLoopRunIsReproducedFromItsResolvedScenario) {
+  const auto d = work_dir();
+  const std::string sc = kSrc + "/scenarios/thesis-ch4-dual-mode-pre-prototype-relaxed.toml";
+  ASSERT_EQ(cli("simulate " + sc + " --out " + (d / "a").string() + " --quiet --set reference.repeat=1", d).rc, 0);
+  ASSERT_EQ(cli("simulate " + (d / "a" / "scenario.toml").string() + " --out " + (d / "b").string() + " --quiet", d).rc, 0);
+  EXPECT_EQ(slurp(d / "a" / "trace.csv"), slurp(d / "b" / "trace.csv"));
+  const std::string m = slurp(d / "a" / "metrics.json");
+  EXPECT_NE(m.find("\"controller_switches\""), std::string::npos);
+  const auto t = epclutch::io::read_csv(d / "a" / "trace.csv");
+  const auto& mode = t.columns[static_cast<std::size_t>(t.require("mode"))];
+  EXPECT_NE(std::find(mode.begin(), mode.end(), 1.0), mode.end()) << "the relaxed epsilon lets the local law act";
+  EXPECT_NE(std::find(mode.begin(), mode.end(), 2.0), mode.end());
+}
+
+TEST(Cli, AnalyzeReportsTheThreeAnalysesForBothPresets) {
+  const auto d = work_dir();
+  for (const char* p : {"pre-prototype", "prototype"}) {
+    const CliRun r = cli(std::string("analyze --preset ") + p + " --json", d);
+    ASSERT_EQ(r.rc, 0) << r.err;
+    for (const char* k : {"\"attraction_level\"", "\"alpha_ratio_bound\"", "\"alpha_ratio\"", "\"ml_bound\"", "\"ml\""}) {
+      EXPECT_NE(r.out.find(k), std::string::npos) << p << " " << k;
+    }
+    const CliRun t = cli(std::string("analyze --preset ") + p, d);
+    EXPECT_EQ(t.rc, 0);
+    EXPECT_NE(t.out.find("attraction level epsilon"), std::string::npos);
+  }
+  EXPECT_EQ(cli("analyze --preset nonsense", d).rc, 2);
 }

@@ -71,7 +71,15 @@ TEST(Scenario, CrossChecks) {
   EXPECT_NE(e.message().find("larger than the sample period"), std::string::npos);
   EXPECT_EQ(scenario_error("[plant]\npreset = \"thesis-ch6\"\nload_knots_m = [0, 0.008, 0.0005]\n").key(), "plant.load_knots_m");
   EXPECT_EQ(scenario_error("[plant]\npreset = \"thesis-ch6\"\n").key(), "simulation.duration_s");
-  EXPECT_EQ(scenario_error(kBase + "[controller]\nkind = \"local\"\n").key(), "controller.kind");
+  auto fb = scenario_error(kBase + "[controller]\nkind = \"local\"\n[reference]\nkind = \"clutch-sequence\"\n");
+  EXPECT_EQ(fb.key(), "controller");
+  EXPECT_NE(fb.message().find("pressure = true"), std::string::npos);
+  EXPECT_NE(scenario_error(kBase + "[controller]\nkind = \"pd-pwm\"\n").message().find("[reference]"), std::string::npos);
+  EXPECT_EQ(scenario_error(kBase + "[controller]\nkind = \"local\"\nepsilon = 1e-3\n").key(), "controller.epsilon");
+  EXPECT_EQ(scenario_error(kBase + "[controller]\nkind = \"dual-mode\"\nepsilon = \"big\"\n").key(), "controller.epsilon");
+  EXPECT_EQ(scenario_error(kBase + "[controller]\nkind = \"global\"\npreset = \"proto\"\n").key(), "controller.preset");
+  EXPECT_EQ(scenario_error(kBase + "[controller]\nkind = \"pd-pwm\"\nkp = -1\n").key(), "controller.kp");
+  EXPECT_EQ(scenario_error(kBase + "[controller]\nkind = \"pd-pwm\"\nalpha2 = 1\n").key(), "controller.alpha2");
   EXPECT_EQ(scenario_error(kBase + "[controller]\nkind = \"open-loop\"\n").key(), "controller.kind");
   EXPECT_EQ(scenario_error(kBase + "[reference]\nkind = \"steps\"\nsteps = [[0, 0.01], [0.1, 0.03]]\nlength_s = 1\n").key(), "reference.steps");
   EXPECT_EQ(scenario_error(kBase + "[faults]\nsensor_stuck = true\n").key(), "faults.sensor_stuck");
@@ -95,6 +103,24 @@ TEST(Scenario, LoadBasisSwitchBringsItsDefaults) {
   EXPECT_EQ(s.config.plant.load.basis.exponential_params().k, 3500.0);
   EXPECT_EQ(s.config.plant.load.basis.exponential_params().l, 500.0);
   EXPECT_EQ(scenario_error(kBase, {"plant.load_exp_k_n=3500"}).key(), "plant.load_exp_k_n");
+}
+
+TEST(Scenario, SwitchedControllerFromPresetWithOverrides) {
+  const std::string text = kBase + "[sensors]\npressure = true\n[reference]\nkind = \"clutch-sequence\"\n"
+                                   "[controller]\nkind = \"dual-mode\"\npreset = \"prototype\"\nload_exp_k_n = 6500\nepsilon = 2e-4\n";
+  const auto s = io::parse_scenario(text, "s.toml");
+  EXPECT_EQ(s.config.controller, sim::ControllerKind::Switched);
+  EXPECT_EQ(s.config.switched.kind, control::SwitchedKind::DualMode);
+  EXPECT_EQ(s.config.switched.local.k, 10.0);                                  // Table 4.3 prototype
+  EXPECT_EQ(s.config.switched.model.load.basis.exponential_params().k, 6500.0);
+  EXPECT_EQ(s.config.switched.model.load.basis.exponential_params().l, 700.0);
+  EXPECT_EQ(s.config.switched.epsilon, 2e-4);
+  std::ostringstream out;
+  io::write_scenario(out, s);
+  const auto b = io::parse_scenario(out.str(), "resolved.toml");
+  EXPECT_EQ(b.config.switched.epsilon, 2e-4);
+  EXPECT_EQ(b.config.switched.local.beta1, s.config.switched.local.beta1);
+  EXPECT_EQ(b.config.switched.model.load.basis.exponential_params().k, 6500.0);
 }
 
 TEST(Scenario, ResolvedWriteBackReproducesEveryValue) {

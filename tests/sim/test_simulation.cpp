@@ -97,3 +97,61 @@ TEST(Metrics, PositionErrorAndCountsOnAHandMadeTrace) {
   EXPECT_EQ(m.number("input_switches"), 3);
   EXPECT_DOUBLE_EQ(m.number("realtime_factor"), 3.0);
 }
+
+namespace {
+// A trace with a reference step at 0.1 s from 0 to 5 mm (engagement zone) and one at 0.4 s to
+// 20 mm, sampled at 10 ms, with y made by hand.
+sim::SimulationResult hand_made() {
+  sim::SimulationResult r;
+  r.trace.names = {"t_s", "ref_m", "y_m", "mode"};
+  r.trace.columns.resize(4);
+  for (int k = 0; k < 70; ++k) {
+    const double t = k * 0.01;
+    const double ref = t < 0.1 - 1e-12 ? 0.0 : (t < 0.4 - 1e-12 ? 5e-3 : 20e-3);
+    double y = 0.0;
+    if (t >= 0.1 - 1e-12 && t < 0.4 - 1e-12) y = t < 0.15 - 1e-12 ? 2e-3 : (t < 0.2 - 1e-12 ? 4.9e-3 : (t < 0.25 - 1e-12 ? 5.5e-3 : 5.05e-3));
+    if (t >= 0.4 - 1e-12) y = t < 0.6 - 1e-12 ? 19e-3 : 19.7e-3;  // reaches at 0.6 s, stays
+    r.trace.columns[0].push_back(t);
+    r.trace.columns[1].push_back(ref);
+    r.trace.columns[2].push_back(y);
+    r.trace.columns[3].push_back(k < 20 ? 2.0 : (k < 30 ? 0.0 : (k < 40 ? 1.0 : 2.0)));
+  }
+  return r;
+}
+}  // namespace
+
+TEST(Metrics, StepResponsesOfAHandMadeTrace) {
+  const auto steps = sim::step_responses({}, hand_made().trace);
+  ASSERT_EQ(steps.size(), 2u);
+  // step 1 (5 mm, in zone, tolerance 0.2 mm): within band from 0.15 s, out at 0.20-0.24, back at 0.25
+  EXPECT_TRUE(steps[0].in_zone);
+  EXPECT_TRUE(steps[0].reached);
+  EXPECT_NEAR(steps[0].reach_time, 0.05, 1e-12);
+  EXPECT_TRUE(steps[0].settled);
+  EXPECT_NEAR(steps[0].settle_time, 0.15, 1e-12);
+  EXPECT_NEAR(steps[0].steady_error, 0.05e-3, 1e-12);  // last 100 ms at 5.05 mm
+  // step 2 (20 mm, tolerance 0.5 mm): reached at 0.6 s (0.2 s after the change), settled
+  EXPECT_FALSE(steps[1].in_zone);
+  EXPECT_NEAR(steps[1].reach_time, 0.2, 1e-12);
+  EXPECT_NEAR(steps[1].settle_time, 0.2, 1e-12);
+}
+
+TEST(Metrics, CountsAndShares) {
+  auto r = hand_made();
+  r.input_switches = 7;
+  r.valve_openings = 4;
+  const auto m = sim::compute_metrics({}, r);
+  EXPECT_EQ(m.number("steps"), 2);
+  EXPECT_EQ(m.number("unsettled_steps"), 0);
+  EXPECT_NEAR(m.number("reach_time_mean_s"), 0.125, 1e-12);
+  EXPECT_NEAR(m.number("reach_time_max_s"), 0.2, 1e-12);
+  EXPECT_NEAR(m.number("steady_state_error_mean_m"), 0.05e-3, 1e-12);
+  EXPECT_EQ(m.number("engagement_steps_meeting_requirement"), 1.0);
+  EXPECT_EQ(m.number("controller_switches"), 2);  // global -> (off) -> local -> global
+  // an unsettled step: keep the last 20 mm samples outside the band
+  auto u = hand_made();
+  u.trace.columns[2].back() = 18e-3;
+  const auto mu = sim::compute_metrics({}, u);
+  EXPECT_EQ(mu.number("unsettled_steps"), 1);
+  EXPECT_NEAR(mu.number("settle_time_mean_s"), 0.15, 1e-12);  // only the settled step is averaged
+}

@@ -85,9 +85,9 @@ inline double global_switching_function(const ControlModelParams& m, const LoadV
 inline int global_input(double s) noexcept { return s > 0.0 ? -1 : (s < 0.0 ? 1 : 0); }
 
 //! V_2 of (4.28): alpha2 int_0^{x1~} f(y + x1*, x3) dy + alpha2/2 x2^2 + lambda2/2 (x3 - x3*)^2 with
-//! f(x1, x3) = (f_l(x1) - A x3 / V(x1) + A P_0) / M (4.23) for any load; the integral by 8-panel
-//! 5-point Gauss-Legendre quadrature of the load part (exact for the exponential load to 1e-12
-//! relative over the stroke) and the closed form x3 ln(V(x1)/V(x1*)) of the pressure part.
+//! f(x1, x3) = (f_l(x1) - A x3 / V(x1) + A P_0) / M (4.23) for any load; the integral by 32-panel
+//! 5-point Gauss-Legendre quadrature of the load part and the closed form x3 ln(V(x1)/V(x1*)) of
+//! the pressure part. For the analysis and tests, not the real-time path.
 double global_lyapunov(const ControlModelParams& m, const LoadView& l, const GlobalGains& g, const ControlState& x,
                        double x1s) noexcept;
 

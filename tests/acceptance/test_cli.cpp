@@ -66,7 +66,7 @@ TEST(Cli, PresetsListsEveryPresetWithItsSource) {
   const CliRun r = cli("presets", d);
   ASSERT_EQ(r.rc, 0) << r.err;
   for (const char* name : {"thesis-ch4", "Table 4.2", "thesis-ch5", "Table 5.1", "thesis-ch6", "Table 6.1", "thesis-appendix-a",
-                           "pre-prototype", "prototype", "ideal"}) {
+                           "pre-prototype", "prototype", "ideal", "Table 4.3", "controller presets"}) {
     EXPECT_NE(r.out.find(name), std::string::npos) << name;
   }
 }

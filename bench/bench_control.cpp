@@ -1,0 +1,61 @@
+// Controller benchmarks (issue: switched controllers).
+//  - BM_Decision/<kind>: one decision of the local, global and dual-mode controllers (dual-mode:
+//    backstepping coordinates, V1, the epsilon test and the switching surface s), and the PD-PWM.
+//  - BM_FullStateFeedback150s: the 150 s clutch-sequence run (60 sequences) with full-state
+//    feedback, dual-mode controller with the relaxed epsilon, pre-prototype plant and valves;
+//    counter realtime_factor (simulation loop, one core).
+
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+
+#include "epclutch/control/pd_pwm.hpp"
+#include "epclutch/control/presets.hpp"
+#include "epclutch/io/scenario.hpp"
+#include "epclutch/sim/simulation.hpp"
+
+using namespace epclutch;
+
+namespace {
+
+void BM_Decision(benchmark::State& state) {
+  auto p = *control::controller_preset("pre-prototype");
+  p.kind = static_cast<control::SwitchedKind>(state.range(0));
+  p.epsilon = 10.0;
+  p.deadband = 0.0;  // measure the whole decision every time
+  const control::SwitchedController c(p);
+  StateEstimate e;
+  int i = 0;
+  for (auto _ : state) {
+    e.y = 5e-3 + 1e-3 * ((i & 255) - 128) / 128.0;  // varying states, both modes
+    e.v = 1e-3 * ((i & 63) - 32);
+    e.x3 = 75.0 + ((i & 127) - 64) * 0.05;
+    benchmark::DoNotOptimize(c.decide(e, 5e-3));
+    ++i;
+  }
+}
+BENCHMARK(BM_Decision)->Arg(static_cast<int>(control::SwitchedKind::Local))->Arg(static_cast<int>(control::SwitchedKind::Global))
+    ->Arg(static_cast<int>(control::SwitchedKind::DualMode))->ArgName("kind(0=local,1=global,2=dual)");
+
+void BM_PdPwmDecision(benchmark::State& state) {
+  control::PdPwmController c({});
+  int i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(c.decide(5e-3 + 1e-3 * ((i & 255) - 128) / 128.0, 5e-3));
+    ++i;
+  }
+}
+BENCHMARK(BM_PdPwmDecision);
+
+void BM_FullStateFeedback150s(benchmark::State& state) {
+  auto s = io::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch4-dual-mode-pre-prototype-relaxed.toml",
+                             {"reference.repeat=60"});
+  for (auto _ : state) {
+    const auto r = sim::simulate(s.config);
+    benchmark::DoNotOptimize(r.trace.rows());
+    state.counters["realtime_factor"] = s.config.duration / r.wall_time;
+  }
+}
+BENCHMARK(BM_FullStateFeedback150s)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+}  // namespace

@@ -45,21 +45,9 @@ struct LoadView {
   }
   static LoadView of(const ControlModelParams& m) noexcept { return {&m.load.basis, m.load.theta.data(), m.viscous}; }
   //! f_l(y) [N].
-  double force(double y) const noexcept {
-    double phi[physics::kMaxBasisFunctions];
-    basis->evaluate(y, phi);
-    double f = 0.0;
-    for (int i = 0; i < basis->size(); ++i) f += phi[i] * theta[i];
-    return f;
-  }
+  double force(double y) const noexcept { return physics::load_force(*basis, y, theta); }
   //! f_l'(y) [N/m].
-  double slope(double y) const noexcept {
-    double d[physics::kMaxBasisFunctions];
-    basis->evaluate_slope(y, d);
-    double f = 0.0;
-    for (int i = 0; i < basis->size(); ++i) f += d[i] * theta[i];
-    return f;
-  }
+  double slope(double y) const noexcept { return physics::load_slope(*basis, y, theta); }
 };
 
 //! x_3* of the steady-state relation (4.5): x_3* = V(x_1*) / A (f_l(x_1*) + A P_0) [J].

@@ -122,6 +122,26 @@ class LoadBasis {
   ExponentialLoadParams exp_{};
 };
 
+//! f_l(y) = phi(y)^T theta (3.24)/(A.14) for weights th of any scalar type [N].
+template <class T, class W>
+T load_force(const LoadBasis& b, const T& y, const W* th) {
+  std::array<T, kMaxBasisFunctions> phi{};
+  b.evaluate(y, phi.data());
+  T f = T(0.0);
+  for (int i = 0; i < b.size(); ++i) f += phi[static_cast<std::size_t>(i)] * th[i];
+  return f;
+}
+
+//! f_l'(y) = phi'(y)^T theta [N/m].
+template <class T, class W>
+T load_slope(const LoadBasis& b, const T& y, const W* th) {
+  std::array<T, kMaxBasisFunctions> dphi{};
+  b.evaluate_slope(y, dphi.data());
+  T f = T(0.0);
+  for (int i = 0; i < b.size(); ++i) f += dphi[static_cast<std::size_t>(i)] * th[i];
+  return f;
+}
+
 //! A clutch load f_l(y) = phi(y)^T theta (3.24) with its weights.
 struct LoadModel {
   LoadBasis basis = LoadBasis::thesis_ch3();
@@ -130,25 +150,17 @@ struct LoadModel {
   //! f_l(y) [N] with weights th (any scalar type, for adaptation and identification).
   template <class T, class W>
   T force_with(const T& y, const W* th) const {
-    std::array<T, kMaxBasisFunctions> phi{};
-    basis.evaluate(y, phi.data());
-    T f = T(0.0);
-    for (int i = 0; i < basis.size(); ++i) f += phi[static_cast<std::size_t>(i)] * th[i];
-    return f;
+    return load_force(basis, y, th);
   }
   //! f_l(y) [N], (3.24)/(A.14)/(4.2).
   template <class T>
   T force(const T& y) const {
-    return force_with(y, theta.data());
+    return load_force(basis, y, theta.data());
   }
   //! f_l'(y) [N/m].
   template <class T>
   T force_slope(const T& y) const {
-    std::array<T, kMaxBasisFunctions> dphi{};
-    basis.evaluate_slope(y, dphi.data());
-    T f = T(0.0);
-    for (int i = 0; i < basis.size(); ++i) f += dphi[static_cast<std::size_t>(i)] * theta[static_cast<std::size_t>(i)];
-    return f;
+    return load_slope(basis, y, theta.data());
   }
 };
 

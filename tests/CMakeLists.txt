@@ -22,6 +22,8 @@ gtest_discover_tests(epclutch_tests DISCOVERY_TIMEOUT 60)
 # Allocation counting replaces the global operator new: a binary of its own.
 add_executable(epclutch_alloc_tests control/test_no_allocation.cpp)
 target_link_libraries(epclutch_alloc_tests PRIVATE epclutch::epclutch epclutch_warnings GTest::gtest_main)
+# the replaced operator new/delete pair is malloc/free; GCC cannot see that through inlining
+target_compile_options(epclutch_alloc_tests PRIVATE -Wno-mismatched-new-delete)
 gtest_discover_tests(epclutch_alloc_tests DISCOVERY_TIMEOUT 60)
 
 if(EPCLUTCH_BUILD_APPS)

@@ -41,11 +41,13 @@ add_library(epclutch
   src/control/switched.cpp
   src/control/presets.cpp
   src/control/analysis.cpp
+  src/estimation/observer.cpp
   src/plant/presets.cpp
   src/plant/plant.cpp
   src/sim/reference.cpp
   src/sim/simulation.cpp
   src/sim/metrics.cpp
+  src/sim/observe.cpp
   src/io/errors.cpp
   src/io/csv.cpp
   src/io/scenario.cpp

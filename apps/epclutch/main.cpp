@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
       epclutch::cli::register_load_curve(app),
       epclutch::cli::register_presets(app),
       epclutch::cli::register_analyze(app),
+      epclutch::cli::register_observe(app),
   };
   try {
     app.parse(argc, argv);

@@ -171,6 +171,43 @@ sim::CommandSchedule commands_from_csv(const CsvTable& t) {
 
 sim::CommandSchedule read_commands(const std::filesystem::path& path) { return commands_from_csv(read_csv(path)); }
 
+sim::Log log_from_csv(const CsvTable& t) {
+  sim::Log log;
+  log.period = check_time_column(t, "t_s", true);
+  if (t.rows() < 2) throw InputError(t.file, t.lines.front(), 0, "t_s", "a log needs at least two rows");
+  auto col = [&](const char* name) -> const std::vector<double>* {
+    const int i = t.index(name);
+    return i < 0 ? nullptr : &t.columns[static_cast<std::size_t>(i)];
+  };
+  log.t = t.columns[static_cast<std::size_t>(t.require("t_s"))];
+  const auto* y = col("y_meas_m") != nullptr ? col("y_meas_m") : col("y_m");
+  if (y == nullptr) throw InputError(t.file, 1, 0, "y_m", "required column is missing (y_m, or y_meas_m of a simulate trace)");
+  log.y = *y;
+  const auto* us = col("u_supply");
+  const auto* ue = col("u_exhaust");
+  const auto* u = col("u");
+  if (us != nullptr && ue != nullptr) {
+    for (std::size_t i = 0; i < us->size(); ++i) {
+      if ((*us)[i] < 0.0 || (*us)[i] > 1.0) throw InputError(t.file, t.lines[i], 0, "u_supply", "duty must be in [0, 1]");
+      if ((*ue)[i] < 0.0 || (*ue)[i] > 1.0) throw InputError(t.file, t.lines[i], 0, "u_exhaust", "duty must be in [0, 1]");
+      log.u.push_back({(*us)[i], (*ue)[i]});
+    }
+  } else if (u != nullptr) {
+    for (std::size_t i = 0; i < u->size(); ++i) {
+      if ((*u)[i] != -1.0 && (*u)[i] != 0.0 && (*u)[i] != 1.0) throw InputError(t.file, t.lines[i], 0, "u", "must be -1, 0 or 1");
+      log.u.push_back(ValveCommand::from_switched(static_cast<int>((*u)[i])));
+    }
+  } else {
+    throw InputError(t.file, 1, 0, us == nullptr ? "u_supply" : "u_exhaust", "required column is missing (u_supply,u_exhaust or u)");
+  }
+  if (const auto* p = col("p_a_pa")) log.p_a = *p;
+  if (const auto* v = col("v_m_s")) log.v = *v;
+  if (const auto* r = col("ref_m")) log.ref = *r;
+  return log;
+}
+
+sim::Log read_log(const std::filesystem::path& path) { return log_from_csv(read_csv(path)); }
+
 sim::ReferenceProfile read_reference_csv(const std::filesystem::path& path, double length, int repeat) {
   const CsvTable t = read_csv(path);
   check_time_column(t, "t_s", false);

@@ -1,6 +1,8 @@
 #include "epclutch/io/scenario.hpp"
 
 #include <cmath>
+#include <algorithm>
+#include <array>
 #include <fstream>
 #include <limits>
 #include <set>
@@ -431,9 +433,87 @@ void read_controller(Reader r, Scenario& s) {
   r.finish();
 }
 
-void read_observer(Reader r, Scenario&) {
-  if (auto kind = r.string("kind", {"none", "reduced-order", "adaptive-reduced-order", "full-order", "gradient"})) {
-    if (*kind != "none") r.fail("kind", "observer \"" + *kind + "\" is not available in this version (only \"none\")");
+estimation::ObserverKind observer_kind_of(const std::string& k) {
+  if (k == "reduced-order") return estimation::ObserverKind::ReducedOrder;
+  if (k == "adaptive-reduced-order") return estimation::ObserverKind::AdaptiveReducedOrder;
+  if (k == "gradient") return estimation::ObserverKind::Gradient;
+  return estimation::ObserverKind::FullOrder;
+}
+
+//! The keys of an [observer] table other than kind; `model` is the default observer-design model.
+estimation::ObserverParams read_observer_keys(Reader& r, const std::string& kind, plant::PlantParams model,
+                                              const plant::ValveSetParams& valves, double sample_period,
+                                              std::string& model_name) {
+  estimation::ObserverParams p;
+  p.kind = observer_kind_of(kind);
+  if (auto name = r.string("model", {"thesis-ch4", "thesis-ch5", "thesis-ch6", "thesis-appendix-a"})) {
+    model_name = *name;
+    model = *plant::plant_preset(*name);
+  }
+  p.model = model;
+  p.model.friction.deflection_damping = 0.0;  // the observer-design model (5.1) has no D_z
+  p.valves = valves;
+  p.sample_period = sample_period;
+  const auto n = static_cast<std::size_t>(model.load.basis.size());
+  p.theta0 = model.load.theta;
+  p.d0 = model.friction.viscous;
+  p.f0 = model.friction.coulomb;
+  if (auto th = r.numbers("theta0", n, n)) {
+    p.theta0 = {};
+    std::copy(th->begin(), th->end(), p.theta0.begin());
+  }
+  r.number_into("d0", p.d0, kNonNegative);
+  r.number_into("f0", p.f0, kPositive);
+  auto& g = p.gains;
+  r.number_into("l_y", g.l_y, kNonNegative);
+  r.number_into("l_v", g.l_v, kNonNegative);
+  r.number_into("l_m", g.l_m, kNonNegative);
+  r.number_into("gamma", g.gamma, kNonNegative);
+  r.number_into("gamma_boost", g.gamma_boost, kPositive);
+  if (auto z = r.numbers("boost_zone_m", 2, 2, kNonNegative)) {
+    if (!((*z)[1] >= (*z)[0])) r.fail("boost_zone_m", "must be [low, high] with low <= high");
+    g.boost_low = (*z)[0];
+    g.boost_high = (*z)[1];
+  }
+  r.number_into("gamma_d", g.gamma_d, kNonNegative);
+  r.number_into("freeze_threshold_m", g.freeze_threshold, Range{0.0, 0.01});
+  r.number_into("freeze_window_s", g.freeze_window, Range{0.0, 0.25, true, false});
+  r.number_into("t_d_s", g.t_d, Range{0.0, 1.0, true, false});
+  r.number_into("lambda_theta", g.lambda_theta, kNonNegative);
+  r.number_into("lambda_d", g.lambda_d, kNonNegative);
+  r.number_into("lambda_f", g.lambda_f, kNonNegative);
+  r.number_into("step_s", p.step, Range{0.0, 1e-3, true, false});
+  r.number_into("supply_delay_s", p.valves.supply_delay, Range{0.0, 0.1});
+  r.number_into("exhaust_delay_s", p.valves.exhaust_delay, Range{0.0, 0.1});
+  r.number_into("reject_margin_m", p.y_reject, kPositive);
+  auto bounds = [&](const char* key, double& lo, double& hi) {
+    if (auto b = r.numbers(key, 2, 2)) {
+      if (!((*b)[1] > (*b)[0])) r.fail(key, "must be [low, high] with low < high");
+      lo = (*b)[0];
+      hi = (*b)[1];
+    }
+  };
+  bounds("theta_bounds", p.bounds.theta_min, p.bounds.theta_max);
+  bounds("d_bounds", p.bounds.d_min, p.bounds.d_max);
+  bounds("f_bounds", p.bounds.f_min, p.bounds.f_max);
+  const double ratio = sample_period / p.step;
+  if (p.step > sample_period * (1 + 1e-12) || std::abs(ratio - std::round(ratio)) > 1e-6 * ratio) {
+    r.fail("step_s", "must divide the sample period " + show(sample_period) + " s");
+  }
+  if (std::lround(p.gains.freeze_window / sample_period) >= estimation::Observer::kWindow) {
+    r.fail("freeze_window_s", "spans more than " + std::to_string(estimation::Observer::kWindow - 1) + " samples");
+  }
+  return p;
+}
+
+#define EPCLUTCH_OBSERVER_KINDS {"none", "reduced-order", "adaptive-reduced-order", "full-order", "gradient"}
+constexpr std::array<std::string_view, 5> kObserverKinds = EPCLUTCH_OBSERVER_KINDS;
+
+void read_observer(Reader r, Scenario& s) {
+  const auto kind = r.string("kind", EPCLUTCH_OBSERVER_KINDS).value_or("none");
+  s.observer_kind = kind;
+  if (kind != "none") {
+    s.config.observer = read_observer_keys(r, kind, s.config.plant, s.config.valves, s.config.sensors.sample_period, s.observer_model);
   }
   r.finish();
 }
@@ -564,6 +644,43 @@ Scenario parse_document(toml::table doc, Context ctx, const std::vector<std::str
 }
 
 }  // namespace
+
+const char* observer_kind_name(estimation::ObserverKind k) {
+  switch (k) {
+    case estimation::ObserverKind::ReducedOrder: return "reduced-order";
+    case estimation::ObserverKind::AdaptiveReducedOrder: return "adaptive-reduced-order";
+    case estimation::ObserverKind::FullOrder: return "full-order";
+    case estimation::ObserverKind::Gradient: return "gradient";
+  }
+  return "full-order";
+}
+
+estimation::ObserverParams observer_settings(const std::string& kind, const std::vector<std::string>& overrides,
+                                             double sample_period, std::string* resolved) {
+  if (kind == "none" || std::find(kObserverKinds.begin(), kObserverKinds.end(), kind) == kObserverKinds.end()) {
+    throw InputError("--observer", 0, 0, kind, "unknown observer (reduced-order, adaptive-reduced-order, full-order, gradient)");
+  }
+  Context ctx;
+  ctx.file = "--set";
+  toml::table doc;
+  doc.insert_or_assign("observer", toml::table{});
+  for (const auto& o : overrides) {
+    if (o.rfind("observer.", 0) != 0) throw InputError("--set", 0, 0, o.substr(0, o.find('=')), "observe takes only observer.KEY=VALUE");
+    apply_override(doc, o, ctx);
+  }
+  Reader root(doc, "", ctx);
+  auto r = *root.table("observer");
+  if (r.has("kind")) r.fail("kind", "give the kind with --observer");
+  std::string model_name = "thesis-ch5";
+  const auto p = read_observer_keys(r, kind, *plant::plant_preset("thesis-ch5"), plant::ValveSetParams{}, sample_period, model_name);
+  r.finish();
+  if (resolved) {
+    std::ostringstream out;
+    write_observer_table(out, p, model_name);
+    *resolved = out.str();
+  }
+  return p;
+}
 
 Scenario parse_scenario(const std::string& text, const std::string& file, const std::vector<std::string>& overrides,
                         std::optional<std::uint64_t> seed) {

@@ -49,6 +49,41 @@ const char* integrator_name(plant::Integrator k) {
 
 }  // namespace
 
+void write_observer_table(std::ostream& o, const estimation::ObserverParams& p, const std::string& model_name) {
+  auto kv = [&o](const char* k, const std::string& v) { o << k << " = " << v << "\n"; };
+  auto kd = [&](const char* k, double v) { kv(k, num(v)); };
+  const auto& g = p.gains;
+  o << "[observer]\n";
+  kv("kind", quoted(observer_kind_name(p.kind)));
+  if (!model_name.empty()) kv("model", quoted(model_name));
+  kv("theta0", array(p.theta0.data(), static_cast<std::size_t>(p.model.load.basis.size())));
+  kd("d0", p.d0);
+  kd("f0", p.f0);
+  kd("l_y", g.l_y);
+  kd("l_v", g.l_v);
+  kd("l_m", g.l_m);
+  kd("gamma", g.gamma);
+  kd("gamma_boost", g.gamma_boost);
+  const double zone[2] = {g.boost_low, g.boost_high};
+  kv("boost_zone_m", array(zone, 2));
+  kd("gamma_d", g.gamma_d);
+  kd("freeze_threshold_m", g.freeze_threshold);
+  kd("freeze_window_s", g.freeze_window);
+  kd("t_d_s", g.t_d);
+  kd("lambda_theta", g.lambda_theta);
+  kd("lambda_d", g.lambda_d);
+  kd("lambda_f", g.lambda_f);
+  kd("step_s", p.step);
+  kd("supply_delay_s", p.valves.supply_delay);
+  kd("exhaust_delay_s", p.valves.exhaust_delay);
+  kd("reject_margin_m", p.y_reject);
+  const double tb[2] = {p.bounds.theta_min, p.bounds.theta_max}, db[2] = {p.bounds.d_min, p.bounds.d_max},
+               fb[2] = {p.bounds.f_min, p.bounds.f_max};
+  kv("theta_bounds", array(tb, 2));
+  kv("d_bounds", array(db, 2));
+  kv("f_bounds", array(fb, 2));
+}
+
 void write_scenario(std::ostream& o, const Scenario& s, const std::string& commands_name, const std::string& reference_name) {
   const auto& c = s.config;
   const auto& p = c.plant;
@@ -117,8 +152,12 @@ void write_scenario(std::ostream& o, const Scenario& s, const std::string& comma
   kd("pressure_noise_std_pa", c.sensors.pressure_noise_std);
   kd("velocity_filter_pole_rad_s", c.velocity_filter_pole);
 
-  o << "\n[observer]\n";
-  kv("kind", quoted("none"));
+  o << "\n";
+  if (c.observer) {
+    write_observer_table(o, *c.observer, s.observer_model);
+  } else {
+    o << "[observer]\nkind = \"none\"\n";
+  }
 
   o << "\n[controller]\n";
   kv("kind", quoted(s.controller_kind));

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "epclutch/sim/observe.hpp"
 #include "epclutch/sim/reference.hpp"
 #include "epclutch/sim/simulation.hpp"
 
@@ -36,6 +37,13 @@ double check_time_column(const CsvTable& t, const std::string& name, bool regula
 //! COMMANDS.csv: t_s,u_supply,u_exhaust (duties in [0, 1]) or t_s,u (u in {-1, 0, 1}), fixed period.
 sim::CommandSchedule read_commands(const std::filesystem::path& path);
 sim::CommandSchedule commands_from_csv(const CsvTable& t);
+
+//! LOG.csv (observe, identify): t_s at a fixed period; the measured position y_meas_m (a simulate
+//! trace) or y_m; the duties u_supply,u_exhaust or u; optional p_a_pa, v_m_s, ref_m for
+//! validation. Values are checked (duties in [0, 1], u in {-1, 0, 1}); a position may be NaN-free
+//! but outside the stroke (the observer rejects it).
+sim::Log read_log(const std::filesystem::path& path);
+sim::Log log_from_csv(const CsvTable& t);
 
 //! REFERENCE.csv: t_s,ref_m, each set point held until the next row. `length` <= 0 takes the
 //! last time plus the last interval as the cycle length.

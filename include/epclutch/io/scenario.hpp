@@ -24,6 +24,8 @@ struct Scenario {
   std::string controller_kind = "none";//!< controller.kind as written
   std::string controller_preset;       //!< controller.preset (switched controllers)
   bool epsilon_auto = false;           //!< dual-mode epsilon computed by the analysis
+  std::string observer_kind = "none";  //!< observer.kind as written
+  std::string observer_model;          //!< observer.model: the plant preset of its model ("" = the plant's)
 };
 
 //! Loads and validates a scenario. `overrides` are "KEY=VALUE" strings applied before
@@ -41,6 +43,18 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
 //! then the overrides. InputError naming --plant for an unknown preset.
 Scenario scenario_from_plant_preset(const std::string& preset, const std::vector<std::string>& overrides = {},
                                     std::optional<std::uint64_t> seed = std::nullopt);
+
+//! The kind name of an observer as in files: reduced-order, adaptive-reduced-order, full-order, gradient.
+const char* observer_kind_name(estimation::ObserverKind k);
+
+//! Observer settings for `epclutch observe`: an [observer] table of the given kind with the
+//! "observer.KEY=VALUE" overrides, over the model of `observer.model` (default thesis-ch5), for a
+//! log of the given sample period. `resolved` receives the fully resolved [observer] table.
+estimation::ObserverParams observer_settings(const std::string& kind, const std::vector<std::string>& overrides,
+                                             double sample_period, std::string* resolved = nullptr);
+
+//! Writes one fully resolved [observer] table.
+void write_observer_table(std::ostream& out, const estimation::ObserverParams& p, const std::string& model_name);
 
 //! Writes the fully resolved scenario: every table, every key, defaults included. Files it
 //! refers to are named by `commands_name` / `reference_name` (copied beside it by the caller).

@@ -11,6 +11,7 @@
 
 #include "epclutch/control/pd_pwm.hpp"
 #include "epclutch/control/switched.hpp"
+#include "epclutch/estimation/observer.hpp"
 #include "epclutch/plant/plant.hpp"
 #include "epclutch/plant/sensors.hpp"
 #include "epclutch/plant/valves.hpp"
@@ -51,6 +52,7 @@ struct SimulationConfig {
   control::SwitchedControllerParams switched{};  //!< when controller == Switched
   control::PdPwmParams pd_pwm{};                 //!< when controller == PdPwm
   double velocity_filter_pole = 40.0;            //!< pole of the velocity filter of 4.1.1 [rad/s]
+  std::optional<estimation::ObserverParams> observer{};  //!< [observer], when kind != none
   MetricsSettings metrics{};
   double duration = 0.0;        //!< simulated time [s]
   std::uint64_t seed = 1;       //!< noise seed

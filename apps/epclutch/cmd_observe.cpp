@@ -1,0 +1,80 @@
+// epclutch observe LOG.csv --observer KIND [--set observer.KEY=VALUE]... [--window T0,T1] --out DIR
+// Runs an observer of Chapter 5 over a log; writes trace.csv (estimates), metrics.json and the
+// fully resolved observer settings observer.toml.
+
+#include <fmt/core.h>
+#include <unistd.h>
+
+#include <charconv>
+#include <fstream>
+#include <memory>
+
+#include "commands.hpp"
+#include "epclutch/io/csv.hpp"
+#include "epclutch/io/errors.hpp"
+#include "epclutch/io/output.hpp"
+#include "epclutch/io/scenario.hpp"
+#include "epclutch/sim/observe.hpp"
+
+namespace epclutch::cli {
+
+std::function<int()> register_observe(CLI::App& app) {
+  struct Args {
+    std::string log, kind, window;
+    std::vector<std::string> sets;
+    std::filesystem::path out;
+    bool force = false, quiet = false;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* c = app.add_subcommand("observe", "Run an observer of Chapter 5 over a log (LOG.csv or a simulate trace.csv)");
+  c->add_option("log", a->log, "LOG.csv: t_s, y_m (or y_meas_m), u_supply,u_exhaust (or u); p_a_pa, v_m_s validate")->required();
+  c->add_option("--observer", a->kind, "reduced-order, adaptive-reduced-order, full-order or gradient")->required();
+  c->add_option("--set", a->sets, "observer.KEY=VALUE (e.g. observer.theta0=[10,10], observer.d0=50)");
+  c->add_option("--window", a->window, "T0,T1: the interval of the error metrics (Table 5.3 uses 140,150)");
+  c->add_option("--out", a->out, "Output folder")->required();
+  c->add_flag("--force", a->force, "Replace an existing output folder");
+  c->add_flag("--quiet", a->quiet, "No summary");
+  return [a, c]() -> int {
+    if (!c->parsed()) return -1;
+    double t0 = -1e300, t1 = 1e300;
+    if (!a->window.empty()) {
+      const auto comma = a->window.find(',');
+      auto parse = [&](std::string_view s, double& v) {
+        const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+        return !s.empty() && r.ec == std::errc() && r.ptr == s.data() + s.size() && std::isfinite(v);
+      };
+      if (comma == std::string::npos || !parse(std::string_view(a->window).substr(0, comma), t0) ||
+          !parse(std::string_view(a->window).substr(comma + 1), t1) || !(t1 > t0)) {
+        throw io::InputError("--window", 0, 0, a->window, "expected T0,T1 with T0 < T1");
+      }
+    }
+    const sim::Log log = io::read_log(a->log);
+    std::string resolved;
+    const auto p = io::observer_settings(a->kind, a->sets, log.period, &resolved);
+    io::OutputDir out(a->out, a->force);
+    const auto r = sim::observe(p, log);
+    if (r.status != Status::Ok) {
+      throw io::SimulationFailure(fmt::format("{}: the observer's estimates became non-finite at t = {:.6g} s ({}); nothing was written",
+                                              a->log, r.fail_time, status_name(r.status)));
+    }
+    io::write_trace_csv(out.path() / "trace.csv", r.trace);
+    const auto m = sim::observe_metrics(r, t0, t1);
+    io::write_metrics_json(out.path() / "metrics.json", m);
+    {
+      std::ofstream f(out.path() / "observer.toml", std::ios::binary);
+      f << "# Fully resolved observer settings of this run (epclutch observe ... --observer " << a->kind << ")\n" << resolved;
+    }
+    out.commit();
+    if (!a->quiet) {
+      fmt::print("observe: {} samples, {} observer", r.trace.rows(), a->kind);
+      if (m.find("mean_abs_pressure_error_pa")) {
+        fmt::print(", pressure error mean {:.2f} kPa / max {:.2f} kPa", 1e-3 * m.number("mean_abs_pressure_error_pa"),
+                   1e-3 * m.number("max_abs_pressure_error_pa"));
+      }
+      fmt::print(", real-time factor {:.0f} -> {}\n", m.number("realtime_factor"), a->out.string());
+    }
+    return 0;
+  };
+}
+
+}  // namespace epclutch::cli

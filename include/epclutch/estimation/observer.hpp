@@ -1,0 +1,128 @@
+#pragma once
+//! The adaptive nonlinear observers of Chapter 5 on the observer-design model (5.5):
+//! reduced-order (5.6) with injection gains l_v, l_m; adaptation of the load weights theta
+//! (5.14) and the viscous friction D (5.17, corrected); the full-order observer (5.23) with the
+//! position filter l_y; the gradient-method alternative (5.19)-(5.22).
+//!
+//! Timing (6.1.1): measurements every sample period (1 ms) held; the observer is integrated by
+//! explicit Euler at its own step (0.1 ms). The ydot-injections are implemented without
+//! differentiating y (Remark 5.2.1): each Euler step adds l (y_k - y_{k-1}) where the discrete
+//! forms of 6.1.1 do, i.e. the measurement increment enters at the step a new sample arrives;
+//! the z-update is the discrete one of Remark 5.2.1. The commanded valve input passes through the
+//! observer's own copy of the valve delays (6.1). Allocation-free and exception-free after
+//! construction.
+
+#include <array>
+#include <cstdint>
+
+#include "epclutch/plant/model.hpp"
+#include "epclutch/plant/valves.hpp"
+#include "epclutch/signals.hpp"
+
+namespace epclutch::estimation {
+
+enum class ObserverKind {
+  ReducedOrder,          //!< (5.6), fixed theta and D
+  AdaptiveReducedOrder,  //!< (5.6) with (5.14) and (5.17)
+  FullOrder,             //!< (5.23) with (5.14) and (5.17)
+  Gradient,              //!< (5.6) with theta, D, F from the gradient method (5.19)-(5.22)
+};
+
+//! Gains (Table 5.2 by default) and the adaptation switches of 5.3.3 / 6.1.1.
+struct ObserverGains {
+  double l_y = 10.0;            //!< position filter gain of (5.23a) [1/s]
+  double l_v = 2000.0;          //!< velocity injection [N s/m]
+  double l_m = 1e-5;            //!< mass injection [kg m^2 / m] (enters as l_m / V_A)
+  double gamma = 0.1;           //!< Gamma = gamma I of (5.14)
+  double gamma_boost = 30.0;    //!< Gamma is this many times larger for boost_low <= y <= boost_high (6.1.1)
+  double boost_low = 3e-3;      //!< [m]
+  double boost_high = 6e-3;     //!< [m]
+  double gamma_d = 1e6;         //!< gamma_D of (5.17)
+  //! Adaptation is frozen while the measured position moved less than this over the last
+  //! `freeze_window` (5.3.3; THESIS-NOTES.md: 3 sqrt(2) noise std, about 0.42 mm) [m].
+  double freeze_threshold = 3.0 * 1.41421356237 * 0.0986e-3;
+  double freeze_window = 10e-3;  //!< [s], a multiple of the sample period
+  // gradient method (5.19)-(5.22); the thesis gives no values (docs/model.md)
+  double t_d = 20e-3;           //!< filter time constant of 1/(1 + t_d s)^2 [s]
+  double lambda_theta = 2e-3;   //!< lambda_1 of (5.20)
+  double lambda_d = 2e5;        //!< lambda_2 of (5.21)
+  double lambda_f = 20.0;       //!< lambda_3 of (5.22)
+};
+
+//! Bounds the adaptation keeps its estimates in (parameter projection).
+struct AdaptationBounds {
+  double theta_min = 0.0, theta_max = 1e3;  //!< each theta_hat_i [-]
+  double d_min = 0.0, d_max = 1e5;          //!< D_hat [N s/m]
+  double f_min = 1.0, f_max = 1e4;          //!< F_hat (gradient method) [N]
+};
+
+struct ObserverParams {
+  ObserverKind kind = ObserverKind::FullOrder;
+  plant::PlantParams model{};          //!< the observer-design model (Table 5.1 / 6.1); D_z is ignored (5.1)
+  plant::ValveSetParams valves{};      //!< the observer's copy of the valve delays
+  ObserverGains gains{};
+  AdaptationBounds bounds{};
+  double step = 1e-4;                  //!< Euler step [s]
+  double sample_period = 1e-3;         //!< measurement period [s]
+  std::array<double, 4> theta0{};      //!< initial theta_hat
+  double d0 = 2500.0;                  //!< initial D_hat [N s/m]
+  double f0 = 400.0;                   //!< initial F_hat [N] (gradient method; the others use the model's F)
+  double y_reject = 1e-3;              //!< a measurement further than this outside [0, stroke] is rejected [m]
+};
+
+//! Everything that changes: the whole memory of an observer.
+struct ObserverState {
+  double y_hat = 0.0;    //!< position estimate [m] (full-order; else the held measurement)
+  double v_hat = 0.0;    //!< velocity [m/s]
+  double z_hat = 0.0;    //!< normalized deflection [-]
+  double m_a = 0.0;      //!< air mass in A [kg]
+  double m_b = 0.0;      //!< air mass in B [kg]
+  std::array<double, 4> theta{};  //!< theta_hat
+  double d = 0.0;        //!< D_hat
+  double f = 0.0;        //!< F_hat
+  double y_meas = 0.0;   //!< last accepted measurement [m]
+  // gradient method: 1/(1 + t_d s)^2 filters, (value, derivative) each
+  std::array<std::array<double, 2>, 4> phi_f{};
+  std::array<double, 2> y_f{}, z_f{}, r_f{};
+};
+
+class Observer {
+ public:
+  static constexpr int kWindow = 256;  //!< longest freeze window in samples (+1)
+
+  explicit Observer(const ObserverParams& p) noexcept;
+
+  //! One sample: the measurement of this sample and the valve command decided at it.
+  //! Returns Ok, or NonFinite if the estimates became non-finite (the state is then kept).
+  Status update(const Measurement& m, const ValveCommand& u) noexcept;
+
+  //! What a controller sees (Remark 6.1.1): y_hat, v_hat, x3 = R T0 m_A_hat, p_A_hat, and for the
+  //! adaptive kinds theta_hat and D_hat.
+  StateEstimate estimate() const noexcept;
+  double p_a_hat() const noexcept;  //!< [Pa]
+  double p_b_hat() const noexcept;  //!< [Pa]
+  const ObserverState& state() const noexcept { return x_; }
+  const ObserverParams& params() const noexcept { return p_; }
+  long rejected() const noexcept { return rejected_; }
+  bool adapting() const noexcept { return adapting_; }
+
+  //! One Euler step with measurement increment dy over the step (Remark 5.2.1: dy = y_k - y_{k-1};
+  //! the ydot form passes ydot * step). Public so that the two forms can be compared.
+  void euler_step(double y, double dy, double opening_supply, double opening_exhaust) noexcept;
+
+ private:
+  bool adaptive() const noexcept { return p_.kind != ObserverKind::ReducedOrder; }
+  double gamma_at(double y) const noexcept;
+  void project() noexcept;
+
+  ObserverParams p_;
+  ObserverState x_{};
+  plant::DelayLine supply_, exhaust_;
+  std::array<double, kWindow> history_{};
+  int window_ = 10, head_ = 0;
+  long samples_ = 0, rejected_ = 0;
+  bool adapting_ = false;
+  double rt_ = 0.0;
+};
+
+}  // namespace epclutch::estimation

@@ -1,0 +1,114 @@
+#include "epclutch/sim/observe.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <string>
+
+namespace epclutch::sim {
+
+ObserveResult observe(const estimation::ObserverParams& p, const Log& log) {
+  ObserveResult r;
+  estimation::Observer obs(p);
+  const std::size_t n = log.t.size();
+  const int nth = p.model.load.basis.size();
+  const bool gradient = p.kind == estimation::ObserverKind::Gradient;
+  Trace& tr = r.trace;
+  auto add = [&](const std::string& name) {
+    tr.names.push_back(name);
+    tr.columns.emplace_back();
+    tr.columns.back().reserve(n);
+    return tr.columns.size() - 1;
+  };
+  const std::size_t c_t = add("t_s");
+  const std::size_t c_ref = log.ref.empty() ? 0 : add("ref_m");
+  const std::size_t c_y = add("y_meas_m");
+  const std::size_t c_pa = log.p_a.empty() ? 0 : add("p_a_pa");
+  const std::size_t c_v = log.v.empty() ? 0 : add("v_m_s");
+  const std::size_t c_us = add("u_supply"), c_ue = add("u_exhaust");
+  const std::size_t c_yh = add("y_hat_m"), c_vh = add("v_hat_m_s"), c_pah = add("p_a_hat_pa"), c_pbh = add("p_b_hat_pa"),
+                    c_zh = add("z_hat");
+  std::size_t c_th = 0;
+  for (int i = 0; i < nth; ++i) c_th = add("theta_hat_" + std::to_string(i + 1)) - static_cast<std::size_t>(i);
+  const std::size_t c_d = add("d_hat");
+  const std::size_t c_f = gradient ? add("f_hat") : 0;
+  const std::size_t c_ad = add("adapting");
+
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::size_t k = 0; k < n; ++k) {
+    Measurement m;
+    m.t = log.t[k];
+    m.y = log.y[k];
+    const Status s = obs.update(m, log.u[k]);
+    if (s != Status::Ok) {
+      r.status = s;
+      r.fail_time = log.t[k];
+      break;
+    }
+    const auto& x = obs.state();
+    auto& col = tr.columns;
+    col[c_t].push_back(log.t[k]);
+    if (!log.ref.empty()) col[c_ref].push_back(log.ref[k]);
+    col[c_y].push_back(log.y[k]);
+    if (!log.p_a.empty()) col[c_pa].push_back(log.p_a[k]);
+    if (!log.v.empty()) col[c_v].push_back(log.v[k]);
+    col[c_us].push_back(log.u[k].supply);
+    col[c_ue].push_back(log.u[k].exhaust);
+    col[c_yh].push_back(obs.estimate().y);
+    col[c_vh].push_back(x.v_hat);
+    col[c_pah].push_back(obs.p_a_hat());
+    col[c_pbh].push_back(obs.p_b_hat());
+    col[c_zh].push_back(x.z_hat);
+    for (int i = 0; i < nth; ++i) col[c_th + static_cast<std::size_t>(i)].push_back(x.theta[static_cast<std::size_t>(i)]);
+    col[c_d].push_back(x.d);
+    if (gradient) col[c_f].push_back(x.f);
+    col[c_ad].push_back(obs.adapting() ? 1.0 : 0.0);
+  }
+  r.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.rejected = obs.rejected();
+  return r;
+}
+
+Metrics observe_metrics(const ObserveResult& r, double t0, double t1) {
+  Metrics m;
+  const auto& tr = r.trace;
+  const std::size_t n = tr.rows();
+  const auto& t = *tr.column("t_s");
+  const double duration = n > 0 ? t.back() - t.front() : 0.0;
+  m.set("duration_s", duration);
+  m.set("samples", static_cast<long>(n));
+  auto window_errors = [&](const char* truth, const char* est, const char* mean_key, const char* max_key) {
+    const auto* a = tr.column(truth);
+    const auto* b = tr.column(est);
+    if (a == nullptr || b == nullptr) return;
+    double sum = 0.0, mx = 0.0;
+    long cnt = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (t[i] < t0 - 1e-12 || t[i] > t1 + 1e-12) continue;
+      const double e = std::abs((*b)[i] - (*a)[i]);
+      sum += e;
+      mx = std::max(mx, e);
+      ++cnt;
+    }
+    if (cnt == 0) return;
+    m.set(mean_key, sum / static_cast<double>(cnt));
+    m.set(max_key, mx);
+  };
+  window_errors("p_a_pa", "p_a_hat_pa", "mean_abs_pressure_error_pa", "max_abs_pressure_error_pa");
+  window_errors("v_m_s", "v_hat_m_s", "mean_abs_velocity_error_m_s", "max_abs_velocity_error_m_s");
+  if (tr.column("p_a_pa") != nullptr) m.set("error_window_s", std::vector<double>{std::max(t0, t.front()), std::min(t1, t.back())});
+  std::vector<double> theta;
+  for (int i = 1;; ++i) {
+    const auto* c = tr.column("theta_hat_" + std::to_string(i));
+    if (c == nullptr) break;
+    theta.push_back(c->empty() ? 0.0 : c->back());
+  }
+  m.set("theta_hat_final", theta);
+  if (const auto* d = tr.column("d_hat"); d != nullptr && !d->empty()) m.set("d_hat_final", d->back());
+  if (const auto* f = tr.column("f_hat"); f != nullptr && !f->empty()) m.set("f_hat_final", f->back());
+  m.set("rejected_measurements", r.rejected);
+  m.set("wall_time_s", r.wall_time);
+  m.set("realtime_factor", r.wall_time > 0.0 ? duration / r.wall_time : 0.0);
+  return m;
+}
+
+}  // namespace epclutch::sim

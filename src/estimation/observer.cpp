@@ -38,7 +38,7 @@ void Observer::project() noexcept {
   x_.f = std::clamp(x_.f, b.f_min, b.f_max);
 }
 
-void Observer::euler_step(double y, double dy, double os, double oe) noexcept {
+void Observer::euler_step(double y, double dy, double os, double oe, bool adapt) noexcept {
   const auto& m = p_.model;
   const auto& c = m.chamber;
   const auto& g = p_.gains;
@@ -71,7 +71,7 @@ void Observer::euler_step(double y, double dy, double os, double oe) noexcept {
   // with ydot dt = dy: both are multiples of e = h v - dy (6.1.1)
   std::array<double, physics::kMaxBasisFunctions> dth{};
   double dd = 0.0, df = 0.0;
-  if (adapting_ && (p_.kind == ObserverKind::AdaptiveReducedOrder || full)) {
+  if (adapt && (p_.kind == ObserverKind::AdaptiveReducedOrder || full)) {
     const double e = h * x_.v_hat - dy;
     const double gm = gamma_at(yl);
     for (int i = 0; i < n; ++i) dth[static_cast<std::size_t>(i)] = gm * phi[i] * e;
@@ -93,7 +93,7 @@ void Observer::euler_step(double y, double dy, double os, double oe) noexcept {
     double pred = yd_f * x_.d + z_f * x_.f + r_f;
     for (int i = 0; i < n; ++i) pred -= x_.phi_f[static_cast<std::size_t>(i)][0] * x_.theta[static_cast<std::size_t>(i)];
     const double eps = y_acc - pred / m.mass;  // (5.19): prediction error of the filtered acceleration
-    if (adapting_) {
+    if (adapt) {
       for (int i = 0; i < n; ++i) dth[static_cast<std::size_t>(i)] = -h * g.lambda_theta / m.mass * eps * x_.phi_f[static_cast<std::size_t>(i)][0];  // (5.20)
       dd = h * g.lambda_d / m.mass * eps * yd_f;   // (5.21)
       df = h * g.lambda_f / m.mass * eps * z_f;    // (5.22)
@@ -137,7 +137,8 @@ Status Observer::update(const Measurement& meas, const ValveCommand& u) noexcept
   history_[static_cast<std::size_t>(head_)] = y;
   const double old = history_[static_cast<std::size_t>((head_ - window_ + kWindow) % kWindow)];
   head_ = (head_ + 1) % kWindow;
-  adapting_ = samples_ >= window_ && std::abs(y - old) >= p_.gains.freeze_threshold;
+  moving_ = (samples_ >= window_ && std::abs(y - old) >= p_.gains.freeze_threshold) ? moving_ + 1 : 0;
+  adapting_ = moving_ >= p_.gains.freeze_debounce;
 
   const auto& f = p_.model.flow;
   const int n = static_cast<int>(std::lround(p_.sample_period / p_.step));
@@ -145,7 +146,7 @@ Status Observer::update(const Measurement& meas, const ValveCommand& u) noexcept
     const double tj = t + j * p_.step;
     const double us = supply_.output(tj, 0.5 * p_.step), ue = exhaust_.output(tj, 0.5 * p_.step);
     euler_step(y, j == 0 ? dy : 0.0, physics::mean_valve_opening(us, f.duty_start_supply, f.duty_full_supply),
-               physics::mean_valve_opening(ue, f.duty_start_exhaust, f.duty_full_exhaust));
+               physics::mean_valve_opening(ue, f.duty_start_exhaust, f.duty_full_exhaust), adapting_);
   }
   x_.y_meas = y;
   ++samples_;

@@ -478,6 +478,7 @@ estimation::ObserverParams read_observer_keys(Reader& r, const std::string& kind
   r.number_into("gamma_d", g.gamma_d, kNonNegative);
   r.number_into("freeze_threshold_m", g.freeze_threshold, Range{0.0, 0.01});
   r.number_into("freeze_window_s", g.freeze_window, Range{0.0, 0.25, true, false});
+  if (auto d = r.integer("freeze_debounce", 1, 1000)) g.freeze_debounce = static_cast<int>(*d);
   r.number_into("t_d_s", g.t_d, Range{0.0, 1.0, true, false});
   r.number_into("lambda_theta", g.lambda_theta, kNonNegative);
   r.number_into("lambda_d", g.lambda_d, kNonNegative);

@@ -69,6 +69,7 @@ void write_observer_table(std::ostream& o, const estimation::ObserverParams& p, 
   kd("gamma_d", g.gamma_d);
   kd("freeze_threshold_m", g.freeze_threshold);
   kd("freeze_window_s", g.freeze_window);
+  o << "freeze_debounce = " << g.freeze_debounce << "\n";
   kd("t_d_s", g.t_d);
   kd("lambda_theta", g.lambda_theta);
   kd("lambda_d", g.lambda_d);

@@ -42,6 +42,9 @@ struct ObserverGains {
   //! `freeze_window` (5.3.3; THESIS-NOTES.md: 3 sqrt(2) noise std, about 0.42 mm) [m].
   double freeze_threshold = 3.0 * 1.41421356237 * 0.0986e-3;
   double freeze_window = 10e-3;  //!< [s], a multiple of the sample period
+  //! Adaptation starts only after this many consecutive samples over the threshold: with white
+  //! noise alone a 3-sigma exceedance happens in 0.27 % of the samples, three in a row in 2e-8.
+  int freeze_debounce = 3;
   // gradient method (5.19)-(5.22); the thesis gives no values (docs/model.md)
   double t_d = 20e-3;           //!< filter time constant of 1/(1 + t_d s)^2 [s]
   double lambda_theta = 2e-3;   //!< lambda_1 of (5.20)
@@ -102,13 +105,17 @@ class Observer {
   double p_a_hat() const noexcept;  //!< [Pa]
   double p_b_hat() const noexcept;  //!< [Pa]
   const ObserverState& state() const noexcept { return x_; }
+  //! Replaces the estimates (e.g. to start from chosen initial errors); the first update still
+  //! takes the first measurement as y_hat.
+  void reset(const ObserverState& x) noexcept { x_ = x; }
   const ObserverParams& params() const noexcept { return p_; }
   long rejected() const noexcept { return rejected_; }
   bool adapting() const noexcept { return adapting_; }
 
   //! One Euler step with measurement increment dy over the step (Remark 5.2.1: dy = y_k - y_{k-1};
-  //! the ydot form passes ydot * step). Public so that the two forms can be compared.
-  void euler_step(double y, double dy, double opening_supply, double opening_exhaust) noexcept;
+  //! the ydot form passes ydot * step), the mean valve openings, and whether to adapt. Public so
+  //! that the two forms can be compared and the continuous-time propositions tested.
+  void euler_step(double y, double dy, double opening_supply, double opening_exhaust, bool adapt) noexcept;
 
  private:
   bool adaptive() const noexcept { return p_.kind != ObserverKind::ReducedOrder; }
@@ -121,6 +128,7 @@ class Observer {
   std::array<double, kWindow> history_{};
   int window_ = 10, head_ = 0;
   long samples_ = 0, rejected_ = 0;
+  int moving_ = 0;  // consecutive samples over the freeze threshold
   bool adapting_ = false;
   double rt_ = 0.0;
 };

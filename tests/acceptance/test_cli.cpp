@@ -224,7 +224,7 @@ TEST(Cli, NumericalTroubleExitsOneAndWritesNothing) {
 
 TEST(Cli, HelpOnEveryCommand) {
   const auto d = work_dir();
-  for (const char* c : {"", "simulate ", "replay ", "load-curve ", "presets ", "analyze "}) {
+  for (const char* c : {"", "simulate ", "replay ", "load-curve ", "presets ", "analyze ", "observe "}) {
     const CliRun r = cli(std::string(c) + "--help", d);
     EXPECT_EQ(r.rc, 0) << c;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << c;
@@ -282,4 +282,36 @@ TEST(Cli, AnalyzeReportsTheThreeAnalysesForBothPresets) {
     EXPECT_NE(t.out.find("attraction level epsilon"), std::string::npos);
   }
   EXPECT_EQ(cli("analyze --preset nonsense", d).rc, 2);
+}
+
+TEST(Cli, ObserveRunsOnASimulateTraceAndReportsTheWindowedPressureError) {
+  const auto d = work_dir();
+  const std::string sc = kSrc + "/scenarios/thesis-ch5-truck-log.toml";
+  ASSERT_EQ(cli("simulate " + sc + " --out " + (d / "log").string() + " --quiet --set reference.repeat=4", d).rc, 0);
+  const std::string log = (d / "log" / "trace.csv").string();
+  for (const char* kind : {"reduced-order", "adaptive-reduced-order", "full-order", "gradient"}) {
+    SCOPED_TRACE(kind);
+    const fs::path out = d / kind;
+    const CliRun r = cli("observe " + log + " --observer " + kind + " --set observer.theta0=[10,10] --window 5,10 --out " + out.string(), d);
+    ASSERT_EQ(r.rc, 0) << r.err;
+    const std::string m = slurp(out / "metrics.json");
+    for (const char* k : {"\"mean_abs_pressure_error_pa\"", "\"max_abs_pressure_error_pa\"", "\"theta_hat_final\"", "\"d_hat_final\"",
+                          "\"realtime_factor\"", "\"rejected_measurements\""}) {
+      EXPECT_NE(m.find(k), std::string::npos) << k;
+    }
+    EXPECT_NE(m.find("\"error_window_s\": [\n    5.0"), std::string::npos) << m;
+    const auto t = epclutch::io::read_csv(out / "trace.csv");
+    for (const char* c : {"y_hat_m", "v_hat_m_s", "p_a_hat_pa", "p_b_hat_pa", "z_hat", "theta_hat_1", "theta_hat_2", "d_hat"}) {
+      EXPECT_GE(t.index(c), 0) << c;
+    }
+    EXPECT_TRUE(fs::exists(out / "observer.toml"));
+  }
+  // bad input: unknown observer, a key outside [observer], a bad window, a log without positions
+  const fs::path out = d / "bad";
+  expect_bad_input(cli("observe " + log + " --observer kalman --out " + out.string(), d), out, "--observer", "kalman");
+  expect_bad_input(cli("observe " + log + " --observer full-order --set plant.mass_kg=1 --out " + out.string(), d), out, "--set", "plant.mass_kg");
+  expect_bad_input(cli("observe " + log + " --observer full-order --set observer.l_v=-1 --out " + out.string(), d), out, "--set", "observer.l_v");
+  expect_bad_input(cli("observe " + log + " --observer full-order --window 10,5 --out " + out.string(), d), out, "--window", "10,5");
+  write(d / "nolog.csv", "t_s,u\n0,1\n0.001,0\n");
+  expect_bad_input(cli("observe " + (d / "nolog.csv").string() + " --observer full-order --out " + out.string(), d), out, "nolog.csv:1", "y_m");
 }

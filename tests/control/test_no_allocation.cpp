@@ -8,7 +8,9 @@
 
 #include "epclutch/control/pd_pwm.hpp"
 #include "epclutch/control/presets.hpp"
+#include "epclutch/estimation/observer.hpp"
 #include "epclutch/estimation/velocity_filter.hpp"
+#include "epclutch/plant/presets.hpp"
 
 namespace {
 std::atomic<long> g_allocations{0};
@@ -47,4 +49,28 @@ TEST(NoAllocation, ControllerDecisionsAndVelocityFilter) {
   }
   EXPECT_EQ(g_allocations.load() - before, 0);
   EXPECT_NE(sum, 0);
+}
+
+TEST(NoAllocation, ObserverUpdatesOfEveryKind) {
+  std::vector<estimation::Observer> observers;
+  for (auto k : {estimation::ObserverKind::ReducedOrder, estimation::ObserverKind::AdaptiveReducedOrder,
+                 estimation::ObserverKind::FullOrder, estimation::ObserverKind::Gradient}) {
+    estimation::ObserverParams p;
+    p.kind = k;
+    p.model = *plant::plant_preset("thesis-ch5");
+    p.theta0 = {10, 10, 0, 0};
+    observers.emplace_back(p);
+  }
+  double sum = 0.0;
+  const long before = g_allocations.load();
+  for (int i = 0; i < 10000; ++i) {
+    Measurement m;
+    m.y = 5e-3 + 4e-3 * std::sin(i * 1e-2);
+    for (auto& o : observers) {
+      o.update(m, ValveCommand::from_switched((i / 20) % 3 - 1));
+      sum += o.estimate().x3;
+    }
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_TRUE(std::isfinite(sum));
 }

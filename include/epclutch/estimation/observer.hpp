@@ -43,8 +43,8 @@ struct ObserverGains {
   double freeze_threshold = 3.0 * 1.41421356237 * 0.0986e-3;
   double freeze_window = 10e-3;  //!< [s], a multiple of the sample period
   //! Adaptation starts only after this many consecutive samples over the threshold: with white
-  //! noise alone a 3-sigma exceedance happens in 0.27 % of the samples, three in a row in 2e-8.
-  int freeze_debounce = 3;
+  //! noise alone a 3-sigma exceedance happens in 0.27 % of the samples, two in a row in 7e-6.
+  int freeze_debounce = 2;
   // gradient method (5.19)-(5.22); the thesis gives no values (docs/model.md)
   double t_d = 20e-3;           //!< filter time constant of 1/(1 + t_d s)^2 [s]
   double lambda_theta = 2e-3;   //!< lambda_1 of (5.20)

@@ -1,0 +1,65 @@
+// Observer benchmarks (issue: adaptive observers).
+//  - BM_ObserverUpdate/<kind>: one 1 ms observer update (10 internal Euler steps of 0.1 ms,
+//    the valve delay copy, the freeze test) of each kind, on a moving measurement.
+//  - BM_Observe150s: `epclutch observe` over the 150 s truck-log stand-in without file I/O;
+//    counter realtime_factor.
+
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+
+#include "epclutch/estimation/observer.hpp"
+#include "epclutch/io/scenario.hpp"
+#include "epclutch/plant/presets.hpp"
+#include "epclutch/sim/observe.hpp"
+
+using namespace epclutch;
+
+namespace {
+
+void BM_ObserverUpdate(benchmark::State& state) {
+  estimation::ObserverParams p;
+  p.kind = static_cast<estimation::ObserverKind>(state.range(0));
+  p.model = *plant::plant_preset("thesis-ch5");
+  p.theta0 = {10, 10, 0, 0};
+  p.d0 = 50;
+  estimation::Observer obs(p);
+  long k = 0;
+  for (auto _ : state) {
+    Measurement m;
+    m.y = 5e-3 + 4e-3 * std::sin(1e-2 * static_cast<double>(k));  // keeps moving: adaptation active
+    const int u = static_cast<int>((k / 20) % 3) - 1;
+    benchmark::DoNotOptimize(obs.update(m, ValveCommand::from_switched(u)));
+    ++k;
+  }
+  benchmark::DoNotOptimize(obs.state().v_hat);
+}
+BENCHMARK(BM_ObserverUpdate)
+    ->Arg(static_cast<int>(estimation::ObserverKind::ReducedOrder))
+    ->Arg(static_cast<int>(estimation::ObserverKind::AdaptiveReducedOrder))
+    ->Arg(static_cast<int>(estimation::ObserverKind::FullOrder))
+    ->Arg(static_cast<int>(estimation::ObserverKind::Gradient))
+    ->ArgName("kind(0=reduced,1=adaptive,2=full,3=gradient)");
+
+void BM_Observe150s(benchmark::State& state) {
+  // the log: the truck-log scenario's plant and PD-PWM driver, simulated once
+  auto s = io::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch5-truck-log.toml");
+  const auto run = sim::simulate(s.config);
+  sim::Log log;
+  log.period = s.config.sensors.sample_period;
+  log.t = *run.trace.column("t_s");
+  log.y = *run.trace.column("y_meas_m");
+  log.p_a = *run.trace.column("p_a_pa");
+  const auto& us = *run.trace.column("u_supply");
+  const auto& ue = *run.trace.column("u_exhaust");
+  for (std::size_t i = 0; i < us.size(); ++i) log.u.push_back({us[i], ue[i]});
+  const auto p = io::observer_settings("full-order", {"observer.theta0=[10,10]", "observer.d0=50"}, log.period);
+  for (auto _ : state) {
+    const auto r = sim::observe(p, log);
+    benchmark::DoNotOptimize(r.trace.rows());
+    state.counters["realtime_factor"] = (log.t.back() - log.t.front()) / r.wall_time;
+  }
+}
+BENCHMARK(BM_Observe150s)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+}  // namespace

@@ -54,6 +54,8 @@ struct StateEstimate {
   double v = 0.0;    //!< velocity x_2 [m/s]
   double x3 = 0.0;   //!< accumulated air x_3 = p_A V_A(y) = R T_0 m_A [J] (4.1.1)
   double p_a = 0.0;  //!< chamber-A pressure [Pa]
+  double p_b = 0.0;  //!< chamber-B pressure [Pa] (observers; P_0 is the control model's, 4.1.1)
+  double z = 0.0;    //!< normalized pre-sliding deflection [-] (observers)
   //! With an adaptive observer: the estimated load weights and viscous friction, which the
   //! controller uses instead of its own (Remark 6.1.1).
   bool has_load = false;

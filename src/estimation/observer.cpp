@@ -168,6 +168,8 @@ StateEstimate Observer::estimate() const noexcept {
   e.v = x_.v_hat;
   e.x3 = rt_ * x_.m_a;  // x3 = p_A V_A = R T0 m_A (4.1.1, THESIS-NOTES.md)
   e.p_a = p_a_hat();
+  e.p_b = p_b_hat();
+  e.z = x_.z_hat;
   e.has_load = adaptive();
   e.theta = x_.theta;
   e.d = x_.d;

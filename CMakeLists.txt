@@ -48,6 +48,7 @@ add_library(epclutch
   src/sim/simulation.cpp
   src/sim/metrics.cpp
   src/sim/observe.cpp
+  src/sim/bound.cpp
   src/io/errors.cpp
   src/io/csv.cpp
   src/io/scenario.cpp

@@ -9,6 +9,7 @@ add_executable(epclutch_tests
   plant/test_integrators.cpp
   plant/test_valves_sensors.cpp
   sim/test_simulation.cpp
+  sim/test_bound.cpp
   io/test_csv.cpp
   io/test_scenario.cpp
   control/test_switched.cpp

@@ -13,5 +13,6 @@ std::function<int()> register_load_curve(CLI::App& app);
 std::function<int()> register_presets(CLI::App& app);
 std::function<int()> register_analyze(CLI::App& app);
 std::function<int()> register_observe(CLI::App& app);
+std::function<int()> register_bound(CLI::App& app);
 
 }  // namespace epclutch::cli

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
       epclutch::cli::register_presets(app),
       epclutch::cli::register_analyze(app),
       epclutch::cli::register_observe(app),
+      epclutch::cli::register_bound(app),
   };
   try {
     app.parse(argc, argv);

@@ -32,7 +32,7 @@ int run_scenario(const io::Scenario& s, const RunOptions& o) {
   }
   namespace fs = std::filesystem;
   io::write_trace_csv(out.path() / "trace.csv", r.trace);
-  sim::Metrics m = sim::compute_metrics(s.config.metrics, r);
+  const sim::Metrics m = sim::run_metrics(s.config, r);
   io::write_metrics_json(out.path() / "metrics.json", m);
   std::string commands_name, reference_name;
   if (!s.commands_file.empty()) {

@@ -376,11 +376,30 @@ void read_switched(Reader& r, Scenario& s, const std::string& kind) {
   r.number_into("lambda2", c.global.lambda2, kPositive);
   r.number_into("viscous_damping", c.model.viscous, kNonNegative);
   r.number_into("conductance", c.model.conductance, kPositive);
-  physics::ExponentialLoadParams e = c.model.load.basis.exponential_params();
-  r.number_into("load_exp_k_n", e.k);
-  r.number_into("load_exp_l_per_m", e.l, kPositive);
-  r.number_into("load_exp_m_n_per_m", e.m);
-  c.model.load.basis = physics::LoadBasis::exponential(e);
+  // the controller's load model: the exponential (4.2) of its preset, or a spline basis (Chapter 6,
+  // where an adaptive observer supplies theta_hat); its own theta defaults to the plant's
+  if (auto b = r.string("load_basis", {"thesis-ch3", "appendix-a", "exponential"})) {
+    const auto bk = basis_kind(*b);
+    if (bk != physics::LoadBasisKind::Exponential) {
+      c.model.load = s.config.plant.load.basis.kind() == bk ? s.config.plant.load : plant::default_load(bk);
+    }
+  }
+  if (c.model.load.basis.kind() == physics::LoadBasisKind::Exponential) {
+    physics::ExponentialLoadParams e = c.model.load.basis.exponential_params();
+    r.number_into("load_exp_k_n", e.k);
+    r.number_into("load_exp_l_per_m", e.l, kPositive);
+    r.number_into("load_exp_m_n_per_m", e.m);
+    c.model.load.basis = physics::LoadBasis::exponential(e);
+  } else {
+    for (const char* k : {"load_exp_k_n", "load_exp_l_per_m", "load_exp_m_n_per_m"}) {
+      if (r.has(k)) r.fail(k, "applies only to load_basis = \"exponential\"");
+    }
+  }
+  const auto nth = static_cast<std::size_t>(c.model.load.basis.size());
+  if (auto th = r.numbers("theta", nth, nth)) {
+    c.model.load.theta = {};
+    std::copy(th->begin(), th->end(), c.model.load.theta.begin());
+  }
   if (const toml::node* n = r.get("epsilon")) {
     if (kind != "dual-mode") r.fail(n, "epsilon", "applies only to kind = \"dual-mode\"");
     if (n->is_string()) {
@@ -507,13 +526,18 @@ estimation::ObserverParams read_observer_keys(Reader& r, const std::string& kind
   return p;
 }
 
-#define EPCLUTCH_OBSERVER_KINDS {"none", "reduced-order", "adaptive-reduced-order", "full-order", "gradient"}
-constexpr std::array<std::string_view, 5> kObserverKinds = EPCLUTCH_OBSERVER_KINDS;
+#define EPCLUTCH_OBSERVER_KINDS {"none", "reduced-order", "adaptive-reduced-order", "full-order", "gradient", "true-state"}
+constexpr std::array<std::string_view, 6> kObserverKinds = EPCLUTCH_OBSERVER_KINDS;
 
 void read_observer(Reader r, Scenario& s) {
   const auto kind = r.string("kind", EPCLUTCH_OBSERVER_KINDS).value_or("none");
   s.observer_kind = kind;
-  if (kind != "none") {
+  s.config.true_state_feedback = kind == "true-state";
+  if (kind == "true-state") {
+    // the observer's settings are validated but unused: one table serves both runs of a comparison
+    (void)read_observer_keys(r, "full-order", s.config.plant, s.config.valves, s.config.sensors.sample_period, s.observer_model);
+    s.observer_model.clear();
+  } else if (kind != "none") {
     s.config.observer = read_observer_keys(r, kind, s.config.plant, s.config.valves, s.config.sensors.sample_period, s.observer_model);
   }
   r.finish();
@@ -610,8 +634,13 @@ void check_timing(Reader& root, const Scenario& s) {
   }
   const bool closed = c.controller == sim::ControllerKind::Switched || c.controller == sim::ControllerKind::PdPwm;
   if (closed && !c.reference) root.fail("controller", "a closed-loop controller needs a [reference]");
-  if (c.controller == sim::ControllerKind::Switched && !c.sensors.pressure) {
-    root.fail("controller", "the switched controllers use full-state feedback: set [sensors] pressure = true");
+  if (c.controller == sim::ControllerKind::Switched && !c.sensors.pressure && !c.observer && !c.true_state_feedback) {
+    root.fail("controller", "a switched controller needs the state: an [observer] (Chapter 6) or full-state feedback with [sensors] pressure = true (Chapter 4)");
+  }
+  if (c.controller == sim::ControllerKind::Switched && c.observer && c.observer->kind != estimation::ObserverKind::ReducedOrder &&
+      c.switched.model.load.basis.kind() != c.observer->model.load.basis.kind()) {
+    root.fail("controller", "the controller's load_basis must be the observer's (" + std::string(c.observer->model.load.basis.name()) +
+                                ") to use its theta_hat (Remark 6.1.1)");
   }
   if (c.controller == sim::ControllerKind::OpenLoop && c.commands.period < c.integrator.step * (1.0 - 1e-9)) {
     root.fail("controller", "the command period " + show(c.commands.period) + " s is shorter than the plant step " +
@@ -658,7 +687,7 @@ const char* observer_kind_name(estimation::ObserverKind k) {
 
 estimation::ObserverParams observer_settings(const std::string& kind, const std::vector<std::string>& overrides,
                                              double sample_period, std::string* resolved) {
-  if (kind == "none" || std::find(kObserverKinds.begin(), kObserverKinds.end(), kind) == kObserverKinds.end()) {
+  if (kind == "none" || kind == "true-state" || std::find(kObserverKinds.begin(), kObserverKinds.end(), kind) == kObserverKinds.end()) {
     throw InputError("--observer", 0, 0, kind, "unknown observer (reduced-order, adaptive-reduced-order, full-order, gradient)");
   }
   Context ctx;

@@ -157,7 +157,7 @@ void write_scenario(std::ostream& o, const Scenario& s, const std::string& comma
   if (c.observer) {
     write_observer_table(o, *c.observer, s.observer_model);
   } else {
-    o << "[observer]\nkind = \"none\"\n";
+    o << "[observer]\nkind = " << quoted(c.true_state_feedback ? "true-state" : "none") << "\n";
   }
 
   o << "\n[controller]\n";
@@ -180,9 +180,13 @@ void write_scenario(std::ostream& o, const Scenario& s, const std::string& comma
     kd("lambda2", w.global.lambda2);
     kd("viscous_damping", w.model.viscous);
     kd("conductance", w.model.conductance);
-    kd("load_exp_k_n", w.model.load.basis.exponential_params().k);
-    kd("load_exp_l_per_m", w.model.load.basis.exponential_params().l);
-    kd("load_exp_m_n_per_m", w.model.load.basis.exponential_params().m);
+    kv("load_basis", quoted(std::string(w.model.load.basis.name())));
+    if (w.model.load.basis.kind() == physics::LoadBasisKind::Exponential) {
+      kd("load_exp_k_n", w.model.load.basis.exponential_params().k);
+      kd("load_exp_l_per_m", w.model.load.basis.exponential_params().l);
+      kd("load_exp_m_n_per_m", w.model.load.basis.exponential_params().m);
+    }
+    kv("theta", array(w.model.load.theta.data(), static_cast<std::size_t>(w.model.load.basis.size())));
   }
   if (c.controller == sim::ControllerKind::PdPwm) {
     const auto& w = c.pd_pwm;

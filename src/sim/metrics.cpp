@@ -1,5 +1,7 @@
 #include "epclutch/sim/metrics.hpp"
 
+#include "epclutch/sim/bound.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -143,8 +145,37 @@ Metrics compute_metrics(const MetricsSettings& s, const SimulationResult& r) {
       m.set("controller_switches", switches);
     }
   }
+  // an observer in the loop: its pressure estimate against the plant, final parameters (Table 6.2)
+  const auto* pa = r.trace.column("p_a_pa");
+  const auto* ph = r.trace.column("p_a_hat_pa");
+  if (pa != nullptr && ph != nullptr && n > 0) {
+    double sum = 0.0, mx = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double e = std::abs((*ph)[i] - (*pa)[i]);
+      sum += e;
+      mx = std::max(mx, e);
+    }
+    m.set("mean_abs_pressure_error_pa", sum / static_cast<double>(n));
+    m.set("max_abs_pressure_error_pa", mx);
+    std::vector<double> theta;
+    for (const char* k : {"theta_hat_1", "theta_hat_2", "theta_hat_3", "theta_hat_4"}) {
+      if (const auto* col = r.trace.column(k)) theta.push_back(col->back());
+    }
+    m.set("theta_hat_final", theta);
+    if (const auto* d = r.trace.column("d_hat")) m.set("d_hat_final", d->back());
+  }
   m.set("wall_time_s", r.wall_time);
   m.set("realtime_factor", r.wall_time > 0.0 ? duration / r.wall_time : 0.0);
+  return m;
+}
+
+Metrics run_metrics(const SimulationConfig& c, const SimulationResult& r) {
+  Metrics m = compute_metrics(c.metrics, r);
+  if (c.reference && m.find("mean_abs_position_error_m") != nullptr) {
+    const double floor = physical_floor(c).floor_mean_abs_error;
+    m.set("floor_mean_abs_position_error_m", floor);
+    if (floor > 0.0) m.set("floor_ratio", m.number("mean_abs_position_error_m") / floor);
+  }
   return m;
 }
 

@@ -59,6 +59,9 @@ SimulationResult simulate(const SimulationConfig& c, const ProgressFn& progress)
   const bool has_u = (open_loop && c.commands.is_switched()) || switched;
   const bool has_ref = c.reference.has_value();
   const bool has_p = c.sensors.pressure;
+  const bool has_obs = c.observer.has_value();
+  const int n_theta = has_obs ? c.observer->model.load.basis.size() : 0;
+  const bool gradient = has_obs && c.observer->kind == estimation::ObserverKind::Gradient;
 
   // Columns in the order of CONTRACT.md, each present only when it applies.
   Trace& tr = r.trace;
@@ -75,7 +78,19 @@ SimulationResult simulate(const SimulationConfig& c, const ProgressFn& progress)
   const std::size_t c_pm = has_p ? add("p_a_meas_pa") : 0;
   const std::size_t c_u = has_u ? add("u") : 0;
   const std::size_t c_us = add("u_supply"), c_ue = add("u_exhaust"), c_mode = add("mode");
-  const std::size_t c_vh = switched ? add("v_hat_m_s") : 0;
+  // estimates: the observer's, or the velocity filter's for full-state feedback
+  const std::size_t c_yh = has_obs ? add("y_hat_m") : 0;
+  const std::size_t c_vh = (switched || has_obs) ? add("v_hat_m_s") : 0;
+  const std::size_t c_pah = has_obs ? add("p_a_hat_pa") : 0;
+  const std::size_t c_pbh = has_obs ? add("p_b_hat_pa") : 0;
+  const std::size_t c_zh = has_obs ? add("z_hat") : 0;
+  std::size_t c_th = 0;
+  for (int i = 0; i < n_theta; ++i) {
+    const std::size_t ci = add(i == 0 ? "theta_hat_1" : i == 1 ? "theta_hat_2" : i == 2 ? "theta_hat_3" : "theta_hat_4");
+    if (i == 0) c_th = ci;
+  }
+  const std::size_t c_dh = has_obs ? add("d_hat") : 0;
+  const std::size_t c_fh = gradient ? add("f_hat") : 0;
 
   plant::Plant plant(c.plant, c.integrator);  // starts in the state of (A.24)
   plant::ValveDriver driver(c.valves);
@@ -84,6 +99,8 @@ SimulationResult simulate(const SimulationConfig& c, const ProgressFn& progress)
   estimation::VelocityFilter velocity(c.velocity_filter_pole, ts);
   const control::SwitchedController switched_ctrl(c.switched);
   control::PdPwmController pd_ctrl(c.pd_pwm);
+  std::optional<estimation::Observer> observer;
+  if (has_obs) observer.emplace(*c.observer);
   const double tol = 0.5 * dt;
 
   const auto t0 = std::chrono::steady_clock::now();
@@ -94,6 +111,15 @@ SimulationResult simulate(const SimulationConfig& c, const ProgressFn& progress)
     // sense
     const double y_meas = sensors.position(x.y);
     const double p_meas = has_p ? sensors.pressure(x.p_a) : 0.0;
+    // the observer's estimates at t_k (for the trace; the controller reads the same)
+    estimation::ObserverState est{};
+    double est_y = 0.0, est_pa = 0.0, est_pb = 0.0;
+    if (has_obs) {
+      est = observer->state();
+      est_y = observer->estimate().y;
+      est_pa = observer->p_a_hat();
+      est_pb = observer->p_b_hat();
+    }
     // estimate + decide
     ControlDecision d;
     double v_hat = 0.0;
@@ -102,15 +128,40 @@ SimulationResult simulate(const SimulationConfig& c, const ProgressFn& progress)
       d.u = c.commands.is_switched() ? cursor.switched_at(tk) : 0;
       d.mode = ControlMode::OpenLoop;
     } else if (switched) {
-      v_hat = velocity.update(y_meas);
       StateEstimate e;
-      e.y = y_meas;
-      e.v = v_hat;
-      e.p_a = p_meas;
-      e.x3 = p_meas * c.switched.model.volume(y_meas);  // x3 = p V(x1) of 4.1.1
+      if (has_obs) {
+        e = observer->estimate();  // the observer's estimate at t_k (Figure 6.1, Remark 6.1.1)
+      } else if (c.true_state_feedback) {
+        e.y = x.y;  // the plant's true state: the reference the estimators are measured against
+        e.v = x.v;
+        e.p_a = x.p_a;
+        e.p_b = x.p_b;
+        e.z = x.z;
+        e.x3 = x.p_a * c.switched.model.volume(x.y);
+      } else {
+        e.y = y_meas;  // full-state feedback (4.1.1): measured position and pressure, filtered velocity
+        e.v = velocity.update(y_meas);
+        e.p_a = p_meas;
+        e.x3 = p_meas * c.switched.model.volume(y_meas);  // x3 = p V(x1)
+      }
+      v_hat = e.v;
       d = switched_ctrl.decide(e, ref);
     } else if (pd) {
       d = pd_ctrl.decide(y_meas, ref);
+    }
+    // observe: the measurement of this sample and the command decided at it move the observer to t_{k+1}
+    if (has_obs) {
+      Measurement m;
+      m.t = tk;
+      m.y = y_meas;
+      const Status so = observer->update(m, d.duties);
+      if (so != Status::Ok) {
+        r.status = so;
+        r.fail_time = tk;
+        r.fail_state = x;
+        r.fail_in_observer = true;
+        break;
+      }
     }
     // actuate
     if (c.controller != ControllerKind::None) {
@@ -137,7 +188,19 @@ SimulationResult simulate(const SimulationConfig& c, const ProgressFn& progress)
     col[c_us].push_back(driver.commanded().supply);
     col[c_ue].push_back(driver.commanded().exhaust);
     col[c_mode].push_back(static_cast<double>(static_cast<int>(d.mode)));
-    if (switched) col[c_vh].push_back(v_hat);
+    if (has_obs) {
+      // the estimates at t_k, recorded before the update: what the controller used
+      col[c_yh].push_back(est_y);
+      col[c_vh].push_back(est.v_hat);
+      col[c_pah].push_back(est_pa);
+      col[c_pbh].push_back(est_pb);
+      col[c_zh].push_back(est.z_hat);
+      for (int i = 0; i < n_theta; ++i) col[c_th + static_cast<std::size_t>(i)].push_back(est.theta[static_cast<std::size_t>(i)]);
+      col[c_dh].push_back(est.d);
+      if (gradient) col[c_fh].push_back(est.f);
+    } else if (switched) {
+      col[c_vh].push_back(v_hat);
+    }
     if (k == n_samples) break;
     // integrate at the plant step; recorded commands faster than the sample period take effect
     // at the plant step they fall on

@@ -224,7 +224,7 @@ TEST(Cli, NumericalTroubleExitsOneAndWritesNothing) {
 
 TEST(Cli, HelpOnEveryCommand) {
   const auto d = work_dir();
-  for (const char* c : {"", "simulate ", "replay ", "load-curve ", "presets ", "analyze ", "observe "}) {
+  for (const char* c : {"", "simulate ", "replay ", "load-curve ", "presets ", "analyze ", "observe ", "bound "}) {
     const CliRun r = cli(std::string(c) + "--help", d);
     EXPECT_EQ(r.rc, 0) << c;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << c;
@@ -314,4 +314,82 @@ TEST(Cli, ObserveRunsOnASimulateTraceAndReportsTheWindowedPressureError) {
   expect_bad_input(cli("observe " + log + " --observer full-order --window 10,5 --out " + out.string(), d), out, "--window", "10,5");
   write(d / "nolog.csv", "t_s,u\n0,1\n0.001,0\n");
   expect_bad_input(cli("observe " + (d / "nolog.csv").string() + " --observer full-order --out " + out.string(), d), out, "nolog.csv:1", "y_m");
+}
+
+namespace {
+double metric(const std::string& json, const std::string& key) {
+  const auto at = json.find("\"" + key + "\"");
+  if (at == std::string::npos) return std::nan("");
+  return std::stod(json.substr(json.find(':', at) + 1));
+}
+}  // namespace
+
+// The main job (Chapter 6) shortened to 10 clutch sequences for CI: bounded, finite estimates;
+// the pressure-estimate target of Table 6.2; the floor below the achieved error; the true state
+// doing no worse than the observer; determinism.
+TEST(Cli, MainScenarioObserverBasedControl) {
+  const auto d = work_dir();
+  const std::string sc = kSrc + "/scenarios/thesis-ch6-observer-dual-mode.toml";
+  const std::string ten = " --quiet --set reference.repeat=10";
+  ASSERT_EQ(cli("simulate " + sc + " --out " + (d / "obs").string() + ten, d).rc, 0);
+  const auto t = epclutch::io::read_csv(d / "obs" / "trace.csv");
+  for (const char* c : {"y_hat_m", "v_hat_m_s", "p_a_hat_pa", "p_b_hat_pa", "z_hat", "theta_hat_1", "theta_hat_2", "d_hat"}) {
+    const auto& col = t.columns[static_cast<std::size_t>(t.require(c))];
+    for (double v : col) ASSERT_TRUE(std::isfinite(v)) << c;
+  }
+  const auto& pa = t.columns[static_cast<std::size_t>(t.require("p_a_hat_pa"))];
+  const auto& th1 = t.columns[static_cast<std::size_t>(t.require("theta_hat_1"))];
+  const auto& dh = t.columns[static_cast<std::size_t>(t.require("d_hat"))];
+  for (std::size_t i = 0; i < pa.size(); ++i) {
+    ASSERT_GT(pa[i], 0.5e5);
+    ASSERT_LT(pa[i], 9.5e5);
+    ASSERT_GE(th1[i], 0.0);
+    ASSERT_LE(th1[i], 1e3);
+    ASSERT_GE(dh[i], 0.0);
+    ASSERT_LE(dh[i], 1e5);
+  }
+  const std::string m = slurp(d / "obs" / "metrics.json");
+  EXPECT_LE(metric(m, "mean_abs_pressure_error_pa"), 14.03e3) << "Table 6.2: 14.03 kPa";
+  const double achieved = metric(m, "mean_abs_position_error_m"), floor = metric(m, "floor_mean_abs_position_error_m");
+  EXPECT_GT(achieved, floor);
+  EXPECT_NEAR(metric(m, "floor_ratio"), achieved / floor, 1e-12);
+  // the same run with the true state: no larger position error (sanity bound on the separation)
+  ASSERT_EQ(cli("simulate " + sc + " --out " + (d / "true").string() + ten + " --set observer.kind=true-state", d).rc, 0);
+  const std::string mt = slurp(d / "true" / "metrics.json");
+  EXPECT_LE(metric(mt, "mean_abs_position_error_m"), achieved);
+  // deterministic for a seed
+  ASSERT_EQ(cli("simulate " + sc + " --out " + (d / "again").string() + ten, d).rc, 0);
+  EXPECT_EQ(slurp(d / "obs" / "trace.csv"), slurp(d / "again" / "trace.csv"));
+  // the resolved scenario reproduces it
+  ASSERT_EQ(cli("simulate " + (d / "obs" / "scenario.toml").string() + " --out " + (d / "resolved").string() + " --quiet", d).rc, 0);
+  EXPECT_EQ(slurp(d / "obs" / "trace.csv"), slurp(d / "resolved" / "trace.csv"));
+}
+
+TEST(Cli, FloorIsBelowEveryControllersErrorAndBoundPrintsIt) {
+  const auto d = work_dir();
+  const std::string sc = kSrc + "/scenarios/thesis-ch6-observer-dual-mode.toml";
+  const CliRun b = cli("bound " + sc + " --json --set reference.repeat=2", d);
+  ASSERT_EQ(b.rc, 0) << b.err;
+  const double floor = metric(b.out, "floor_mean_abs_position_error_m");
+  EXPECT_GT(floor, 0.0);
+  EXPECT_NE(b.out.find("\"min_reach_time_s\""), std::string::npos);
+  EXPECT_EQ(cli("bound " + sc, d).rc, 0);
+  // the scenario without its dual-mode epsilon serves the local and global controllers
+  std::string text = slurp(sc);
+  text.erase(text.find("epsilon = \"auto\""), 16);
+  write(d / "no-epsilon.toml", text);
+  write(d / "pd.toml", "[plant]\npreset = \"thesis-ch6\"\n[observer]\nkind = \"full-order\"\n[controller]\nkind = \"pd-pwm\"\n"
+                       "[reference]\nkind = \"clutch-sequence\"\n");
+  for (const char* kind : {"local", "global", "dual-mode", "pd-pwm"}) {
+    SCOPED_TRACE(kind);
+    const fs::path out = d / kind;
+    const std::string k = kind;
+    const std::string file = k == "pd-pwm" ? (d / "pd.toml").string() : k == "dual-mode" ? sc : (d / "no-epsilon.toml").string();
+    const std::string sets = " --quiet --set reference.repeat=2" + (k == "pd-pwm" ? std::string() : " --set controller.kind=" + k);
+    const CliRun r = cli("simulate " + file + " --out " + out.string() + sets, d);
+    ASSERT_EQ(r.rc, 0) << r.err;
+    const std::string m = slurp(out / "metrics.json");
+    EXPECT_GT(metric(m, "mean_abs_position_error_m"), floor) << kind;
+    EXPECT_NEAR(metric(m, "floor_mean_abs_position_error_m"), floor, 1e-12);
+  }
 }

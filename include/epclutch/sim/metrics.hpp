@@ -42,6 +42,11 @@ std::vector<StepResponse> step_responses(const MetricsSettings& s, const Trace& 
 //! share of engagement steps meeting 2.2.1 (reach within 0.1 s, steady-state error under the
 //! engagement tolerance); input switches, valve openings, controller switches (local/global
 //! changes, ignoring deadband samples); wall time and real-time factor.
+//! With an observer in the loop also its pressure-estimate errors and final parameters.
 Metrics compute_metrics(const MetricsSettings& s, const SimulationResult& r);
+
+//! compute_metrics plus, with a reference, the physical floor of the same scenario
+//! (floor_mean_abs_position_error_m) and floor_ratio = achieved / floor.
+Metrics run_metrics(const SimulationConfig& c, const SimulationResult& r);
 
 }  // namespace epclutch::sim

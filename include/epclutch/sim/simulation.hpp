@@ -53,6 +53,7 @@ struct SimulationConfig {
   control::PdPwmParams pd_pwm{};                 //!< when controller == PdPwm
   double velocity_filter_pole = 40.0;            //!< pole of the velocity filter of 4.1.1 [rad/s]
   std::optional<estimation::ObserverParams> observer{};  //!< [observer], when kind != none
+  bool true_state_feedback = false;  //!< [observer] kind = "true-state": the controller sees the plant's state (reference runs)
   MetricsSettings metrics{};
   double duration = 0.0;        //!< simulated time [s]
   std::uint64_t seed = 1;       //!< noise seed
@@ -72,6 +73,7 @@ struct SimulationResult {
   Status status = Status::Ok;       //!< Ok, or why the run stopped
   double fail_time = 0.0;           //!< time of the failure [s]
   plant::PlantState fail_state{};   //!< the offending state
+  bool fail_in_observer = false;    //!< the observer's estimates, not the plant, became non-finite
   long input_switches = 0;          //!< changes of the valve command
   long valve_openings = 0;          //!< closed-to-open transitions of either valve
   double wall_time = 0.0;           //!< wall-clock time of the loop [s]

@@ -33,6 +33,19 @@ double Metrics::number(const std::string& key) const {
   throw std::invalid_argument("metric " + key + " is not a number");
 }
 
+namespace {
+//! Mean and maximum of |a_i - b_i|.
+std::pair<double, double> mean_max_abs_difference(const std::vector<double>& a, const std::vector<double>& b) {
+  double sum = 0.0, mx = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const double e = std::abs(a[i] - b[i]);
+    sum += e;
+    mx = std::max(mx, e);
+  }
+  return {a.empty() ? 0.0 : sum / static_cast<double>(a.size()), mx};
+}
+}  // namespace
+
 std::vector<StepResponse> step_responses(const MetricsSettings& s, const Trace& t) {
   std::vector<StepResponse> out;
   const auto* time = t.column("t_s");
@@ -90,13 +103,8 @@ Metrics compute_metrics(const MetricsSettings& s, const SimulationResult& r) {
   const auto* ref = r.trace.column("ref_m");
   const auto* y = r.trace.column("y_m");
   if (ref != nullptr && y != nullptr && n > 0) {
-    double sum = 0.0, mx = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double e = std::abs((*y)[i] - (*ref)[i]);
-      sum += e;
-      mx = std::max(mx, e);
-    }
-    m.set("mean_abs_position_error_m", sum / static_cast<double>(n));
+    const auto [mean, mx] = mean_max_abs_difference(*y, *ref);
+    m.set("mean_abs_position_error_m", mean);
     m.set("max_abs_position_error_m", mx);
     const auto steps = step_responses(s, r.trace);
     double reach_sum = 0.0, reach_max = 0.0, settle_sum = 0.0, ss_sum = 0.0;
@@ -149,13 +157,8 @@ Metrics compute_metrics(const MetricsSettings& s, const SimulationResult& r) {
   const auto* pa = r.trace.column("p_a_pa");
   const auto* ph = r.trace.column("p_a_hat_pa");
   if (pa != nullptr && ph != nullptr && n > 0) {
-    double sum = 0.0, mx = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double e = std::abs((*ph)[i] - (*pa)[i]);
-      sum += e;
-      mx = std::max(mx, e);
-    }
-    m.set("mean_abs_pressure_error_pa", sum / static_cast<double>(n));
+    const auto [mean, mx] = mean_max_abs_difference(*ph, *pa);
+    m.set("mean_abs_pressure_error_pa", mean);
     m.set("max_abs_pressure_error_pa", mx);
     std::vector<double> theta;
     for (const char* k : {"theta_hat_1", "theta_hat_2", "theta_hat_3", "theta_hat_4"}) {

@@ -11,6 +11,8 @@
 #include <span>
 #include <string_view>
 
+#include "epclutch/physics/pressure_ratio.hpp"  // EPCLUTCH_INLINE
+
 namespace epclutch::physics {
 
 inline constexpr int kMaxBasisFunctions = 4;
@@ -124,7 +126,7 @@ class LoadBasis {
 
 //! f_l(y) = phi(y)^T theta (3.24)/(A.14) for weights th of any scalar type [N].
 template <class T, class W>
-T load_force(const LoadBasis& b, const T& y, const W* th) {
+EPCLUTCH_INLINE T load_force(const LoadBasis& b, const T& y, const W* th) {
   std::array<T, kMaxBasisFunctions> phi{};
   b.evaluate(y, phi.data());
   T f = T(0.0);
@@ -134,7 +136,7 @@ T load_force(const LoadBasis& b, const T& y, const W* th) {
 
 //! f_l'(y) = phi'(y)^T theta [N/m].
 template <class T, class W>
-T load_slope(const LoadBasis& b, const T& y, const W* th) {
+EPCLUTCH_INLINE T load_slope(const LoadBasis& b, const T& y, const W* th) {
   std::array<T, kMaxBasisFunctions> dphi{};
   b.evaluate_slope(y, dphi.data());
   T f = T(0.0);

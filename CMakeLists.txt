@@ -25,6 +25,7 @@ find_package(nlohmann_json 3.11 REQUIRED)
 find_package(fmt 9 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(Ceres 2.1 REQUIRED)
 
 # Warnings for the project's own targets only (third-party headers come in as SYSTEM).
 add_library(epclutch_warnings INTERFACE)
@@ -49,6 +50,7 @@ add_library(epclutch
   src/sim/metrics.cpp
   src/sim/observe.cpp
   src/sim/bound.cpp
+  src/identification/load_fit.cpp
   src/io/errors.cpp
   src/io/csv.cpp
   src/io/scenario.cpp
@@ -61,7 +63,7 @@ target_include_directories(epclutch PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(epclutch
   PUBLIC Eigen3::Eigen Boost::headers Threads::Threads
-  PRIVATE $<BUILD_INTERFACE:epclutch_warnings> tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt)
+  PRIVATE $<BUILD_INTERFACE:epclutch_warnings> tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt Ceres::ceres)
 set_target_properties(epclutch PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME epclutch)
 
 if(EPCLUTCH_BUILD_APPS)

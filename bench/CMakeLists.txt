@@ -1,4 +1,4 @@
 find_package(benchmark REQUIRED)
-add_executable(epclutch_bench bench_plant.cpp bench_control.cpp bench_observer.cpp)
+add_executable(epclutch_bench bench_plant.cpp bench_control.cpp bench_observer.cpp bench_identify.cpp)
 target_link_libraries(epclutch_bench PRIVATE epclutch::epclutch epclutch_warnings benchmark::benchmark)
 target_compile_definitions(epclutch_bench PRIVATE EPCLUTCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -16,7 +16,8 @@ add_executable(epclutch_tests
   control/test_analysis.cpp
   control/test_pd_pwm.cpp
   estimation/test_velocity_filter.cpp
-  estimation/test_observer.cpp)
+  estimation/test_observer.cpp
+  identification/test_load_fit.cpp)
 target_link_libraries(epclutch_tests PRIVATE epclutch::epclutch epclutch_warnings GTest::gtest_main)
 target_compile_definitions(epclutch_tests PRIVATE EPCLUTCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(epclutch_tests DISCOVERY_TIMEOUT 60)

@@ -14,5 +14,6 @@ std::function<int()> register_presets(CLI::App& app);
 std::function<int()> register_analyze(CLI::App& app);
 std::function<int()> register_observe(CLI::App& app);
 std::function<int()> register_bound(CLI::App& app);
+std::function<int()> register_identify(CLI::App& app);
 
 }  // namespace epclutch::cli

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
       epclutch::cli::register_analyze(app),
       epclutch::cli::register_observe(app),
       epclutch::cli::register_bound(app),
+      epclutch::cli::register_identify(app),
   };
   try {
     app.parse(argc, argv);

@@ -393,3 +393,37 @@ TEST(Cli, FloorIsBelowEveryControllersErrorAndBoundPrintsIt) {
     EXPECT_NEAR(metric(m, "floor_mean_abs_position_error_m"), floor, 1e-12);
   }
 }
+
+// identify (Appendix A) on a simulate trace of the Appendix A log scenario shortened to 4
+// clutch sequences: the contract's fit.json keys, the trace, both methods, bad input.
+TEST(Cli, IdentifyFitsTheLoadOfASimulatedLog) {
+  const auto d = work_dir();
+  const std::string sc = kSrc + "/scenarios/thesis-appendix-a-log.toml";
+  ASSERT_EQ(cli("simulate " + sc + " --out " + (d / "log").string() + " --quiet --set reference.repeat=4", d).rc, 0);
+  const std::string log = (d / "log" / "trace.csv").string();
+  for (const std::string method : {"ballistic", "partitioned --partitions 4"}) {
+    SCOPED_TRACE(method);
+    const fs::path out = d / ("fit-" + method.substr(0, 4));
+    const CliRun r = cli("identify " + log + " --method " + method + " --theta0 4.69e5,-2.9e4,1.95e4 --out " + out.string(), d);
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_NE(r.out.find("identify: theta = ["), std::string::npos) << r.out;
+    const std::string j = slurp(out / "fit.json");
+    for (const char* k : {"\"theta\"", "\"method\"", "\"partitions\"", "\"position_error\"", "\"pressure_error\"", "\"iterations\"",
+                          "\"wall_time_s\"", "\"theta_std\"", "\"converged\": true", "\"pressure_error_a26\""}) {
+      EXPECT_NE(j.find(k), std::string::npos) << k << " in " << j;
+    }
+    // the fitted main weight within 1 % of the scenario's 9.385e5 (production noise, 10 s)
+    const double theta1 = std::stod(j.substr(j.find('[', j.find("\"theta\"")) + 1));
+    EXPECT_NEAR(theta1, 9.385e5, 9.385e3);
+    const auto t = epclutch::io::read_csv(out / "trace.csv");
+    for (const char* c : {"t_s", "y_meas_m", "y_sim_m", "p_a_sim_pa", "p_a_est_pa", "p_a_meas_pa"}) EXPECT_GE(t.index(c), 0) << c;
+    EXPECT_EQ(t.rows(), 10001u);
+  }
+  const fs::path out = d / "bad";
+  expect_bad_input(cli("identify " + log + " --method partitioned --out " + out.string(), d), out, "--partitions", "N >= 2");
+  expect_bad_input(cli("identify " + log + " --basis exponential --out " + out.string(), d), out, "--basis", "exponential");
+  expect_bad_input(cli("identify " + log + " --theta0 1,2 --out " + out.string(), d), out, "--theta0", "3 weights");
+  expect_bad_input(cli("identify " + log + " --set controller.kp=1 --out " + out.string(), d), out, "--set", "controller.kp");
+  write(d / "short.csv", "t_s,y_m,u_supply,u_exhaust\n0,0,0,0\n0.001,0.001,1,0\n0.002,0.002,0,0\n");
+  expect_bad_input(cli("identify " + (d / "short.csv").string() + " --out " + out.string(), d), out, "short.csv", "too short");
+}

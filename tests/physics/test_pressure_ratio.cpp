@@ -50,3 +50,24 @@ TEST(PressureRatio, NonIncreasingAndInUnitRangeOnDenseGrid) {
     }
   }
 }
+
+namespace {
+// a minimal forward-mode dual number: what sqrt_bounded_slope needs of ceres::Jet
+struct Dual {
+  double a = 0.0, v = 0.0;
+};
+}  // namespace
+
+TEST(PressureRatio, SqrtBoundedSlopeIsExactForDoublesAndBoundsTheDerivative) {
+  using epclutch::physics::kSqrtSlopeFloor;
+  using epclutch::physics::sqrt_bounded_slope;
+  for (double x : {0.0, 1e-12, 1e-6, kSqrtSlopeFloor, 0.25, 1.0}) EXPECT_EQ(sqrt_bounded_slope(x), std::sqrt(x));
+  // above the floor: the exact derivative 1 / (2 sqrt x)
+  const Dual big = sqrt_bounded_slope(Dual{0.25, 1.0});
+  EXPECT_DOUBLE_EQ(big.a, 0.5);
+  EXPECT_DOUBLE_EQ(big.v, 1.0);
+  // below it: exact value, derivative held at the floor's
+  const Dual small = sqrt_bounded_slope(Dual{1e-10, 1.0});
+  EXPECT_DOUBLE_EQ(small.a, 1e-5);
+  EXPECT_DOUBLE_EQ(small.v, 0.5 / std::sqrt(kSqrtSlopeFloor));
+}

@@ -66,9 +66,10 @@ T valve_flow(const FlowParams& f, double ambient_pressure, const T& p_a, const T
 template <class T>
 T restriction_flow(const FlowParams& f, double ambient_pressure, const T& p_b) {
   const T p0(ambient_pressure);
-  const T w_in = orifice_flow(f.density, f.conductance_restriction, p_b, p0, f.b_in, f.critical_ratio);
-  const T w_out = orifice_flow(f.density, f.conductance_restriction, p0, p_b, f.b_out, f.critical_ratio);
-  return w_in - w_out;
+  // omega vanishes for r >= 1: only the flow down the pressure difference is non-zero
+  if (p_b < p0) return orifice_flow(f.density, f.conductance_restriction, p_b, p0, f.b_in, f.critical_ratio);
+  if (p0 < p_b) return -orifice_flow(f.density, f.conductance_restriction, p0, p_b, f.b_out, f.critical_ratio);
+  return T(0.0);
 }
 
 }  // namespace epclutch::physics

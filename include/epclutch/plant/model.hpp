@@ -56,15 +56,15 @@ inline PlantState initial_state(const PlantParams& p) {
 //!   p_A dot = -A_A v / V_A(y) p_A + R T_0 / V_A(y) w_v(p_A, u)                    (6.1c), (3.18)
 //!   p_B dot = +A_B v / V_B(y) p_B + R T_0 / V_B(y) w_r(p_B)                       (6.1d), (3.21)
 //!   (F/K_z) zdot = v - |v| z                                                    (6.1e), (5.1)
-//! with f_f = F z + D v (+ D_z (F/K_z) zdot for the full LuGre model of Appendix A).
+//! with f_f = F z + D v (+ D_z (F/K_z) zdot for the full LuGre model of Appendix A), for load
+//! the load force f_l(y) evaluated by the caller (the identification evaluates it for ceres::Jet).
 template <class T>
-PlantStateT<T> plant_derivative(const PlantParams& p, const PlantStateT<T>& x, const T& opening_supply,
-                                const T& opening_exhaust) {
+EPCLUTCH_INLINE PlantStateT<T> plant_derivative_with_force(const PlantParams& p, const PlantStateT<T>& x, const T& opening_supply,
+                                                           const T& opening_exhaust, const T& f_load) {
   const auto& c = p.chamber;
   const T va = physics::volume_a(c, x.y);
   const T vb = physics::volume_b(c, x.y);
   const T rt(c.gas_constant * c.temperature);
-  const T f_load = p.load.force(x.y);
   const T f_friction = physics::normalized_friction_force(p.friction, x.v, x.z);
   const T f_pressure = physics::pressure_force(c, x.p_a, x.p_b);
   const T w_v = physics::valve_flow(p.flow, c.ambient_pressure, x.p_a, opening_supply, opening_exhaust);
@@ -76,6 +76,20 @@ PlantStateT<T> plant_derivative(const PlantParams& p, const PlantStateT<T>& x, c
   d.p_b = (T(c.area_b) * x.v * x.p_b + rt * w_r) / vb;
   d.z = physics::normalized_deflection_rate(p.friction, x.v, x.z);
   return d;
+}
+
+//! (6.1) for load weights theta of any scalar type.
+template <class T, class W>
+PlantStateT<T> plant_derivative_with_load(const PlantParams& p, const PlantStateT<T>& x, const T& opening_supply,
+                                          const T& opening_exhaust, const W* theta) {
+  return plant_derivative_with_force(p, x, opening_supply, opening_exhaust, physics::load_force(p.load.basis, x.y, theta));
+}
+
+//! (6.1) with the plant's own load weights.
+template <class T>
+PlantStateT<T> plant_derivative(const PlantParams& p, const PlantStateT<T>& x, const T& opening_supply,
+                                const T& opening_exhaust) {
+  return plant_derivative_with_load(p, x, opening_supply, opening_exhaust, p.load.theta.data());
 }
 
 //! End stops at y = 0 and y = stroke (THESIS-NOTES.md; region O of 4.1.1): the position is

@@ -19,7 +19,7 @@ namespace {
 
 struct LogFixture {
   io::Scenario s;
-  sim::Log log;
+  Log log;
 };
 
 const LogFixture& appendix_a_log(int seconds) {

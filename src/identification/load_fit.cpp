@@ -26,7 +26,7 @@ struct Openings {
   int per_row = 1;
 };
 
-Openings openings(const plant::PlantParams& p, const plant::ValveSetParams& valves, const sim::Log& log, double step) {
+Openings openings(const plant::PlantParams& p, const plant::ValveSetParams& valves, const Log& log, double step) {
   Openings o;
   o.per_row = std::max(1, static_cast<int>(std::lround(log.period / step)));
   plant::ValveDriver driver(valves);
@@ -69,7 +69,7 @@ ceres::Jet<double, N> fit_load_force(const physics::LoadBasis& b, const ceres::J
 //! step, end stops, (A.24) start, re-initialisation of the position at each partition start.
 //! y(t_k) and p_A(t_k) are written before row k's interval is integrated.
 template <class T>
-void run(const plant::PlantParams& p, const Openings& o, const sim::Log& log, double step, int partitions, const T* theta,
+void run(const plant::PlantParams& p, const Openings& o, const Log& log, double step, int partitions, const T* theta,
          std::size_t rows, T* y_out, T* pa_out) {
   const auto& c = p.chamber;
   plant::PlantStateT<T> x{T(log.y[0]), T(0.0), T(c.ambient_pressure), T(c.ambient_pressure), T(0.0)};  // (A.24)
@@ -91,7 +91,7 @@ template <int N>
 struct Residuals {
   const plant::PlantParams& p;
   const Openings& o;
-  const sim::Log& log;
+  const Log& log;
   double step;
   int partitions;
   std::size_t rows;
@@ -112,7 +112,7 @@ struct Residuals {
 };
 
 template <int N>
-int solve(const plant::PlantParams& p, const Openings& o, const sim::Log& log, const FitSettings& s, std::size_t rows,
+int solve(const plant::PlantParams& p, const Openings& o, const Log& log, const FitSettings& s, std::size_t rows,
           double* theta, std::string& report, double& cost, bool& converged) {
   const bool with_p = s.pressure_weight > 0.0 && !log.p_a.empty();
   auto* f = new ceres::AutoDiffCostFunction<Residuals<N>, ceres::DYNAMIC, N>(
@@ -149,7 +149,7 @@ int solve(const plant::PlantParams& p, const Openings& o, const sim::Log& log, c
 }
 
 template <int N>
-void sensitivities(const plant::PlantParams& p, const Openings& o, const sim::Log& log, double step, int partitions,
+void sensitivities(const plant::PlantParams& p, const Openings& o, const Log& log, double step, int partitions,
                    const double* theta, std::vector<double>& y, std::vector<double>& dy) {
   using J = ceres::Jet<double, N>;
   const std::size_t rows = log.t.size();
@@ -179,7 +179,7 @@ struct EquationError {
   Eigen::VectorXd b;
 };
 
-EquationError equation_error_rows(const plant::PlantParams& p, const Openings& o, const sim::Log& log, double step) {
+EquationError equation_error_rows(const plant::PlantParams& p, const Openings& o, const Log& log, double step) {
   const std::size_t rows = log.t.size();
   const int n = p.load.basis.size();
   const double h = log.period;
@@ -275,7 +275,7 @@ std::array<double, 4> solve_equation_error(const EquationError& e, int n, double
 }
 
 //! Sum of squared position errors of the simulation with weights theta [m^2].
-double position_sse(const plant::PlantParams& p, const Openings& o, const sim::Log& log, double step, int partitions, const double* theta) {
+double position_sse(const plant::PlantParams& p, const Openings& o, const Log& log, double step, int partitions, const double* theta) {
   std::vector<double> y(log.t.size());
   run(p, o, log, step, partitions, theta, log.t.size(), y.data(), static_cast<double*>(nullptr));
   double se = 0.0;
@@ -286,7 +286,7 @@ double position_sse(const plant::PlantParams& p, const Openings& o, const sim::L
 }  // namespace
 
 std::array<double, 4> equation_error_estimate(const plant::PlantParams& model, const plant::ValveSetParams& valves,
-                                              const sim::Log& log, double step, double* condition) {
+                                              const Log& log, double step, double* condition) {
   const Openings o = openings(model, valves, log, step);
   double cond = 0.0;
   const auto th = solve_equation_error(equation_error_rows(model, o, log, step), model.load.basis.size(), cond);
@@ -294,7 +294,7 @@ std::array<double, 4> equation_error_estimate(const plant::PlantParams& model, c
   return th;
 }
 
-void position_sensitivities(const plant::PlantParams& model, const plant::ValveSetParams& valves, const sim::Log& log,
+void position_sensitivities(const plant::PlantParams& model, const plant::ValveSetParams& valves, const Log& log,
                             double step, int partitions, const double* theta, std::vector<double>& y,
                             std::vector<double>& dy_dtheta) {
   const Openings o = openings(model, valves, log, step);
@@ -305,7 +305,7 @@ void position_sensitivities(const plant::PlantParams& model, const plant::ValveS
   }
 }
 
-std::string check_log(const sim::Log& log, const plant::PlantParams& model) {
+std::string check_log(const Log& log, const plant::PlantParams& model) {
   (void)model;
   if (log.t.size() < 200 || log.t.back() - log.t.front() < 1.0) return "the log is too short: at least 1 s and 200 rows are needed";
   double lo = log.y.front(), hi = log.y.front();
@@ -334,7 +334,7 @@ FitSettings default_settings(const physics::LoadBasis& basis) {
   return s;
 }
 
-void simulate_log(const plant::PlantParams& model, const plant::ValveSetParams& valves, const sim::Log& log, double step,
+void simulate_log(const plant::PlantParams& model, const plant::ValveSetParams& valves, const Log& log, double step,
                   int partitions, const double* theta, std::vector<double>& y, std::vector<double>& p_a) {
   const Openings o = openings(model, valves, log, step);
   y.assign(log.t.size(), 0.0);
@@ -342,7 +342,7 @@ void simulate_log(const plant::PlantParams& model, const plant::ValveSetParams& 
   run(model, o, log, step, partitions, theta, log.t.size(), y.data(), p_a.data());
 }
 
-FitResult fit_load(const plant::PlantParams& model, const plant::ValveSetParams& valves, const sim::Log& log,
+FitResult fit_load(const plant::PlantParams& model, const plant::ValveSetParams& valves, const Log& log,
                    const FitSettings& s) {
   const auto t0 = std::chrono::steady_clock::now();
   FitResult r;

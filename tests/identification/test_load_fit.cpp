@@ -21,7 +21,7 @@ constexpr std::array<double, 3> kTheta{9.385e5, -0.5817e5, 0.3909e5};
 
 struct Fixture {
   io::Scenario s;
-  sim::Log log;
+  Log log;
 };
 
 // A log of the scenario (PD-PWM through the clutch sequence) of `seconds`, with overrides.

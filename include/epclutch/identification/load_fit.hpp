@@ -11,7 +11,7 @@
 
 #include "epclutch/plant/model.hpp"
 #include "epclutch/plant/valves.hpp"
-#include "epclutch/sim/observe.hpp"
+#include "epclutch/signals.hpp"
 
 namespace epclutch::identification {
 
@@ -56,7 +56,7 @@ struct FitResult {
 };
 
 //! Why a log cannot be fitted, or "" when it can: too short, no motion, no valve activity.
-std::string check_log(const sim::Log& log, const plant::PlantParams& model);
+std::string check_log(const Log& log, const plant::PlantParams& model);
 
 //! The default start and bounds for a basis: the Appendix A Table 1 ballistic weights or
 //! thesis-ch3's [4, 5]; bounds of +-10 times the start's scale.
@@ -67,12 +67,12 @@ FitSettings default_settings(const physics::LoadBasis& basis);
 //! positions within the bounds. Throws std::invalid_argument when the log does not excite a
 //! weight (rank-deficient regressor), naming it. `converged` is false when Ceres stopped without
 //! convergence or the Jacobian at the end has a flat direction.
-FitResult fit_load(const plant::PlantParams& model, const plant::ValveSetParams& valves, const sim::Log& log,
+FitResult fit_load(const plant::PlantParams& model, const plant::ValveSetParams& valves, const Log& log,
                    const FitSettings& s);
 
 //! The simulated positions and pressures of the model with weights theta over the log
 //! (ballistic, or partitioned into `partitions`), the same simulation the fit uses.
-void simulate_log(const plant::PlantParams& model, const plant::ValveSetParams& valves, const sim::Log& log, double step,
+void simulate_log(const plant::PlantParams& model, const plant::ValveSetParams& valves, const Log& log, double step,
                   int partitions, const double* theta, std::vector<double>& y, std::vector<double>& p_a);
 
 //! The coarse stage alone: theta by linear least squares on the force balance (6.1b), with the
@@ -80,12 +80,12 @@ void simulate_log(const plant::PlantParams& model, const plant::ValveSetParams& 
 //! receives the condition of the column-scaled regressor. Throws std::invalid_argument when the
 //! log does not excite a weight.
 std::array<double, 4> equation_error_estimate(const plant::PlantParams& model, const plant::ValveSetParams& valves,
-                                              const sim::Log& log, double step = 1e-4, double* condition = nullptr);
+                                              const Log& log, double step = 1e-4, double* condition = nullptr);
 
 //! The same simulation with weights theta and the sensitivities of its positions to the weights,
 //! dy_k/dtheta_i in dy_dtheta[k * n + i] (n = basis size), by forward-mode differentiation
 //! (ceres::Jet) through every Euler step: the Jacobian the fit uses.
-void position_sensitivities(const plant::PlantParams& model, const plant::ValveSetParams& valves, const sim::Log& log,
+void position_sensitivities(const plant::PlantParams& model, const plant::ValveSetParams& valves, const Log& log,
                             double step, int partitions, const double* theta, std::vector<double>& y,
                             std::vector<double>& dy_dtheta);
 

@@ -9,17 +9,8 @@
 
 namespace epclutch::sim {
 
-//! A log (CONTRACT.md LOG.csv): measured position and the valve commands at a fixed period, and
-//! optionally what validates the estimates.
-struct Log {
-  std::vector<double> t;               //!< [s]
-  std::vector<double> y;               //!< measured position [m]
-  std::vector<ValveCommand> u;         //!< commanded duties
-  std::vector<double> p_a;             //!< chamber-A pressure [Pa] (validation; empty if absent)
-  std::vector<double> v;               //!< velocity [m/s] (validation; empty if absent)
-  std::vector<double> ref;             //!< reference [m] (empty if absent)
-  double period = 1e-3;                //!< row period [s]
-};
+//! The log type lives on the ground floor (signals.hpp); the name sim::Log stays.
+using Log = ::epclutch::Log;
 
 struct ObserveResult {
   Trace trace;

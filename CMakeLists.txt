@@ -55,6 +55,7 @@ add_library(epclutch
   src/io/csv.cpp
   src/io/scenario.cpp
   src/io/scenario_writer.cpp
+  src/io/commands.cpp
   src/io/output.cpp)
 add_library(epclutch::epclutch ALIAS epclutch)
 target_compile_features(epclutch PUBLIC cxx_std_20)

@@ -9,7 +9,7 @@
 #include "commands.hpp"
 #include "epclutch/io/errors.hpp"
 #include "epclutch/io/scenario.hpp"
-#include "epclutch/sim/bound.hpp"
+#include "epclutch/io/commands.hpp"
 
 namespace epclutch::cli {
 
@@ -27,35 +27,23 @@ std::function<int()> register_bound(CLI::App& app) {
   return [a, c]() -> int {
     if (!c->parsed()) return -1;
     const auto s = io::load_scenario(a->scenario, a->sets);
-    if (!s.config.reference) throw io::InputError(a->scenario, 0, 0, "reference", "the bound needs a [reference]");
-    const auto b = sim::physical_floor(s.config);
-    // one cycle's steps (the cycles repeat)
-    const auto& r = *s.config.reference;
-    std::vector<const sim::StepBound*> cycle;
-    for (const auto& st : b.steps) {
-      if (st.t_start < r.length) cycle.push_back(&st);
-    }
+    const std::string text = io::bound_json(s, a->scenario);
     if (a->json) {
-      nlohmann::ordered_json j;
-      j["scenario"] = a->scenario;
-      j["duration_s"] = b.duration;
-      j["floor_mean_abs_position_error_m"] = b.floor_mean_abs_error;
-      j["steps"] = nlohmann::ordered_json::array();
-      for (const auto* st : cycle) {
-        j["steps"].push_back({{"t_start_s", st->t_start}, {"from_m", st->from}, {"to_m", st->to}, {"tolerance_m", st->tolerance},
-                              {"reached", st->reached}, {"min_reach_time_s", st->reach_time}, {"error_integral_m_s", st->error_integral}});
-      }
-      fmt::print("{}\n", j.dump(2));
+      fmt::print("{}\n", text);
       return 0;
     }
+    const auto j = nlohmann::json::parse(text);
     fmt::print("physical floor of tracking: {} (plant {}, valve delays {:.3g} / {:.3g} ms)\n", a->scenario, s.plant_preset,
                1e3 * s.config.valves.supply_delay, 1e3 * s.config.valves.exhaust_delay);
     fmt::print("  {:>8} {:>8} {:>8} {:>10} {:>14} {:>16}\n", "t [s]", "from", "to [mm]", "tol [mm]", "min reach [ms]", "error int [mm s]");
-    for (const auto* st : cycle) {
-      fmt::print("  {:8.3f} {:8.2f} {:8.2f} {:10.2f} {:>14} {:16.4f}\n", st->t_start, 1e3 * st->from, 1e3 * st->to, 1e3 * st->tolerance,
-                 st->reached ? fmt::format("{:.1f}", 1e3 * st->reach_time) : std::string("not reached"), 1e3 * st->error_integral);
+    for (const auto& st : j["steps"]) {
+      fmt::print("  {:8.3f} {:8.2f} {:8.2f} {:10.2f} {:>14} {:16.4f}\n", st["t_start_s"].get<double>(), 1e3 * st["from_m"].get<double>(),
+                 1e3 * st["to_m"].get<double>(), 1e3 * st["tolerance_m"].get<double>(),
+                 st["reached"].get<bool>() ? fmt::format("{:.1f}", 1e3 * st["min_reach_time_s"].get<double>()) : std::string("not reached"),
+                 1e3 * st["error_integral_m_s"].get<double>());
     }
-    fmt::print("  floor of the mean absolute position error over {:.1f} s: {:.4f} mm\n", b.duration, 1e3 * b.floor_mean_abs_error);
+    fmt::print("  floor of the mean absolute position error over {:.1f} s: {:.4f} mm\n", j["duration_s"].get<double>(),
+               1e3 * j["floor_mean_abs_position_error_m"].get<double>());
     return 0;
   };
 }

@@ -9,7 +9,7 @@
 
 #include "commands.hpp"
 #include "epclutch/io/errors.hpp"
-#include "epclutch/plant/presets.hpp"
+#include "epclutch/io/commands.hpp"
 
 namespace epclutch::cli {
 namespace {
@@ -38,47 +38,26 @@ std::function<int()> register_load_curve(CLI::App& app) {
   c->add_option("--step", a->step, "Grid step [m]");
   return [a, c]() -> int {
     if (!c->parsed()) return -1;
-    const auto kind = a->basis == "appendix-a" ? physics::LoadBasisKind::AppendixA
-                      : a->basis == "exponential" ? physics::LoadBasisKind::Exponential
-                                                  : physics::LoadBasisKind::ThesisCh3;
-    physics::LoadModel m = plant::default_load(kind);
-    const int n = m.basis.size();
-    if (!a->theta.empty()) {
-      std::vector<double> th;
-      std::string_view s = a->theta;
-      while (!s.empty()) {
-        const auto comma = s.find(',');
-        const std::string_view cell = s.substr(0, comma);
-        double v = 0.0;
-        const auto r = std::from_chars(cell.data(), cell.data() + cell.size(), v);
-        if (cell.empty() || r.ec != std::errc() || r.ptr != cell.data() + cell.size() || !std::isfinite(v)) {
-          throw io::InputError("--theta", 0, 0, "theta", "not a number: '" + std::string(cell) + "'");
-        }
-        th.push_back(v);
-        s = comma == std::string_view::npos ? std::string_view{} : s.substr(comma + 1);
+    std::vector<double> th;
+    std::string_view sv = a->theta;
+    while (!sv.empty()) {
+      const auto comma = sv.find(',');
+      const std::string_view cell = sv.substr(0, comma);
+      double v = 0.0;
+      const auto r = std::from_chars(cell.data(), cell.data() + cell.size(), v);
+      if (cell.empty() || r.ec != std::errc() || r.ptr != cell.data() + cell.size() || !std::isfinite(v)) {
+        throw io::InputError("--theta", 0, 0, "theta", "not a number: '" + std::string(cell) + "'");
       }
-      if (static_cast<int>(th.size()) != n) {
-        throw io::InputError("--theta", 0, 0, "theta", fmt::format("basis {} has {} functions, got {} weights", a->basis, n, th.size()));
-      }
-      std::copy(th.begin(), th.end(), m.theta.begin());
+      th.push_back(v);
+      sv = comma == std::string_view::npos ? std::string_view{} : sv.substr(comma + 1);
     }
-    if (!std::isfinite(a->from) || !std::isfinite(a->to) || !(a->to >= a->from)) {
-      throw io::InputError("--from/--to", 0, 0, "range", "need finite --from <= --to");
-    }
-    if (!(a->step > 0.0) || (a->to - a->from) / a->step > 1e7) {
-      throw io::InputError("--step", 0, 0, "step", "must be > 0 and give at most 1e7 points");
-    }
-    std::string out = "y_m";
-    for (int i = 1; i <= n; ++i) out += fmt::format(",phi_{}", i);
-    out += ",f_l_N\n";
-    const long points = std::lround(std::floor((a->to - a->from) / a->step + 1e-9)) + 1;
-    double phi[physics::kMaxBasisFunctions];
-    for (long k = 0; k < points; ++k) {
-      const double y = a->from + static_cast<double>(k) * a->step;
-      m.basis.evaluate(y, phi);
-      out += num(y);
-      for (int i = 0; i < n; ++i) out += "," + num(phi[i]);
-      out += "," + num(m.force(y)) + "\n";
+    const auto curve = io::load_curve(a->basis, th, a->from, a->to, a->step);
+    std::string out;
+    for (std::size_t i = 0; i < curve.names.size(); ++i) out += (i > 0 ? "," : "") + curve.names[i];
+    out += "\n";
+    for (std::size_t k = 0; k < curve.columns.front().size(); ++k) {
+      for (std::size_t i = 0; i < curve.columns.size(); ++i) out += (i > 0 ? "," : "") + num(curve.columns[i][k]);
+      out += "\n";
     }
     fmt::print("{}", out);
     return 0;

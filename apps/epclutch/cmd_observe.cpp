@@ -13,8 +13,8 @@
 #include "epclutch/io/csv.hpp"
 #include "epclutch/io/errors.hpp"
 #include "epclutch/io/output.hpp"
+#include "epclutch/io/commands.hpp"
 #include "epclutch/io/scenario.hpp"
-#include "epclutch/sim/observe.hpp"
 
 namespace epclutch::cli {
 
@@ -48,21 +48,16 @@ std::function<int()> register_observe(CLI::App& app) {
         throw io::InputError("--window", 0, 0, a->window, "expected T0,T1 with T0 < T1");
       }
     }
-    const sim::Log log = io::read_log(a->log);
-    std::string resolved;
-    const auto p = io::observer_settings(a->kind, a->sets, log.period, &resolved);
+    const Log log = io::read_log(a->log);
     io::OutputDir out(a->out, a->force);
-    const auto r = sim::observe(p, log);
-    if (r.status != Status::Ok) {
-      throw io::SimulationFailure(fmt::format("{}: the observer's estimates became non-finite at t = {:.6g} s ({}); nothing was written",
-                                              a->log, r.fail_time, status_name(r.status)));
-    }
+    const auto o = io::observe_log(log, a->log, a->kind, a->sets, t0, t1);
+    const auto& r = o.result;
+    const auto& m = o.metrics;
     io::write_trace_csv(out.path() / "trace.csv", r.trace);
-    const auto m = sim::observe_metrics(r, t0, t1);
     io::write_metrics_json(out.path() / "metrics.json", m);
     {
       std::ofstream f(out.path() / "observer.toml", std::ios::binary);
-      f << "# Fully resolved observer settings of this run (epclutch observe ... --observer " << a->kind << ")\n" << resolved;
+      f << "# Fully resolved observer settings of this run (epclutch observe ... --observer " << a->kind << ")\n" << o.resolved;
     }
     out.commit();
     if (!a->quiet) {

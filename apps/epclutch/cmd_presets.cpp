@@ -3,8 +3,7 @@
 #include <fmt/core.h>
 
 #include "commands.hpp"
-#include "epclutch/control/presets.hpp"
-#include "epclutch/plant/presets.hpp"
+#include "epclutch/io/commands.hpp"
 
 namespace epclutch::cli {
 
@@ -12,16 +11,19 @@ std::function<int()> register_presets(CLI::App& app) {
   CLI::App* c = app.add_subcommand("presets", "List every named preset with its source (thesis table)");
   return [c]() -> int {
     if (!c->parsed()) return -1;
-    fmt::print("plant presets ([plant] preset = ...):\n");
-    for (const auto& p : plant::plant_presets()) fmt::print("  {:<20} {}\n", p.name, p.source);
-    fmt::print("valve sets ([valves] preset = ...; without one: 2 ms supply / 3.5 ms exhaust delay, 6.1.1):\n");
-    for (const auto& p : plant::valve_presets()) fmt::print("  {:<20} {}\n", p.name, p.source);
-    fmt::print("controller presets ([controller] preset = ..., epclutch analyze --preset ...):\n");
-    for (const auto& p : control::controller_presets()) fmt::print("  {:<20} {}\n", p.name, p.source);
-    fmt::print("load bases (load_basis = ..., epclutch load-curve --basis ...):\n");
-    fmt::print("  {:<20} {}\n", "thesis-ch3", "two B-splines of 3.5, knots 0 / 0.5 / 8 mm, (3.25)/(3.26)");
-    fmt::print("  {:<20} {}\n", "appendix-a", "three B-splines of Appendix A, knots 0 / 2 / 8.5 / 11.5 mm, (A.14)-(A.21)");
-    fmt::print("  {:<20} {}\n", "exponential", "K_l (1 - e^{-L_l y}) - M_l y, (4.2), Table 4.3");
+    const char* titles[][2] = {
+        {"plant", "plant presets ([plant] preset = ...):"},
+        {"valves", "valve sets ([valves] preset = ...; without one: 2 ms supply / 3.5 ms exhaust delay, 6.1.1):"},
+        {"controller", "controller presets ([controller] preset = ..., epclutch analyze --preset ...):"},
+        {"basis", "load bases (load_basis = ..., epclutch load-curve --basis ...):"},
+    };
+    const auto rows = io::preset_rows();
+    for (const auto& t : titles) {
+      fmt::print("{}\n", t[1]);
+      for (const auto& r : rows) {
+        if (r.kind == t[0]) fmt::print("  {:<20} {}\n", r.name, r.source);
+      }
+    }
     return 0;
   };
 }

@@ -6,6 +6,7 @@
 #include "commands.hpp"
 #include "epclutch/io/csv.hpp"
 #include "epclutch/io/scenario.hpp"
+#include "epclutch/io/commands.hpp"
 #include "run.hpp"
 
 namespace epclutch::cli {
@@ -54,14 +55,7 @@ std::function<int()> register_replay(CLI::App& app) {
   return [a, c]() -> int {
     if (!c->parsed()) return -1;
     a->run.command = "replay";
-    namespace fs = std::filesystem;
-    const bool is_file = a->plant.find(".toml") != std::string::npos || fs::exists(a->plant);
-    std::vector<std::string> sets = a->sets;
-    sets.insert(sets.begin(), {"controller.kind=\"open-loop\"", "controller.commands=" + std::string("\"") +
-                                                                   fs::absolute(a->scenario).generic_string() + "\""});
-    io::Scenario s = is_file ? io::load_scenario(a->plant, sets, seed_of(*a))
-                             : io::scenario_from_plant_preset(a->plant, sets, seed_of(*a));
-    s.config.duration = s.config.commands.end();  // every row held for one period
+    const io::Scenario s = io::replay_scenario(a->scenario, a->plant, a->sets, seed_of(*a));
     return run_scenario(s, a->run);
   };
 }

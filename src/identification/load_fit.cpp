@@ -68,14 +68,16 @@ ceres::Jet<double, N> fit_load_force(const physics::LoadBasis& b, const ceres::J
 //! The simulation inside the fit, for any scalar (double or ceres::Jet): explicit Euler at the
 //! step, end stops, (A.24) start, re-initialisation of the position at each partition start.
 //! y(t_k) and p_A(t_k) are written before row k's interval is integrated.
+//! `offset` is the sensor's constant offset b (y_meas = y + b; 0 unless it is fitted): the start
+//! and the re-initialisations take y_meas - b.
 template <class T>
 void run(const plant::PlantParams& p, const Openings& o, const Log& log, double step, int partitions, const T* theta,
-         std::size_t rows, T* y_out, T* pa_out) {
+         std::size_t rows, T* y_out, T* pa_out, const T& offset = T(0.0)) {
   const auto& c = p.chamber;
-  plant::PlantStateT<T> x{T(log.y[0]), T(0.0), T(c.ambient_pressure), T(c.ambient_pressure), T(0.0)};  // (A.24)
+  plant::PlantStateT<T> x{T(log.y[0]) - offset, T(0.0), T(c.ambient_pressure), T(c.ambient_pressure), T(0.0)};  // (A.24)
   const std::size_t part = std::max<std::size_t>(1, rows / static_cast<std::size_t>(std::max(1, partitions)));
   for (std::size_t k = 0; k < rows; ++k) {
-    if (partitions > 1 && k > 0 && k % part == 0) x.y = T(log.y[k]);  // partitioned ballistic: measured position, the rest carried
+    if (partitions > 1 && k > 0 && k % part == 0) x.y = T(log.y[k]) - offset;  // partitioned ballistic: measured position, the rest carried
     y_out[k] = x.y;
     if (pa_out != nullptr) pa_out[k] = x.p_a;
     for (int j = 0; j < o.per_row; ++j) {
@@ -87,6 +89,9 @@ void run(const plant::PlantParams& p, const Openings& o, const Log& log, double 
   }
 }
 
+//! Bound of a fitted sensor offset [m]: the 2.2.4 offset is 0.0183 mm.
+constexpr double kMaxOffset = 1e-3;
+
 template <int N>
 struct Residuals {
   const plant::PlantParams& p;
@@ -97,13 +102,24 @@ struct Residuals {
   std::size_t rows;
   double pressure_weight;
 
+  //! theta only
   template <class T>
   bool operator()(const T* const theta, T* residual) const {
+    return evaluate(theta, T(0.0), residual);
+  }
+  //! theta and the sensor offset b [m]
+  template <class T>
+  bool operator()(const T* const theta, const T* const b, T* residual) const {
+    return evaluate(theta, b[0], residual);
+  }
+
+  template <class T>
+  bool evaluate(const T* theta, const T& b, T* residual) const {
     std::vector<T> y(rows), pa;
     if (pressure_weight > 0.0) pa.resize(rows);
-    run(p, o, log, step, partitions, theta, rows, y.data(), pressure_weight > 0.0 ? pa.data() : nullptr);
+    run(p, o, log, step, partitions, theta, rows, y.data(), pressure_weight > 0.0 ? pa.data() : nullptr, b);
     // in millimetres: Ceres' tolerances are absolute in places
-    for (std::size_t k = 0; k < rows; ++k) residual[k] = (y[k] - T(log.y[k])) * T(1e3);
+    for (std::size_t k = 0; k < rows; ++k) residual[k] = (y[k] - (T(log.y[k]) - b)) * T(1e3);
     if (pressure_weight > 0.0) {
       for (std::size_t k = 0; k < rows; ++k) residual[rows + k] = (pa[k] - T(log.p_a[k])) * T(1e3 * pressure_weight);
     }
@@ -113,13 +129,18 @@ struct Residuals {
 
 template <int N>
 int solve(const plant::PlantParams& p, const Openings& o, const Log& log, const FitSettings& s, std::size_t rows,
-          double* theta, std::string& report, double& cost, bool& converged) {
+          double* theta, double* offset, std::string& report, double& cost, bool& converged) {
   const bool with_p = s.pressure_weight > 0.0 && !log.p_a.empty();
-  auto* f = new ceres::AutoDiffCostFunction<Residuals<N>, ceres::DYNAMIC, N>(
-      new Residuals<N>{p, o, log, s.step, s.method == Method::Partitioned ? s.partitions : 1, rows, with_p ? s.pressure_weight : 0.0},
-      static_cast<int>(with_p ? 2 * rows : rows));
+  auto* functor = new Residuals<N>{p, o, log, s.step, s.method == Method::Partitioned ? s.partitions : 1, rows, with_p ? s.pressure_weight : 0.0};
+  const int residuals = static_cast<int>(with_p ? 2 * rows : rows);
   ceres::Problem problem;
-  problem.AddResidualBlock(f, nullptr, theta);
+  if (s.fit_offset) {
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<Residuals<N>, ceres::DYNAMIC, N, 1>(functor, residuals), nullptr, theta, offset);
+    problem.SetParameterLowerBound(offset, 0, -kMaxOffset);
+    problem.SetParameterUpperBound(offset, 0, kMaxOffset);
+  } else {
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<Residuals<N>, ceres::DYNAMIC, N>(functor, residuals), nullptr, theta);
+  }
   for (int i = 0; i < N; ++i) {
     problem.SetParameterLowerBound(theta, i, s.lower[static_cast<std::size_t>(i)]);
     problem.SetParameterUpperBound(theta, i, s.upper[static_cast<std::size_t>(i)]);
@@ -148,20 +169,23 @@ int solve(const plant::PlantParams& p, const Openings& o, const Log& log, const 
   return static_cast<int>(sum.iterations.size());
 }
 
-template <int N>
+//! Simulated positions and their derivatives: D = N weights, or D = N + 1 with the sensor offset
+//! b last (then column N is d(y_sim - (y_meas - b))/db = dy_sim/db + 1, the residual's).
+template <int N, int D = N>
 void sensitivities(const plant::PlantParams& p, const Openings& o, const Log& log, double step, int partitions,
-                   const double* theta, std::vector<double>& y, std::vector<double>& dy) {
-  using J = ceres::Jet<double, N>;
+                   const double* theta, std::vector<double>& y, std::vector<double>& dy, double offset = 0.0) {
+  using J = ceres::Jet<double, D>;
   const std::size_t rows = log.t.size();
   std::vector<J> yj(rows);
   J th[N];
   for (int i = 0; i < N; ++i) th[i] = J(theta[i], i);
-  run(p, o, log, step, partitions, th, rows, yj.data(), static_cast<J*>(nullptr));
+  const J b = D > N ? J(offset, N) : J(offset);
+  run(p, o, log, step, partitions, th, rows, yj.data(), static_cast<J*>(nullptr), b);
   y.resize(rows);
-  dy.resize(rows * N);
+  dy.resize(rows * D);
   for (std::size_t k = 0; k < rows; ++k) {
     y[k] = yj[k].a;
-    for (int i = 0; i < N; ++i) dy[k * N + static_cast<std::size_t>(i)] = yj[k].v[i];
+    for (int i = 0; i < D; ++i) dy[k * D + static_cast<std::size_t>(i)] = yj[k].v[i] + (i == N ? 1.0 : 0.0);
   }
 }
 
@@ -335,11 +359,11 @@ FitSettings default_settings(const physics::LoadBasis& basis) {
 }
 
 void simulate_log(const plant::PlantParams& model, const plant::ValveSetParams& valves, const Log& log, double step,
-                  int partitions, const double* theta, std::vector<double>& y, std::vector<double>& p_a) {
+                  int partitions, const double* theta, std::vector<double>& y, std::vector<double>& p_a, double offset) {
   const Openings o = openings(model, valves, log, step);
   y.assign(log.t.size(), 0.0);
   p_a.assign(log.t.size(), 0.0);
-  run(model, o, log, step, partitions, theta, log.t.size(), y.data(), p_a.data());
+  run(model, o, log, step, partitions, theta, log.t.size(), y.data(), p_a.data(), offset);
 }
 
 FitResult fit_load(const plant::PlantParams& model, const plant::ValveSetParams& valves, const Log& log,
@@ -381,8 +405,8 @@ FitResult fit_load(const plant::PlantParams& model, const plant::ValveSetParams&
   {
     FitSettings fine = s;
     bool conv = false;
-    const int it = n == 2 ? solve<2>(model, o, log, fine, rows, theta, r.report, r.cost, conv)
-                          : solve<3>(model, o, log, fine, rows, theta, r.report, r.cost, conv);
+    const int it = n == 2 ? solve<2>(model, o, log, fine, rows, theta, &r.offset, r.report, r.cost, conv)
+                          : solve<3>(model, o, log, fine, rows, theta, &r.offset, r.report, r.cost, conv);
     r.iterations = it;
     r.converged = conv;
   }
@@ -392,38 +416,40 @@ FitResult fit_load(const plant::PlantParams& model, const plant::ValveSetParams&
   // column-normalised Jacobian) and the standard errors of the weights, sigma^2 (J^T J)^-1 with
   // sigma^2 from the residuals (white measurement noise assumed)
   std::vector<double> ys, dy;
+  const int m = s.fit_offset ? n + 1 : n;  // Jacobian columns
   if (n == 2) {
-    sensitivities<2>(model, o, log, s.step, parts, theta, ys, dy);
+    s.fit_offset ? sensitivities<2, 3>(model, o, log, s.step, parts, theta, ys, dy, r.offset) : sensitivities<2>(model, o, log, s.step, parts, theta, ys, dy);
   } else {
-    sensitivities<3>(model, o, log, s.step, parts, theta, ys, dy);
+    s.fit_offset ? sensitivities<3, 4>(model, o, log, s.step, parts, theta, ys, dy, r.offset) : sensitivities<3>(model, o, log, s.step, parts, theta, ys, dy);
   }
-  Eigen::MatrixXd jac(static_cast<Eigen::Index>(rows), n);
+  Eigen::MatrixXd jac(static_cast<Eigen::Index>(rows), m);
   double se = 0.0;
   for (std::size_t k = 0; k < rows; ++k) {
-    for (int i = 0; i < n; ++i) jac(static_cast<Eigen::Index>(k), i) = dy[k * static_cast<std::size_t>(n) + static_cast<std::size_t>(i)];
-    se += (ys[k] - log.y[k]) * (ys[k] - log.y[k]);
+    for (int i = 0; i < m; ++i) jac(static_cast<Eigen::Index>(k), i) = dy[k * static_cast<std::size_t>(m) + static_cast<std::size_t>(i)];
+    se += (ys[k] - (log.y[k] - r.offset)) * (ys[k] - (log.y[k] - r.offset));
   }
-  Eigen::VectorXd norms(n);
-  for (int i = 0; i < n; ++i) norms[i] = jac.col(i).norm();
+  Eigen::VectorXd norms(m);
+  for (int i = 0; i < m; ++i) norms[i] = jac.col(i).norm();
   if (norms.minCoeff() > 0.0) {
     const Eigen::MatrixXd jn = jac * norms.cwiseInverse().asDiagonal();
     const Eigen::JacobiSVD<Eigen::MatrixXd> svd(jn);
-    r.condition = svd.singularValues()[n - 1] / svd.singularValues()[0];
-    const double sigma2 = se / static_cast<double>(std::max<std::size_t>(1, rows - static_cast<std::size_t>(n)));
+    r.condition = svd.singularValues()[m - 1] / svd.singularValues()[0];
+    const double sigma2 = se / static_cast<double>(std::max<std::size_t>(1, rows - static_cast<std::size_t>(m)));
     const Eigen::MatrixXd cov = sigma2 * (jac.transpose() * jac).inverse();
     for (int i = 0; i < n; ++i) r.theta_std[static_cast<std::size_t>(i)] = std::sqrt(std::max(0.0, cov(i, i)));
+    if (s.fit_offset) r.offset_std = std::sqrt(std::max(0.0, cov(n, n)));
   }
   if (!(r.condition > 1e-8)) r.converged = false;  // a flat direction at the end: no unique fit
 
   // the fitted simulation, its errors (Appendix A Table 2: sums of squares) and (A.26)
-  simulate_log(model, valves, log, s.step, parts, theta, r.y_sim, r.p_a_sim);
+  simulate_log(model, valves, log, s.step, parts, theta, r.y_sim, r.p_a_sim, r.offset);
   r.position_error = 0.0;
-  for (std::size_t k = 0; k < rows; ++k) r.position_error += std::pow(r.y_sim[k] - log.y[k], 2);
+  for (std::size_t k = 0; k < rows; ++k) r.position_error += std::pow(r.y_sim[k] - (log.y[k] - r.offset), 2);
   r.position_rms = std::sqrt(r.position_error / static_cast<double>(rows));
   // (A.26): p_A = (f_l + A_A P_0) / A_A at the measured position (v = 0 and p_B = P_0 assumed)
   const auto& c = model.chamber;
   r.p_a_est.resize(rows);
-  for (std::size_t k = 0; k < rows; ++k) r.p_a_est[k] = (model.load.force_with(log.y[k], theta) + c.area_a * c.ambient_pressure) / c.area_a;
+  for (std::size_t k = 0; k < rows; ++k) r.p_a_est[k] = (model.load.force_with(log.y[k] - r.offset, theta) + c.area_a * c.ambient_pressure) / c.area_a;
   if (!log.p_a.empty()) {
     double sp = 0.0, sa = 0.0;
     for (std::size_t k = 0; k < rows; ++k) {

@@ -409,7 +409,7 @@ TEST(Cli, IdentifyFitsTheLoadOfASimulatedLog) {
     EXPECT_NE(r.out.find("identify: theta = ["), std::string::npos) << r.out;
     const std::string j = slurp(out / "fit.json");
     for (const char* k : {"\"theta\"", "\"method\"", "\"partitions\"", "\"position_error\"", "\"pressure_error\"", "\"iterations\"",
-                          "\"wall_time_s\"", "\"theta_std\"", "\"converged\": true", "\"pressure_error_a26\""}) {
+                          "\"wall_time_s\"", "\"theta_std\"", "\"converged\": true", "\"pressure_error_a26\"", "\"offset_m\""}) {
       EXPECT_NE(j.find(k), std::string::npos) << k << " in " << j;
     }
     // the fitted main weight within 1 % of the scenario's 9.385e5 (production noise, 10 s)

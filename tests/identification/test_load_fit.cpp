@@ -109,6 +109,27 @@ TEST(LoadFit, ProductionNoiseWithOffsetKeepsTheEngagementLoadWithinOnePercent) {
 // With the coarse stage (the default). Without it, Levenberg-Marquardt alone from 0.5 x theta
 // ends in a local minimum for N = 16 (docs/identification.md): the coarse stage is what makes
 // the partitioned fits robust.
+// Fitting the sensor offset as a fourth parameter (not in the thesis) removes that bias: the
+// weights within 4 standard errors of the truth, the offset within 4 of the scenario's.
+TEST(LoadFit, FittedSensorOffsetRemovesTheBias) {
+  const auto f = make_log(20.0);
+  auto s = settings_from(f, 1.5, true);
+  s.fit_offset = true;
+  const auto r = identification::fit_load(f.s.config.plant, f.s.config.valves, f.log, s);
+  ASSERT_TRUE(r.converged) << r.report;
+  const double b = f.s.config.sensors.position_noise_mean;
+  ASSERT_LT(b, 0.0);
+  EXPECT_GT(r.offset_std, 0.0);
+  EXPECT_LT(std::abs(r.offset - b), 4.0 * r.offset_std) << r.offset << " +- " << r.offset_std;
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_LT(std::abs(r.theta[i] - kTheta[i]), 4.0 * r.theta_std[i]) << "theta_" << i + 1 << " std " << r.theta_std[i];
+  }
+  // without it, theta_3 is many standard errors off on the same log
+  s.fit_offset = false;
+  const auto biased = identification::fit_load(f.s.config.plant, f.s.config.valves, f.log, s);
+  EXPECT_GT(std::abs(biased.theta[2] - kTheta[2]), 4.0 * biased.theta_std[2]);
+}
+
 TEST(LoadFit, PartitionedFitsConvergeFromHalfOffForEveryN) {
   const auto f = make_log(10.0, kNoiseFree);
   for (int n : {2, 4, 8, 16, 32}) {

@@ -25,6 +25,9 @@ struct FitSettings {
   double step = 1e-4;                   //!< Euler step of the simulation inside the fit [s]
   double pressure_weight = 0.0;         //!< > 0 adds (p_A,sim - p_A,meas) * weight to the residuals [m/Pa]
   bool two_stage = true;                //!< the coarse (equation-error) stage before the fine one
+  //! Also fit a constant position-sensor offset b (y_meas = y + b, |b| <= 1 mm), which the
+  //! thesis does not: a sensor offset otherwise biases the weights (docs/thesis-comparison.md).
+  bool fit_offset = false;
   int max_iterations = 50;              //!< per stage
   //! Ceres' relative cost change to stop. At the noise floor a one-sigma change of the weights
   //! changes the cost by sigma^2 / 2 against a cost of rows sigma^2 / 2, i.e. by 1/rows
@@ -43,6 +46,8 @@ struct FitResult {
   double pressure_rms = -1.0;           //!< [Pa]
   double pressure_error_a26 = -1.0;     //!< the same for the static estimate (A.26) [Pa^2]
   double pressure_rms_a26 = -1.0;       //!< [Pa]
+  double offset = 0.0;                  //!< fitted sensor offset b [m] (0 unless fit_offset)
+  double offset_std = 0.0;              //!< its standard error [m]
   std::array<double, 4> theta_std{};    //!< standard errors of theta from sigma^2 (J^T J)^-1 (white noise assumed)
   std::array<double, 4> theta_coarse{}; //!< the equation-error estimate of the coarse stage (0 without it)
   std::array<double, 4> theta_start{};  //!< where the fine stage started
@@ -72,8 +77,9 @@ FitResult fit_load(const plant::PlantParams& model, const plant::ValveSetParams&
 
 //! The simulated positions and pressures of the model with weights theta over the log
 //! (ballistic, or partitioned into `partitions`), the same simulation the fit uses.
+//! `offset` is a sensor offset b to take off the measured positions (start, re-initialisations).
 void simulate_log(const plant::PlantParams& model, const plant::ValveSetParams& valves, const Log& log, double step,
-                  int partitions, const double* theta, std::vector<double>& y, std::vector<double>& p_a);
+                  int partitions, const double* theta, std::vector<double>& y, std::vector<double>& p_a, double offset = 0.0);
 
 //! The coarse stage alone: theta by linear least squares on the force balance (6.1b), with the
 //! pressures and friction integrated along the measured motion (no start needed). `condition`

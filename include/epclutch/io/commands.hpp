@@ -1,0 +1,91 @@
+#pragma once
+//! The commands of CONTRACT.md as library calls: what the CLI (apps/epclutch) and the Python
+//! module (python/) share, so that both give the same results, files and error messages.
+//! Everything here may throw InputError (bad input, exit 2) or SimulationFailure (exit 1).
+
+#include <array>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "epclutch/identification/load_fit.hpp"
+#include "epclutch/io/output.hpp"
+#include "epclutch/io/scenario.hpp"
+#include "epclutch/sim/metrics.hpp"
+#include "epclutch/sim/observe.hpp"
+
+namespace epclutch::io {
+
+//! Runs a scenario; SimulationFailure (naming the time, the state and the likely cause) when the
+//! run stops on numerical trouble.
+sim::SimulationResult run_checked(const Scenario& s, const sim::ProgressFn& progress = {});
+
+//! Writes a run as simulate does: trace.csv, metrics.json, scenario.toml (and copies of the
+//! files it refers to) into `out`, atomically. Returns the metrics.
+sim::Metrics write_run(const Scenario& s, const sim::SimulationResult& r, const std::filesystem::path& out, bool force);
+//! The same into an OutputDir opened before the run (so that a bad --out fails first); commits it.
+sim::Metrics write_run(const Scenario& s, const sim::SimulationResult& r, OutputDir& out);
+
+//! The scenario of `epclutch replay COMMANDS.csv --plant PRESET_OR_SCENARIO`.
+Scenario replay_scenario(const std::filesystem::path& commands, const std::string& plant, std::vector<std::string> overrides,
+                         std::optional<std::uint64_t> seed = std::nullopt);
+
+//! `epclutch analyze --preset NAME --json`: the stability analysis of Chapter 4 as JSON text.
+std::string analyze_json(const std::string& preset);
+
+//! `epclutch bound SCENARIO --json` as JSON text (one cycle's steps).
+std::string bound_json(const Scenario& s, const std::string& name);
+
+//! `epclutch load-curve`: columns y_m, phi_1..phi_n, f_l_N of a basis on a grid; `theta` empty
+//! for the preset's weights.
+struct LoadCurve {
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> columns;
+};
+LoadCurve load_curve(const std::string& basis, const std::vector<double>& theta, double from, double to, double step);
+
+//! `epclutch presets`: kind ("plant", "valves", "controller", "basis"), name, source.
+struct PresetRow {
+  std::string kind, name, source;
+};
+std::vector<PresetRow> preset_rows();
+
+//! `epclutch observe`: the observer over a log, checked; metrics over [t0, t1].
+struct ObserveOutput {
+  sim::ObserveResult result;
+  sim::Metrics metrics;
+  std::string resolved;  //!< the resolved [observer] table
+};
+ObserveOutput observe_log(const Log& log, const std::string& log_name, const std::string& kind,
+                          const std::vector<std::string>& overrides, double t0, double t1);
+
+//! `epclutch identify`: the options of the command line.
+struct IdentifyOptions {
+  std::string method = "ballistic";  //!< ballistic | partitioned
+  int partitions = 0;                //!< N (>= 2 for partitioned)
+  std::string basis;                 //!< "" = the plant's; appendix-a | thesis-ch3
+  std::string plant = "thesis-appendix-a";
+  std::vector<std::string> sets;     //!< plant.KEY=VALUE, valves.KEY=VALUE
+  std::vector<double> theta0, lower, upper;  //!< empty = defaults
+  double pressure_weight = 0.0;
+  double step = 1e-4;
+  bool single_stage = false;
+  bool fit_offset = false;
+};
+struct IdentifyOutput {
+  identification::FitResult fit;
+  std::string json;  //!< fit.json
+  int n = 0;         //!< basis size
+};
+//! Validates the options (InputError naming the option), checks the log (InputError naming it
+//! with the reason it cannot identify the load) and fits.
+IdentifyOutput identify_log(const Log& log, const std::string& log_name, const IdentifyOptions& o);
+//! Writes fit.json and trace.csv into `out`, atomically.
+void write_identify(const IdentifyOutput& r, const Log& log, const std::filesystem::path& out, bool force);
+void write_identify(const IdentifyOutput& r, const Log& log, OutputDir& out);
+
+//! A log from named columns (the Python module's numpy arrays): the columns of LOG.csv.
+Log log_from_columns(const std::vector<std::string>& names, const std::vector<std::vector<double>>& columns,
+                     const std::string& name);
+
+}  // namespace epclutch::io

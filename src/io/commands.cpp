@@ -1,0 +1,378 @@
+#include "epclutch/io/commands.hpp"
+
+#include <fmt/core.h>
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+#include "epclutch/control/analysis.hpp"
+#include "epclutch/control/presets.hpp"
+#include "epclutch/io/csv.hpp"
+#include "epclutch/io/errors.hpp"
+#include "epclutch/io/output.hpp"
+#include "epclutch/plant/presets.hpp"
+#include "epclutch/sim/bound.hpp"
+
+namespace epclutch::io {
+
+sim::SimulationResult run_checked(const Scenario& s, const sim::ProgressFn& progress) {
+  sim::SimulationResult r = sim::simulate(s.config, progress);
+  if (r.status != Status::Ok) {
+    const auto& x = r.fail_state;
+    throw SimulationFailure(fmt::format(
+        "{}: the run stopped at t = {:.6g} s: {} (y = {:.6g} m, v = {:.6g} m/s, p_A = {:.6g} Pa, p_B = {:.6g} Pa, z = {:.6g}); "
+        "likely cause: the plant step {:.3g} s is too large for the {} integrator with these parameters (try a smaller "
+        "plant.step_s or integrator = \"rk4\"), or a parameter far from the presets. Nothing was written.",
+        s.file.empty() ? "scenario" : s.file, r.fail_time, status_name(r.status), x.y, x.v, x.p_a, x.p_b, x.z,
+        s.config.integrator.step, s.config.integrator.kind == plant::Integrator::Euler ? "Euler" : "chosen"));
+  }
+  return r;
+}
+
+sim::Metrics write_run(const Scenario& s, const sim::SimulationResult& r, const std::filesystem::path& target, bool force) {
+  OutputDir out(target, force);
+  return write_run(s, r, out);
+}
+
+sim::Metrics write_run(const Scenario& s, const sim::SimulationResult& r, OutputDir& out) {
+  namespace fs = std::filesystem;
+  write_trace_csv(out.path() / "trace.csv", r.trace);
+  sim::Metrics m = sim::run_metrics(s.config, r);
+  write_metrics_json(out.path() / "metrics.json", m);
+  std::string commands_name, reference_name;
+  if (!s.commands_file.empty()) {
+    commands_name = "commands.csv";
+    fs::copy_file(s.commands_file, out.path() / commands_name, fs::copy_options::overwrite_existing);
+  }
+  if (!s.reference_file.empty()) {
+    reference_name = "reference.csv";
+    fs::copy_file(s.reference_file, out.path() / reference_name, fs::copy_options::overwrite_existing);
+  }
+  {
+    std::ofstream f(out.path() / "scenario.toml", std::ios::binary);
+    write_scenario(f, s, commands_name, reference_name);
+    if (!f) throw std::runtime_error("cannot write scenario.toml");
+  }
+  out.commit();
+  return m;
+}
+
+Scenario replay_scenario(const std::filesystem::path& commands, const std::string& plant, std::vector<std::string> overrides,
+                         std::optional<std::uint64_t> seed) {
+  namespace fs = std::filesystem;
+  const bool is_file = plant.find(".toml") != std::string::npos || fs::exists(plant);
+  overrides.insert(overrides.begin(),
+                   {"controller.kind=\"open-loop\"", "controller.commands=\"" + fs::absolute(commands).generic_string() + "\""});
+  Scenario s = is_file ? load_scenario(plant, overrides, seed) : scenario_from_plant_preset(plant, overrides, seed);
+  s.config.duration = s.config.commands.end();  // every row held for one period
+  return s;
+}
+
+std::string analyze_json(const std::string& preset) {
+  const auto p = control::controller_preset(preset);
+  if (!p) throw InputError("--preset", 0, 0, preset, "unknown controller preset (pre-prototype, prototype)");
+  double beta1_printed = 0.0;
+  for (const auto& info : control::controller_presets()) {
+    if (info.name == preset) beta1_printed = info.beta1_printed;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto eps = control::attraction_level(*p);
+  auto printed = *p;
+  printed.local.beta1 = beta1_printed;
+  const auto eps_printed = control::attraction_level(printed);
+  const auto ab = control::alpha_ratio_bound(p->model);
+  const auto ml = control::ml_bound(p->model);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double ratio = p->global.alpha2 / p->global.lambda2;
+  const auto& e = p->model.load.basis.exponential_params();
+  const bool consistent = std::abs(p->local.alpha1 - beta1_printed * p->local.k * p->local.k) <= 1e-9 * p->local.alpha1;
+  nlohmann::ordered_json j;
+  j["preset"] = preset;
+  j["attraction_level"] = eps.epsilon;
+  j["attraction_level_thesis"] = preset == "pre-prototype" ? 9.7e-7 : 4.5e-7;
+  j["attraction_level_with_printed_beta1"] = eps_printed.epsilon;
+  j["attraction_reference_worst_m"] = eps.x1s_worst;
+  j["attraction_boundary_xi"] = {eps.xi_worst.xi1, eps.xi_worst.xi2, eps.xi_worst.xi3};
+  j["attraction_evaluations"] = eps.evaluations + eps_printed.evaluations;
+  j["alpha_ratio_bound"] = ab.bound;
+  j["alpha_ratio_bound_at_m"] = {ab.x1, ab.x1s};
+  j["alpha_ratio"] = ratio;
+  j["alpha_ratio_ok"] = ratio < ab.bound;
+  j["ml_bound"] = ml.at_x_max;
+  j["ml_bound_worst"] = ml.worst;
+  j["ml"] = e.m;
+  j["ml_ok"] = e.m < ml.worst;
+  j["beta1_used"] = p->local.beta1;
+  j["beta1_printed"] = beta1_printed;
+  j["alpha1_equals_beta1_k2"] = consistent;
+  j["method"] =
+      "epsilon: min of V1 on the boundary |a(xi)| = R T0 Umax over rays from xi = 0 (first crossing by march + "
+      "bisection), multistart (400 directions x 26 references) + Nelder-Mead over (direction, x1*); alpha bound: min of "
+      "the right-hand side of (4.32) on a 201 x 201 grid of (x1, x1*) in [0, 25 mm]^2 refined by Nelder-Mead, L'Hospital "
+      "limit on the diagonal";
+  j["wall_time_s"] = wall;
+  return j.dump(2);
+}
+
+std::string bound_json(const Scenario& s, const std::string& name) {
+  if (!s.config.reference) throw InputError(name, 0, 0, "reference", "the bound needs a [reference]");
+  const auto b = sim::physical_floor(s.config);
+  const auto& r = *s.config.reference;
+  nlohmann::ordered_json j;
+  j["scenario"] = name;
+  j["plant"] = s.plant_preset;
+  j["supply_delay_s"] = s.config.valves.supply_delay;
+  j["exhaust_delay_s"] = s.config.valves.exhaust_delay;
+  j["duration_s"] = b.duration;
+  j["floor_mean_abs_position_error_m"] = b.floor_mean_abs_error;
+  j["steps"] = nlohmann::ordered_json::array();
+  for (const auto& st : b.steps) {
+    if (st.t_start >= r.length) continue;  // one cycle's steps (the cycles repeat)
+    j["steps"].push_back({{"t_start_s", st.t_start}, {"from_m", st.from}, {"to_m", st.to}, {"tolerance_m", st.tolerance},
+                          {"reached", st.reached}, {"min_reach_time_s", st.reach_time}, {"error_integral_m_s", st.error_integral}});
+  }
+  return j.dump(2);
+}
+
+LoadCurve load_curve(const std::string& basis, const std::vector<double>& theta, double from, double to, double step) {
+  physics::LoadBasisKind kind{};
+  if (basis == "appendix-a") {
+    kind = physics::LoadBasisKind::AppendixA;
+  } else if (basis == "exponential") {
+    kind = physics::LoadBasisKind::Exponential;
+  } else if (basis == "thesis-ch3") {
+    kind = physics::LoadBasisKind::ThesisCh3;
+  } else {
+    throw InputError("--basis", 0, 0, basis, "expected thesis-ch3, appendix-a or exponential");
+  }
+  physics::LoadModel m = plant::default_load(kind);
+  const int n = m.basis.size();
+  if (!theta.empty()) {
+    if (static_cast<int>(theta.size()) != n) {
+      throw InputError("--theta", 0, 0, "theta", fmt::format("basis {} has {} functions, got {} weights", basis, n, theta.size()));
+    }
+    for (double v : theta) {
+      if (!std::isfinite(v)) throw InputError("--theta", 0, 0, "theta", "weights must be finite");
+    }
+    std::copy(theta.begin(), theta.end(), m.theta.begin());
+  }
+  if (!std::isfinite(from) || !std::isfinite(to) || !(to >= from)) throw InputError("--from/--to", 0, 0, "range", "need finite --from <= --to");
+  if (!(step > 0.0) || (to - from) / step > 1e7) throw InputError("--step", 0, 0, "step", "must be > 0 and give at most 1e7 points");
+  LoadCurve c;
+  c.names.emplace_back("y_m");
+  for (int i = 1; i <= n; ++i) c.names.push_back(fmt::format("phi_{}", i));
+  c.names.emplace_back("f_l_N");
+  const long points = std::lround(std::floor((to - from) / step + 1e-9)) + 1;
+  c.columns.assign(c.names.size(), std::vector<double>(static_cast<std::size_t>(points)));
+  double phi[physics::kMaxBasisFunctions];
+  for (long k = 0; k < points; ++k) {
+    const auto kk = static_cast<std::size_t>(k);
+    const double y = from + static_cast<double>(k) * step;
+    m.basis.evaluate(y, phi);
+    c.columns[0][kk] = y;
+    for (int i = 0; i < n; ++i) c.columns[static_cast<std::size_t>(i) + 1][kk] = phi[i];
+    c.columns.back()[kk] = m.force(y);
+  }
+  return c;
+}
+
+std::vector<PresetRow> preset_rows() {
+  std::vector<PresetRow> rows;
+  for (const auto& p : plant::plant_presets()) rows.push_back({"plant", std::string(p.name), std::string(p.source)});
+  for (const auto& p : plant::valve_presets()) rows.push_back({"valves", std::string(p.name), std::string(p.source)});
+  for (const auto& p : control::controller_presets()) rows.push_back({"controller", std::string(p.name), std::string(p.source)});
+  rows.push_back({"basis", "thesis-ch3", "two B-splines of 3.5, knots 0 / 0.5 / 8 mm, (3.25)/(3.26)"});
+  rows.push_back({"basis", "appendix-a", "three B-splines of Appendix A, knots 0 / 2 / 8.5 / 11.5 mm, (A.14)-(A.21)"});
+  rows.push_back({"basis", "exponential", "K_l (1 - e^{-L_l y}) - M_l y, (4.2), Table 4.3"});
+  return rows;
+}
+
+ObserveOutput observe_log(const Log& log, const std::string& log_name, const std::string& kind,
+                          const std::vector<std::string>& overrides, double t0, double t1) {
+  ObserveOutput o;
+  const auto p = observer_settings(kind, overrides, log.period, &o.resolved);
+  o.result = sim::observe(p, log);
+  if (o.result.status != Status::Ok) {
+    throw SimulationFailure(fmt::format("{}: the observer's estimates became non-finite at t = {:.6g} s ({}); nothing was written",
+                                        log_name, o.result.fail_time, status_name(o.result.status)));
+  }
+  o.metrics = sim::observe_metrics(o.result, t0, t1);
+  return o;
+}
+
+namespace {
+void set_weights(const char* option, const std::vector<double>& v, int n, std::array<double, 4>& dst) {
+  if (static_cast<int>(v.size()) != n) {
+    std::string text;
+    for (std::size_t i = 0; i < v.size(); ++i) text += (i > 0 ? "," : "") + fmt::format("{}", v[i]);
+    throw InputError(option, 0, 0, text, fmt::format("the basis has {} weights, {} were given", n, v.size()));
+  }
+  for (int i = 0; i < n; ++i) {
+    const double x = v[static_cast<std::size_t>(i)];
+    if (!std::isfinite(x)) throw InputError(option, 0, 0, fmt::format("{}", x), "weights must be finite");
+    dst[static_cast<std::size_t>(i)] = x;
+  }
+}
+}  // namespace
+
+IdentifyOutput identify_log(const Log& log, const std::string& log_name, const IdentifyOptions& o) {
+  if (o.method != "ballistic" && o.method != "partitioned") {
+    throw InputError("--method", 0, 0, o.method, "expected ballistic or partitioned");
+  }
+  const bool partitioned = o.method == "partitioned";
+  if (partitioned && o.partitions < 2) {
+    throw InputError("--partitions", 0, 0, std::to_string(o.partitions), "the partitioned method needs --partitions N with N >= 2");
+  }
+  if (!partitioned && o.partitions > 1) {
+    throw InputError("--partitions", 0, 0, std::to_string(o.partitions), "--partitions applies to --method partitioned only");
+  }
+  if (!(o.step > 0.0) || !(o.step <= log.period)) {
+    throw InputError("--step", 0, 0, fmt::format("{}", o.step), "must be > 0 and at most the log's period");
+  }
+  if (!(o.pressure_weight >= 0.0) || !std::isfinite(o.pressure_weight)) {
+    throw InputError("--pressure-weight", 0, 0, fmt::format("{}", o.pressure_weight), "must be a finite number >= 0");
+  }
+  for (const auto& kv : o.sets) {
+    if (kv.rfind("plant.", 0) != 0 && kv.rfind("valves.", 0) != 0) {
+      throw InputError("--set", 0, 0, kv, "identify takes plant.KEY=VALUE and valves.KEY=VALUE overrides only");
+    }
+  }
+  // the model of the fit: the plant preset and valves with the overrides; the simulation table
+  // is not used (its duration only satisfies the scenario's own checks)
+  std::vector<std::string> sets = o.sets;
+  sets.emplace_back("simulation.duration_s=1");
+  const Scenario sc = scenario_from_plant_preset(o.plant, sets);
+  plant::PlantParams model = sc.config.plant;
+  if (!o.basis.empty()) {
+    if (o.basis == "appendix-a") {
+      model.load.basis = physics::LoadBasis::appendix_a();
+    } else if (o.basis == "thesis-ch3") {
+      model.load.basis = physics::LoadBasis::thesis_ch3();
+    } else {
+      throw InputError("--basis", 0, 0, o.basis, "expected appendix-a or thesis-ch3 (the exponential load has no weights to fit)");
+    }
+  }
+  if (model.load.basis.kind() == physics::LoadBasisKind::Exponential) {
+    throw InputError("--basis", 0, 0, "exponential", "the exponential load has no weights to fit: choose appendix-a or thesis-ch3");
+  }
+  IdentifyOutput r;
+  const int n = model.load.basis.size();
+  r.n = n;
+  identification::FitSettings s = identification::default_settings(model.load.basis);
+  if (!o.theta0.empty()) set_weights("--theta0", o.theta0, n, s.theta0);
+  if (!o.lower.empty()) set_weights("--lower", o.lower, n, s.lower);
+  if (!o.upper.empty()) set_weights("--upper", o.upper, n, s.upper);
+  for (int i = 0; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    if (!(s.lower[k] < s.upper[k])) {
+      throw InputError("--lower", 0, 0, fmt::format("{}", s.lower[k]), fmt::format("the lower bound of theta_{} is not below its upper bound", i + 1));
+    }
+  }
+  s.method = partitioned ? identification::Method::Partitioned : identification::Method::Ballistic;
+  s.partitions = partitioned ? o.partitions : 1;
+  s.pressure_weight = o.pressure_weight;
+  s.step = o.step;
+  s.two_stage = !o.single_stage;
+  s.fit_offset = o.fit_offset;
+  if (const std::string why = identification::check_log(log, model); !why.empty()) throw InputError(log_name, 0, 0, "", why);
+  if (s.pressure_weight > 0.0 && log.p_a.empty()) {
+    throw InputError("--pressure-weight", 0, 0, fmt::format("{}", s.pressure_weight), log_name + " has no p_a_pa column to fit pressures to");
+  }
+  try {
+    r.fit = identification::fit_load(model, sc.config.valves, log, s);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(log_name, 0, 0, "", e.what());
+  }
+  const auto& f = r.fit;
+  auto first_n = [n](const std::array<double, 4>& v) { return std::vector<double>(v.begin(), v.begin() + n); };
+  auto number_or_null = [](double v) { return v >= 0.0 ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr); };
+  nlohmann::ordered_json j;
+  j["theta"] = first_n(f.theta);
+  j["method"] = o.method;
+  j["partitions"] = s.partitions;
+  j["position_error"] = f.position_error;
+  j["pressure_error"] = number_or_null(f.pressure_error);
+  j["iterations"] = f.iterations;
+  j["wall_time_s"] = f.wall_time;
+  j["theta_std"] = first_n(f.theta_std);
+  j["converged"] = f.converged;
+  j["fit_offset"] = s.fit_offset;
+  j["offset_m"] = f.offset;
+  if (s.fit_offset) j["offset_std_m"] = f.offset_std;
+  j["basis"] = std::string(model.load.basis.name());
+  j["plant"] = o.plant;
+  j["log"] = log_name;
+  j["samples"] = log.t.size();
+  j["position_rms_m"] = f.position_rms;
+  j["pressure_rms_pa"] = number_or_null(f.pressure_rms);
+  j["pressure_error_a26"] = number_or_null(f.pressure_error_a26);
+  j["pressure_rms_a26_pa"] = number_or_null(f.pressure_rms_a26);
+  j["jacobian_condition"] = f.condition;
+  j["cost"] = f.cost;
+  j["two_stage"] = s.two_stage;
+  if (s.two_stage) {
+    j["theta_coarse"] = first_n(f.theta_coarse);
+    j["regressor_condition"] = f.regressor_condition;
+  }
+  j["start"] = f.start;
+  j["theta_start"] = first_n(f.theta_start);
+  j["step_s"] = s.step;
+  j["pressure_weight"] = s.pressure_weight;
+  j["theta0"] = first_n(s.theta0);
+  j["solver_report"] = f.report;
+  r.json = j.dump(2);
+  return r;
+}
+
+void write_identify(const IdentifyOutput& r, const Log& log, const std::filesystem::path& target, bool force) {
+  OutputDir out(target, force);
+  write_identify(r, log, out);
+}
+
+void write_identify(const IdentifyOutput& r, const Log& log, OutputDir& out) {
+  {
+    std::ofstream f(out.path() / "fit.json", std::ios::binary);
+    f << r.json << '\n';
+    if (!f) throw std::runtime_error("cannot write fit.json");
+  }
+  {
+    std::ofstream f(out.path() / "trace.csv", std::ios::binary);
+    f << "t_s,y_meas_m,y_sim_m,p_a_sim_pa,p_a_est_pa" << (log.p_a.empty() ? "" : ",p_a_meas_pa") << '\n';
+    fmt::memory_buffer line;
+    for (std::size_t k = 0; k < log.t.size(); ++k) {
+      line.clear();
+      fmt::format_to(std::back_inserter(line), "{},{},{},{},{}", log.t[k], log.y[k], r.fit.y_sim[k], r.fit.p_a_sim[k], r.fit.p_a_est[k]);
+      if (!log.p_a.empty()) fmt::format_to(std::back_inserter(line), ",{}", log.p_a[k]);
+      line.push_back('\n');
+      f.write(line.data(), static_cast<std::streamsize>(line.size()));
+    }
+    if (!f) throw std::runtime_error("cannot write trace.csv");
+  }
+  out.commit();
+}
+
+Log log_from_columns(const std::vector<std::string>& names, const std::vector<std::vector<double>>& columns, const std::string& name) {
+  if (names.size() != columns.size()) throw InputError(name, 0, 0, "", "as many column names as columns are needed");
+  CsvTable t;
+  t.file = name;
+  t.header = names;
+  t.columns = columns;
+  const std::size_t rows = columns.empty() ? 0 : columns.front().size();
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    if (columns[c].size() != rows) throw InputError(name, 0, 0, names[c], "every column must have the same length");
+    for (std::size_t i = 0; i < rows; ++i) {
+      // rows are numbered as in a CSV file: line 1 is the header
+      if (!std::isfinite(columns[c][i])) throw InputError(name, static_cast<long>(i) + 2, 0, names[c], "not a finite number");
+    }
+  }
+  if (rows == 0) throw InputError(name, 0, 0, "t_s", "the log is empty");
+  t.lines.resize(rows);
+  for (std::size_t i = 0; i < rows; ++i) t.lines[i] = static_cast<long>(i) + 2;
+  return log_from_csv(t);
+}
+
+}  // namespace epclutch::io

@@ -5,6 +5,7 @@ project(epclutch VERSION 0.1.0 LANGUAGES CXX
 option(EPCLUTCH_BUILD_TESTS "Build the tests" ON)
 option(EPCLUTCH_BUILD_BENCH "Build the benchmarks" ON)
 option(EPCLUTCH_BUILD_APPS "Build the epclutch CLI" ON)
+option(EPCLUTCH_BUILD_PYTHON "Build the Python package (pybind11) under <build dir>/python" ON)
 option(EPCLUTCH_WERROR "Treat warnings in the project's own code as errors" ON)
 
 set(CMAKE_CXX_STANDARD 20)
@@ -78,6 +79,10 @@ endif()
 
 if(EPCLUTCH_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+
+if(EPCLUTCH_BUILD_PYTHON AND EPCLUTCH_BUILD_APPS)
+  add_subdirectory(python)
 endif()
 
 # ---------------------------------------------------------------------------

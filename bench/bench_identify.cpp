@@ -10,6 +10,7 @@
 #include <map>
 
 #include "epclutch/identification/load_fit.hpp"
+#include "epclutch/io/commands.hpp"
 #include "epclutch/io/scenario.hpp"
 #include "epclutch/sim/simulation.hpp"
 
@@ -30,13 +31,7 @@ const LogFixture& appendix_a_log(int seconds) {
   f.s = io::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-appendix-a-log.toml",
                           {"simulation.duration_s=" + std::to_string(seconds)});
   const auto run = sim::simulate(f.s.config);
-  f.log.period = f.s.config.sensors.sample_period;
-  f.log.t = *run.trace.column("t_s");
-  f.log.y = *run.trace.column("y_meas_m");
-  f.log.p_a = *run.trace.column("p_a_meas_pa");
-  const auto& us = *run.trace.column("u_supply");
-  const auto& ue = *run.trace.column("u_exhaust");
-  for (std::size_t i = 0; i < us.size(); ++i) f.log.u.push_back({us[i], ue[i]});
+  f.log = io::log_from_columns(run.trace.names, run.trace.columns, "trace");
   return cache.emplace(seconds, std::move(f)).first->second;
 }
 

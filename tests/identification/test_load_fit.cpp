@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "epclutch/identification/load_fit.hpp"
+#include "epclutch/io/commands.hpp"
 #include "epclutch/io/scenario.hpp"
 #include "epclutch/sim/simulation.hpp"
 
@@ -31,13 +32,7 @@ Fixture make_log(double seconds, std::vector<std::string> overrides = {}) {
   f.s = io::load_scenario(kScenario, overrides);
   const auto run = sim::simulate(f.s.config);
   EXPECT_EQ(run.status, Status::Ok);
-  f.log.period = f.s.config.sensors.sample_period;
-  f.log.t = *run.trace.column("t_s");
-  f.log.y = *run.trace.column("y_meas_m");
-  f.log.p_a = *run.trace.column("p_a_pa");
-  const auto& us = *run.trace.column("u_supply");
-  const auto& ue = *run.trace.column("u_exhaust");
-  for (std::size_t i = 0; i < us.size(); ++i) f.log.u.push_back({us[i], ue[i]});
+  f.log = io::log_from_columns(run.trace.names, run.trace.columns, "trace");
   return f;
 }
 

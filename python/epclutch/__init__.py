@@ -1,0 +1,152 @@
+"""epclutch from Python: the electropneumatic clutch actuator of Langjord (2011).
+
+The same library as the ``epclutch`` command line, one function per command (CONTRACT.md):
+
+    import epclutch
+    run = epclutch.simulate("scenarios/thesis-ch6-observer-dual-mode.toml", overrides=["reference.repeat=4"])
+    run.trace["y_m"], run.metrics["mean_abs_position_error_m"]
+    obs = epclutch.observe("out/truck/trace.csv", "full-order", overrides=["observer.theta0=[10,10]"])
+    fit = epclutch.identify("out/alog/trace.csv", method="partitioned", partitions=8)
+    epclutch.analyze("pre-prototype")["attraction_level"]
+
+Traces are dicts of numpy arrays by column name (the columns of trace.csv), metrics and fits
+are dicts (the keys of metrics.json and fit.json). Bad input raises ``InputError`` (a
+ValueError) and numerical trouble ``SimulationFailure`` (a RuntimeError), with the CLI's
+messages. Runs release the GIL: scenarios run in parallel in a ThreadPoolExecutor.
+Plots: ``epclutch.plot``; the thesis's figures: ``python3 -m epclutch.figures OUT_DIR``.
+"""
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass, field
+from typing import Any, Iterable, Mapping, Optional, Sequence, Union
+
+import numpy as np
+
+from . import _core
+from ._core import InputError, Scenario, SimulationFailure
+
+__all__ = [
+    "InputError", "SimulationFailure", "Scenario", "Run", "load_scenario", "parse_scenario", "simulate", "replay",
+    "observe", "identify", "analyze", "bound", "load_curve", "presets", "read_log", "read_csv",
+]
+
+PathLike = Union[str, "os.PathLike[str]"]
+LogLike = Union[PathLike, Mapping[str, Sequence[float]]]
+
+
+@dataclass
+class Run:
+    """A finished run: the trace (column name -> array), the metrics (metrics.json) and what made it."""
+
+    trace: dict[str, np.ndarray]
+    metrics: dict[str, Any]
+    scenario: Optional[Scenario] = None
+    out: Optional[str] = None
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def __getitem__(self, column: str) -> np.ndarray:
+        return self.trace[column]
+
+
+def _overrides(overrides: Iterable[str]) -> list[str]:
+    if isinstance(overrides, str):
+        raise TypeError("overrides: a list of 'KEY=VALUE' strings, not one string")
+    return [str(o) for o in overrides]
+
+
+def load_scenario(path: PathLike, overrides: Iterable[str] = (), seed: Optional[int] = None) -> Scenario:
+    """A scenario file with KEY=VALUE overrides (``--set``) and an optional seed (``--seed``)."""
+    return Scenario.load(os.fspath(path), _overrides(overrides), seed)
+
+
+def parse_scenario(text: str, file: str = "<string>", overrides: Iterable[str] = (), seed: Optional[int] = None) -> Scenario:
+    """A scenario from TOML text."""
+    return Scenario.parse(text, file, _overrides(overrides), seed)
+
+
+def simulate(scenario: Union[Scenario, PathLike], overrides: Iterable[str] = (), seed: Optional[int] = None,
+             out: Optional[PathLike] = None, force: bool = False) -> Run:
+    """``epclutch simulate``: runs a scenario (a Scenario or a file); with ``out`` writes the CLI's files."""
+    if not isinstance(scenario, Scenario):
+        scenario = load_scenario(scenario, overrides, seed)
+    elif list(overrides) or seed is not None:
+        raise TypeError("overrides and seed apply when the scenario is given as a file; load_scenario(...) takes them")
+    r = _core.simulate(scenario, None if out is None else os.fspath(out), force)
+    return Run(trace=r["trace"], metrics=json.loads(r["metrics_json"]), scenario=scenario,
+               out=None if out is None else os.fspath(out), extra={"wall_time_s": r["wall_time_s"]})
+
+
+def replay(commands: PathLike, plant: str, overrides: Iterable[str] = (), seed: Optional[int] = None,
+           out: Optional[PathLike] = None, force: bool = False) -> Run:
+    """``epclutch replay``: recorded valve commands open loop through a plant preset or a scenario's plant."""
+    s = Scenario.replay(os.fspath(commands), str(plant), _overrides(overrides), seed)
+    return simulate(s, out=out, force=force)
+
+
+def _log(log: LogLike):
+    if isinstance(log, (str, os.PathLike)):
+        return os.fspath(log)
+    return {str(k): np.asarray(v, dtype=float) for k, v in dict(log).items()}
+
+
+def observe(log: LogLike, observer: str, overrides: Iterable[str] = (), window: Optional[tuple[float, float]] = None,
+            out: Optional[PathLike] = None, force: bool = False) -> Run:
+    """``epclutch observe``: an observer of Chapter 5 over a log (a path, or a dict of arrays with the LOG.csv columns)."""
+    t0, t1 = (-1e300, 1e300) if window is None else (float(window[0]), float(window[1]))
+    if not t0 < t1:
+        raise InputError(f"--window: {window}: expected T0,T1 with T0 < T1")
+    r = _core.observe(_log(log), observer, _overrides(overrides), t0, t1, None if out is None else os.fspath(out), force)
+    return Run(trace=r["trace"], metrics=json.loads(r["metrics_json"]), out=None if out is None else os.fspath(out),
+               extra={"observer_toml": r["observer_toml"]})
+
+
+def identify(log: LogLike, method: str = "ballistic", partitions: int = 0, basis: str = "", plant: str = "thesis-appendix-a",
+             sets: Iterable[str] = (), theta0: Sequence[float] = (), lower: Sequence[float] = (), upper: Sequence[float] = (),
+             pressure_weight: float = 0.0, step: float = 1e-4, single_stage: bool = False, fit_offset: bool = False,
+             out: Optional[PathLike] = None, force: bool = False) -> dict[str, Any]:
+    """``epclutch identify``: fits the load weights theta to a log (Appendix A).
+
+    Returns fit.json as a dict, plus the fitted simulation as arrays under ``"trace"``
+    (t_s, y_meas_m, y_sim_m, p_a_sim_pa, p_a_est_pa, p_a_meas_pa where the log has it).
+    """
+    r = _core.identify(_log(log), method, int(partitions), basis, plant, _overrides(sets), [float(x) for x in theta0],
+                       [float(x) for x in lower], [float(x) for x in upper], float(pressure_weight), float(step),
+                       bool(single_stage), bool(fit_offset), None if out is None else os.fspath(out), force)
+    fit = json.loads(r.pop("fit_json"))
+    fit["trace"] = r
+    return fit
+
+
+def analyze(preset: str) -> dict[str, Any]:
+    """``epclutch analyze --json``: epsilon, the alpha2/lambda2 bound and the M_l bound of Chapter 4."""
+    return json.loads(_core.analyze(preset))
+
+
+def bound(scenario: Union[Scenario, PathLike], overrides: Iterable[str] = ()) -> dict[str, Any]:
+    """``epclutch bound --json``: the physical floor of tracking for a scenario."""
+    if not isinstance(scenario, Scenario):
+        scenario = load_scenario(scenario, overrides)
+    return json.loads(_core.bound(scenario))
+
+
+def load_curve(basis: str, theta: Optional[Sequence[float]] = None, start: float = 0.0, stop: float = 0.025,
+               step: float = 1e-4) -> dict[str, np.ndarray]:
+    """``epclutch load-curve``: y_m, phi_1..phi_n, f_l_N of a basis on a grid."""
+    return _core.load_curve(basis, [] if theta is None else [float(x) for x in theta], start, stop, step)
+
+
+def presets() -> list[dict[str, str]]:
+    """``epclutch presets``: kind, name and thesis source of every preset."""
+    return _core.presets()
+
+
+def read_log(path: PathLike) -> dict[str, np.ndarray]:
+    """A LOG.csv (or a simulate trace) as arrays, validated as observe and identify read it."""
+    return _core.read_log(os.fspath(path))
+
+
+def read_csv(path: PathLike) -> dict[str, np.ndarray]:
+    """Any CSV of the project (trace.csv, ...) as a dict of arrays."""
+    return _core.read_csv(os.fspath(path))

@@ -1,0 +1,304 @@
+// epclutch._core: the C++ library for Python (pybind11). One function per command of
+// CONTRACT.md, all through io/commands.hpp as the CLI, so results, files and error messages are
+// the CLI's. The GIL is released while a run, an observer, a fit or an analysis computes.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include <fstream>
+#include <optional>
+#include <sstream>
+
+#include "epclutch/io/commands.hpp"
+#include "epclutch/io/csv.hpp"
+#include "epclutch/io/errors.hpp"
+#include "epclutch/io/output.hpp"
+#include "epclutch/io/scenario.hpp"
+
+namespace py = pybind11;
+using namespace epclutch;
+
+namespace {
+
+py::array_t<double> to_array(const std::vector<double>& v) {
+  py::array_t<double> a(static_cast<py::ssize_t>(v.size()));
+  std::copy(v.begin(), v.end(), a.mutable_data());
+  return a;
+}
+
+py::dict columns_dict(const std::vector<std::string>& names, const std::vector<std::vector<double>>& columns) {
+  py::dict d;
+  for (std::size_t i = 0; i < names.size(); ++i) d[py::str(names[i])] = to_array(columns[i]);
+  return d;
+}
+
+//! A log from a path (str or os.PathLike) or a mapping of column name to 1-D array.
+Log log_of(const py::object& log, std::string& name) {
+  if (py::isinstance<py::str>(log) || py::hasattr(log, "__fspath__")) {
+    const auto path = py::cast<std::filesystem::path>(py::module_::import("os").attr("fspath")(log));
+    name = path.string();
+    py::gil_scoped_release release;
+    return io::read_log(path);
+  }
+  if (!py::isinstance<py::dict>(log)) throw py::type_error("log: a path or a dict of column name -> 1-D array");
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> columns;
+  for (const auto& [k, v] : py::cast<py::dict>(log)) {
+    names.push_back(py::cast<std::string>(k));
+    const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(v);
+    if (!a || a.ndim() != 1) throw py::type_error("log column '" + names.back() + "': a 1-D array of numbers is needed");
+    columns.emplace_back(a.data(), a.data() + a.size());
+  }
+  name = "<log arrays>";
+  return io::log_from_columns(names, columns, name);
+}
+
+struct Run {
+  sim::SimulationResult result;
+  std::string metrics_json;
+};
+
+Run simulate_scenario(const io::Scenario& s, const std::optional<std::filesystem::path>& out, bool force) {
+  Run r;
+  std::optional<io::OutputDir> dir;
+  if (out) dir.emplace(*out, force);  // a bad out fails before the run
+  r.result = io::run_checked(s);
+  const sim::Metrics m = dir ? io::write_run(s, r.result, *dir) : sim::run_metrics(s.config, r.result);
+  r.metrics_json = io::metrics_json(m);
+  return r;
+}
+
+py::dict run_dict(const Run& r) {
+  py::dict d;
+  d["trace"] = columns_dict(r.result.trace.names, r.result.trace.columns);
+  d["metrics_json"] = r.metrics_json;
+  d["wall_time_s"] = r.result.wall_time;
+  return d;
+}
+
+std::optional<std::uint64_t> seed_of(const std::optional<std::int64_t>& seed) {
+  if (!seed) return std::nullopt;
+  if (*seed < 0) throw io::InputError("seed", 0, 0, std::to_string(*seed), "must be >= 0");
+  return static_cast<std::uint64_t>(*seed);
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "epclutch: the C++ core (model, controllers, observers, load fit) behind the Python package";
+  // the CLI's messages, as exceptions: bad input (exit 2 there) and numerical trouble (exit 1)
+  py::register_exception<io::InputError>(m, "InputError", PyExc_ValueError);
+  py::register_exception<io::SimulationFailure>(m, "SimulationFailure", PyExc_RuntimeError);
+
+  py::class_<io::Scenario>(m, "Scenario", "A validated scenario (CONTRACT.md): load, parse or build from a plant preset, then run")
+      .def_static(
+          "load",
+          [](const std::filesystem::path& path, const std::vector<std::string>& overrides, std::optional<std::int64_t> seed) {
+            return io::load_scenario(path, overrides, seed_of(seed));
+          },
+          py::arg("path"), py::arg("overrides") = std::vector<std::string>{}, py::arg("seed") = py::none(),
+          "Loads a scenario file with KEY=VALUE overrides (as --set) and an optional seed (as --seed)")
+      .def_static(
+          "parse",
+          [](const std::string& text, const std::string& file, const std::vector<std::string>& overrides,
+             std::optional<std::int64_t> seed) { return io::parse_scenario(text, file, overrides, seed_of(seed)); },
+          py::arg("text"), py::arg("file") = "<string>", py::arg("overrides") = std::vector<std::string>{},
+          py::arg("seed") = py::none(), "Parses scenario TOML text; `file` names it in messages")
+      .def_static(
+          "from_plant_preset",
+          [](const std::string& preset, const std::vector<std::string>& overrides, std::optional<std::int64_t> seed) {
+            return io::scenario_from_plant_preset(preset, overrides, seed_of(seed));
+          },
+          py::arg("preset"), py::arg("overrides") = std::vector<std::string>{}, py::arg("seed") = py::none())
+      .def_static(
+          "replay",
+          [](const std::filesystem::path& commands, const std::string& plant, const std::vector<std::string>& overrides,
+             std::optional<std::int64_t> seed) { return io::replay_scenario(commands, plant, overrides, seed_of(seed)); },
+          py::arg("commands"), py::arg("plant"), py::arg("overrides") = std::vector<std::string>{}, py::arg("seed") = py::none(),
+          "The scenario of `epclutch replay COMMANDS.csv --plant PRESET_OR_SCENARIO`")
+      .def(
+          "to_toml",
+          [](const io::Scenario& s) {
+            std::ostringstream out;
+            io::write_scenario(out, s, s.commands_file.empty() ? "" : s.commands_file.string(),
+                               s.reference_file.empty() ? "" : s.reference_file.string());
+            return out.str();
+          },
+          "The fully resolved scenario as TOML (what simulate writes as scenario.toml)")
+      .def_property_readonly("file", [](const io::Scenario& s) { return s.file; })
+      .def_property_readonly("duration_s", [](const io::Scenario& s) { return s.config.duration; })
+      .def_property_readonly("seed", [](const io::Scenario& s) { return s.config.seed; })
+      .def_property_readonly("plant_preset", [](const io::Scenario& s) { return s.plant_preset; })
+      .def_property_readonly("controller_kind", [](const io::Scenario& s) { return s.controller_kind; })
+      .def_property_readonly("observer_kind", [](const io::Scenario& s) { return s.observer_kind; })
+      .def_property_readonly("sample_period_s", [](const io::Scenario& s) { return s.config.sensors.sample_period; });
+
+  m.def(
+      "simulate",
+      [](const io::Scenario& s, std::optional<std::filesystem::path> out, bool force) {
+        Run r;
+        {
+          py::gil_scoped_release release;
+          r = simulate_scenario(s, out, force);
+        }
+        return run_dict(r);
+      },
+      py::arg("scenario"), py::arg("out") = py::none(), py::arg("force") = false,
+      "Runs a scenario; with `out`, writes trace.csv, metrics.json and scenario.toml there as the CLI does");
+
+  m.def(
+      "observe",
+      [](const py::object& log, const std::string& kind, const std::vector<std::string>& overrides, double t0, double t1,
+         std::optional<std::filesystem::path> out, bool force) {
+        std::string name;
+        const Log l = log_of(log, name);
+        io::ObserveOutput o;
+        std::string metrics;
+        {
+          py::gil_scoped_release release;
+          std::optional<io::OutputDir> dir;
+          if (out) dir.emplace(*out, force);
+          o = io::observe_log(l, name, kind, overrides, t0, t1);
+          metrics = io::metrics_json(o.metrics);
+          if (dir) {
+            io::write_trace_csv(dir->path() / "trace.csv", o.result.trace);
+            io::write_metrics_json(dir->path() / "metrics.json", o.metrics);
+            std::ofstream f(dir->path() / "observer.toml", std::ios::binary);
+            f << "# Fully resolved observer settings of this run (epclutch.observe ..., " << kind << ")\n" << o.resolved;
+            f.close();
+            dir->commit();
+          }
+        }
+        py::dict d;
+        d["trace"] = columns_dict(o.result.trace.names, o.result.trace.columns);
+        d["metrics_json"] = metrics;
+        d["observer_toml"] = o.resolved;
+        return d;
+      },
+      py::arg("log"), py::arg("observer"), py::arg("overrides") = std::vector<std::string>{}, py::arg("t0") = -1e300,
+      py::arg("t1") = 1e300, py::arg("out") = py::none(), py::arg("force") = false,
+      "Runs an observer of Chapter 5 over a log (a path or a dict of arrays)");
+
+  m.def(
+      "identify",
+      [](const py::object& log, const std::string& method, int partitions, const std::string& basis, const std::string& plant,
+         const std::vector<std::string>& sets, const std::vector<double>& theta0, const std::vector<double>& lower,
+         const std::vector<double>& upper, double pressure_weight, double step, bool single_stage, bool fit_offset,
+         std::optional<std::filesystem::path> out, bool force) {
+        std::string name;
+        const Log l = log_of(log, name);
+        io::IdentifyOptions o;
+        o.method = method;
+        o.partitions = partitions;
+        o.basis = basis;
+        o.plant = plant;
+        o.sets = sets;
+        o.theta0 = theta0;
+        o.lower = lower;
+        o.upper = upper;
+        o.pressure_weight = pressure_weight;
+        o.step = step;
+        o.single_stage = single_stage;
+        o.fit_offset = fit_offset;
+        io::IdentifyOutput r;
+        {
+          py::gil_scoped_release release;
+          std::optional<io::OutputDir> dir;
+          if (out) dir.emplace(*out, force);
+          r = io::identify_log(l, name, o);
+          if (dir) io::write_identify(r, l, *dir);
+        }
+        py::dict d;
+        d["fit_json"] = r.json;
+        d["t_s"] = to_array(l.t);
+        d["y_meas_m"] = to_array(l.y);
+        d["y_sim_m"] = to_array(r.fit.y_sim);
+        d["p_a_sim_pa"] = to_array(r.fit.p_a_sim);
+        d["p_a_est_pa"] = to_array(r.fit.p_a_est);
+        if (!l.p_a.empty()) d["p_a_meas_pa"] = to_array(l.p_a);
+        return d;
+      },
+      py::arg("log"), py::arg("method") = "ballistic", py::arg("partitions") = 0, py::arg("basis") = "",
+      py::arg("plant") = "thesis-appendix-a", py::arg("sets") = std::vector<std::string>{},
+      py::arg("theta0") = std::vector<double>{}, py::arg("lower") = std::vector<double>{}, py::arg("upper") = std::vector<double>{},
+      py::arg("pressure_weight") = 0.0, py::arg("step") = 1e-4, py::arg("single_stage") = false, py::arg("fit_offset") = false,
+      py::arg("out") = py::none(), py::arg("force") = false, "Fits the clutch load weights to a log (Appendix A)");
+
+  m.def(
+      "analyze",
+      [](const std::string& preset) {
+        py::gil_scoped_release release;
+        return io::analyze_json(preset);
+      },
+      py::arg("preset"), "Stability analysis of Chapter 4 for a controller preset, as JSON text");
+
+  m.def(
+      "bound",
+      [](const io::Scenario& s) {
+        py::gil_scoped_release release;
+        return io::bound_json(s, s.file.empty() ? std::string("scenario") : s.file);
+      },
+      py::arg("scenario"), "The physical floor of tracking, as JSON text");
+
+  m.def(
+      "load_curve",
+      [](const std::string& basis, const std::vector<double>& theta, double start, double stop, double step) {
+        const auto c = io::load_curve(basis, theta, start, stop, step);
+        return columns_dict(c.names, c.columns);
+      },
+      py::arg("basis"), py::arg("theta") = std::vector<double>{}, py::arg("start") = 0.0, py::arg("stop") = 0.025,
+      py::arg("step") = 1e-4, "A load basis and f_l on a grid: y_m, phi_1.., f_l_N");
+
+  m.def(
+      "presets",
+      []() {
+        py::list l;
+        for (const auto& r : io::preset_rows()) {
+          py::dict d;
+          d["kind"] = r.kind;
+          d["name"] = r.name;
+          d["source"] = r.source;
+          l.append(d);
+        }
+        return l;
+      },
+      "Every named preset with its source");
+
+  m.def(
+      "read_log",
+      [](const std::filesystem::path& path) {
+        Log l;
+        {
+          py::gil_scoped_release release;
+          l = io::read_log(path);
+        }
+        py::dict d;
+        d["t_s"] = to_array(l.t);
+        d["y_m"] = to_array(l.y);
+        std::vector<double> us, ue;
+        for (const auto& u : l.u) {
+          us.push_back(u.supply);
+          ue.push_back(u.exhaust);
+        }
+        d["u_supply"] = to_array(us);
+        d["u_exhaust"] = to_array(ue);
+        if (!l.p_a.empty()) d["p_a_pa"] = to_array(l.p_a);
+        if (!l.v.empty()) d["v_m_s"] = to_array(l.v);
+        if (!l.ref.empty()) d["ref_m"] = to_array(l.ref);
+        return d;
+      },
+      py::arg("path"), "Reads a LOG.csv (or a simulate trace) into arrays, validated as observe and identify do");
+
+  m.def(
+      "read_csv",
+      [](const std::filesystem::path& path) {
+        io::CsvTable t;
+        {
+          py::gil_scoped_release release;
+          t = io::read_csv(path);
+        }
+        return columns_dict(t.header, t.columns);
+      },
+      py::arg("path"), "Reads any CSV of the project (trace.csv, ...) into a dict of arrays");
+}

@@ -1,0 +1,132 @@
+"""The Python API against the CLI: same traces, same fits, same error messages; the GIL released."""
+import concurrent.futures
+import json
+import threading
+
+import numpy as np
+import pytest
+
+import epclutch
+from conftest import cli
+
+PD = "scenarios/thesis-ch4-pd-pwm.toml"
+MAIN = "scenarios/thesis-ch6-observer-dual-mode.toml"
+
+
+def test_scenario_round_trip(src):
+    s = epclutch.load_scenario(src / MAIN, ["reference.repeat=2"], seed=5)
+    text = s.to_toml()
+    again = epclutch.parse_scenario(text, "round-trip.toml")
+    # the text differs only where the original said epsilon = "auto" (now the number it resolved to)
+    first = [line for line in text.splitlines() if not line.startswith("# epsilon computed")]
+    assert first == again.to_toml().splitlines()
+    assert epclutch.parse_scenario(again.to_toml()).to_toml() == again.to_toml()
+    assert again.seed == 5 and again.duration_s == pytest.approx(5.0)
+    np.testing.assert_array_equal(epclutch.simulate(again).trace["y_m"], epclutch.simulate(s).trace["y_m"])
+    assert s.observer_kind == "full-order" and s.controller_kind == "dual-mode"
+
+
+def test_simulate_trace_is_the_clis_for_the_same_seed(src, tmp_path):
+    cli("simulate", src / MAIN, "--set", "reference.repeat=1", "--seed", "7", "--out", tmp_path / "cli", "--quiet")
+    run = epclutch.simulate(src / MAIN, ["reference.repeat=1"], seed=7)
+    ref = epclutch.read_csv(tmp_path / "cli" / "trace.csv")
+    assert list(ref) == list(run.trace)
+    for name, column in ref.items():
+        np.testing.assert_array_equal(run.trace[name], column, err_msg=name)  # bit for bit (shortest round-trip CSV)
+    cli_metrics = json.loads((tmp_path / "cli" / "metrics.json").read_text())
+    for k in ("mean_abs_position_error_m", "input_switches", "floor_ratio"):
+        assert run.metrics[k] == cli_metrics[k]
+
+
+def test_simulate_writes_the_clis_files(src, tmp_path):
+    run = epclutch.simulate(src / PD, ["reference.repeat=1"], out=tmp_path / "py")
+    for f in ("trace.csv", "metrics.json", "scenario.toml"):
+        assert (tmp_path / "py" / f).stat().st_size > 0
+    assert json.loads((tmp_path / "py" / "metrics.json").read_text()) == run.metrics
+    with pytest.raises(epclutch.InputError, match="exists"):
+        epclutch.simulate(src / PD, ["reference.repeat=1"], out=tmp_path / "py")
+
+
+@pytest.mark.parametrize("args, key", [
+    (["plant.mass_kg=-1"], "plant.mass_kg"),
+    (["controller.kind=\"fuzzy\""], "controller.kind"),
+    (["plant.no_such_key=1"], "no_such_key"),
+])
+def test_bad_input_raises_with_the_clis_message(src, tmp_path, args, key):
+    r = cli("simulate", src / PD, *sum((["--set", a] for a in args), []), "--out", tmp_path / "x", check=False)
+    assert r.returncode == 2
+    with pytest.raises(epclutch.InputError) as e:
+        epclutch.simulate(src / PD, args)
+    assert key in str(e.value)
+    assert r.stderr.strip() == "epclutch: " + str(e.value)
+    assert isinstance(e.value, ValueError)
+
+
+def test_numerical_trouble_raises_simulation_failure(src):
+    with pytest.raises(epclutch.SimulationFailure, match="the run stopped at t ="):
+        epclutch.simulate(src / PD, ["reference.repeat=1", "plant.step_s=1e-3", "plant.mass_kg=0.05"])
+
+
+def test_observe_from_a_path_and_from_arrays_agree(src, tmp_path):
+    cli("simulate", src / "scenarios/thesis-ch5-truck-log.toml", "--set", "reference.repeat=2", "--out", tmp_path / "log", "--quiet")
+    log = tmp_path / "log" / "trace.csv"
+    a = epclutch.observe(log, "full-order", ["observer.theta0=[10,10]"], window=(2.5, 5.0))
+    arrays = epclutch.read_log(log)
+    b = epclutch.observe(arrays, "full-order", ["observer.theta0=[10,10]"], window=(2.5, 5.0))
+    np.testing.assert_array_equal(a.trace["p_a_hat_pa"], b.trace["p_a_hat_pa"])
+    assert a.metrics["mean_abs_pressure_error_pa"] == b.metrics["mean_abs_pressure_error_pa"] > 0
+    cli("observe", log, "--observer", "full-order", "--set", "observer.theta0=[10,10]", "--window", "2.5,5", "--out", tmp_path / "o")
+    assert json.loads((tmp_path / "o" / "metrics.json").read_text())["mean_abs_pressure_error_pa"] == a.metrics["mean_abs_pressure_error_pa"]
+    bad = dict(arrays)
+    bad["y_m"] = bad["y_m"].copy()
+    bad["y_m"][10] = np.nan
+    with pytest.raises(epclutch.InputError, match="y_m"):
+        epclutch.observe(bad, "full-order")
+
+
+def test_identify_matches_the_cli(appendix_a_log, tmp_path):
+    fit = epclutch.identify(appendix_a_log, method="partitioned", partitions=4, theta0=[4.7e5, -2.9e4, 1.95e4])
+    cli("identify", appendix_a_log, "--method", "partitioned", "--partitions", "4", "--theta0", "4.7e5,-2.9e4,1.95e4",
+        "--out", tmp_path / "fit", "--quiet")
+    ref = json.loads((tmp_path / "fit" / "fit.json").read_text())
+    assert fit["theta"] == ref["theta"] and fit["iterations"] == ref["iterations"] and fit["converged"]
+    assert fit["theta"][0] == pytest.approx(9.385e5, rel=0.01)
+    assert len(fit["trace"]["y_sim_m"]) == len(fit["trace"]["t_s"]) == 10001
+    with pytest.raises(epclutch.InputError, match="N >= 2"):
+        epclutch.identify(appendix_a_log, method="partitioned")
+
+
+def test_analyze_bound_load_curve_presets(src):
+    a = epclutch.analyze("prototype")
+    assert a["alpha_ratio_ok"] and a["attraction_level"] > 0
+    b = epclutch.bound(src / MAIN, ["reference.repeat=1"])
+    assert 0 < b["floor_mean_abs_position_error_m"] < 1e-3 and len(b["steps"]) == 6
+    c = epclutch.load_curve("thesis-ch3", [4, 5], 0.0, 0.008, 0.001)
+    assert list(c) == ["y_m", "phi_1", "phi_2", "f_l_N"] and len(c["y_m"]) == 9
+    np.testing.assert_allclose(c["f_l_N"], 4 * c["phi_1"] + 5 * c["phi_2"])
+    kinds = {p["kind"] for p in epclutch.presets()}
+    assert kinds == {"plant", "valves", "controller", "basis"}
+    with pytest.raises(epclutch.InputError, match="unknown controller preset"):
+        epclutch.analyze("nope")
+
+
+def test_runs_release_the_gil(src):
+    """While a run computes in a worker thread, the main thread keeps running Python."""
+    s = epclutch.load_scenario(src / MAIN, ["reference.repeat=2"])
+    ticks = 0
+    with concurrent.futures.ThreadPoolExecutor(max_workers=1) as pool:
+        fut = pool.submit(epclutch.simulate, s)
+        while not fut.done():
+            ticks += 1
+        run = fut.result()
+    assert run.metrics["samples"] == 5001
+    assert ticks > 10_000, f"the main thread ran only {ticks} loop iterations during the run"
+
+
+def test_parallel_runs_give_the_sequential_results(src):
+    scenarios = [epclutch.load_scenario(src / PD, ["reference.repeat=2"], seed=k) for k in range(4)]
+    sequential = [epclutch.simulate(s).metrics["mean_abs_position_error_m"] for s in scenarios]
+    with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
+        parallel = [r.metrics["mean_abs_position_error_m"] for r in pool.map(epclutch.simulate, scenarios)]
+    assert parallel == sequential
+    assert len(set(sequential)) == 4  # the seeds differ

@@ -85,6 +85,10 @@ if(EPCLUTCH_BUILD_PYTHON AND EPCLUTCH_BUILD_APPS)
   add_subdirectory(python)
 endif()
 
+if(EPCLUTCH_BUILD_APPS)
+  add_subdirectory(examples)
+endif()
+
 # ---------------------------------------------------------------------------
 # Install and package config: find_package(epclutch) gives epclutch::epclutch.
 install(TARGETS epclutch EXPORT epclutchTargets

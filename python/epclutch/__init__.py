@@ -29,7 +29,8 @@ from ._core import InputError, Scenario, SimulationFailure
 
 __all__ = [
     "InputError", "SimulationFailure", "Scenario", "Run", "load_scenario", "parse_scenario", "simulate", "replay",
-    "observe", "identify", "analyze", "bound", "load_curve", "presets", "read_log", "read_csv",
+    "observe", "identify", "analyze", "bound", "load_curve", "flow_curves", "alpha_ratio_curve", "presets", "read_log",
+    "read_csv",
 ]
 
 PathLike = Union[str, "os.PathLike[str]"]
@@ -132,9 +133,20 @@ def bound(scenario: Union[Scenario, PathLike], overrides: Iterable[str] = ()) ->
 
 
 def load_curve(basis: str, theta: Optional[Sequence[float]] = None, start: float = 0.0, stop: float = 0.025,
-               step: float = 1e-4) -> dict[str, np.ndarray]:
-    """``epclutch load-curve``: y_m, phi_1..phi_n, f_l_N of a basis on a grid."""
-    return _core.load_curve(basis, [] if theta is None else [float(x) for x in theta], start, stop, step)
+               step: float = 1e-4, knots: Optional[Sequence[float]] = None) -> dict[str, np.ndarray]:
+    """``epclutch load-curve``: y_m, phi_1..phi_n, f_l_N of a basis on a grid (other knots [m] optional)."""
+    return _core.load_curve(basis, [] if theta is None else [float(x) for x in theta], start, stop, step,
+                            [] if knots is None else [float(x) for x in knots])
+
+
+def flow_curves(plant: str, pressures: Sequence[float]) -> dict[str, np.ndarray]:
+    """The flows of Figure 3.1: w_v(p, u = 1), w_v(p, u = -1) (3.18) and w_r(p) (3.21) [kg/s] on a pressure grid [Pa]."""
+    return _core.flow_curves(plant, [float(p) for p in pressures])
+
+
+def alpha_ratio_curve(preset: str, x1: Sequence[float], x1s: float) -> np.ndarray:
+    """The right-hand side of (4.32) over x1 [m] at one x1* [m] for a controller preset's model (Figure 4.1)."""
+    return _core.alpha_ratio_curve(preset, [float(x) for x in x1], float(x1s))
 
 
 def presets() -> list[dict[str, str]]:

@@ -243,12 +243,26 @@ PYBIND11_MODULE(_core, m) {
 
   m.def(
       "load_curve",
-      [](const std::string& basis, const std::vector<double>& theta, double start, double stop, double step) {
-        const auto c = io::load_curve(basis, theta, start, stop, step);
+      [](const std::string& basis, const std::vector<double>& theta, double start, double stop, double step,
+         const std::vector<double>& knots) {
+        const auto c = io::load_curve(basis, theta, start, stop, step, knots);
         return columns_dict(c.names, c.columns);
       },
       py::arg("basis"), py::arg("theta") = std::vector<double>{}, py::arg("start") = 0.0, py::arg("stop") = 0.025,
-      py::arg("step") = 1e-4, "A load basis and f_l on a grid: y_m, phi_1.., f_l_N");
+      py::arg("step") = 1e-4, py::arg("knots") = std::vector<double>{}, "A load basis and f_l on a grid: y_m, phi_1.., f_l_N");
+
+  m.def(
+      "flow_curves",
+      [](const std::string& plant, const std::vector<double>& pressures) {
+        const auto c = io::flow_curves(plant, pressures);
+        return columns_dict(c.names, c.columns);
+      },
+      py::arg("plant"), py::arg("pressures"), "w_v(p, u = 1), w_v(p, u = -1) (3.18) and w_r(p) (3.21) on a pressure grid");
+
+  m.def(
+      "alpha_ratio_curve",
+      [](const std::string& preset, const std::vector<double>& x1, double x1s) { return to_array(io::alpha_ratio_curve(preset, x1, x1s)); },
+      py::arg("preset"), py::arg("x1"), py::arg("x1s"), "The right-hand side of (4.32) over x1 at one x1* (Figure 4.1)");
 
   m.def(
       "presets",

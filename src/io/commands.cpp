@@ -14,6 +14,7 @@
 #include "epclutch/io/csv.hpp"
 #include "epclutch/io/errors.hpp"
 #include "epclutch/io/output.hpp"
+#include "epclutch/physics/valve_flow.hpp"
 #include "epclutch/plant/presets.hpp"
 #include "epclutch/sim/bound.hpp"
 
@@ -138,7 +139,8 @@ std::string bound_json(const Scenario& s, const std::string& name) {
   return j.dump(2);
 }
 
-LoadCurve load_curve(const std::string& basis, const std::vector<double>& theta, double from, double to, double step) {
+LoadCurve load_curve(const std::string& basis, const std::vector<double>& theta, double from, double to, double step,
+                     const std::vector<double>& knots) {
   physics::LoadBasisKind kind{};
   if (basis == "appendix-a") {
     kind = physics::LoadBasisKind::AppendixA;
@@ -150,6 +152,19 @@ LoadCurve load_curve(const std::string& basis, const std::vector<double>& theta,
     throw InputError("--basis", 0, 0, basis, "expected thesis-ch3, appendix-a or exponential");
   }
   physics::LoadModel m = plant::default_load(kind);
+  if (!knots.empty()) {
+    if (kind == physics::LoadBasisKind::Exponential) throw InputError("--knots", 0, 0, "knots", "the exponential load has no knots");
+    const auto expected = physics::LoadBasis::default_knots(kind).size();
+    if (knots.size() != expected) {
+      throw InputError("--knots", 0, 0, "knots", fmt::format("basis {} has {} knots, got {}", basis, expected, knots.size()));
+    }
+    for (std::size_t i = 0; i < knots.size(); ++i) {
+      if (!std::isfinite(knots[i]) || (i > 0 && !(knots[i] > knots[i - 1]))) {
+        throw InputError("--knots", 0, 0, "knots", "knots must be finite and strictly increasing");
+      }
+    }
+    m.basis = kind == physics::LoadBasisKind::AppendixA ? physics::LoadBasis::appendix_a(knots) : physics::LoadBasis::thesis_ch3(knots);
+  }
   const int n = m.basis.size();
   if (!theta.empty()) {
     if (static_cast<int>(theta.size()) != n) {
@@ -178,6 +193,32 @@ LoadCurve load_curve(const std::string& basis, const std::vector<double>& theta,
     c.columns.back()[kk] = m.force(y);
   }
   return c;
+}
+
+LoadCurve flow_curves(const std::string& plant, const std::vector<double>& pressures) {
+  const auto p = plant::plant_preset(plant);
+  if (!p) throw InputError("--plant", 0, 0, plant, "unknown plant preset");
+  LoadCurve c;
+  c.names = {"p_pa", "w_v_supply_kg_s", "w_v_exhaust_kg_s", "w_r_kg_s"};
+  c.columns.assign(4, {});
+  const double p0 = p->chamber.ambient_pressure;
+  for (double x : pressures) {
+    if (!(x > 0.0) || !std::isfinite(x)) throw InputError("pressures", 0, 0, fmt::format("{}", x), "pressures must be finite and > 0");
+    c.columns[0].push_back(x);
+    c.columns[1].push_back(physics::valve_flow(p->flow, p0, x, 1.0, 0.0));
+    c.columns[2].push_back(physics::valve_flow(p->flow, p0, x, 0.0, 1.0));
+    c.columns[3].push_back(physics::restriction_flow(p->flow, p0, x));
+  }
+  return c;
+}
+
+std::vector<double> alpha_ratio_curve(const std::string& preset, const std::vector<double>& x1, double x1s) {
+  const auto p = control::controller_preset(preset);
+  if (!p) throw InputError("--preset", 0, 0, preset, "unknown controller preset (pre-prototype, prototype)");
+  std::vector<double> out;
+  out.reserve(x1.size());
+  for (double x : x1) out.push_back(control::alpha_ratio_limit(p->model, x, x1s));
+  return out;
 }
 
 std::vector<PresetRow> preset_rows() {

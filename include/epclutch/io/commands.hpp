@@ -42,7 +42,18 @@ struct LoadCurve {
   std::vector<std::string> names;
   std::vector<std::vector<double>> columns;
 };
-LoadCurve load_curve(const std::string& basis, const std::vector<double>& theta, double from, double to, double step);
+//! `knots` empty for the thesis's knots, else the basis's knots [m] (e.g. shifted for the
+//! Multiple Model Scheme of Figure 3.3).
+LoadCurve load_curve(const std::string& basis, const std::vector<double>& theta, double from, double to, double step,
+                     const std::vector<double>& knots = {});
+
+//! The flows of Figure 3.1 for a plant preset on a pressure grid: w_v(p, u = 1), w_v(p, u = -1)
+//! (3.18) and w_r(p) (3.21) [kg/s]. Columns p_pa, w_v_supply_kg_s, w_v_exhaust_kg_s, w_r_kg_s.
+LoadCurve flow_curves(const std::string& plant, const std::vector<double>& pressures);
+
+//! The right-hand side of (4.32) (Figure 4.1) for a controller preset's model, on a grid of x1
+//! at one x1*.
+std::vector<double> alpha_ratio_curve(const std::string& preset, const std::vector<double>& x1, double x1s);
 
 //! `epclutch presets`: kind ("plant", "valves", "controller", "basis"), name, source.
 struct PresetRow {

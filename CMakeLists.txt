@@ -7,6 +7,7 @@ option(EPCLUTCH_BUILD_BENCH "Build the benchmarks" ON)
 option(EPCLUTCH_BUILD_APPS "Build the epclutch CLI" ON)
 option(EPCLUTCH_BUILD_PYTHON "Build the Python package (pybind11) under <build dir>/python" ON)
 option(EPCLUTCH_WERROR "Treat warnings in the project's own code as errors" ON)
+option(EPCLUTCH_CORE_ONLY "Build only epclutch::core and the ECU step loop (the cortex-m4 cross build)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -20,13 +21,6 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(Boost 1.74 REQUIRED)
-find_package(tomlplusplus 3.3 REQUIRED)
-find_package(nlohmann_json 3.11 REQUIRED)
-find_package(fmt 9 REQUIRED)
-find_package(CLI11 2.1 REQUIRED)
-find_package(Threads REQUIRED)
-find_package(Ceres 2.1 REQUIRED)
 
 # Warnings for the project's own targets only (third-party headers come in as SYSTEM).
 add_library(epclutch_warnings INTERFACE)
@@ -37,15 +31,41 @@ target_compile_options(epclutch_warnings INTERFACE
   $<$<BOOL:${EPCLUTCH_WERROR}>:-Werror>)
 
 # ---------------------------------------------------------------------------
-# The library: physics, plant (header-mostly), sim, io.
-add_library(epclutch
+# The real-time core (issue: ECU core): physics, plant, control and estimation, built without
+# exceptions and RTTI; it allocates nothing after construction (tests/control/test_no_allocation.cpp).
+set(EPCLUTCH_CORE_SOURCES
   src/physics/load.cpp
   src/control/switched.cpp
   src/control/presets.cpp
-  src/control/analysis.cpp
   src/estimation/observer.cpp
   src/plant/presets.cpp
-  src/plant/plant.cpp
+  src/plant/plant.cpp)
+add_library(epclutch_core STATIC ${EPCLUTCH_CORE_SOURCES})
+add_library(epclutch::core ALIAS epclutch_core)
+target_compile_features(epclutch_core PUBLIC cxx_std_20)
+target_include_directories(epclutch_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(epclutch_core PRIVATE $<BUILD_INTERFACE:epclutch_warnings>)
+target_compile_options(epclutch_core PRIVATE -fno-exceptions -fno-rtti)
+set_target_properties(epclutch_core PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME core)
+
+if(EPCLUTCH_CORE_ONLY)
+  add_subdirectory(ecu)
+  return()
+endif()
+
+find_package(Boost 1.74 REQUIRED)
+find_package(tomlplusplus 3.3 REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(fmt 9 REQUIRED)
+find_package(CLI11 2.1 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(Ceres 2.1 REQUIRED)
+
+# The library: the core plus the off-line floors (analysis, identification, sim, io).
+add_library(epclutch
+  src/control/analysis.cpp
   src/sim/reference.cpp
   src/sim/simulation.cpp
   src/sim/metrics.cpp
@@ -64,7 +84,7 @@ target_include_directories(epclutch PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(epclutch
-  PUBLIC Eigen3::Eigen Boost::headers Threads::Threads
+  PUBLIC epclutch_core Eigen3::Eigen Boost::headers Threads::Threads
   PRIVATE $<BUILD_INTERFACE:epclutch_warnings> tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt Ceres::ceres)
 set_target_properties(epclutch PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME epclutch)
 
@@ -91,7 +111,7 @@ endif()
 
 # ---------------------------------------------------------------------------
 # Install and package config: find_package(epclutch) gives epclutch::epclutch.
-install(TARGETS epclutch EXPORT epclutchTargets
+install(TARGETS epclutch_core epclutch EXPORT epclutchTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -27,6 +27,7 @@ add_executable(epclutch_alloc_tests control/test_no_allocation.cpp)
 target_link_libraries(epclutch_alloc_tests PRIVATE epclutch::epclutch epclutch_warnings GTest::gtest_main)
 # the replaced operator new/delete pair is malloc/free; GCC cannot see that through inlining
 target_compile_options(epclutch_alloc_tests PRIVATE -Wno-mismatched-new-delete)
+target_compile_definitions(epclutch_alloc_tests PRIVATE EPCLUTCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(epclutch_alloc_tests DISCOVERY_TIMEOUT 60)
 
 if(EPCLUTCH_BUILD_APPS)

@@ -4,7 +4,6 @@
 
 #include <array>
 #include <cstdint>
-#include <vector>
 
 namespace epclutch {
 
@@ -72,19 +71,6 @@ struct ControlDecision {
   ValveCommand duties{};            //!< what goes to the valve driver
   int u = 0;                        //!< switched input in {-1, 0, 1} (0 for PWM duties)
   ControlMode mode = ControlMode::Off;
-};
-
-//! A log (CONTRACT.md LOG.csv): measured position and the valve commands at a fixed period, and
-//! optionally what validates the estimates. Read by io, used by observe (sim) and the load fit
-//! (identification): an off-line value type, not part of the real-time path.
-struct Log {
-  std::vector<double> t;               //!< [s]
-  std::vector<double> y;               //!< measured position [m]
-  std::vector<ValveCommand> u;         //!< commanded duties
-  std::vector<double> p_a;             //!< chamber-A pressure [Pa] (validation; empty if absent)
-  std::vector<double> v;               //!< velocity [m/s] (validation; empty if absent)
-  std::vector<double> ref;             //!< reference [m] (empty if absent)
-  double period = 1e-3;                //!< row period [s]
 };
 
 }  // namespace epclutch

@@ -154,16 +154,8 @@ LoadCurve load_curve(const std::string& basis, const std::vector<double>& theta,
   physics::LoadModel m = plant::default_load(kind);
   if (!knots.empty()) {
     if (kind == physics::LoadBasisKind::Exponential) throw InputError("--knots", 0, 0, "knots", "the exponential load has no knots");
-    const auto expected = physics::LoadBasis::default_knots(kind).size();
-    if (knots.size() != expected) {
-      throw InputError("--knots", 0, 0, "knots", fmt::format("basis {} has {} knots, got {}", basis, expected, knots.size()));
-    }
-    for (std::size_t i = 0; i < knots.size(); ++i) {
-      if (!std::isfinite(knots[i]) || (i > 0 && !(knots[i] > knots[i - 1]))) {
-        throw InputError("--knots", 0, 0, "knots", "knots must be finite and strictly increasing");
-      }
-    }
-    m.basis = kind == physics::LoadBasisKind::AppendixA ? physics::LoadBasis::appendix_a(knots) : physics::LoadBasis::thesis_ch3(knots);
+    if (const char* why = physics::LoadBasis::knots_problem(kind, knots)) throw InputError("--knots", 0, 0, "knots", why);
+    m.basis = kind == physics::LoadBasisKind::AppendixA ? *physics::LoadBasis::appendix_a(knots) : *physics::LoadBasis::thesis_ch3(knots);
   }
   const int n = m.basis.size();
   if (!theta.empty()) {

@@ -269,17 +269,10 @@ void read_plant(Reader r, Scenario& s) {
     if (kind != p.load.basis.kind()) p.load = plant::default_load(kind);
   }
   if (auto k = r.numbers("load_knots_m", 0, 4, kNonNegative)) {
-    try {
-      switch (p.load.basis.kind()) {
-        case physics::LoadBasisKind::ThesisCh3: p.load.basis = physics::LoadBasis::thesis_ch3(*k); break;
-        case physics::LoadBasisKind::AppendixA: p.load.basis = physics::LoadBasis::appendix_a(*k); break;
-        case physics::LoadBasisKind::Exponential:
-          if (!k->empty()) r.fail("load_knots_m", "the exponential load has no knots");
-          break;
-      }
-    } catch (const std::invalid_argument& e) {
-      r.fail("load_knots_m", e.what());
-    }
+    const auto kind = p.load.basis.kind();
+    if (const char* why = physics::LoadBasis::knots_problem(kind, *k)) r.fail("load_knots_m", why);
+    if (kind == physics::LoadBasisKind::ThesisCh3) p.load.basis = *physics::LoadBasis::thesis_ch3(*k);
+    if (kind == physics::LoadBasisKind::AppendixA) p.load.basis = *physics::LoadBasis::appendix_a(*k);
     for (double t : *k) {
       if (t > p.stroke) r.fail("load_knots_m", "knots must lie within the stroke [0, " + show(p.stroke) + "] m");
     }

@@ -5,11 +5,15 @@
 #include <atomic>
 #include <cstdlib>
 #include <new>
+#include <string>
+#include <vector>
 
 #include "epclutch/control/pd_pwm.hpp"
 #include "epclutch/control/presets.hpp"
 #include "epclutch/estimation/observer.hpp"
 #include "epclutch/estimation/velocity_filter.hpp"
+#include "epclutch/io/scenario.hpp"
+#include "epclutch/sim/simulation.hpp"
 #include "epclutch/plant/presets.hpp"
 
 namespace {
@@ -73,4 +77,53 @@ TEST(NoAllocation, ObserverUpdatesOfEveryKind) {
   }
   EXPECT_EQ(g_allocations.load() - before, 0);
   EXPECT_TRUE(std::isfinite(sum));
+}
+
+// The closed loop of Chapter 6 at 1 kHz, every controller with every observer: sense, observe,
+// decide, actuate, integrate ten plant steps. The parts are built from the main scenario's
+// configuration (construction may allocate); the 10 000 samples may not.
+TEST(NoAllocation, ClosedLoopEveryControllerWithEveryObserver) {
+  const std::string main_scenario = std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml";
+  const auto pd_params = io::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch4-pd-pwm.toml").config.pd_pwm;
+  int runs = 0;
+  for (const char* observer : {"reduced-order", "adaptive-reduced-order", "full-order", "gradient"}) {
+    for (const char* controller : {"local", "global", "dual-mode", "pd-pwm"}) {
+      SCOPED_TRACE(std::string(observer) + " + " + controller);
+      // epsilon as the analysis gives it (1.2e-6), not "auto": the analysis takes about a second
+      const auto sc = io::load_scenario(main_scenario, {std::string("observer.kind=\"") + observer + "\"", "controller.epsilon=1.2e-6"});
+      const auto& c = sc.config;
+      auto switched_params = c.switched;
+      const std::string ck = controller;
+      switched_params.kind = ck == "local" ? SwitchedKind::Local : ck == "global" ? SwitchedKind::Global : SwitchedKind::DualMode;
+      const bool use_pd = ck == "pd-pwm";
+      plant::Plant plant(c.plant, c.integrator);
+      plant::ValveDriver driver(c.valves);
+      plant::Sensors sensors(c.sensors, c.seed);
+      estimation::Observer obs(*c.observer);
+      const SwitchedController switched(switched_params);
+      PdPwmController pd(pd_params);
+      const int n_steps = sim::steps_per_sample(c);
+      const double ts = c.sensors.sample_period, dt = c.integrator.step;
+      long moves = 0;
+      const long before = g_allocations.load();
+      for (long k = 0; k < 10000; ++k) {
+        const double tk = static_cast<double>(k) * ts;
+        const double ref = c.reference->value_at(tk);
+        Measurement m;
+        m.t = tk;
+        m.y = sensors.position(plant.state().y);
+        const ControlDecision d = use_pd ? pd.decide(m.y, ref) : switched.decide(obs.estimate(), ref);
+        ASSERT_EQ(obs.update(m, d.duties), Status::Ok);
+        ASSERT_EQ(driver.command(tk, d.duties), Status::Ok);
+        for (int j = 0; j < n_steps; ++j) {
+          ASSERT_EQ(plant.step(driver.applied(tk + j * dt, 0.5 * dt)), Status::Ok);
+        }
+        moves += d.u != 0 || d.duties.supply > 0.0 || d.duties.exhaust > 0.0;
+      }
+      EXPECT_EQ(g_allocations.load() - before, 0);
+      EXPECT_GT(moves, 100);  // the loop really actuated
+      ++runs;
+    }
+  }
+  EXPECT_EQ(runs, 16);
 }

@@ -24,7 +24,7 @@ class Ch3Knots : public ::testing::TestWithParam<std::array<double, 3>> {};
 
 TEST_P(Ch3Knots, ConditionsHoldAtEveryKnot) {
   const auto t = GetParam();
-  const LoadBasis b = LoadBasis::thesis_ch3(t);
+  const LoadBasis b = LoadBasis::thesis_ch3(t).value();
   const auto& p1 = b.spline(0);
   const auto& p2 = b.spline(1);
   // phi_1: zero at t1 (continuous), value 400 and slope 0 at t2, constant after
@@ -57,7 +57,7 @@ class AppendixKnots : public ::testing::TestWithParam<std::array<double, 4>> {};
 TEST_P(AppendixKnots, ConditionsHoldAtEveryKnot) {
   const auto t = GetParam();
   const double t5 = 2 * t[3] - t[1];
-  const LoadBasis b = LoadBasis::appendix_a(t);
+  const LoadBasis b = LoadBasis::appendix_a(t).value();
   const auto& p1 = b.spline(0);
   const auto& p2 = b.spline(1);
   const auto& p3 = b.spline(2);
@@ -162,7 +162,12 @@ TEST(Load, ExponentialLoadIsEquation4_2) {
 
 TEST(Load, BadKnotsAreRejected) {
   const std::array<double, 3> bad{0.0, 8e-3, 0.5e-3};
-  EXPECT_THROW(LoadBasis::thesis_ch3(bad), std::invalid_argument);
+  EXPECT_FALSE(LoadBasis::thesis_ch3(bad).has_value());
+  EXPECT_STREQ(LoadBasis::knots_problem(LoadBasisKind::ThesisCh3, bad), "knots must increase strictly");
   const std::array<double, 3> three{0.0, 2e-3, 8e-3};
-  EXPECT_THROW(LoadBasis::appendix_a(three), std::invalid_argument);
+  EXPECT_FALSE(LoadBasis::appendix_a(three).has_value());
+  EXPECT_STREQ(LoadBasis::knots_problem(LoadBasisKind::AppendixA, three), "appendix-a needs 4 knots");
+  const std::array<double, 3> nan{0.0, std::nan(""), 8e-3};
+  EXPECT_STREQ(LoadBasis::knots_problem(LoadBasisKind::ThesisCh3, nan), "knots must be finite");
+  EXPECT_EQ(LoadBasis::knots_problem(LoadBasisKind::ThesisCh3, LoadBasis::default_knots(LoadBasisKind::ThesisCh3)), nullptr);
 }

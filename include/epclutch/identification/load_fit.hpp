@@ -11,7 +11,7 @@
 
 #include "epclutch/plant/model.hpp"
 #include "epclutch/plant/valves.hpp"
-#include "epclutch/signals.hpp"
+#include "epclutch/log.hpp"
 
 namespace epclutch::identification {
 

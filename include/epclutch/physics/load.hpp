@@ -7,6 +7,7 @@
 //! (the Multiple Model Scheme of 3.5). Evaluation is allocation-free and templated on the scalar.
 
 #include <array>
+#include <optional>
 #include <cmath>
 #include <span>
 #include <string_view>
@@ -73,14 +74,18 @@ class LoadBasis {
   //! Two B-splines of 3.5, (3.25)/(3.26): knots t1 < t2 < t3 (default 0, 0.5, 8 mm);
   //! phi_1 rises to `magnitude` (400) at t2 with zero slope; phi_2 is linear with slope
   //! `slope` (1e5, THESIS-NOTES.md) on [t1, t2), quadratic to zero slope at t3.
-  static LoadBasis thesis_ch3(std::span<const double> knots, double magnitude = 400.0, double slope = 1e5);
-  static LoadBasis thesis_ch3() { return thesis_ch3(default_knots(LoadBasisKind::ThesisCh3)); }
+  //! Empty when the knots are not valid (knots_problem says why). No exceptions: the core floors
+  //! build with -fno-exceptions; the io floor turns an empty result into its InputError.
+  static std::optional<LoadBasis> thesis_ch3(std::span<const double> knots, double magnitude = 400.0, double slope = 1e5) noexcept;
+  static LoadBasis thesis_ch3() noexcept { return *thesis_ch3(default_knots(LoadBasisKind::ThesisCh3)); }
   //! Three B-splines of Appendix A, (A.15)-(A.20): knots t1 < t2 < t3 < t4 (default 0, 2, 8.5,
   //! 11.5 mm), t5 = 2 t4 - t2; the bump phi_3 reaches `bump` (1 mm) at t4.
-  static LoadBasis appendix_a(std::span<const double> knots, double bump = 1e-3);
-  static LoadBasis appendix_a() { return appendix_a(default_knots(LoadBasisKind::AppendixA)); }
+  static std::optional<LoadBasis> appendix_a(std::span<const double> knots, double bump = 1e-3) noexcept;
+  static LoadBasis appendix_a() noexcept { return *appendix_a(default_knots(LoadBasisKind::AppendixA)); }
+  //! nullptr when `knots` make a basis of `kind`, else why not (static text).
+  static const char* knots_problem(LoadBasisKind kind, std::span<const double> knots) noexcept;
   //! The exponential load (4.2) as phi_1.
-  static LoadBasis exponential(const ExponentialLoadParams& p);
+  static LoadBasis exponential(const ExponentialLoadParams& p) noexcept;
 
   //! The thesis's knots for a basis kind [m]; empty for the exponential load.
   static std::span<const double> default_knots(LoadBasisKind kind);

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "epclutch/estimation/observer.hpp"
+#include "epclutch/log.hpp"
 #include "epclutch/sim/metrics.hpp"
 #include "epclutch/sim/simulation.hpp"
 

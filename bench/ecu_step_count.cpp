@@ -1,0 +1,38 @@
+// Runs N ECU steps (full-order observer update + dual-mode decision, the main scenario's
+// settings) on a recorded measurement sequence, for callgrind's instruction count:
+//   valgrind --tool=callgrind --callgrind-out-file=/dev/null build/release/bench/ecu_step_count 1000
+//   valgrind --tool=callgrind --callgrind-out-file=/dev/null build/release/bench/ecu_step_count 11000
+// (instructions per step = difference of the two totals / 10000; tools/callgrind_step.sh does it).
+#include <cstdio>
+#include <cstdlib>
+#include <vector>
+
+#include "epclutch/control/switched.hpp"
+#include "epclutch/estimation/observer.hpp"
+#include "epclutch/io/scenario.hpp"
+#include "epclutch/sim/simulation.hpp"
+
+int main(int argc, char** argv) {
+  using namespace epclutch;
+  const long n = argc > 1 ? std::atol(argv[1]) : 10000;
+  const auto sc = io::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml",
+                                    {"reference.repeat=6"});
+  // the measurements of a closed-loop run (15 s), replayed to the ECU step in a loop
+  const auto run = sim::simulate(sc.config);
+  const auto& y = *run.trace.column("y_meas_m");
+  const auto& ref = *run.trace.column("ref_m");
+  estimation::Observer obs(*sc.config.observer);
+  const control::SwitchedController ctrl(sc.config.switched);
+  double sum = 0.0;
+  for (long k = 0; k < n; ++k) {
+    const std::size_t i = static_cast<std::size_t>(k) % y.size();
+    Measurement m;
+    m.t = static_cast<double>(k) * 1e-3;
+    m.y = y[i];
+    const ControlDecision d = ctrl.decide(obs.estimate(), ref[i]);
+    obs.update(m, d.duties);
+    sum += d.duties.supply - d.duties.exhaust;
+  }
+  std::printf("%ld steps, checksum %.6g\n", n, sum);
+  return 0;
+}

@@ -1,0 +1,56 @@
+// A tiny ECU step loop for the cross build (Cortex-M4F): the full-order adaptive observer and
+// the dual-mode controller of Chapter 6, built once from the presets, then one step per 1 ms
+// tick. The I/O is volatile memory standing in for the ADC and the valve drivers.
+#include "epclutch/control/presets.hpp"
+#include "epclutch/control/switched.hpp"
+#include "epclutch/estimation/observer.hpp"
+#include "epclutch/plant/presets.hpp"
+
+namespace {
+volatile double g_position_m = 0.0;   // from the position sensor
+volatile double g_reference_m = 0.0;  // from the transmission controller
+volatile double g_supply = 0.0, g_exhaust = 0.0;
+volatile unsigned g_tick = 0;         // incremented by the 1 kHz timer interrupt
+}  // namespace
+
+#ifndef EPCLUTCH_ECU_EMPTY
+using namespace epclutch;
+
+int main() {
+  estimation::ObserverParams op;
+  op.kind = estimation::ObserverKind::FullOrder;
+  op.model = *plant::plant_preset("thesis-ch6");
+  op.theta0 = {3.0, 6.0, 0.0, 0.0};
+  op.d0 = 2500.0;
+  estimation::Observer observer(op);
+  auto cp = *control::controller_preset("pre-prototype");
+  cp.kind = control::SwitchedKind::DualMode;
+  cp.epsilon = 1.2e-6;
+  const control::SwitchedController controller(cp);
+  unsigned last = 0;
+  for (;;) {
+    while (g_tick == last) {
+    }
+    last = g_tick;
+    Measurement m;
+    m.t = 1e-3 * last;
+    m.y = g_position_m;
+    const ControlDecision d = controller.decide(observer.estimate(), g_reference_m);
+    observer.update(m, d.duties);
+    g_supply = d.duties.supply;
+    g_exhaust = d.duties.exhaust;
+  }
+}
+#else
+// the same program without the controller and observer: the baseline of the size comparison
+int main() {
+  unsigned last = 0;
+  for (;;) {
+    while (g_tick == last) {
+    }
+    last = g_tick;
+    g_supply = g_position_m > g_reference_m ? 0.0 : 1.0;
+    g_exhaust = 0.0;
+  }
+}
+#endif

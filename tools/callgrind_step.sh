@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# Instructions per ECU step (full-order observer update + dual-mode decision), machine
+# independent: callgrind totals of 1000 and 11000 steps, difference / 10000.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+exe=build/release/bench/ecu_step_count
+count() { valgrind --tool=callgrind --callgrind-out-file=/dev/null "$exe" "$1" 2>&1 | sed -n 's/.*Collected : \([0-9]*\).*/\1/p'; }
+a=$(count 1000)
+b=$(count 11000)
+echo "instructions per ECU step: $(( (b - a) / 10000 )) (callgrind, $exe; totals $a and $b)"

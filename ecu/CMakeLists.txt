@@ -2,7 +2,10 @@
 # and the same loop without the step as the baseline of the flash figure.
 add_executable(ecu_step_loop step_loop.cpp)
 target_link_libraries(ecu_step_loop PRIVATE epclutch_core)
+add_executable(ecu_step_loop_float step_loop.cpp)
+target_compile_definitions(ecu_step_loop_float PRIVATE EPCLUTCH_ECU_FLOAT)
+target_link_libraries(ecu_step_loop_float PRIVATE epclutch_core)
 add_executable(ecu_baseline step_loop.cpp)
 target_compile_definitions(ecu_baseline PRIVATE EPCLUTCH_ECU_EMPTY)
 target_link_libraries(ecu_baseline PRIVATE epclutch_core)  # nothing of it is referenced: the headers only
-set_target_properties(ecu_step_loop ecu_baseline PROPERTIES SUFFIX ".elf")
+set_target_properties(ecu_step_loop ecu_step_loop_float ecu_baseline PROPERTIES SUFFIX ".elf")

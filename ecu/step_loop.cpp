@@ -15,6 +15,13 @@ volatile unsigned g_tick = 0;         // incremented by the 1 kHz timer interrup
 
 #ifndef EPCLUTCH_ECU_EMPTY
 using namespace epclutch;
+#ifdef EPCLUTCH_ECU_FLOAT
+using Observer = estimation::ObserverF;  // single precision: the FPU of the Cortex-M4F
+using Controller = control::SwitchedControllerF;
+#else
+using Observer = estimation::Observer;
+using Controller = control::SwitchedController;
+#endif
 
 int main() {
   estimation::ObserverParams op;
@@ -22,11 +29,11 @@ int main() {
   op.model = *plant::plant_preset("thesis-ch6");
   op.theta0 = {3.0, 6.0, 0.0, 0.0};
   op.d0 = 2500.0;
-  estimation::Observer observer(op);
+  Observer observer(op);
   auto cp = *control::controller_preset("pre-prototype");
   cp.kind = control::SwitchedKind::DualMode;
   cp.epsilon = 1.2e-6;
-  const control::SwitchedController controller(cp);
+  const Controller controller(cp);
   unsigned last = 0;
   for (;;) {
     while (g_tick == last) {

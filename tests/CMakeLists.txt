@@ -10,6 +10,7 @@ add_executable(epclutch_tests
   plant/test_valves_sensors.cpp
   sim/test_simulation.cpp
   sim/test_bound.cpp
+  sim/test_float_core.cpp
   io/test_csv.cpp
   io/test_scenario.cpp
   control/test_switched.cpp

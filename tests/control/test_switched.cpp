@@ -116,9 +116,9 @@ TEST(LocalController, UnrestrictedBacksteppingInputGivesTheDesignedV1Derivative)
 
 TEST(LocalController, SignOfTheSwitchingLaw) {
   // (4.19) corrected: too much air (xi3 > 0) exhausts, too little supplies
-  EXPECT_EQ(local_input({0, 0, 1.0}), -1);
-  EXPECT_EQ(local_input({0, 0, -1.0}), 1);
-  EXPECT_EQ(local_input({0, 0, 0.0}), 0);
+  EXPECT_EQ(local_input(Xi{0, 0, 1.0}), -1);
+  EXPECT_EQ(local_input(Xi{0, 0, -1.0}), 1);
+  EXPECT_EQ(local_input(Xi{0, 0, 0.0}), 0);
 }
 
 TEST(GlobalController, V2DerivativeIsEquation4_35) {

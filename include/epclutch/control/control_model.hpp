@@ -28,8 +28,11 @@ struct ControlModelParams {
   double umax() const noexcept { return density * conductance * supply_pressure; }
   //! R T_0 U_max: the rate of x_3 with a valve fully open [J/s] (4.4c).
   double rt0_umax() const noexcept { return gas_constant * temperature * umax(); }
-  //! V(x_1) = V_0 + A x_1 [m^3].
-  double volume(double x1) const noexcept { return volume0 + area * x1; }
+  //! V(x_1) = V_0 + A x_1 [m^3], for the controller's scalar.
+  template <class T>
+  T volume(const T& x1) const noexcept {
+    return T(volume0) + T(area) * x1;
+  }
 };
 
 //! The load and damping the controller works with at one sample: its own model, or the
@@ -45,14 +48,21 @@ struct LoadView {
   }
   static LoadView of(const ControlModelParams& m) noexcept { return {&m.load.basis, m.load.theta.data(), m.viscous}; }
   //! f_l(y) [N].
-  double force(double y) const noexcept { return physics::load_force(*basis, y, theta); }
+  template <class T>
+  T force(const T& y) const noexcept {
+    return physics::load_force(*basis, y, theta);
+  }
   //! f_l'(y) [N/m].
-  double slope(double y) const noexcept { return physics::load_slope(*basis, y, theta); }
+  template <class T>
+  T slope(const T& y) const noexcept {
+    return physics::load_slope(*basis, y, theta);
+  }
 };
 
 //! x_3* of the steady-state relation (4.5): x_3* = V(x_1*) / A (f_l(x_1*) + A P_0) [J].
-inline double x3_star(const ControlModelParams& m, const LoadView& l, double x1s) noexcept {
-  return m.volume(x1s) / m.area * (l.force(x1s) + m.area * m.ambient_pressure);
+template <class T>
+T x3_star(const ControlModelParams& m, const LoadView& l, const T& x1s) noexcept {
+  return m.volume(x1s) / T(m.area) * (l.force(x1s) + T(m.area * m.ambient_pressure));
 }
 
 //! Right-hand side of (4.4) for the state (x1, x2, x3) and input u in [-1, 1].

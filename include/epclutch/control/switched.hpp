@@ -26,29 +26,36 @@ struct GlobalGains {
 };
 
 //! The backstepping coordinates (4.7), (4.10), (4.14).
-struct Xi {
-  double xi1 = 0.0, xi2 = 0.0, xi3 = 0.0;
+//! In the controller's scalar T (double, or float for a single-precision ECU).
+template <class T>
+struct BasicXi {
+  T xi1 = 0, xi2 = 0, xi3 = 0;
 };
+using Xi = BasicXi<double>;
 
 //! phi_2 of (4.13): V(x1)/A (f_l(x1) - D k xi1 + A P_0 - M k xi2) [J].
-inline double virtual_control_x3(const ControlModelParams& m, const LoadView& l, const LocalGains& g, double x1, double xi1,
-                                 double xi2) noexcept {
-  return m.volume(x1) / m.area * (l.force(x1) - l.viscous * g.k * xi1 + m.area * m.ambient_pressure - m.mass * g.k * xi2);
+template <class T>
+T virtual_control_x3(const ControlModelParams& m, const LoadView& l, const LocalGains& g, const T& x1, const T& xi1,
+                     const T& xi2) noexcept {
+  return m.volume(x1) / T(m.area) *
+         (l.force(x1) - T(l.viscous * g.k) * xi1 + T(m.area * m.ambient_pressure) - T(m.mass * g.k) * xi2);
 }
 
 //! xi1 = x1 - x1* (4.7), xi2 = x2 + k xi1 (4.10), xi3 = x3 - phi_2 (4.14).
-inline Xi backstepping_coordinates(const ControlModelParams& m, const LoadView& l, const LocalGains& g, double x1, double x2,
-                                   double x3, double x1s) noexcept {
-  Xi xi;
+template <class T>
+BasicXi<T> backstepping_coordinates(const ControlModelParams& m, const LoadView& l, const LocalGains& g, const T& x1, const T& x2,
+                                    const T& x3, const T& x1s) noexcept {
+  BasicXi<T> xi;
   xi.xi1 = x1 - x1s;
-  xi.xi2 = x2 + g.k * xi.xi1;
+  xi.xi2 = x2 + T(g.k) * xi.xi1;
   xi.xi3 = x3 - virtual_control_x3(m, l, g, x1, xi.xi1, xi.xi2);
   return xi;
 }
 
 //! V_1 of (4.16): alpha1/2 xi1^2 + beta1/2 xi2^2 + lambda1/2 xi3^2.
-inline double local_lyapunov(const LocalGains& g, const Xi& xi) noexcept {
-  return 0.5 * (g.alpha1 * xi.xi1 * xi.xi1 + g.beta1 * xi.xi2 * xi.xi2 + g.lambda1 * xi.xi3 * xi.xi3);
+template <class T>
+T local_lyapunov(const LocalGains& g, const BasicXi<T>& xi) noexcept {
+  return T(0.5) * (T(g.alpha1) * xi.xi1 * xi.xi1 + T(g.beta1) * xi.xi2 * xi.xi2 + T(g.lambda1) * xi.xi3 * xi.xi3);
 }
 
 //! d phi_2 / dt along (4.15), the bracket of (4.15c) with f_l' in place of K_l L_l e^{-L_l x} - M_l:
@@ -73,16 +80,24 @@ inline double backstepping_flow(const ControlModelParams& m, const LoadView& l, 
 }
 
 //! Local controller (4.19, corrected sign, THESIS-NOTES.md): u1 = -sgn(xi3).
-inline int local_input(const Xi& xi) noexcept { return xi.xi3 > 0.0 ? -1 : (xi.xi3 < 0.0 ? 1 : 0); }
+template <class T>
+int local_input(const BasicXi<T>& xi) noexcept {
+  return xi.xi3 > T(0) ? -1 : (xi.xi3 < T(0) ? 1 : 0);
+}
 
 //! Switching function s of (4.36): lambda2 (x3 - x3*) - alpha2/M ln(V(x1)/V(x1*)) [J].
-inline double global_switching_function(const ControlModelParams& m, const LoadView& l, const GlobalGains& g, double x1,
-                                        double x3, double x1s) noexcept {
-  return g.lambda2 * (x3 - x3_star(m, l, x1s)) - g.alpha2 / m.mass * std::log(m.volume(x1) / m.volume(x1s));
+template <class T>
+T global_switching_function(const ControlModelParams& m, const LoadView& l, const GlobalGains& g, const T& x1, const T& x3,
+                            const T& x1s) noexcept {
+  using std::log;
+  return T(g.lambda2) * (x3 - x3_star(m, l, x1s)) - T(g.alpha2 / m.mass) * log(m.volume(x1) / m.volume(x1s));
 }
 
 //! Global controller (4.37): u2 = -sgn(s).
-inline int global_input(double s) noexcept { return s > 0.0 ? -1 : (s < 0.0 ? 1 : 0); }
+template <class T>
+int global_input(const T& s) noexcept {
+  return s > T(0) ? -1 : (s < T(0) ? 1 : 0);
+}
 
 //! V_2 of (4.28): alpha2 int_0^{x1~} f(y + x1*, x3) dy + alpha2/2 x2^2 + lambda2/2 (x3 - x3*)^2 with
 //! f(x1, x3) = (f_l(x1) - A x3 / V(x1) + A P_0) / M (4.23) for any load; the integral by 32-panel
@@ -104,25 +119,32 @@ struct SwitchedControllerParams {
 };
 
 //! Local, global or dual-mode (4.41) switched control from a StateEstimate.
-class SwitchedController {
+//! The switched controller of Chapter 4 (local, global or dual-mode), its arithmetic in T
+//! (double, or float for a single-precision ECU); the parameters stay double and are converted
+//! where used, the estimate arrives as double (StateEstimate) and is converted once.
+template <class T>
+class BasicSwitchedController {
  public:
-  explicit SwitchedController(const SwitchedControllerParams& p) noexcept : p_(p) {}
+  explicit BasicSwitchedController(const SwitchedControllerParams& p) noexcept : p_(p) {}
 
   ControlDecision decide(const StateEstimate& x, double ref) const noexcept {
     ControlDecision d;
-    if (std::abs(x.y - ref) < p_.deadband) return d;  // steady-state requirement met: valves closed
+    const T y = T(x.y), r = T(ref);
+    using std::abs;
+    if (abs(y - r) < T(p_.deadband)) return d;  // steady-state requirement met: valves closed
     const LoadView l = LoadView::of(p_.model, x);
+    const T v = T(x.v), x3 = T(x.x3);
     bool use_local = p_.kind == SwitchedKind::Local;
-    Xi xi;
+    BasicXi<T> xi;
     if (p_.kind != SwitchedKind::Global) {
-      xi = backstepping_coordinates(p_.model, l, p_.local, x.y, x.v, x.x3, ref);
-      if (p_.kind == SwitchedKind::DualMode) use_local = local_lyapunov(p_.local, xi) <= p_.epsilon;  // (4.41)
+      xi = backstepping_coordinates(p_.model, l, p_.local, y, v, x3, r);
+      if (p_.kind == SwitchedKind::DualMode) use_local = local_lyapunov(p_.local, xi) <= T(p_.epsilon);  // (4.41)
     }
     if (use_local) {
       d.u = local_input(xi);
       d.mode = ControlMode::Local;
     } else {
-      d.u = global_input(global_switching_function(p_.model, l, p_.global, x.y, x.x3, ref));
+      d.u = global_input(global_switching_function(p_.model, l, p_.global, y, x3, r));
       d.mode = ControlMode::Global;
     }
     d.duties = ValveCommand::from_switched(d.u);
@@ -133,5 +155,8 @@ class SwitchedController {
  private:
   SwitchedControllerParams p_;
 };
+
+using SwitchedController = BasicSwitchedController<double>;
+using SwitchedControllerF = BasicSwitchedController<float>;
 
 }  // namespace epclutch::control

@@ -73,27 +73,36 @@ struct ObserverParams {
   double y_reject = 1e-3;              //!< a measurement further than this outside [0, stroke] is rejected [m]
 };
 
-//! Everything that changes: the whole memory of an observer.
-struct ObserverState {
-  double y_hat = 0.0;    //!< position estimate [m] (full-order; else the held measurement)
-  double v_hat = 0.0;    //!< velocity [m/s]
-  double z_hat = 0.0;    //!< normalized deflection [-]
-  double m_a = 0.0;      //!< air mass in A [kg]
-  double m_b = 0.0;      //!< air mass in B [kg]
-  std::array<double, 4> theta{};  //!< theta_hat
-  double d = 0.0;        //!< D_hat
-  double f = 0.0;        //!< F_hat
-  double y_meas = 0.0;   //!< last accepted measurement [m]
+//! Everything that changes: the whole memory of an observer, in the observer's scalar T
+//! (double, or float for a single-precision ECU).
+template <class T>
+struct BasicObserverState {
+  T y_hat = 0;    //!< position estimate [m] (full-order; else the held measurement)
+  T v_hat = 0;    //!< velocity [m/s]
+  T z_hat = 0;    //!< normalized deflection [-]
+  T m_a = 0;      //!< air mass in A [kg]
+  T m_b = 0;      //!< air mass in B [kg]
+  std::array<T, 4> theta{};  //!< theta_hat
+  T d = 0;        //!< D_hat
+  T f = 0;        //!< F_hat
+  T y_meas = 0;   //!< last accepted measurement [m]
   // gradient method: 1/(1 + t_d s)^2 filters, (value, derivative) each
-  std::array<std::array<double, 2>, 4> phi_f{};
-  std::array<double, 2> y_f{}, z_f{}, r_f{};
+  std::array<std::array<T, 2>, 4> phi_f{};
+  std::array<T, 2> y_f{}, z_f{}, r_f{};
 };
+using ObserverState = BasicObserverState<double>;
 
-class Observer {
+//! The observer, its state and arithmetic in T. What stays double in every instantiation: the
+//! parameters (converted where used), time and the valve delay lines (150 s at 0.1 ms steps
+//! needs more than float's 24 bits), and the StateEstimate it hands to a controller.
+//! Instantiated for double (Observer) and float (ObserverF) in observer.cpp.
+template <class T>
+class BasicObserver {
  public:
   static constexpr int kWindow = 256;  //!< longest freeze window in samples (+1)
+  using State = BasicObserverState<T>;
 
-  explicit Observer(const ObserverParams& p) noexcept;
+  explicit BasicObserver(const ObserverParams& p) noexcept;
 
   //! One sample: the measurement of this sample and the valve command decided at it.
   //! Returns Ok, or NonFinite if the estimates became non-finite (the state is then kept).
@@ -104,10 +113,10 @@ class Observer {
   StateEstimate estimate() const noexcept;
   double p_a_hat() const noexcept;  //!< [Pa]
   double p_b_hat() const noexcept;  //!< [Pa]
-  const ObserverState& state() const noexcept { return x_; }
+  const State& state() const noexcept { return x_; }
   //! Replaces the estimates (e.g. to start from chosen initial errors); the first update still
   //! takes the first measurement as y_hat.
-  void reset(const ObserverState& x) noexcept { x_ = x; }
+  void reset(const State& x) noexcept { x_ = x; }
   const ObserverParams& params() const noexcept { return p_; }
   long rejected() const noexcept { return rejected_; }
   bool adapting() const noexcept { return adapting_; }
@@ -115,22 +124,27 @@ class Observer {
   //! One Euler step with measurement increment dy over the step (Remark 5.2.1: dy = y_k - y_{k-1};
   //! the ydot form passes ydot * step), the mean valve openings, and whether to adapt. Public so
   //! that the two forms can be compared and the continuous-time propositions tested.
-  void euler_step(double y, double dy, double opening_supply, double opening_exhaust, bool adapt) noexcept;
+  void euler_step(T y, T dy, T opening_supply, T opening_exhaust, bool adapt) noexcept;
 
  private:
   bool adaptive() const noexcept { return p_.kind != ObserverKind::ReducedOrder; }
-  double gamma_at(double y) const noexcept;
+  T gamma_at(T y) const noexcept;
   void project() noexcept;
 
   ObserverParams p_;
-  ObserverState x_{};
+  State x_{};
   plant::DelayLine supply_, exhaust_;
-  std::array<double, kWindow> history_{};
+  std::array<T, kWindow> history_{};
   int window_ = 10, head_ = 0;
   long samples_ = 0, rejected_ = 0;
   int moving_ = 0;  // consecutive samples over the freeze threshold
   bool adapting_ = false;
-  double rt_ = 0.0;
+  T rt_ = 0;
 };
+
+extern template class BasicObserver<double>;
+extern template class BasicObserver<float>;
+using Observer = BasicObserver<double>;
+using ObserverF = BasicObserver<float>;
 
 }  // namespace epclutch::estimation

@@ -135,7 +135,7 @@ EPCLUTCH_INLINE T load_force(const LoadBasis& b, const T& y, const W* th) {
   std::array<T, kMaxBasisFunctions> phi{};
   b.evaluate(y, phi.data());
   T f = T(0.0);
-  for (int i = 0; i < b.size(); ++i) f += phi[static_cast<std::size_t>(i)] * th[i];
+  for (int i = 0; i < b.size(); ++i) f += phi[static_cast<std::size_t>(i)] * T(th[i]);
   return f;
 }
 
@@ -145,7 +145,7 @@ EPCLUTCH_INLINE T load_slope(const LoadBasis& b, const T& y, const W* th) {
   std::array<T, kMaxBasisFunctions> dphi{};
   b.evaluate_slope(y, dphi.data());
   T f = T(0.0);
-  for (int i = 0; i < b.size(); ++i) f += dphi[static_cast<std::size_t>(i)] * th[i];
+  for (int i = 0; i < b.size(); ++i) f += dphi[static_cast<std::size_t>(i)] * T(th[i]);
   return f;
 }
 

@@ -47,8 +47,8 @@ EPCLUTCH_INLINE T orifice_flow(double density, double conductance, const T& p_lo
 //! where y_s, y_e are the mean openings of (3.19)/(3.20) [kg/s].
 template <class T>
 T valve_flow(const FlowParams& f, double ambient_pressure, const T& p_a, const T& opening_supply, const T& opening_exhaust) {
-  const T ps(f.supply_pressure);
-  const T p0(ambient_pressure);
+  const T ps = T(f.supply_pressure);
+  const T p0 = T(ambient_pressure);
   T w(0.0);
   // a closed valve contributes nothing: skip its orifice function (the common case on/off)
   if (opening_supply != T(0.0)) {
@@ -65,7 +65,7 @@ T valve_flow(const FlowParams& f, double ambient_pressure, const T& p_a, const T
 //! w_r = rho_0 C_r omega(p_B/P_0, B_in) P_0 - rho_0 C_r omega(P_0/p_B, B_out) p_B [kg/s].
 template <class T>
 T restriction_flow(const FlowParams& f, double ambient_pressure, const T& p_b) {
-  const T p0(ambient_pressure);
+  const T p0 = T(ambient_pressure);
   // omega vanishes for r >= 1: only the flow down the pressure difference is non-zero
   if (p_b < p0) return orifice_flow(f.density, f.conductance_restriction, p_b, p0, f.b_in, f.critical_ratio);
   if (p0 < p_b) return -orifice_flow(f.density, f.conductance_restriction, p0, p_b, f.b_out, f.critical_ratio);

@@ -40,7 +40,7 @@ PlantStateT<T> operator+(const PlantStateT<T>& a, const PlantStateT<T>& b) {
 }
 template <class T, class S>
 PlantStateT<T> operator*(const S& s, const PlantStateT<T>& a) {
-  const T k(s);
+  const T k = T(s);
   return {k * a.y, k * a.v, k * a.p_a, k * a.p_b, k * a.z};
 }
 
@@ -64,7 +64,7 @@ EPCLUTCH_INLINE PlantStateT<T> plant_derivative_with_force(const PlantParams& p,
   const auto& c = p.chamber;
   const T va = physics::volume_a(c, x.y);
   const T vb = physics::volume_b(c, x.y);
-  const T rt(c.gas_constant * c.temperature);
+  const T rt = T(c.gas_constant * c.temperature);
   const T f_friction = physics::normalized_friction_force(p.friction, x.v, x.z);
   const T f_pressure = physics::pressure_force(c, x.p_a, x.p_b);
   const T w_v = physics::valve_flow(p.flow, c.ambient_pressure, x.p_a, opening_supply, opening_exhaust);

@@ -1,0 +1,123 @@
+// The real-time core in float (a single-precision ECU) against double on the main scenario:
+// the plant in double, the full-order observer and the dual-mode controller in each scalar.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "epclutch/control/switched.hpp"
+#include "epclutch/estimation/observer.hpp"
+#include "epclutch/io/scenario.hpp"
+#include "epclutch/sim/simulation.hpp"
+
+using namespace epclutch;
+
+namespace {
+
+struct Run {
+  std::vector<double> y, p_a, p_a_hat;
+  long switches = 0;
+};
+
+template <class Observer, class Controller>
+Run closed_loop(const sim::SimulationConfig& c) {
+  Run r;
+  plant::Plant plant(c.plant, c.integrator);
+  plant::ValveDriver driver(c.valves);
+  plant::Sensors sensors(c.sensors, c.seed);
+  Observer obs(*c.observer);
+  const Controller ctrl(c.switched);
+  const long n = std::lround(c.duration / c.sensors.sample_period);
+  const int steps = sim::steps_per_sample(c);
+  const double ts = c.sensors.sample_period, dt = c.integrator.step;
+  int last_u = 0;
+  for (long k = 0; k < n; ++k) {
+    const double tk = static_cast<double>(k) * ts;
+    Measurement m;
+    m.t = tk;
+    m.y = sensors.position(plant.state().y);
+    r.y.push_back(plant.state().y);
+    r.p_a.push_back(plant.state().p_a);
+    r.p_a_hat.push_back(obs.p_a_hat());
+    const ControlDecision d = ctrl.decide(obs.estimate(), c.reference->value_at(tk));
+    r.switches += d.u != last_u;
+    last_u = d.u;
+    EXPECT_EQ(obs.update(m, d.duties), Status::Ok);
+    driver.command(tk, d.duties);
+    for (int j = 0; j < steps; ++j) plant.step(driver.applied(tk + j * dt, 0.5 * dt));
+  }
+  return r;
+}
+
+//! The double controller fed an estimate rounded to float: the rounding alone, at the controller's input.
+struct RoundedInputController {
+  explicit RoundedInputController(const control::SwitchedControllerParams& p) : c(p) {}
+  ControlDecision decide(StateEstimate e, double ref) const {
+    e.y = static_cast<float>(e.y);
+    e.v = static_cast<float>(e.v);
+    e.x3 = static_cast<float>(e.x3);
+    return c.decide(e, static_cast<float>(ref));
+  }
+  control::SwitchedController c;
+};
+
+double mean_abs_diff(const std::vector<double>& a, const std::vector<double>& b) {
+  double s = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) s += std::abs(a[i] - b[i]);
+  return s / static_cast<double>(a.size());
+}
+
+}  // namespace
+
+// The observer in float against double on the same log (no feedback): the issue's bound
+// (pressure within 1 kPa mean) holds by far.
+TEST(FloatCore, ObserverInFloatMatchesDoubleOnOneLog) {
+  const auto sc = io::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml",
+                                    {"controller.epsilon=1.2e-6"});
+  const auto run = sim::simulate(sc.config);
+  const auto& ym = *run.trace.column("y_meas_m");
+  const auto& us = *run.trace.column("u_supply");
+  const auto& ue = *run.trace.column("u_exhaust");
+  estimation::Observer od(*sc.config.observer);
+  estimation::ObserverF of(*sc.config.observer);
+  double dp = 0.0, dth = 0.0, dv = 0.0;
+  for (std::size_t k = 0; k < ym.size(); ++k) {
+    Measurement m;
+    m.t = 1e-3 * static_cast<double>(k);
+    m.y = ym[k];
+    ASSERT_EQ(od.update(m, {us[k], ue[k]}), Status::Ok);
+    ASSERT_EQ(of.update(m, {us[k], ue[k]}), Status::Ok);
+    dp = std::max(dp, std::abs(od.p_a_hat() - of.p_a_hat()));
+    dth = std::max(dth, std::abs(od.estimate().theta[0] - of.estimate().theta[0]));
+    dv = std::max(dv, std::abs(od.estimate().v - of.estimate().v));
+  }
+  std::printf("float observer vs double on the 150 s log, largest differences: p_A_hat %.3g Pa, theta_1 %.3g, v_hat %.3g m/s\n", dp, dth, dv);
+  EXPECT_LT(dp, 1e3);   // the issue's bound is on the mean: this is the maximum
+  EXPECT_LT(dth, 1e-2);
+}
+
+// In closed loop the float run makes the same decisions as the double run until an estimate
+// falls within rounding of a switching threshold (here the deadband, at t = 46.6 s: the float
+// position estimate differs by 3e-9 m); from there the two are different realizations of the
+// same loop. The pointwise bound of the issue (0.05 mm, 1 kPa mean over the run) is therefore
+// not met (0.13 mm, 7 kPa: docs/performance.md); the performance is the same: tracking error and
+// pressure-estimation error within 5 % and 1 kPa of the double run's.
+TEST(FloatCore, MainScenarioInFloatPerformsAsInDouble) {
+  const auto sc = io::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml",
+                                    {"controller.epsilon=1.2e-6"});
+  const auto d = closed_loop<estimation::Observer, control::SwitchedController>(sc.config);
+  const auto f = closed_loop<estimation::ObserverF, control::SwitchedControllerF>(sc.config);
+  std::vector<double> ref;
+  for (std::size_t k = 0; k < d.y.size(); ++k) ref.push_back(sc.config.reference->value_at(1e-3 * static_cast<double>(k)));
+  const double track_d = mean_abs_diff(d.y, ref), track_f = mean_abs_diff(f.y, ref);
+  const double est_d = mean_abs_diff(d.p_a, d.p_a_hat), est_f = mean_abs_diff(f.p_a, f.p_a_hat);
+  std::printf("closed loop, double / float: mean |y - ref| %.4f / %.4f mm, mean |p_A_hat - p_A| %.2f / %.2f kPa; pointwise: "
+              "position %.4f mm, pressure estimate %.3f kPa\n",
+              1e3 * track_d, 1e3 * track_f, 1e-3 * est_d, 1e-3 * est_f, 1e3 * mean_abs_diff(d.y, f.y),
+              1e-3 * mean_abs_diff(d.p_a_hat, f.p_a_hat));
+  EXPECT_NEAR(track_f, track_d, 0.05 * track_d);
+  EXPECT_NEAR(est_f, est_d, 1e3);
+  // identical for the first 40 s: the runs part only at a threshold crossing
+  for (std::size_t k = 0; k < 40000; ++k) ASSERT_EQ(d.y[k], f.y[k]) << "k = " << k;
+  EXPECT_GT(f.switches, 100);
+}

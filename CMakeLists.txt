@@ -8,6 +8,7 @@ option(EPCLUTCH_BUILD_APPS "Build the epclutch CLI" ON)
 option(EPCLUTCH_BUILD_PYTHON "Build the Python package (pybind11) under <build dir>/python" ON)
 option(EPCLUTCH_WERROR "Treat warnings in the project's own code as errors" ON)
 option(EPCLUTCH_CORE_ONLY "Build only epclutch::core and the ECU step loop (the cortex-m4 cross build)" OFF)
+option(EPCLUTCH_FUZZ "Build only the libFuzzer targets of the parsers (the fuzz preset, clang)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -52,6 +53,13 @@ set_target_properties(epclutch_core PROPERTIES POSITION_INDEPENDENT_CODE ON EXPO
 
 if(EPCLUTCH_CORE_ONLY)
   add_subdirectory(ecu)
+  return()
+endif()
+if(EPCLUTCH_FUZZ)
+  find_package(Boost 1.74 REQUIRED)
+  find_package(tomlplusplus 3.3 REQUIRED)
+  find_package(fmt 9 REQUIRED)
+  add_subdirectory(tests/fuzz)
   return()
 endif()
 

@@ -39,3 +39,12 @@ if(EPCLUTCH_BUILD_APPS)
   add_dependencies(epclutch_acceptance epclutch_cli)
   gtest_discover_tests(epclutch_acceptance DISCOVERY_TIMEOUT 60 PROPERTIES LABELS acceptance)
 endif()
+
+# The fuzz targets' seed corpus (and every regression input) replayed with the normal compiler
+# on every run (tests/fuzz/; the libFuzzer campaign itself is tools/fuzz.sh).
+foreach(t scenario log_csv set)
+  add_executable(fuzz_replay_${t} fuzz/fuzz_${t}.cpp fuzz/replay_main.cpp)
+  target_link_libraries(fuzz_replay_${t} PRIVATE epclutch::epclutch)
+  add_test(NAME fuzz.replay.${t} COMMAND fuzz_replay_${t} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${t})
+  set_tests_properties(fuzz.replay.${t} PROPERTIES LABELS fuzz)
+endforeach()

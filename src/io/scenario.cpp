@@ -405,7 +405,8 @@ void read_switched(Reader& r, Scenario& s, const std::string& kind) {
   } else {
     s.epsilon_auto = kind == "dual-mode";
   }
-  if (s.epsilon_auto) c.epsilon = control::attraction_level(c).epsilon;
+  // epsilon = "auto" is computed in parse_document once everything else has been validated:
+  // the analysis takes about a second, a typo elsewhere should not wait for it
 }
 
 void read_pd_pwm(Reader& r, Scenario& s) {
@@ -663,6 +664,7 @@ Scenario parse_document(toml::table doc, Context ctx, const std::vector<std::str
   toml::table empty;
   read_simulation(sim_table ? *sim_table : Reader(empty, "simulation", ctx), s, seed);
   check_timing(root, s);
+  if (s.epsilon_auto) s.config.switched.epsilon = control::attraction_level(s.config.switched).epsilon;
   return s;
 }
 

@@ -1,6 +1,7 @@
 // Acceptance tests: run the epclutch CLI as a user would, on scenario files and logs.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -28,7 +29,9 @@ std::string slurp(const fs::path& p) {
 
 fs::path work_dir() {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  fs::path d = fs::temp_directory_path() / "epclutch-acceptance" / (std::string(info->test_suite_name()) + "." + info->name());
+  // per process: two test runs on one machine (a build and its asan twin) must not share folders
+  fs::path d = fs::temp_directory_path() / ("epclutch-acceptance-" + std::to_string(::getpid())) /
+               (std::string(info->test_suite_name()) + "." + info->name());
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -426,4 +429,84 @@ TEST(Cli, IdentifyFitsTheLoadOfASimulatedLog) {
   expect_bad_input(cli("identify " + log + " --set controller.kp=1 --out " + out.string(), d), out, "--set", "controller.kp");
   write(d / "short.csv", "t_s,y_m,u_supply,u_exhaust\n0,0,0,0\n0.001,0.001,1,0\n0.002,0.002,0,0\n");
   expect_bad_input(cli("identify " + (d / "short.csv").string() + " --out " + out.string(), d), out, "short.csv", "too short");
+}
+
+// The bad-input catalogue (docs/reliability.md): every kind exits 2 with one message naming the
+// file (and line) and the key or column, and leaves nothing in --out.
+namespace {
+struct BadCase {
+  const char* name;       // the kind of bad input
+  const char* file;       // file to write ("" for none)
+  std::string content;    // its content
+  std::string args;       // the command line after the binary; FILE stands for the written file
+  const char* where;      // expected in the message: file name (and line)
+  const char* key;        // expected in the message: key or column
+};
+
+std::string replace_all(std::string s, const std::string& what, const std::string& with) {
+  for (std::size_t at = s.find(what); at != std::string::npos; at = s.find(what, at + with.size())) s.replace(at, what.size(), with);
+  return s;
+}
+}  // namespace
+
+TEST(Cli, BadInputCatalogue) {
+  const auto d = work_dir();
+  const std::string sc = "[plant]\npreset = \"thesis-ch6\"\n[controller]\nkind = \"pd-pwm\"\n[reference]\nkind = \"clutch-sequence\"\n";
+  const std::string log = "t_s,y_m,u_supply,u_exhaust\n0,0,0,0\n0.001,0.0001,1,0\n0.002,0.0002,1,0\n";
+  const std::vector<BadCase> cases = {
+      {"truncated table header", "s.toml", "[plant\npreset = \"thesis-ch6\"\n", "simulate FILE", "s.toml:1", "expected ']'"},
+      {"wrong type", "s.toml", sc + "[sensors]\nsample_period_s = \"fast\"\n", "simulate FILE", "s.toml:8", "sample_period_s"},
+      {"unknown key", "s.toml", "[plant]\npreset = \"thesis-ch6\"\nmass = 10\n", "simulate FILE", "s.toml:3", "mass"},
+      {"unknown table", "s.toml", sc + "[plants]\nx = 1\n", "simulate FILE", "s.toml:7", "plants"},
+      {"NaN value", "s.toml", "[plant]\npreset = \"thesis-ch6\"\nmass_kg = nan\n", "simulate FILE", "s.toml:3", "mass_kg"},
+      {"Inf value", "s.toml", "[plant]\npreset = \"thesis-ch6\"\nsupply_pressure_pa = inf\n", "simulate FILE", "s.toml:3", "supply_pressure_pa"},
+      {"negative mass", "s.toml", "[plant]\npreset = \"thesis-ch6\"\nmass_kg = -1.0\n", "simulate FILE", "s.toml:3", "mass_kg"},
+      {"zero area", "s.toml", "[plant]\npreset = \"thesis-ch6\"\narea_a_m2 = 0.0\n", "simulate FILE", "s.toml:3", "area_a_m2"},
+      {"negative temperature", "s.toml", "[plant]\npreset = \"thesis-ch6\"\ntemperature_k = -10.0\n", "simulate FILE", "s.toml:3", "temperature_k"},
+      {"unknown plant preset", "s.toml", "[plant]\npreset = \"thesis-ch9\"\n", "simulate FILE", "s.toml:2", "preset"},
+      {"unknown controller preset", "s.toml", "[plant]\npreset = \"thesis-ch6\"\n[controller]\nkind = \"local\"\npreset = \"final\"\n", "simulate FILE", "s.toml:5", "preset"},
+      {"key of another kind", "s.toml", "[plant]\npreset = \"thesis-ch6\"\n[controller]\nkind = \"local\"\nepsilon = 1e-6\n", "simulate FILE", "s.toml:5", "epsilon"},
+      {"step does not divide the sample period", "s.toml", sc + "[simulation]\nduration_s = 1.0\n", "simulate FILE --set plant.step_s=3e-4", "s.toml", "step_s"},
+      {"non-UTF-8 bytes", "s.toml", std::string("[plant]\npreset = \"thesis-\xff\xfe\"\n"), "simulate FILE", "s.toml", ""},
+      {"empty scenario", "s.toml", "", "simulate FILE", "s.toml", "plant"},
+      {"duplicate key", "s.toml", "[plant]\npreset = \"thesis-ch6\"\npreset = \"thesis-ch5\"\n", "simulate FILE", "s.toml:3", "preset"},
+      {"negative set point", "s.toml", "[plant]\npreset = \"thesis-ch6\"\n[controller]\nkind = \"pd-pwm\"\n[reference]\nkind = \"steps\"\nsteps = [[0.0, -0.001]]\nlength_s = 1.0\n", "simulate FILE", "s.toml:7", "steps"},
+      {"set point beyond the stroke", "s.toml", "[plant]\npreset = \"thesis-ch6\"\n[controller]\nkind = \"pd-pwm\"\n[reference]\nkind = \"steps\"\nsteps = [[0.0, 0.03]]\nlength_s = 1.0\n", "simulate FILE", "s.toml", "steps"},
+      {"zero repeats", "s.toml", sc + "repeat = 0\n", "simulate FILE", "s.toml:7", "repeat"},
+      {"knots not increasing", "s.toml", "[plant]\npreset = \"thesis-ch6\"\nload_knots_m = [0.0, 0.008, 0.0005]\n", "simulate FILE", "s.toml:3", "load_knots_m"},
+      {"chamber B vanishing within the stroke", "s.toml", "[plant]\npreset = \"thesis-ch6\"\nvolume_b0_m3 = 1e-4\n", "simulate FILE", "s.toml", "volume_b0_m3"},
+      {"--set without =", "s.toml", sc, "simulate FILE --set plant.mass_kg", "--set", "plant.mass_kg"},
+      {"--set unknown key", "s.toml", sc, "simulate FILE --set plant.mas_kg=3", "--set", "mas_kg"},
+      {"--set malformed value", "s.toml", sc, "simulate FILE --set plant.mass_kg=[1,", "--set", "mass_kg"},
+      {"missing scenario file", "", "", "simulate " + (d / "none.toml").string(), "none.toml", ""},
+      {"empty log", "l.csv", "", "observe FILE --observer full-order", "l.csv", ""},
+      {"log with a header only", "l.csv", "t_s,y_m,u_supply,u_exhaust\n", "observe FILE --observer full-order", "l.csv:2", "no data rows"},
+      {"log without positions", "l.csv", "t_s,u_supply,u_exhaust\n0,0,0\n0.001,1,0\n", "observe FILE --observer full-order", "l.csv:1", "y_m"},
+      {"non-numeric cell", "l.csv", log + "0.003,abc,0,0\n", "observe FILE --observer full-order", "l.csv:5", "y_m"},
+      {"NaN cell", "l.csv", log + "0.003,nan,0,0\n", "observe FILE --observer full-order", "l.csv:5", "y_m"},
+      {"duplicated time stamp", "l.csv", log + "0.002,0.0003,0,0\n", "observe FILE --observer full-order", "l.csv:5", "t_s"},
+      {"gap in the time stamps", "l.csv", log + "0.005,0.0003,0,0\n", "observe FILE --observer full-order", "l.csv:5", "t_s"},
+      {"duty outside [0, 1]", "l.csv", log + "0.003,0.0003,1.5,0\n", "observe FILE --observer full-order", "l.csv:5", "u_supply"},
+      {"switched input not in {-1, 0, 1}", "l.csv", "t_s,y_m,u\n0,0,0\n0.001,0.0001,2\n", "observe FILE --observer full-order", "l.csv:3", "u"},
+      {"row with too few cells", "l.csv", log + "0.003,0.0003\n", "observe FILE --observer full-order", "l.csv:5", ""},
+      {"non-UTF-8 bytes in a log", "l.csv", std::string("t_s,y_m,u_supply,u_exhaust\n0,0\xff,0,0\n"), "observe FILE --observer full-order", "l.csv:2", ""},
+      {"log too short to identify", "l.csv", log, "identify FILE", "l.csv", "too short"},
+      {"commands going back in time", "c.csv", "t_s,u\n0,1\n0.002,0\n0.001,1\n", "replay FILE --plant thesis-ch6", "c.csv:4", "t_s"},
+  };
+  EXPECT_GE(cases.size(), 30u);
+  int i = 0;
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.name);
+    const fs::path dir = d / ("case" + std::to_string(i++));
+    fs::create_directories(dir);
+    std::string args = c.args;
+    if (*c.file != '\0') {
+      write(dir / c.file, c.content);
+      args = replace_all(args, "FILE", (dir / c.file).string());
+    }
+    const fs::path out = dir / "out";
+    const CliRun r = cli(args + " --out " + out.string(), dir);
+    expect_bad_input(r, out, c.where, c.key);
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one message: " << r.err;
+  }
 }

@@ -22,6 +22,15 @@ namespace epclutch::io {
 
 sim::SimulationResult run_checked(const Scenario& s, const sim::ProgressFn& progress) {
   sim::SimulationResult r = sim::simulate(s.config, progress);
+  if (r.status != Status::Ok && r.fail_in_observer) {
+    const auto& o = *s.config.observer;
+    throw SimulationFailure(fmt::format(
+        "{}: the run stopped at t = {:.6g} s: the observer's estimates became non-finite ({}); the plant was fine (y = {:.6g} m, "
+        "p_A = {:.6g} Pa). Likely cause: observer gains too high for its Euler step {:.3g} s (l_v = {:.3g}, l_m = {:.3g}, l_y = "
+        "{:.3g}, gamma = {:.3g}, gamma_d = {:.3g}; Table 5.2 has 2000, 1e-5, 10, 0.1, 1e6). Nothing was written.",
+        s.file.empty() ? "scenario" : s.file, r.fail_time, status_name(r.status), r.fail_state.y, r.fail_state.p_a, o.step,
+        o.gains.l_v, o.gains.l_m, o.gains.l_y, o.gains.gamma, o.gains.gamma_d));
+  }
   if (r.status != Status::Ok) {
     const auto& x = r.fail_state;
     throw SimulationFailure(fmt::format(

@@ -65,7 +65,7 @@ std::string format_rows(const sim::Trace& t, std::size_t begin, std::size_t end)
 }
 }  // namespace
 
-void write_trace_csv(std::ostream& out, const sim::Trace& t) {
+void write_trace_csv(std::ostream& out, const sim::Trace& t, unsigned threads) {
   std::string header;
   for (std::size_t i = 0; i < t.names.size(); ++i) header += (i ? "," : "") + t.names[i];
   header += '\n';
@@ -73,7 +73,7 @@ void write_trace_csv(std::ostream& out, const sim::Trace& t) {
   // Formatting numbers dominates; long traces are formatted in blocks on up to 4 threads and
   // written in order, so the bytes do not depend on the thread count.
   const std::size_t n = t.rows();
-  const unsigned hw = std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
+  const unsigned hw = threads > 0 ? threads : std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
   const std::size_t blocks = n < 20000 ? 1 : hw;
   std::vector<std::string> text(blocks);
   std::vector<std::thread> workers;

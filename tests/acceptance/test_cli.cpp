@@ -510,3 +510,15 @@ TEST(Cli, BadInputCatalogue) {
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one message: " << r.err;
   }
 }
+
+// An observer that blows up is named as the cause, not the plant (issue: reliability).
+TEST(Cli, ObserverBlowUpExitsOneNamingTheObserver) {
+  const auto d = work_dir();
+  const fs::path out = d / "out";
+  const CliRun r = cli("simulate " + kSrc + "/scenarios/thesis-ch6-observer-dual-mode.toml --set reference.repeat=1 "
+                       "--set observer.l_v=1e9 --set controller.epsilon=1.2e-6 --out " + out.string(), d);
+  EXPECT_EQ(r.rc, 1) << r.err;
+  EXPECT_NE(r.err.find("the observer's estimates became non-finite"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("l_v = 1e+09"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}

@@ -32,7 +32,9 @@ class OutputDir {
 };
 
 //! trace.csv: header, one row per sample, shortest round-trip numbers.
-void write_trace_csv(std::ostream& out, const sim::Trace& t);
+//! `threads` formats the rows in that many blocks in parallel (0: up to 4, as the machine has);
+//! the bytes are the same for every count.
+void write_trace_csv(std::ostream& out, const sim::Trace& t, unsigned threads = 0);
 void write_trace_csv(const std::filesystem::path& path, const sim::Trace& t);
 
 //! metrics.json: a flat object in the order the metrics were set.

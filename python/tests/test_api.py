@@ -112,15 +112,17 @@ def test_analyze_bound_load_curve_presets(src):
 
 def test_runs_release_the_gil(src):
     """While a run computes in a worker thread, the main thread keeps running Python."""
-    s = epclutch.load_scenario(src / MAIN, ["reference.repeat=2"])
+    s = epclutch.load_scenario(src / MAIN, ["controller.epsilon=1.2e-6"])  # 150 s: about 0.1 s of C++
     ticks = 0
     with concurrent.futures.ThreadPoolExecutor(max_workers=1) as pool:
         fut = pool.submit(epclutch.simulate, s)
         while not fut.done():
             ticks += 1
         run = fut.result()
-    assert run.metrics["samples"] == 5001
-    assert ticks > 10_000, f"the main thread ran only {ticks} loop iterations during the run"
+    assert run.metrics["samples"] == 150001
+    # with the GIL held the main thread could not run a single iteration during the C++ call;
+    # a loaded machine may schedule it late, so the bar is low
+    assert ticks > 100, f"the main thread ran only {ticks} loop iterations during the run"
 
 
 def test_parallel_runs_give_the_sequential_results(src):

@@ -642,6 +642,31 @@ void check_timing(Reader& root, const Scenario& s) {
   }
 }
 
+void read_faults(Reader r, Scenario& s) {
+  auto& f = s.config.faults;
+  f.enabled = true;
+  r.number_into("start_s", f.start, kNonNegative);
+  if (auto v = r.string("sensor", {"none", "stuck", "dropout", "spike", "drift"})) {
+    f.sensor = *v == "stuck" ? sim::SensorFault::Stuck : *v == "dropout" ? sim::SensorFault::Dropout
+             : *v == "spike" ? sim::SensorFault::Spike : *v == "drift" ? sim::SensorFault::Drift : sim::SensorFault::None;
+  }
+  r.number_into("drift_m_per_s", f.drift_rate, Range{-1.0, 1.0});
+  r.number_into("spike_m", f.spike, Range{-0.025, 0.025});
+  r.number_into("spike_period_s", f.spike_period, Range{0.0, 100.0, true, false});
+  if (auto v = r.string("valve", {"none", "supply-stuck-open", "supply-stuck-closed", "exhaust-stuck-open", "exhaust-stuck-closed"})) {
+    f.valve = *v == "supply-stuck-open" ? sim::ValveFault::SupplyStuckOpen : *v == "supply-stuck-closed" ? sim::ValveFault::SupplyStuckClosed
+            : *v == "exhaust-stuck-open" ? sim::ValveFault::ExhaustStuckOpen : *v == "exhaust-stuck-closed" ? sim::ValveFault::ExhaustStuckClosed
+            : sim::ValveFault::None;
+  }
+  r.number_into("supply_pressure_pa", f.supply_pressure, Range{0.0, 2e6});
+  if (f.supply_pressure > 0.0 && f.supply_pressure <= s.config.plant.chamber.ambient_pressure) {
+    r.fail("supply_pressure_pa", "must be above the ambient pressure (or 0: unchanged)");
+  }
+  r.number_into("noise_factor", f.noise_factor, Range{1.0, 100.0});
+  if (auto v = r.string("safe_action", {"hold", "vent"})) f.safe_action = *v == "vent" ? sim::SafeAction::Vent : sim::SafeAction::Hold;
+  r.finish();
+}
+
 Scenario parse_document(toml::table doc, Context ctx, const std::vector<std::string>& overrides,
                         std::optional<std::uint64_t> seed) {
   for (const auto& o : overrides) apply_override(doc, o, ctx);
@@ -658,7 +683,7 @@ Scenario parse_document(toml::table doc, Context ctx, const std::vector<std::str
   if (auto t = root.table("controller")) read_controller(*t, s);
   if (auto t = root.table("reference")) read_reference(*t, s);
   if (auto t = root.table("metrics")) read_metrics(*t, s);
-  if (auto t = root.table("faults")) t->finish();  // no fault keys exist yet: any key is unknown
+  if (auto t = root.table("faults")) read_faults(*t, s);
   auto sim_table = root.table("simulation");
   root.finish();  // unknown tables are reported before what they might have supplied
   toml::table empty;

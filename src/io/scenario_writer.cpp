@@ -219,6 +219,22 @@ void write_scenario(std::ostream& o, const Scenario& s, const std::string& comma
   kd("tolerance_engage_m", c.metrics.tolerance_engage);
   kd("tolerance_other_m", c.metrics.tolerance_other);
 
+  if (c.faults.enabled) {
+    const auto& f = c.faults;
+    static const char* sensors[] = {"none", "stuck", "dropout", "spike", "drift"};
+    static const char* valves[] = {"none", "supply-stuck-open", "supply-stuck-closed", "exhaust-stuck-open", "exhaust-stuck-closed"};
+    o << "\n[faults]\n";
+    kd("start_s", f.start);
+    kv("sensor", quoted(sensors[static_cast<int>(f.sensor)]));
+    kd("drift_m_per_s", f.drift_rate);
+    kd("spike_m", f.spike);
+    kd("spike_period_s", f.spike_period);
+    kv("valve", quoted(valves[static_cast<int>(f.valve)]));
+    kd("supply_pressure_pa", f.supply_pressure);
+    kd("noise_factor", f.noise_factor);
+    kv("safe_action", quoted(f.safe_action == sim::SafeAction::Vent ? "vent" : "hold"));
+  }
+
   o << "\n[simulation]\n";
   kd("duration_s", c.duration);
   o << "seed = " << c.seed << "\n";

@@ -179,6 +179,11 @@ Metrics run_metrics(const SimulationConfig& c, const SimulationResult& r) {
     m.set("floor_mean_abs_position_error_m", floor);
     if (floor > 0.0) m.set("floor_ratio", m.number("mean_abs_position_error_m") / floor);
   }
+  if (c.faults.enabled) {
+    m.set("fault", static_cast<long>(r.fault));
+    m.set("fault_time_s", r.fault_time);
+    m.set("fault_detection_delay_s", r.fault != 0 ? r.fault_time - c.faults.start : -1.0);
+  }
   return m;
 }
 

@@ -1,7 +1,10 @@
 #include "epclutch/sim/simulation.hpp"
 
+#include "epclutch/estimation/fault_monitor.hpp"
+
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <optional>
 
 #include "epclutch/estimation/velocity_filter.hpp"
@@ -91,6 +94,8 @@ SimulationResult simulate(const SimulationConfig& c, const ProgressFn& progress)
   }
   const std::size_t c_dh = has_obs ? add("d_hat") : 0;
   const std::size_t c_fh = gradient ? add("f_hat") : 0;
+  const FaultSettings& fs = c.faults;
+  const std::size_t c_fault = fs.enabled ? add("fault") : 0;
 
   plant::Plant plant(c.plant, c.integrator);  // starts in the state of (A.24)
   plant::ValveDriver driver(c.valves);
@@ -102,15 +107,51 @@ SimulationResult simulate(const SimulationConfig& c, const ProgressFn& progress)
   std::optional<estimation::Observer> observer;
   if (has_obs) observer.emplace(*c.observer);
   const double tol = 0.5 * dt;
+  // faults: injection and the monitor
+  estimation::FaultMonitorParams mp;
+  mp.stroke = c.plant.stroke;
+  mp.sample_period = ts;
+  mp.noise_std = c.sensors.position_noise_std;
+  mp.ambient_pressure = c.plant.chamber.ambient_pressure;
+  estimation::FaultMonitor monitor(mp);
+  plant::NoiseSource extra_noise(c.seed ^ 0xfa017ULL, c.sensors.position_noise_std * std::sqrt(std::max(0.0, fs.noise_factor * fs.noise_factor - 1.0)),
+                                 c.sensors.position_noise_correlation, ts);
+  double stuck_value = 0.0, last_finite = c.plant.initial_position;
+  bool supply_changed = false;
 
   const auto t0 = std::chrono::steady_clock::now();
   for (long k = 0; k <= n_samples; ++k) {
     const double tk = static_cast<double>(k) * ts;
     const plant::PlantState& x = plant.state();
     const double ref = has_ref ? c.reference->value_at(tk) : 0.0;
-    // sense
-    const double y_meas = sensors.position(x.y);
+    // sense (and the injected sensor faults)
+    double y_meas = sensors.position(x.y);
     const double p_meas = has_p ? sensors.pressure(x.p_a) : 0.0;
+    const bool faulty = fs.enabled && tk >= fs.start - 1e-12;
+    if (faulty) {
+      y_meas += extra_noise.next();
+      switch (fs.sensor) {
+        case SensorFault::None: break;
+        case SensorFault::Stuck:
+          if (tk < fs.start + 0.5 * ts) stuck_value = y_meas;
+          y_meas = stuck_value;
+          break;
+        case SensorFault::Dropout: y_meas = std::numeric_limits<double>::quiet_NaN(); break;
+        case SensorFault::Spike: {
+          const long every = std::max(1L, std::lround(fs.spike_period / ts));
+          if ((k - std::lround(fs.start / ts)) % every == 0) y_meas += fs.spike;
+          break;
+        }
+        case SensorFault::Drift: y_meas += fs.drift_rate * (tk - fs.start); break;
+      }
+      if (fs.supply_pressure > 0.0 && !supply_changed) {
+        plant.set_supply_pressure(fs.supply_pressure);
+        supply_changed = true;
+      }
+    }
+    // the controller without an observer holds the last finite reading (the observer rejects on its own)
+    if (std::isfinite(y_meas)) last_finite = y_meas;
+    const double y_ctrl = last_finite;
     // the observer's estimates at t_k (for the trace; the controller reads the same)
     estimation::ObserverState est{};
     double est_y = 0.0, est_pa = 0.0, est_pb = 0.0;
@@ -139,15 +180,30 @@ SimulationResult simulate(const SimulationConfig& c, const ProgressFn& progress)
         e.z = x.z;
         e.x3 = x.p_a * c.switched.model.volume(x.y);
       } else {
-        e.y = y_meas;  // full-state feedback (4.1.1): measured position and pressure, filtered velocity
-        e.v = velocity.update(y_meas);
+        e.y = y_ctrl;  // full-state feedback (4.1.1): measured position and pressure, filtered velocity
+        e.v = velocity.update(y_ctrl);
         e.p_a = p_meas;
-        e.x3 = p_meas * c.switched.model.volume(y_meas);  // x3 = p V(x1)
+        e.x3 = p_meas * c.switched.model.volume(y_ctrl);  // x3 = p V(x1)
       }
       v_hat = e.v;
       d = switched_ctrl.decide(e, ref);
     } else if (pd) {
-      d = pd_ctrl.decide(y_meas, ref);
+      d = pd_ctrl.decide(y_ctrl, ref);
+    }
+    // the monitor sees the raw reading and the command; once it has latched, the safe action
+    int fault = 0;
+    if (fs.enabled) {
+      const double pa_hat = has_obs ? est_pa : (has_p ? p_meas : x.p_a);
+      fault = static_cast<int>(monitor.update(y_meas, d.duties, pa_hat, has_obs ? est_y : std::numeric_limits<double>::quiet_NaN()));
+      if (fault != 0) {
+        if (r.fault == 0) {
+          r.fault = fault;
+          r.fault_time = tk;
+        }
+        d.u = 0;
+        d.duties = fs.safe_action == SafeAction::Vent ? ValveCommand{0.0, 1.0} : ValveCommand{0.0, 0.0};
+        d.mode = ControlMode::Off;
+      }
     }
     // observe: the measurement of this sample and the command decided at it move the observer to t_{k+1}
     if (has_obs) {
@@ -201,6 +257,7 @@ SimulationResult simulate(const SimulationConfig& c, const ProgressFn& progress)
     } else if (switched) {
       col[c_vh].push_back(v_hat);
     }
+    if (fs.enabled) col[c_fault].push_back(static_cast<double>(fault));
     if (k == n_samples) break;
     // integrate at the plant step; recorded commands faster than the sample period take effect
     // at the plant step they fall on
@@ -211,7 +268,17 @@ SimulationResult simulate(const SimulationConfig& c, const ProgressFn& progress)
         s = driver.command(t, cursor.at(t));
         if (s != Status::Ok) break;
       }
-      s = plant.step(driver.applied(t, tol));
+      ValveCommand applied = driver.applied(t, tol);
+      if (fs.enabled && t >= fs.start - 1e-12) {
+        switch (fs.valve) {
+          case ValveFault::None: break;
+          case ValveFault::SupplyStuckOpen: applied.supply = 1.0; break;
+          case ValveFault::SupplyStuckClosed: applied.supply = 0.0; break;
+          case ValveFault::ExhaustStuckOpen: applied.exhaust = 1.0; break;
+          case ValveFault::ExhaustStuckClosed: applied.exhaust = 0.0; break;
+        }
+      }
+      s = plant.step(applied);
       if (s != Status::Ok) {
         r.fail_time = t + dt;
         break;

@@ -29,6 +29,8 @@ class Plant {
   Status step(const ValveCommand& duties) noexcept;
 
   const PlantState& state() const noexcept { return x_; }
+  //! The supply pressure P_S from now on (fault injection: the supply falling) [Pa].
+  void set_supply_pressure(double p) noexcept { p_.flow.supply_pressure = p; }
   const PlantParams& params() const noexcept { return p_; }
   const IntegratorSettings& settings() const noexcept { return s_; }
 

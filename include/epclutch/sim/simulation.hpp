@@ -41,6 +41,27 @@ struct MetricsSettings {
   double tolerance_other = 5e-4;       //!< position tolerance elsewhere [m]
 };
 
+//! Injected faults (CONTRACT.md [faults], docs/reliability.md), from `start` on.
+enum class SensorFault { None, Stuck, Dropout, Spike, Drift };
+enum class ValveFault { None, SupplyStuckOpen, SupplyStuckClosed, ExhaustStuckOpen, ExhaustStuckClosed };
+//! What the loop does once the monitor has latched a fault. Hold: both valves shut, the air
+//! stays in chamber A (the clutch stays where it is). Vent: the exhaust open, the pull-type
+//! clutch engages. Which is safe depends on the driving situation (launch, gear shift, standstill),
+//! which only the transmission controller knows: it is a setting, not a decision of this loop.
+enum class SafeAction { Hold, Vent };
+struct FaultSettings {
+  bool enabled = false;                 //!< a [faults] table is present: the monitor runs, the trace has `fault`
+  double start = 1.0;                   //!< [s]
+  SensorFault sensor = SensorFault::None;
+  double drift_rate = 5e-3;             //!< [m/s]
+  double spike = 5e-3;                  //!< [m]
+  double spike_period = 0.05;           //!< [s]
+  ValveFault valve = ValveFault::None;
+  double supply_pressure = 0.0;         //!< P_S from start on [Pa]; 0: unchanged
+  double noise_factor = 1.0;            //!< position noise std times this from start on
+  SafeAction safe_action = SafeAction::Hold;
+};
+
 struct SimulationConfig {
   plant::PlantParams plant{};
   plant::IntegratorSettings integrator{};
@@ -55,6 +76,7 @@ struct SimulationConfig {
   std::optional<estimation::ObserverParams> observer{};  //!< [observer], when kind != none
   bool true_state_feedback = false;  //!< [observer] kind = "true-state": the controller sees the plant's state (reference runs)
   MetricsSettings metrics{};
+  FaultSettings faults{};
   double duration = 0.0;        //!< simulated time [s]
   std::uint64_t seed = 1;       //!< noise seed
 };
@@ -77,6 +99,8 @@ struct SimulationResult {
   long input_switches = 0;          //!< changes of the valve command
   long valve_openings = 0;          //!< closed-to-open transitions of either valve
   double wall_time = 0.0;           //!< wall-clock time of the loop [s]
+  int fault = 0;                    //!< the monitor's latched code (estimation::FaultCode), 0: none
+  double fault_time = -1.0;         //!< when it was latched [s]
 };
 
 using ProgressFn = std::function<void(double fraction)>;

@@ -163,7 +163,12 @@ Status BasicObserver<T>::update(const Measurement& meas, const ValveCommand& u) 
   ++samples_;
   const bool finite = std::isfinite(x_.v_hat) && std::isfinite(x_.m_a) && std::isfinite(x_.m_b) && std::isfinite(x_.z_hat) &&
                       std::isfinite(x_.y_hat) && std::isfinite(x_.d) && std::isfinite(x_.theta[0]);
-  return finite ? Status::Ok : Status::NonFinite;
+  if (!finite) return Status::NonFinite;
+  // physical bounds: a chamber pressure estimate above 1.2 P_S (the plant's own bound) cannot be
+  // (the masses are kept positive above, so the lower bound holds by construction)
+  const double p_max = 1.2 * p_.model.flow.supply_pressure;
+  if (!(p_a_hat() <= p_max) || !(p_b_hat() <= p_max)) return Status::PressureOutOfRange;
+  return Status::Ok;
 }
 
 template <class T>

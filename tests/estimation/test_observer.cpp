@@ -346,3 +346,18 @@ TEST(Observer, EstimatesStayPhysical) {
     ASSERT_GT(obs.state().m_b, 0.0);
   }
 }
+
+// Numerical guards (issue: reliability): an estimate outside the physical bounds stops the run.
+TEST(Observer, PressureEstimateAboveTheBoundIsReported) {
+  ObserverParams p;
+  p.kind = ObserverKind::FullOrder;
+  p.model = *plant::plant_preset("thesis-ch6");
+  Observer o(p);
+  Measurement m;
+  m.y = 5e-3;
+  ASSERT_EQ(o.update(m, {0.0, 0.0}), Status::Ok);
+  auto x = o.state();
+  x.m_a *= 50.0;  // about 50 bar in chamber A
+  o.reset(x);
+  EXPECT_EQ(o.update(m, {0.0, 0.0}), Status::PressureOutOfRange);
+}

@@ -2,6 +2,8 @@
 // resolved write-back reproducing every value.
 #include <gtest/gtest.h>
 
+#include <chrono>
+
 #include <sstream>
 
 #include "epclutch/io/errors.hpp"
@@ -139,4 +141,22 @@ TEST(Scenario, ResolvedWriteBackReproducesEveryValue) {
   EXPECT_EQ(b.config.reference->repeat, 3);
   EXPECT_EQ(b.config.duration, 0.1);
   EXPECT_EQ(b.config.sensors.position_noise_std, a.config.sensors.position_noise_std);
+}
+
+// Regression of a fuzz finding (docs/reliability.md): a dual-mode scenario without epsilon
+// (so epsilon = "auto") and a misspelt key failed only after the attraction analysis (about a
+// second, 17 s under ASan). The unknown key is reported before the analysis runs.
+TEST(Scenario, AMisspeltKeyFailsBeforeTheAttractionAnalysis) {
+  const std::string text =
+      "[plant]\npreset = \"thesis-ch6\"\n[observer]\nkind = \"full-order\"\n[controller]\nkind = \"dual-mode\"\n"
+      "preset = \"pre-prototype\"\nload_basis = \"thesis-ch3\"\nespnoil = 1.2e-6\n[reference]\nkind = \"clutch-sequence\"\n";
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    (void)epclutch::io::parse_scenario(text, "typo.toml");
+    FAIL() << "an unknown key must be an error";
+  } catch (const epclutch::io::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("espnoil"), std::string::npos) << e.what();
+  }
+  // the analysis alone takes about 0.9 s in release (17 s under ASan); parsing takes milliseconds
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 0.5);
 }

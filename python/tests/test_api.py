@@ -63,7 +63,10 @@ def test_bad_input_raises_with_the_clis_message(src, tmp_path, args, key):
 
 
 def test_numerical_trouble_raises_simulation_failure(src):
-    with pytest.raises(epclutch.SimulationFailure, match="the run stopped at t ="):
+    with pytest.raises(epclutch.SimulationFailure, match="the observer's estimates became non-finite"):
+        epclutch.simulate(src / MAIN, ["reference.repeat=1", "observer.l_v=1e9", "controller.epsilon=1.2e-6"])
+    # a step the plant cannot be integrated with is bad input, found before the run
+    with pytest.raises(epclutch.InputError, match="too large"):
         epclutch.simulate(src / PD, ["reference.repeat=1", "plant.step_s=1e-3", "plant.mass_kg=0.05"])
 
 

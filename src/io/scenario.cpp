@@ -13,6 +13,7 @@
 #include "epclutch/control/presets.hpp"
 #include "epclutch/io/csv.hpp"
 #include "epclutch/io/errors.hpp"
+#include "epclutch/plant/plant.hpp"
 #include "epclutch/plant/presets.hpp"
 
 namespace epclutch::io {
@@ -621,6 +622,26 @@ void check_timing(Reader& root, const Scenario& s) {
   if (std::abs(ratio - std::round(ratio)) > 1e-6 * ratio) {
     root.fail("plant", "step_s = " + show(c.integrator.step) + " s must divide sensors.sample_period_s = " +
                            show(c.sensors.sample_period) + " s");
+  }
+  // a step that makes the integration unstable for this plant is bad input, found before the
+  // run: a 0.1 s probe (supply open, hold, exhaust open, hold; 26 us at 0.1 ms Euler) must stay
+  // within the plant's state checks
+  {
+    plant::Plant probe(c.plant, c.integrator);
+    const double h = c.integrator.step;
+    const long n = std::max(1L, std::lround(0.1 / h));
+    for (long k = 0; k < n; ++k) {
+      const double t = static_cast<double>(k) * h;
+      const ValveCommand u = t < 0.03 ? ValveCommand{1.0, 0.0} : (t >= 0.05 && t < 0.08) ? ValveCommand{0.0, 1.0} : ValveCommand{0.0, 0.0};
+      const Status st = probe.step(u);
+      if (st != Status::Ok) {
+        root.fail("plant", "step_s = " + show(h) + " s is too large for the " +
+                               (c.integrator.kind == plant::Integrator::Euler ? std::string("explicit Euler") : std::string("chosen")) +
+                               " integration of this plant: a 0.1 s probe (supply open, hold, exhaust open) became " +
+                               status_name(st) + " at t = " + show(t + h) +
+                               " s; use a smaller plant.step_s or integrator = \"rk4\", or check the parameters");
+      }
+    }
   }
   const double longest = std::max(c.valves.supply_delay, c.valves.exhaust_delay);
   if (longest / c.integrator.step >= 1000.0) {

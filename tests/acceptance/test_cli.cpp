@@ -214,15 +214,19 @@ TEST(Cli, BadCommandCsvsExitTwoNamingLineAndColumn) {
   expect_bad_input(cli("replay " + kCommands + " --plant thesis-ch99 --out " + out.string(), d), out, "--plant", "thesis-ch99");
 }
 
-TEST(Cli, NumericalTroubleExitsOneAndWritesNothing) {
+// A step that makes the integration diverge is bad input, found by a 0.1 s probe before the
+// run (exit 2); trouble that appears only in the run exits 1 (Cli.ObserverBlowUpExitsOneNamingTheObserver).
+TEST(Cli, UnstableStepIsRefusedBeforeTheRun) {
   const auto d = work_dir();
   const fs::path out = d / "out";
   // a 1 g piston: D dt / M = 250 at the 0.1 ms Euler step, which diverges
   const CliRun r = cli("replay " + kCommands + " --plant thesis-ch6 --set plant.mass_kg=1e-3 --out " + out.string(), d);
-  EXPECT_EQ(r.rc, 1) << r.err;
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_NE(r.err.find("step_s = 0.0001 s is too large"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("t = "), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("step"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(out));
+  // the preset's 10 kg piston passes the same probe
+  EXPECT_EQ(cli("replay " + kCommands + " --plant thesis-ch6 --out " + (d / "ok").string() + " --quiet", d).rc, 0);
 }
 
 TEST(Cli, HelpOnEveryCommand) {
@@ -466,6 +470,7 @@ TEST(Cli, BadInputCatalogue) {
       {"unknown plant preset", "s.toml", "[plant]\npreset = \"thesis-ch9\"\n", "simulate FILE", "s.toml:2", "preset"},
       {"unknown controller preset", "s.toml", "[plant]\npreset = \"thesis-ch6\"\n[controller]\nkind = \"local\"\npreset = \"final\"\n", "simulate FILE", "s.toml:5", "preset"},
       {"key of another kind", "s.toml", "[plant]\npreset = \"thesis-ch6\"\n[controller]\nkind = \"local\"\nepsilon = 1e-6\n", "simulate FILE", "s.toml:5", "epsilon"},
+      {"step that makes Euler unstable", "s.toml", sc + "[simulation]\nduration_s = 1.0\n", "simulate FILE --set plant.mass_kg=1e-3", "s.toml", "step_s"},
       {"step does not divide the sample period", "s.toml", sc + "[simulation]\nduration_s = 1.0\n", "simulate FILE --set plant.step_s=3e-4", "s.toml", "step_s"},
       {"non-UTF-8 bytes", "s.toml", std::string("[plant]\npreset = \"thesis-\xff\xfe\"\n"), "simulate FILE", "s.toml", ""},
       {"empty scenario", "s.toml", "", "simulate FILE", "s.toml", "plant"},

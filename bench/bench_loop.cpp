@@ -23,6 +23,7 @@
 #include "epclutch/control/pd_pwm.hpp"
 #include "epclutch/estimation/observer.hpp"
 #include "epclutch/io/scenario.hpp"
+#include "epclutch/sim/closed_loop.hpp"
 #include "epclutch/sim/simulation.hpp"
 
 using namespace epclutch;
@@ -48,29 +49,18 @@ void BM_EcuStepWorstCase(benchmark::State& state) {
   for (auto _ : state) {
     ns.assign(static_cast<std::size_t>(n), 0.0);
     cpu.assign(static_cast<std::size_t>(n), 0.0);
-    plant::Plant plant(c.plant, c.integrator);
-    plant::ValveDriver driver(c.valves);
-    plant::Sensors sensors(c.sensors, c.seed);
-    estimation::Observer obs(*c.observer);
-    const control::SwitchedController ctrl(c.switched);
-    const int n_steps = sim::steps_per_sample(c);
-    const double ts = c.sensors.sample_period, dt = c.integrator.step;
+    sim::ClosedLoop<estimation::Observer, control::SwitchedController> loop(c, control::SwitchedController(c.switched));
     for (long k = 0; k < n; ++k) {
-      const double tk = static_cast<double>(k) * ts;
-      Measurement m;
-      m.t = tk;
-      m.y = sensors.position(plant.state().y);
-      const double ref = c.reference->value_at(tk);
+      const Measurement m = loop.sense();
+      const double ref = c.reference->value_at(m.t);
       const double c0 = thread_cpu_ns();
       const auto t0 = std::chrono::steady_clock::now();
-      const ControlDecision d = ctrl.decide(obs.estimate(), ref);  // the ECU's work: decide on the estimate,
-      obs.update(m, d.duties);                                     // then move the observer to the next sample
+      const ControlDecision d = loop.ecu(m, ref);  // the ECU's work: decide on the estimate, update the observer
       const auto t1 = std::chrono::steady_clock::now();
       cpu[static_cast<std::size_t>(k)] = thread_cpu_ns() - c0;
       ns[static_cast<std::size_t>(k)] = std::chrono::duration<double, std::nano>(t1 - t0).count();
       step_min[static_cast<std::size_t>(k)] = std::min(step_min[static_cast<std::size_t>(k)], ns[static_cast<std::size_t>(k)]);
-      driver.command(tk, d.duties);
-      for (int j = 0; j < n_steps; ++j) plant.step(driver.applied(tk + j * dt, 0.5 * dt));
+      loop.actuate(d);
     }
     // the first step resolves the libm symbols through the dynamic linker (lazy binding) and
     // fills the caches: reported apart as first_ns, left out of the statistics
@@ -101,25 +91,10 @@ BENCHMARK(BM_EcuStepWorstCase)->Unit(benchmark::kMillisecond)->Iterations(5);
 void BM_ClosedLoopSample(benchmark::State& state) {
   const auto sc = io::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml");
   const auto& c = sc.config;
-  plant::Plant plant(c.plant, c.integrator);
-  plant::ValveDriver driver(c.valves);
-  plant::Sensors sensors(c.sensors, c.seed);
-  estimation::Observer obs(*c.observer);
-  const control::SwitchedController ctrl(c.switched);
-  const int n_steps = sim::steps_per_sample(c);
-  const double ts = c.sensors.sample_period, dt = c.integrator.step;
+  sim::ClosedLoop<estimation::Observer, control::SwitchedController> loop(c, control::SwitchedController(c.switched));
   const double cycle = c.reference->length;
-  long k = 0;
   for (auto _ : state) {
-    const double tk = static_cast<double>(k) * ts;
-    Measurement m;
-    m.t = tk;
-    m.y = sensors.position(plant.state().y);
-    const ControlDecision d = ctrl.decide(obs.estimate(), c.reference->value_at(std::fmod(tk, cycle)));
-    obs.update(m, d.duties);
-    driver.command(tk, d.duties);
-    for (int j = 0; j < n_steps; ++j) plant.step(driver.applied(tk + j * dt, 0.5 * dt));
-    ++k;
+    benchmark::DoNotOptimize(loop.sample(c.reference->value_at(std::fmod(loop.time(), cycle))));
   }
 }
 BENCHMARK(BM_ClosedLoopSample);

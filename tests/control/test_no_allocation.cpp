@@ -13,6 +13,7 @@
 #include "epclutch/estimation/observer.hpp"
 #include "epclutch/estimation/velocity_filter.hpp"
 #include "epclutch/io/scenario.hpp"
+#include "epclutch/sim/closed_loop.hpp"
 #include "epclutch/sim/simulation.hpp"
 #include "epclutch/plant/presets.hpp"
 
@@ -96,28 +97,14 @@ TEST(NoAllocation, ClosedLoopEveryControllerWithEveryObserver) {
       const std::string ck = controller;
       switched_params.kind = ck == "local" ? SwitchedKind::Local : ck == "global" ? SwitchedKind::Global : SwitchedKind::DualMode;
       const bool use_pd = ck == "pd-pwm";
-      plant::Plant plant(c.plant, c.integrator);
-      plant::ValveDriver driver(c.valves);
-      plant::Sensors sensors(c.sensors, c.seed);
-      estimation::Observer obs(*c.observer);
-      const SwitchedController switched(switched_params);
-      PdPwmController pd(pd_params);
-      const int n_steps = sim::steps_per_sample(c);
-      const double ts = c.sensors.sample_period, dt = c.integrator.step;
+      sim::ClosedLoop<estimation::Observer, SwitchedController> loop_switched(c, SwitchedController(switched_params));
+      sim::ClosedLoop<estimation::Observer, PdPwmController> loop_pd(c, PdPwmController(pd_params));
       long moves = 0;
       const long before = g_allocations.load();
       for (long k = 0; k < 10000; ++k) {
-        const double tk = static_cast<double>(k) * ts;
-        const double ref = c.reference->value_at(tk);
-        Measurement m;
-        m.t = tk;
-        m.y = sensors.position(plant.state().y);
-        const ControlDecision d = use_pd ? pd.decide(m.y, ref) : switched.decide(obs.estimate(), ref);
-        ASSERT_EQ(obs.update(m, d.duties), Status::Ok);
-        ASSERT_EQ(driver.command(tk, d.duties), Status::Ok);
-        for (int j = 0; j < n_steps; ++j) {
-          ASSERT_EQ(plant.step(driver.applied(tk + j * dt, 0.5 * dt)), Status::Ok);
-        }
+        const double ref = c.reference->value_at(static_cast<double>(k) * c.sensors.sample_period);
+        ControlDecision d;
+        ASSERT_EQ(use_pd ? loop_pd.sample(ref, &d) : loop_switched.sample(ref, &d), Status::Ok);
         moves += d.u != 0 || d.duties.supply > 0.0 || d.duties.exhaust > 0.0;
       }
       EXPECT_EQ(g_allocations.load() - before, 0);

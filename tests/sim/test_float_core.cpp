@@ -8,6 +8,7 @@
 #include "epclutch/control/switched.hpp"
 #include "epclutch/estimation/observer.hpp"
 #include "epclutch/io/scenario.hpp"
+#include "epclutch/sim/closed_loop.hpp"
 #include "epclutch/sim/simulation.hpp"
 
 using namespace epclutch;
@@ -22,44 +23,20 @@ struct Run {
 template <class Observer, class Controller>
 Run closed_loop(const sim::SimulationConfig& c) {
   Run r;
-  plant::Plant plant(c.plant, c.integrator);
-  plant::ValveDriver driver(c.valves);
-  plant::Sensors sensors(c.sensors, c.seed);
-  Observer obs(*c.observer);
-  const Controller ctrl(c.switched);
+  sim::ClosedLoop<Observer, Controller> loop(c, Controller(c.switched));
   const long n = std::lround(c.duration / c.sensors.sample_period);
-  const int steps = sim::steps_per_sample(c);
-  const double ts = c.sensors.sample_period, dt = c.integrator.step;
   int last_u = 0;
   for (long k = 0; k < n; ++k) {
-    const double tk = static_cast<double>(k) * ts;
-    Measurement m;
-    m.t = tk;
-    m.y = sensors.position(plant.state().y);
-    r.y.push_back(plant.state().y);
-    r.p_a.push_back(plant.state().p_a);
-    r.p_a_hat.push_back(obs.p_a_hat());
-    const ControlDecision d = ctrl.decide(obs.estimate(), c.reference->value_at(tk));
+    r.y.push_back(loop.plant().state().y);
+    r.p_a.push_back(loop.plant().state().p_a);
+    r.p_a_hat.push_back(loop.observer().p_a_hat());
+    ControlDecision d;
+    EXPECT_EQ(loop.sample(c.reference->value_at(loop.time()), &d), Status::Ok);
     r.switches += d.u != last_u;
     last_u = d.u;
-    EXPECT_EQ(obs.update(m, d.duties), Status::Ok);
-    driver.command(tk, d.duties);
-    for (int j = 0; j < steps; ++j) plant.step(driver.applied(tk + j * dt, 0.5 * dt));
   }
   return r;
 }
-
-//! The double controller fed an estimate rounded to float: the rounding alone, at the controller's input.
-struct RoundedInputController {
-  explicit RoundedInputController(const control::SwitchedControllerParams& p) : c(p) {}
-  ControlDecision decide(StateEstimate e, double ref) const {
-    e.y = static_cast<float>(e.y);
-    e.v = static_cast<float>(e.v);
-    e.x3 = static_cast<float>(e.x3);
-    return c.decide(e, static_cast<float>(ref));
-  }
-  control::SwitchedController c;
-};
 
 double mean_abs_diff(const std::vector<double>& a, const std::vector<double>& b) {
   double s = 0.0;

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "run.hpp"
 #include "epclutch/io/commands.hpp"
 #include "epclutch/io/csv.hpp"
 #include "epclutch/io/errors.hpp"
@@ -20,31 +21,6 @@
 #include "epclutch/io/scenario.hpp"
 
 namespace epclutch::cli {
-namespace {
-
-//! "a,b,c" into doubles; InputError naming the option otherwise.
-std::vector<double> parse_list(const std::string& option, const std::string& text) {
-  std::vector<double> v;
-  if (text.empty()) return v;
-  std::string_view s(text);
-  if (s.size() >= 2 && s.front() == '[' && s.back() == ']') s = s.substr(1, s.size() - 2);
-  while (true) {
-    const auto comma = s.find(',');
-    const std::string_view item = s.substr(0, comma);
-    double x = 0.0;
-    const auto r = std::from_chars(item.data(), item.data() + item.size(), x);
-    if (item.empty() || r.ec != std::errc() || r.ptr != item.data() + item.size() || !std::isfinite(x)) {
-      throw io::InputError(option, 0, 0, text, "expected a comma-separated list of finite numbers");
-    }
-    v.push_back(x);
-    if (comma == std::string_view::npos) break;
-    s = s.substr(comma + 1);
-  }
-  return v;
-}
-
-}  // namespace
-
 std::function<int()> register_identify(CLI::App& app) {
   struct Args {
     io::IdentifyOptions o;
@@ -73,9 +49,9 @@ std::function<int()> register_identify(CLI::App& app) {
   c->add_flag("--quiet", a->quiet, "No summary");
   return [a, c]() -> int {
     if (!c->parsed()) return -1;
-    a->o.theta0 = parse_list("--theta0", a->theta0);
-    a->o.lower = parse_list("--lower", a->lower);
-    a->o.upper = parse_list("--upper", a->upper);
+    a->o.theta0 = parse_numbers("--theta0", a->theta0);
+    a->o.lower = parse_numbers("--lower", a->lower);
+    a->o.upper = parse_numbers("--upper", a->upper);
     const Log log = io::read_log(a->log);
     io::OutputDir out(a->out, a->force);
     const auto r = io::identify_log(log, a->log, a->o);

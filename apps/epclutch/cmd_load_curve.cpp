@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "run.hpp"
 #include "epclutch/io/errors.hpp"
 #include "epclutch/io/commands.hpp"
 
@@ -38,19 +39,7 @@ std::function<int()> register_load_curve(CLI::App& app) {
   c->add_option("--step", a->step, "Grid step [m]");
   return [a, c]() -> int {
     if (!c->parsed()) return -1;
-    std::vector<double> th;
-    std::string_view sv = a->theta;
-    while (!sv.empty()) {
-      const auto comma = sv.find(',');
-      const std::string_view cell = sv.substr(0, comma);
-      double v = 0.0;
-      const auto r = std::from_chars(cell.data(), cell.data() + cell.size(), v);
-      if (cell.empty() || r.ec != std::errc() || r.ptr != cell.data() + cell.size() || !std::isfinite(v)) {
-        throw io::InputError("--theta", 0, 0, "theta", "not a number: '" + std::string(cell) + "'");
-      }
-      th.push_back(v);
-      sv = comma == std::string_view::npos ? std::string_view{} : sv.substr(comma + 1);
-    }
+    const std::vector<double> th = parse_numbers("--theta", a->theta);
     const auto curve = io::load_curve(a->basis, th, a->from, a->to, a->step);
     std::string out;
     for (std::size_t i = 0; i < curve.names.size(); ++i) out += (i > 0 ? "," : "") + curve.names[i];

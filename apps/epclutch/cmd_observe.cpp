@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "run.hpp"
 #include "epclutch/io/csv.hpp"
 #include "epclutch/io/errors.hpp"
 #include "epclutch/io/output.hpp"
@@ -38,28 +39,17 @@ std::function<int()> register_observe(CLI::App& app) {
     if (!c->parsed()) return -1;
     double t0 = -1e300, t1 = 1e300;
     if (!a->window.empty()) {
-      const auto comma = a->window.find(',');
-      auto parse = [&](std::string_view s, double& v) {
-        const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
-        return !s.empty() && r.ec == std::errc() && r.ptr == s.data() + s.size() && std::isfinite(v);
-      };
-      if (comma == std::string::npos || !parse(std::string_view(a->window).substr(0, comma), t0) ||
-          !parse(std::string_view(a->window).substr(comma + 1), t1) || !(t1 > t0)) {
-        throw io::InputError("--window", 0, 0, a->window, "expected T0,T1 with T0 < T1");
-      }
+      const auto w = parse_numbers("--window", a->window);
+      if (w.size() != 2 || !(w[1] > w[0])) throw io::InputError("--window", 0, 0, a->window, "expected T0,T1 with T0 < T1");
+      t0 = w[0];
+      t1 = w[1];
     }
     const Log log = io::read_log(a->log);
     io::OutputDir out(a->out, a->force);
     const auto o = io::observe_log(log, a->log, a->kind, a->sets, t0, t1);
     const auto& r = o.result;
     const auto& m = o.metrics;
-    io::write_trace_csv(out.path() / "trace.csv", r.trace);
-    io::write_metrics_json(out.path() / "metrics.json", m);
-    {
-      std::ofstream f(out.path() / "observer.toml", std::ios::binary);
-      f << "# Fully resolved observer settings of this run (epclutch observe ... --observer " << a->kind << ")\n" << o.resolved;
-    }
-    out.commit();
+    io::write_observe(o, a->kind, out);
     if (!a->quiet) {
       fmt::print("observe: {} samples, {} observer", r.trace.rows(), a->kind);
       if (m.find("mean_abs_pressure_error_pa")) {

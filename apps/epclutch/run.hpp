@@ -2,6 +2,8 @@
 // Shared by simulate and replay: run a scenario and write trace.csv, metrics.json, scenario.toml.
 
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "epclutch/io/scenario.hpp"
 
@@ -13,6 +15,9 @@ struct RunOptions {
   bool quiet = false;
   const char* command = "simulate";
 };
+
+//! "a,b,c" (or "[a,b,c]") into finite doubles, "" into none; InputError naming the option otherwise.
+std::vector<double> parse_numbers(const std::string& option, const std::string& text);
 
 //! Runs the scenario; throws io::InputError / io::SimulationFailure. Returns 0.
 int run_scenario(const io::Scenario& s, const RunOptions& o);

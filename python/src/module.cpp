@@ -161,14 +161,7 @@ PYBIND11_MODULE(_core, m) {
           if (out) dir.emplace(*out, force);
           o = io::observe_log(l, name, kind, overrides, t0, t1);
           metrics = io::metrics_json(o.metrics);
-          if (dir) {
-            io::write_trace_csv(dir->path() / "trace.csv", o.result.trace);
-            io::write_metrics_json(dir->path() / "metrics.json", o.metrics);
-            std::ofstream f(dir->path() / "observer.toml", std::ios::binary);
-            f << "# Fully resolved observer settings of this run (epclutch.observe ..., " << kind << ")\n" << o.resolved;
-            f.close();
-            dir->commit();
-          }
+          if (dir) io::write_observe(o, kind, *dir);
         }
         py::dict d;
         d["trace"] = columns_dict(o.result.trace.names, o.result.trace.columns);

@@ -9,8 +9,6 @@
 #include <Eigen/SVD>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <stdexcept>
 
@@ -158,12 +156,10 @@ int solve(const plant::PlantParams& p, const Openings& o, const Log& log, const 
   // from crawling on the noise floor of the cost: the box is still kept by the projection.
   opt.line_search_interpolation_type = ceres::QUADRATIC;
   opt.max_num_line_search_step_size_iterations = 1;
-  opt.logging_type = std::getenv("EPCLUTCH_FIT_DEBUG") != nullptr ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
-  opt.minimizer_progress_to_stdout = std::getenv("EPCLUTCH_FIT_DEBUG") != nullptr;
+  opt.logging_type = ceres::SILENT;
   ceres::Solver::Summary sum;
   ceres::Solve(opt, &problem, &sum);
   report = sum.BriefReport();
-  if (std::getenv("EPCLUTCH_FIT_DEBUG") != nullptr) std::fprintf(stderr, "%s\n", sum.FullReport().c_str());
   cost = sum.final_cost;
   converged = sum.termination_type == ceres::CONVERGENCE;
   return static_cast<int>(sum.iterations.size());
@@ -403,10 +399,9 @@ FitResult fit_load(const plant::PlantParams& model, const plant::ValveSetParams&
   }
   for (int i = 0; i < n; ++i) r.theta_start[static_cast<std::size_t>(i)] = theta[i];
   {
-    FitSettings fine = s;
     bool conv = false;
-    const int it = n == 2 ? solve<2>(model, o, log, fine, rows, theta, &r.offset, r.report, r.cost, conv)
-                          : solve<3>(model, o, log, fine, rows, theta, &r.offset, r.report, r.cost, conv);
+    const int it = n == 2 ? solve<2>(model, o, log, s, rows, theta, &r.offset, r.report, r.cost, conv)
+                          : solve<3>(model, o, log, s, rows, theta, &r.offset, r.report, r.cost, conv);
     r.iterations = it;
     r.converged = conv;
   }
@@ -442,7 +437,9 @@ FitResult fit_load(const plant::PlantParams& model, const plant::ValveSetParams&
   if (!(r.condition > 1e-8)) r.converged = false;  // a flat direction at the end: no unique fit
 
   // the fitted simulation, its errors (Appendix A Table 2: sums of squares) and (A.26)
-  simulate_log(model, valves, log, s.step, parts, theta, r.y_sim, r.p_a_sim, r.offset);
+  r.y_sim.assign(rows, 0.0);
+  r.p_a_sim.assign(rows, 0.0);
+  run(model, o, log, s.step, parts, theta, rows, r.y_sim.data(), r.p_a_sim.data(), r.offset);  // the openings of the fit, not again
   r.position_error = 0.0;
   for (std::size_t k = 0; k < rows; ++k) r.position_error += std::pow(r.y_sim[k] - (log.y[k] - r.offset), 2);
   r.position_rms = std::sqrt(r.position_error / static_cast<double>(rows));

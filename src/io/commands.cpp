@@ -246,6 +246,17 @@ ObserveOutput observe_log(const Log& log, const std::string& log_name, const std
   return o;
 }
 
+void write_observe(const ObserveOutput& o, const std::string& kind, OutputDir& out) {
+  write_trace_csv(out.path() / "trace.csv", o.result.trace);
+  write_metrics_json(out.path() / "metrics.json", o.metrics);
+  {
+    std::ofstream f(out.path() / "observer.toml", std::ios::binary);
+    f << "# Fully resolved observer settings of this run (observe with the " << kind << " observer)\n" << o.resolved;
+    if (!f) throw std::runtime_error("cannot write observer.toml");
+  }
+  out.commit();
+}
+
 namespace {
 void set_weights(const char* option, const std::vector<double>& v, int n, std::array<double, 4>& dst) {
   if (static_cast<int>(v.size()) != n) {

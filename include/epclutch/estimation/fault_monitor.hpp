@@ -119,7 +119,7 @@ class FaultMonitor {
   }
   //! Counts the samples a valve has been held open and remembers the position it started from;
   //! the start moves along while the piston moves the commanded way (the count restarts).
-  void track(bool on, int& count, double& from, double y) const noexcept {
+  static void track(bool on, int& count, double& from, double y) noexcept {
     if (!on) {
       count = 0;
       return;

@@ -69,6 +69,8 @@ struct ObserveOutput {
 };
 ObserveOutput observe_log(const Log& log, const std::string& log_name, const std::string& kind,
                           const std::vector<std::string>& overrides, double t0, double t1);
+//! Writes trace.csv, metrics.json and observer.toml of an observe run into `out` and commits it.
+void write_observe(const ObserveOutput& o, const std::string& kind, OutputDir& out);
 
 //! `epclutch identify`: the options of the command line.
 struct IdentifyOptions {

@@ -50,3 +50,11 @@ foreach(t scenario log_csv set)
   add_test(NAME fuzz.replay.${t} COMMAND fuzz_replay_${t} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${t})
   set_tests_properties(fuzz.replay.${t} PROPERTIES LABELS fuzz)
 endforeach()
+
+# Golden results: every scenario's trace and metrics, byte for byte (tools/golden.py). Release
+# only: another optimisation level may round differently.
+if(EPCLUTCH_BUILD_APPS AND CMAKE_BUILD_TYPE STREQUAL "Release")
+  add_test(NAME golden.scenarios
+           COMMAND ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/golden.py $<TARGET_FILE:epclutch_cli>)
+  set_tests_properties(golden.scenarios PROPERTIES LABELS acceptance TIMEOUT 600)
+endif()

@@ -12,30 +12,39 @@
 #include "epclutch/control/pd_pwm.hpp"
 #include "epclutch/control/presets.hpp"
 #include "epclutch/io/scenario.hpp"
+#include "epclutch/control/controllers.hpp"
 #include "epclutch/sim/simulation.hpp"
 
 using namespace epclutch;
 
 namespace {
 
-void BM_Decision(benchmark::State& state) {
-  auto p = *control::controller_preset("pre-prototype");
-  p.kind = static_cast<control::SwitchedKind>(state.range(0));
-  p.epsilon = 10.0;
-  p.deadband = 0.0;  // measure the whole decision every time
-  const control::SwitchedController c(p);
-  StateEstimate e;
+template <class Controller>
+void decisions(benchmark::State& state, const Controller& c) {
+  ControlInput in;
+  in.reference = 5e-3;
+  StateEstimate& e = in.estimate;
   int i = 0;
   for (auto _ : state) {
     e.y = 5e-3 + 1e-3 * ((i & 255) - 128) / 128.0;  // varying states, both modes
     e.v = 1e-3 * ((i & 63) - 32);
     e.x3 = 75.0 + ((i & 127) - 64) * 0.05;
-    benchmark::DoNotOptimize(c.decide(e, 5e-3));
+    benchmark::DoNotOptimize(c.decide(in));
     ++i;
   }
 }
-BENCHMARK(BM_Decision)->Arg(static_cast<int>(control::SwitchedKind::Local))->Arg(static_cast<int>(control::SwitchedKind::Global))
-    ->Arg(static_cast<int>(control::SwitchedKind::DualMode))->ArgName("kind(0=local,1=global,2=dual)");
+
+void BM_Decision(benchmark::State& state) {
+  auto p = *control::controller_preset("pre-prototype");
+  p.epsilon = 10.0;
+  p.deadband = 0.0;  // measure the whole decision every time
+  switch (state.range(0)) {
+    case 0: decisions(state, control::LocalController(control::LocalControllerParams::of(p))); break;
+    case 1: decisions(state, control::GlobalController(control::GlobalControllerParams::of(p))); break;
+    default: decisions(state, control::DualModeController(control::DualModeControllerParams::of(p))); break;
+  }
+}
+BENCHMARK(BM_Decision)->Arg(0)->Arg(1)->Arg(2)->ArgName("kind(0=local,1=global,2=dual)");
 
 void BM_PdPwmDecision(benchmark::State& state) {
   control::PdPwmController c({});

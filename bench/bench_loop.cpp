@@ -20,15 +20,18 @@
 #include <chrono>
 #include <vector>
 
-#include "epclutch/control/pd_pwm.hpp"
-#include "epclutch/estimation/observer.hpp"
+#include <optional>
+
 #include "epclutch/io/scenario.hpp"
-#include "epclutch/sim/closed_loop.hpp"
+#include "epclutch/sim/loop.hpp"
 #include "epclutch/sim/simulation.hpp"
 
 using namespace epclutch;
 
 namespace {
+
+//! The main job's loop: the full-order observer and the dual-mode controller, nothing recorded.
+using MainLoop = sim::Loop<estimation::FullOrderObserver, control::DualModeController>;
 
 double thread_cpu_ns() {
   timespec ts{};
@@ -49,18 +52,24 @@ void BM_EcuStepWorstCase(benchmark::State& state) {
   for (auto _ : state) {
     ns.assign(static_cast<std::size_t>(n), 0.0);
     cpu.assign(static_cast<std::size_t>(n), 0.0);
-    sim::ClosedLoop<estimation::Observer, control::SwitchedController> loop(c, control::SwitchedController(c.switched));
+    sim::NoRecorder none;
+    MainLoop loop(c, std::get<estimation::FullOrderObserverParams>(c.estimator), std::get<control::DualModeControllerParams>(c.controller),
+                  none);
     for (long k = 0; k < n; ++k) {
       const Measurement m = loop.sense();
-      const double ref = c.reference->value_at(m.t);
       const double c0 = thread_cpu_ns();
       const auto t0 = std::chrono::steady_clock::now();
-      const ControlDecision d = loop.ecu(m, ref);  // the ECU's work: decide on the estimate, update the observer
+      // the ECU's stages: estimate, decide on it, supervise, move the observer to the next sample
+      const ControlInput in = loop.estimate(m);
+      ControlDecision d = loop.decide(in);
+      loop.supervise(m, in, d);
+      loop.observe(m, d);
       const auto t1 = std::chrono::steady_clock::now();
       cpu[static_cast<std::size_t>(k)] = thread_cpu_ns() - c0;
       ns[static_cast<std::size_t>(k)] = std::chrono::duration<double, std::nano>(t1 - t0).count();
       step_min[static_cast<std::size_t>(k)] = std::min(step_min[static_cast<std::size_t>(k)], ns[static_cast<std::size_t>(k)]);
       loop.actuate(d);
+      loop.integrate();
     }
     // the first step resolves the libm symbols through the dynamic linker (lazy binding) and
     // fills the caches: reported apart as first_ns, left out of the statistics
@@ -91,10 +100,19 @@ BENCHMARK(BM_EcuStepWorstCase)->Unit(benchmark::kMillisecond)->Iterations(5);
 void BM_ClosedLoopSample(benchmark::State& state) {
   const auto sc = io::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml");
   const auto& c = sc.config;
-  sim::ClosedLoop<estimation::Observer, control::SwitchedController> loop(c, control::SwitchedController(c.switched));
-  const double cycle = c.reference->length;
+  sim::NoRecorder none;
+  std::optional<MainLoop> loop;
+  auto start = [&] {
+    loop.emplace(c, std::get<estimation::FullOrderObserverParams>(c.estimator), std::get<control::DualModeControllerParams>(c.controller),
+                 none);
+  };
+  start();
   for (auto _ : state) {
-    benchmark::DoNotOptimize(loop.sample(c.reference->value_at(std::fmod(loop.time(), cycle))));
+    if (!loop->step()) {  // the 150 s are over: a new run
+      state.PauseTiming();
+      start();
+      state.ResumeTiming();
+    }
   }
 }
 BENCHMARK(BM_ClosedLoopSample);

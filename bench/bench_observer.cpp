@@ -8,7 +8,7 @@
 
 #include <cmath>
 
-#include "epclutch/estimation/observer.hpp"
+#include "epclutch/estimation/estimators.hpp"
 #include "epclutch/io/scenario.hpp"
 #include "epclutch/plant/presets.hpp"
 #include "epclutch/sim/observe.hpp"
@@ -17,13 +17,18 @@ using namespace epclutch;
 
 namespace {
 
-void BM_ObserverUpdate(benchmark::State& state) {
-  estimation::ObserverParams p;
-  p.kind = static_cast<estimation::ObserverKind>(state.range(0));
-  p.model = *plant::plant_preset("thesis-ch5");
-  p.theta0 = {10, 10, 0, 0};
-  p.d0 = 50;
-  estimation::Observer obs(p);
+template <class Observer>
+void updates(benchmark::State& state) {
+  typename Observer::Params p;
+  p.base.model = *plant::plant_preset("thesis-ch5");
+  if constexpr (requires { p.theta0; }) {
+    p.theta0 = {10, 10, 0, 0};
+    p.d0 = 50;
+  } else {
+    p.theta = {10, 10, 0, 0};
+    p.d = 50;
+  }
+  Observer obs(p);
   long k = 0;
   for (auto _ : state) {
     Measurement m;
@@ -34,12 +39,16 @@ void BM_ObserverUpdate(benchmark::State& state) {
   }
   benchmark::DoNotOptimize(obs.state().v_hat);
 }
-BENCHMARK(BM_ObserverUpdate)
-    ->Arg(static_cast<int>(estimation::ObserverKind::ReducedOrder))
-    ->Arg(static_cast<int>(estimation::ObserverKind::AdaptiveReducedOrder))
-    ->Arg(static_cast<int>(estimation::ObserverKind::FullOrder))
-    ->Arg(static_cast<int>(estimation::ObserverKind::Gradient))
-    ->ArgName("kind(0=reduced,1=adaptive,2=full,3=gradient)");
+
+void BM_ObserverUpdate(benchmark::State& state) {
+  switch (state.range(0)) {
+    case 0: updates<estimation::ReducedOrderObserver>(state); break;
+    case 1: updates<estimation::AdaptiveReducedOrderObserver>(state); break;
+    case 2: updates<estimation::FullOrderObserver>(state); break;
+    default: updates<estimation::GradientObserver>(state); break;
+  }
+}
+BENCHMARK(BM_ObserverUpdate)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->ArgName("kind(0=reduced,1=adaptive,2=full,3=gradient)");
 
 void BM_Observe150s(benchmark::State& state) {
   // the log: the truck-log scenario's plant and PD-PWM driver, simulated once

@@ -152,16 +152,17 @@ BENCHMARK(BM_EulerStepRatio)->Unit(benchmark::kMillisecond);
 void BM_Replay150s(benchmark::State& state) {
   sim::SimulationConfig c;
   c.plant = *plant::plant_preset("thesis-ch6");
-  c.controller = sim::ControllerKind::OpenLoop;
-  c.commands.period = 1e-4;
+  control::OpenLoopParams ol;
+  ol.commands.period = 1e-4;
   const long n = 1500000;
-  c.commands.times.resize(static_cast<std::size_t>(n));
-  c.commands.duties.resize(static_cast<std::size_t>(n));
+  ol.commands.times.resize(static_cast<std::size_t>(n));
+  ol.commands.duties.resize(static_cast<std::size_t>(n));
   for (long k = 0; k < n; ++k) {
-    c.commands.times[static_cast<std::size_t>(k)] = static_cast<double>(k) * 1e-4;
-    c.commands.duties[static_cast<std::size_t>(k)] = pattern(k);
+    ol.commands.times[static_cast<std::size_t>(k)] = static_cast<double>(k) * 1e-4;
+    ol.commands.duties[static_cast<std::size_t>(k)] = pattern(k);
   }
-  c.duration = c.commands.end();
+  c.duration = ol.commands.end();
+  c.controller = std::move(ol);
   double wall = 0;
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();

@@ -7,9 +7,8 @@
 #include <cstdlib>
 #include <vector>
 
-#include "epclutch/control/switched.hpp"
-#include "epclutch/estimation/observer.hpp"
 #include "epclutch/io/scenario.hpp"
+#include "epclutch/sim/ecu.hpp"
 #include "epclutch/sim/simulation.hpp"
 
 int main(int argc, char** argv) {
@@ -21,16 +20,17 @@ int main(int argc, char** argv) {
   const auto run = sim::simulate(sc.config);
   const auto& y = *run.trace.column("y_meas_m");
   const auto& ref = *run.trace.column("ref_m");
-  estimation::Observer obs(*sc.config.observer);
-  const control::SwitchedController ctrl(sc.config.switched);
+  // the ECU's stages (sim/ecu.hpp), as on the target
+  sim::Ecu<estimation::FullOrderObserver, control::DualModeController> ecu(
+      std::get<estimation::FullOrderObserverParams>(sc.config.estimator), std::get<control::DualModeControllerParams>(sc.config.controller),
+      sim::Supervision{}, sc.config.plant.initial_position);
   double sum = 0.0;
   for (long k = 0; k < n; ++k) {
     const std::size_t i = static_cast<std::size_t>(k) % y.size();
     Measurement m;
     m.t = static_cast<double>(k) * 1e-3;
     m.y = y[i];
-    const ControlDecision d = ctrl.decide(obs.estimate(), ref[i]);
-    obs.update(m, d.duties);
+    const ControlDecision d = ecu.step(m, ref[i]);
     sum += d.duties.supply - d.duties.exhaust;
   }
   std::printf("%ld steps, checksum %.6g\n", n, sum);

@@ -2,9 +2,8 @@
 // the dual-mode controller of Chapter 6, built once from the presets, then one step per 1 ms
 // tick. The I/O is volatile memory standing in for the ADC and the valve drivers.
 #include "epclutch/control/presets.hpp"
-#include "epclutch/control/switched.hpp"
-#include "epclutch/estimation/observer.hpp"
 #include "epclutch/plant/presets.hpp"
+#include "epclutch/sim/ecu.hpp"
 
 namespace {
 volatile double g_position_m = 0.0;   // from the position sensor
@@ -16,24 +15,22 @@ volatile unsigned g_tick = 0;         // incremented by the 1 kHz timer interrup
 #ifndef EPCLUTCH_ECU_EMPTY
 using namespace epclutch;
 #ifdef EPCLUTCH_ECU_FLOAT
-using Observer = estimation::ObserverF;  // single precision: the FPU of the Cortex-M4F
-using Controller = control::SwitchedControllerF;
+using Observer = estimation::FullOrderObserverF;  // single precision: the FPU of the Cortex-M4F
+using Controller = control::DualModeControllerF;
 #else
-using Observer = estimation::Observer;
-using Controller = control::SwitchedController;
+using Observer = estimation::FullOrderObserver;
+using Controller = control::DualModeController;
 #endif
 
 int main() {
-  estimation::ObserverParams op;
-  op.kind = estimation::ObserverKind::FullOrder;
-  op.model = *plant::plant_preset("thesis-ch6");
+  estimation::FullOrderObserverParams op;
+  op.base.model = *plant::plant_preset("thesis-ch6");
   op.theta0 = {3.0, 6.0, 0.0, 0.0};
   op.d0 = 2500.0;
-  Observer observer(op);
-  auto cp = *control::controller_preset("pre-prototype");
-  cp.kind = control::SwitchedKind::DualMode;
+  auto cp = control::DualModeControllerParams::of(*control::controller_preset("pre-prototype"));
   cp.epsilon = 1.2e-6;
-  const Controller controller(cp);
+  // the ECU's stages of the one loop (sim/ecu.hpp): estimate, decide, supervise, observe
+  sim::Ecu<Observer, Controller> ecu(op, cp, sim::Supervision{}, op.base.model.initial_position);
   unsigned last = 0;
   for (;;) {
     while (g_tick == last) {
@@ -42,8 +39,7 @@ int main() {
     Measurement m;
     m.t = 1e-3 * last;
     m.y = g_position_m;
-    const ControlDecision d = controller.decide(observer.estimate(), g_reference_m);
-    observer.update(m, d.duties);
+    const ControlDecision d = ecu.step(m, g_reference_m);
     g_supply = d.duties.supply;
     g_exhaust = d.duties.exhaust;
   }

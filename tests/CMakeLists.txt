@@ -13,6 +13,7 @@ add_executable(epclutch_tests
   sim/test_float_core.cpp
   sim/test_robust_adaptation.cpp
   sim/test_faults.cpp
+  sim/test_new_kind.cpp
   io/test_csv.cpp
   io/test_scenario.cpp
   control/test_switched.cpp

@@ -61,9 +61,42 @@ struct StateEstimate {
   bool has_load = false;
   std::array<double, 4> theta{};  //!< load weights theta_hat [-]
   double d = 0.0;                 //!< viscous friction D_hat [N s/m]
+  //! The estimate comes from an observer: y is its position estimate, which the fault monitor
+  //! compares with the measurement (the observer residual).
+  bool observed = false;
 };
 
-//! Which law produced a command (trace column `mode`, CONTRACT.md).
+//! A duty that takes effect at time t (after the valve's transport delay).
+struct PendingDuty {
+  double t = 0.0;     //!< when it acts on the flow [s]
+  double duty = 0.0;  //!< [-]
+};
+
+//! The valve commands sent but not yet acting (6.1.1: 2 ms supply, 3.5 ms exhaust), oldest first,
+//! and what acts now. A predictive controller needs them; the switched ones of Chapter 4 do not.
+struct ValveCommandsInFlight {
+  static constexpr int kCapacity = 8;
+  std::array<PendingDuty, kCapacity> supply{}, exhaust{};
+  int n_supply = 0, n_exhaust = 0;
+  ValveCommand acting{};  //!< the duties acting on the flows at the sample time
+};
+
+//! Everything a controller decides on at one sample (the plain input struct of the loop).
+struct ControlInput {
+  double t = 0.0;               //!< sample time [s]
+  StateEstimate estimate{};     //!< the estimator's state at t (sensors + filter, true state or an observer)
+  double y_measured = 0.0;      //!< the last finite position reading [m]
+  double reference = 0.0;       //!< r(t) [m]
+  //! r(t + i T_s) for i = 0 .. preview_count - 1 (preview[0] == reference), where the reference is
+  //! known ahead (simulation; a transmission controller that plans its shifts); nullptr otherwise.
+  const double* preview = nullptr;
+  int preview_count = 0;
+  ValveCommandsInFlight in_flight{};  //!< the commands on their way through the valve delays
+};
+
+//! Which law produced a command (trace column `mode`, CONTRACT.md). A new controller kind
+//! names its own codes (ControlMode{5}, ...) in its header; 1 and 2 are the ones the metrics
+//! count as switches between the local and the global law.
 enum class ControlMode : std::int8_t { Off = 0, Local = 1, Global = 2, PdPwm = 3, OpenLoop = 4 };
 
 //! A controller's output for one sample.

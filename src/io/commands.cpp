@@ -23,7 +23,7 @@ namespace epclutch::io {
 sim::SimulationResult run_checked(const Scenario& s, const sim::ProgressFn& progress) {
   sim::SimulationResult r = sim::simulate(s.config, progress);
   if (r.status != Status::Ok && r.fail_in_observer) {
-    const auto& o = *s.config.observer;
+    const ObserverSettings o = s.observer.value_or(ObserverSettings{});
     throw SimulationFailure(fmt::format(
         "{}: the run stopped at t = {:.6g} s: the observer's estimates became non-finite ({}); the plant was fine (y = {:.6g} m, "
         "p_A = {:.6g} Pa). Likely cause: observer gains too high for its Euler step {:.3g} s (l_v = {:.3g}, l_m = {:.3g}, l_y = "
@@ -78,7 +78,7 @@ Scenario replay_scenario(const std::filesystem::path& commands, const std::strin
   overrides.insert(overrides.begin(),
                    {"controller.kind=\"open-loop\"", "controller.commands=\"" + fs::absolute(commands).generic_string() + "\""});
   Scenario s = is_file ? load_scenario(plant, overrides, seed) : scenario_from_plant_preset(plant, overrides, seed);
-  s.config.duration = s.config.commands.end();  // every row held for one period
+  s.config.duration = std::get<control::OpenLoopParams>(s.config.controller).commands.end();  // every row held for one period
   return s;
 }
 

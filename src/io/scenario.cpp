@@ -6,6 +6,9 @@
 #include <fstream>
 #include <limits>
 #include <set>
+#include <span>
+#include <type_traits>
+#include <variant>
 #include <sstream>
 #include <toml++/toml.h>
 
@@ -13,6 +16,7 @@
 #include "epclutch/control/presets.hpp"
 #include "epclutch/io/csv.hpp"
 #include "epclutch/io/errors.hpp"
+#include "epclutch/kinds.hpp"
 #include "epclutch/plant/plant.hpp"
 #include "epclutch/plant/presets.hpp"
 
@@ -114,6 +118,9 @@ class Reader {
     return *n->value<bool>();
   }
   std::optional<std::string> string(std::string_view key, std::initializer_list<std::string_view> allowed = {}) {
+    return string(key, std::span<const std::string_view>(allowed.begin(), allowed.size()));
+  }
+  std::optional<std::string> string(std::string_view key, std::span<const std::string_view> allowed) {
     const toml::node* n = get(key);
     if (n == nullptr) return std::nullopt;
     if (!n->is_string()) fail(n, key, std::string("must be a string, got ") + type_name(*n));
@@ -219,10 +226,12 @@ void apply_override(toml::table& root, const std::string& kv, Context& ctx) {
   ctx.overridden.insert(key);
 }
 
-physics::LoadBasisKind basis_kind(const std::string& s) {
+//! The load basis of a name the reader has already checked against the list.
+physics::LoadBasisKind basis_kind(const Reader& r, const std::string& key, const std::string& s) {
+  if (s == "thesis-ch3") return physics::LoadBasisKind::ThesisCh3;
   if (s == "appendix-a") return physics::LoadBasisKind::AppendixA;
   if (s == "exponential") return physics::LoadBasisKind::Exponential;
-  return physics::LoadBasisKind::ThesisCh3;
+  r.fail(nullptr, key, "unknown load basis \"" + s + "\"");
 }
 
 void read_plant(Reader r, Scenario& s) {
@@ -266,7 +275,7 @@ void read_plant(Reader r, Scenario& s) {
 
   // load: basis, knots, exponential terms, weights
   if (auto b = r.string("load_basis", {"thesis-ch3", "appendix-a", "exponential"})) {
-    const auto kind = basis_kind(*b);
+    const auto kind = basis_kind(r, "load_basis", *b);
     if (kind != p.load.basis.kind()) p.load = plant::default_load(kind);
   }
   if (auto k = r.numbers("load_knots_m", 0, 4, kNonNegative)) {
@@ -348,18 +357,15 @@ void read_sensors(Reader r, Scenario& s) {
   r.number_into("position_noise_correlation_s", p.position_noise_correlation, Range{0.0, 10.0});
   if (auto b = r.boolean("pressure")) p.pressure = *b;
   r.number_into("pressure_noise_std_pa", p.pressure_noise_std, Range{0.0, 1e5});
-  r.number_into("velocity_filter_pole_rad_s", s.config.velocity_filter_pole, Range{0.0, 1e4, true, false});
+  r.number_into("velocity_filter_pole_rad_s", s.velocity_filter_pole, Range{0.0, 1e4, true, false});
   r.finish();
 }
 
-void read_switched(Reader& r, Scenario& s, const std::string& kind) {
-  auto& c = s.config.switched;
+//! The switched design of a local, global or dual-mode controller (the keys of all three).
+control::SwitchedControllerParams read_switched(Reader& r, Scenario& s, const std::string& kind) {
   const auto preset = r.string("preset", {"pre-prototype", "prototype"});
   s.controller_preset = preset.value_or("pre-prototype");
-  c = *control::controller_preset(s.controller_preset);
-  c.kind = kind == "local" ? control::SwitchedKind::Local
-           : kind == "global" ? control::SwitchedKind::Global
-                              : control::SwitchedKind::DualMode;
+  control::SwitchedControllerParams c = *control::controller_preset(s.controller_preset);
   r.number_into("deadband_m", c.deadband, Range{0.0, 5e-3});
   r.number_into("k", c.local.k, kPositive);
   r.number_into("alpha1", c.local.alpha1, kPositive);
@@ -373,7 +379,7 @@ void read_switched(Reader& r, Scenario& s, const std::string& kind) {
   // the controller's load model: the exponential (4.2) of its preset, or a spline basis (Chapter 6,
   // where an adaptive observer supplies theta_hat); its own theta defaults to the plant's
   if (auto b = r.string("load_basis", {"thesis-ch3", "appendix-a", "exponential"})) {
-    const auto bk = basis_kind(*b);
+    const auto bk = basis_kind(r, "load_basis", *b);
     if (bk != physics::LoadBasisKind::Exponential) {
       c.model.load = s.config.plant.load.basis.kind() == bk ? s.config.plant.load : plant::default_load(bk);
     }
@@ -408,10 +414,11 @@ void read_switched(Reader& r, Scenario& s, const std::string& kind) {
   }
   // epsilon = "auto" is computed in parse_document once everything else has been validated:
   // the analysis takes about a second, a typo elsewhere should not wait for it
+  return c;
 }
 
-void read_pd_pwm(Reader& r, Scenario& s) {
-  auto& p = s.config.pd_pwm;
+control::PdPwmParams read_pd_pwm(Reader& r, Scenario& s) {
+  control::PdPwmParams p;
   p.duty_start = s.config.plant.flow.duty_start_supply;  // the production knows its valves
   p.duty_full = s.config.plant.flow.duty_full_supply;
   r.number_into("kp", p.kp, kNonNegative);
@@ -421,45 +428,42 @@ void read_pd_pwm(Reader& r, Scenario& s) {
   r.number_into("duty_start", p.duty_start, Range{0.0, 1.0, false, true});
   r.number_into("duty_full", p.duty_full, Range{0.0, 1.0, true, false});
   if (!(p.duty_full > p.duty_start)) r.fail("duty_full", "must exceed duty_start");
+  return p;
 }
 
 void read_controller(Reader r, Scenario& s) {
-  auto kind = r.string("kind", {"none", "open-loop", "local", "global", "dual-mode", "pd-pwm"});
-  if (!kind) kind = "none";
-  s.controller_kind = *kind;
-  auto& c = s.config;
-  const bool switched = *kind == "local" || *kind == "global" || *kind == "dual-mode";
-  c.controller = *kind == "open-loop" ? sim::ControllerKind::OpenLoop
-                 : switched           ? sim::ControllerKind::Switched
-                 : *kind == "pd-pwm"  ? sim::ControllerKind::PdPwm
-                                      : sim::ControllerKind::None;
+  static constexpr auto names = kind_names<control::ControllerParams>();
+  const auto kind = r.string("kind", {names.begin(), names.end()}).value_or("none");
+  s.controller_kind = kind;
+  auto params = kind_by_name<control::ControllerParams>(kind);
+  if (!params) r.fail("kind", "unknown controller kind \"" + kind + "\"; expected one of " + kind_list<control::ControllerParams>());
   const auto file = r.string("commands");
-  if (c.controller == sim::ControllerKind::OpenLoop) {
-    if (!file) r.fail("kind", "open-loop needs commands = \"COMMANDS.csv\"");
-    s.commands_file = r.context().dir / *file;
-    if (!std::filesystem::exists(s.commands_file)) r.fail("commands", "file not found: " + s.commands_file.string());
-    c.commands = read_commands(s.commands_file);
-  } else if (file) {
-    r.fail("commands", "applies only to kind = \"open-loop\"");
-  }
-  if (switched) read_switched(r, s, *kind);
-  if (c.controller == sim::ControllerKind::PdPwm) read_pd_pwm(r, s);
+  if (!std::holds_alternative<control::OpenLoopParams>(*params) && file) r.fail("commands", "applies only to kind = \"open-loop\"");
+  std::visit(
+      [&](auto& p) {
+        using P = std::decay_t<decltype(p)>;
+        if constexpr (std::is_same_v<P, control::OpenLoopParams>) {
+          if (!file) r.fail("kind", "open-loop needs commands = \"COMMANDS.csv\"");
+          s.commands_file = r.context().dir / *file;
+          if (!std::filesystem::exists(s.commands_file)) r.fail("commands", "file not found: " + s.commands_file.string());
+          p.commands = read_commands(s.commands_file);
+        } else if constexpr (std::is_same_v<P, control::LocalControllerParams> || std::is_same_v<P, control::GlobalControllerParams> ||
+                             std::is_same_v<P, control::DualModeControllerParams>) {
+          p = P::of(read_switched(r, s, kind));
+        } else if constexpr (std::is_same_v<P, control::PdPwmParams>) {
+          p = read_pd_pwm(r, s);
+        }
+      },
+      *params);
+  s.config.controller = std::move(*params);
   r.finish();
 }
 
-estimation::ObserverKind observer_kind_of(const std::string& k) {
-  if (k == "reduced-order") return estimation::ObserverKind::ReducedOrder;
-  if (k == "adaptive-reduced-order") return estimation::ObserverKind::AdaptiveReducedOrder;
-  if (k == "gradient") return estimation::ObserverKind::Gradient;
-  return estimation::ObserverKind::FullOrder;
-}
-
 //! The keys of an [observer] table other than kind; `model` is the default observer-design model.
-estimation::ObserverParams read_observer_keys(Reader& r, const std::string& kind, plant::PlantParams model,
-                                              const plant::ValveSetParams& valves, double sample_period,
-                                              std::string& model_name) {
-  estimation::ObserverParams p;
-  p.kind = observer_kind_of(kind);
+ObserverSettings read_observer_keys(Reader& r, const std::string& kind, plant::PlantParams model,
+                                   const plant::ValveSetParams& valves, double sample_period, std::string& model_name) {
+  ObserverSettings p;
+  p.kind = kind;
   if (auto name = r.string("model", {"thesis-ch4", "thesis-ch5", "thesis-ch6", "thesis-appendix-a"})) {
     model_name = *name;
     model = *plant::plant_preset(*name);
@@ -515,27 +519,44 @@ estimation::ObserverParams read_observer_keys(Reader& r, const std::string& kind
   if (p.step > sample_period * (1 + 1e-12) || std::abs(ratio - std::round(ratio)) > 1e-6 * ratio) {
     r.fail("step_s", "must divide the sample period " + show(sample_period) + " s");
   }
-  if (std::lround(p.gains.freeze_window / sample_period) >= estimation::Observer::kWindow) {
-    r.fail("freeze_window_s", "spans more than " + std::to_string(estimation::Observer::kWindow - 1) + " samples");
+  if (std::lround(p.gains.freeze_window / sample_period) > estimation::FreezeRule::kMaxWindow) {
+    r.fail("freeze_window_s", "spans more than " + std::to_string(estimation::FreezeRule::kMaxWindow) + " samples");
   }
   return p;
 }
 
-#define EPCLUTCH_OBSERVER_KINDS {"none", "reduced-order", "adaptive-reduced-order", "full-order", "gradient", "true-state"}
-constexpr std::array<std::string_view, 6> kObserverKinds = EPCLUTCH_OBSERVER_KINDS;
-
 void read_observer(Reader r, Scenario& s) {
-  const auto kind = r.string("kind", EPCLUTCH_OBSERVER_KINDS).value_or("none");
+  static constexpr auto names = kind_names<estimation::EstimatorParams>();
+  const auto kind = r.string("kind", {names.begin(), names.end()}).value_or("none");
   s.observer_kind = kind;
-  s.config.true_state_feedback = kind == "true-state";
+  auto params = kind_by_name<estimation::EstimatorParams>(kind);
+  if (!params) r.fail("kind", "unknown observer kind \"" + kind + "\"; expected one of " + kind_list<estimation::EstimatorParams>());
   if (kind == "true-state") {
     // the observer's settings are validated but unused: one table serves both runs of a comparison
     (void)read_observer_keys(r, "full-order", s.config.plant, s.config.valves, s.config.sensors.sample_period, s.observer_model);
     s.observer_model.clear();
   } else if (kind != "none") {
-    s.config.observer = read_observer_keys(r, kind, s.config.plant, s.config.valves, s.config.sensors.sample_period, s.observer_model);
+    s.observer = read_observer_keys(r, kind, s.config.plant, s.config.valves, s.config.sensors.sample_period, s.observer_model);
+    params = estimation::as_estimator(observer_params(*s.observer));
   }
+  s.config.estimator = std::move(*params);
   r.finish();
+}
+
+//! What the sensors and the true state need of the rest: the controller's x3 convention, and
+//! whether the velocity filter runs (the controller decides on the state).
+void complete_estimator(Scenario& s) {
+  auto& c = s.config;
+  estimation::ChamberVolume volume;
+  if (const auto* m = control::control_model(c.controller)) volume = {m->volume0, m->area};
+  if (auto* sf = std::get_if<estimation::SensorFeedbackParams>(&c.estimator)) {
+    sf->initial_position = c.plant.initial_position;
+    sf->velocity = control::uses_state(c.controller);
+    sf->velocity_filter_pole = s.velocity_filter_pole;
+    sf->sample_period = c.sensors.sample_period;
+    sf->volume = volume;
+  }
+  if (auto* ts = std::get_if<estimation::TrueStateParams>(&c.estimator)) ts->volume = volume;
 }
 
 void read_reference(Reader r, Scenario& s) {
@@ -605,8 +626,8 @@ void read_simulation(Reader r, Scenario& s, std::optional<std::uint64_t> seed) {
     c.duration = *duration;
   } else if (c.reference) {
     c.duration = c.reference->duration();
-  } else if (c.controller == sim::ControllerKind::OpenLoop) {
-    c.duration = c.commands.end();
+  } else if (const auto* ol = std::get_if<control::OpenLoopParams>(&c.controller)) {
+    c.duration = ol->commands.end();
   } else {
     r.fail("duration_s", "required when the scenario has neither a reference nor open-loop commands");
   }
@@ -647,18 +668,21 @@ void check_timing(Reader& root, const Scenario& s) {
   if (longest / c.integrator.step >= 1000.0) {
     root.fail("valves", "a delay of " + show(longest) + " s spans more than 1000 plant steps");
   }
-  const bool closed = c.controller == sim::ControllerKind::Switched || c.controller == sim::ControllerKind::PdPwm;
+  const bool closed = !std::holds_alternative<control::NoControllerParams>(c.controller) &&
+                      !std::holds_alternative<control::OpenLoopParams>(c.controller);
   if (closed && !c.reference) root.fail("controller", "a closed-loop controller needs a [reference]");
-  if (c.controller == sim::ControllerKind::Switched && !c.sensors.pressure && !c.observer && !c.true_state_feedback) {
+  const bool sensors_only = std::holds_alternative<estimation::SensorFeedbackParams>(c.estimator);
+  if (control::uses_state(c.controller) && sensors_only && !c.sensors.pressure) {
     root.fail("controller", "a switched controller needs the state: an [observer] (Chapter 6) or full-state feedback with [sensors] pressure = true (Chapter 4)");
   }
-  if (c.controller == sim::ControllerKind::Switched && c.observer && c.observer->kind != estimation::ObserverKind::ReducedOrder &&
-      c.switched.model.load.basis.kind() != c.observer->model.load.basis.kind()) {
-    root.fail("controller", "the controller's load_basis must be the observer's (" + std::string(c.observer->model.load.basis.name()) +
+  const auto* model = control::control_model(c.controller);
+  if (model != nullptr && s.observer && s.observer->kind != "reduced-order" &&
+      model->load.basis.kind() != s.observer->model.load.basis.kind()) {
+    root.fail("controller", "the controller's load_basis must be the observer's (" + std::string(s.observer->model.load.basis.name()) +
                                 ") to use its theta_hat (Remark 6.1.1)");
   }
-  if (c.controller == sim::ControllerKind::OpenLoop && c.commands.period < c.integrator.step * (1.0 - 1e-9)) {
-    root.fail("controller", "the command period " + show(c.commands.period) + " s is shorter than the plant step " +
+  if (const auto* ol = std::get_if<control::OpenLoopParams>(&c.controller); ol && ol->commands.period < c.integrator.step * (1.0 - 1e-9)) {
+    root.fail("controller", "the command period " + show(ol->commands.period) + " s is shorter than the plant step " +
                                 show(c.integrator.step) + " s");
   }
 }
@@ -710,25 +734,50 @@ Scenario parse_document(toml::table doc, Context ctx, const std::vector<std::str
   toml::table empty;
   read_simulation(sim_table ? *sim_table : Reader(empty, "simulation", ctx), s, seed);
   check_timing(root, s);
-  if (s.epsilon_auto) s.config.switched.epsilon = control::attraction_level(s.config.switched).epsilon;
+  complete_estimator(s);
+  if (auto* dm = std::get_if<control::DualModeControllerParams>(&s.config.controller); dm && s.epsilon_auto) {
+    dm->epsilon = control::attraction_level(*dm).epsilon;
+  }
   return s;
 }
 
 }  // namespace
 
-const char* observer_kind_name(estimation::ObserverKind k) {
-  switch (k) {
-    case estimation::ObserverKind::ReducedOrder: return "reduced-order";
-    case estimation::ObserverKind::AdaptiveReducedOrder: return "adaptive-reduced-order";
-    case estimation::ObserverKind::FullOrder: return "full-order";
-    case estimation::ObserverKind::Gradient: return "gradient";
-  }
-  return "full-order";
+estimation::ObserverParams observer_params(const ObserverSettings& o) {
+  auto p = kind_by_name<estimation::ObserverParams>(o.kind);
+  if (!p) throw InputError("--observer", 0, 0, o.kind, "unknown observer (" + kind_list<estimation::ObserverParams>() + ")");
+  std::visit(
+      [&](auto& q) {
+        using P = std::decay_t<decltype(q)>;
+        const auto& g = o.gains;
+        const auto& b = o.bounds;
+        q.base = {o.model, o.valves, o.step, o.sample_period, g.l_v, g.l_m, o.y_reject};
+        const estimation::FreezeRule freeze{g.freeze_threshold, g.freeze_window, g.freeze_debounce};
+        const estimation::LoadAdaptation adaptation{g.gamma, g.gamma_boost, g.boost_low, g.boost_high, g.gamma_d,
+                                                    b.theta_min, b.theta_max, b.d_min, b.d_max};
+        if constexpr (std::is_same_v<P, estimation::ReducedOrderObserverParams>) {
+          q.theta = o.theta0;
+          q.d = o.d0;
+        } else {
+          q.theta0 = o.theta0;
+          q.d0 = o.d0;
+          q.freeze = freeze;
+          if constexpr (std::is_same_v<P, estimation::GradientObserverParams>) {
+            q.gradient = {g.t_d, g.lambda_theta, g.lambda_d, g.lambda_f, b.theta_min, b.theta_max, b.d_min, b.d_max, b.f_min, b.f_max};
+            q.f0 = o.f0;
+          } else {
+            q.adaptation = adaptation;
+            if constexpr (std::is_same_v<P, estimation::FullOrderObserverParams>) q.l_y = g.l_y;
+          }
+        }
+      },
+      *p);
+  return *p;
 }
 
 estimation::ObserverParams observer_settings(const std::string& kind, const std::vector<std::string>& overrides,
                                              double sample_period, std::string* resolved) {
-  if (kind == "none" || kind == "true-state" || std::find(kObserverKinds.begin(), kObserverKinds.end(), kind) == kObserverKinds.end()) {
+  if (!kind_by_name<estimation::ObserverParams>(kind)) {
     throw InputError("--observer", 0, 0, kind, "unknown observer (reduced-order, adaptive-reduced-order, full-order, gradient)");
   }
   Context ctx;
@@ -750,7 +799,7 @@ estimation::ObserverParams observer_settings(const std::string& kind, const std:
     write_observer_table(out, p, model_name);
     *resolved = out.str();
   }
-  return p;
+  return observer_params(p);
 }
 
 Scenario parse_scenario(const std::string& text, const std::string& file, const std::vector<std::string>& overrides,

@@ -1,5 +1,7 @@
 #include <charconv>
 #include <string>
+#include <type_traits>
+#include <variant>
 
 #include "epclutch/io/scenario.hpp"
 
@@ -49,12 +51,12 @@ const char* integrator_name(plant::Integrator k) {
 
 }  // namespace
 
-void write_observer_table(std::ostream& o, const estimation::ObserverParams& p, const std::string& model_name) {
+void write_observer_table(std::ostream& o, const ObserverSettings& p, const std::string& model_name) {
   auto kv = [&o](const char* k, const std::string& v) { o << k << " = " << v << "\n"; };
   auto kd = [&](const char* k, double v) { kv(k, num(v)); };
   const auto& g = p.gains;
   o << "[observer]\n";
-  kv("kind", quoted(observer_kind_name(p.kind)));
+  kv("kind", quoted(p.kind));
   if (!model_name.empty()) kv("model", quoted(model_name));
   kv("theta0", array(p.theta0.data(), static_cast<std::size_t>(p.model.load.basis.size())));
   kd("d0", p.d0);
@@ -151,52 +153,64 @@ void write_scenario(std::ostream& o, const Scenario& s, const std::string& comma
   kd("position_noise_correlation_s", c.sensors.position_noise_correlation);
   kv("pressure", c.sensors.pressure ? "true" : "false");
   kd("pressure_noise_std_pa", c.sensors.pressure_noise_std);
-  kd("velocity_filter_pole_rad_s", c.velocity_filter_pole);
+  kd("velocity_filter_pole_rad_s", s.velocity_filter_pole);
 
   o << "\n";
-  if (c.observer) {
-    write_observer_table(o, *c.observer, s.observer_model);
+  if (s.observer) {
+    write_observer_table(o, *s.observer, s.observer_model);
   } else {
-    o << "[observer]\nkind = " << quoted(c.true_state_feedback ? "true-state" : "none") << "\n";
+    o << "[observer]\nkind = " << quoted(s.observer_kind) << "\n";
   }
 
   o << "\n[controller]\n";
   kv("kind", quoted(s.controller_kind));
-  if (c.controller == sim::ControllerKind::OpenLoop) kv("commands", quoted(commands_name));
-  if (c.controller == sim::ControllerKind::Switched) {
-    const auto& w = c.switched;
-    kv("preset", quoted(s.controller_preset));
-    kd("deadband_m", w.deadband);
-    if (w.kind == control::SwitchedKind::DualMode) {
-      if (s.epsilon_auto) o << "# epsilon computed by the attraction analysis (epsilon = \"auto\")\n";
-      kd("epsilon", w.epsilon);
+  auto model = [&](const control::ControlModelParams& m) {
+    kd("viscous_damping", m.viscous);
+    kd("conductance", m.conductance);
+    kv("load_basis", quoted(std::string(m.load.basis.name())));
+    if (m.load.basis.kind() == physics::LoadBasisKind::Exponential) {
+      kd("load_exp_k_n", m.load.basis.exponential_params().k);
+      kd("load_exp_l_per_m", m.load.basis.exponential_params().l);
+      kd("load_exp_m_n_per_m", m.load.basis.exponential_params().m);
     }
-    kd("k", w.local.k);
-    kd("alpha1", w.local.alpha1);
-    kd("beta1", w.local.beta1);
-    kd("lambda1", w.local.lambda1);
-    kd("b", w.local.b);
-    kd("alpha2", w.global.alpha2);
-    kd("lambda2", w.global.lambda2);
-    kd("viscous_damping", w.model.viscous);
-    kd("conductance", w.model.conductance);
-    kv("load_basis", quoted(std::string(w.model.load.basis.name())));
-    if (w.model.load.basis.kind() == physics::LoadBasisKind::Exponential) {
-      kd("load_exp_k_n", w.model.load.basis.exponential_params().k);
-      kd("load_exp_l_per_m", w.model.load.basis.exponential_params().l);
-      kd("load_exp_m_n_per_m", w.model.load.basis.exponential_params().m);
-    }
-    kv("theta", array(w.model.load.theta.data(), static_cast<std::size_t>(w.model.load.basis.size())));
-  }
-  if (c.controller == sim::ControllerKind::PdPwm) {
-    const auto& w = c.pd_pwm;
-    kd("kp", w.kp);
-    kd("kd", w.kd);
-    kd("derivative_tau_s", w.derivative_tau);
-    kd("deadband_m", w.deadband);
-    kd("duty_start", w.duty_start);
-    kd("duty_full", w.duty_full);
-  }
+    kv("theta", array(m.load.theta.data(), static_cast<std::size_t>(m.load.basis.size())));
+  };
+  auto local = [&](const control::LocalGains& g) {
+    kd("k", g.k);
+    kd("alpha1", g.alpha1);
+    kd("beta1", g.beta1);
+    kd("lambda1", g.lambda1);
+    kd("b", g.b);
+  };
+  auto global = [&](const control::GlobalGains& g) {
+    kd("alpha2", g.alpha2);
+    kd("lambda2", g.lambda2);
+  };
+  std::visit(
+      [&](const auto& w) {
+        using P = std::decay_t<decltype(w)>;
+        if constexpr (std::is_same_v<P, control::OpenLoopParams>) {
+          kv("commands", quoted(commands_name));
+        } else if constexpr (std::is_same_v<P, control::PdPwmParams>) {
+          kd("kp", w.kp);
+          kd("kd", w.kd);
+          kd("derivative_tau_s", w.derivative_tau);
+          kd("deadband_m", w.deadband);
+          kd("duty_start", w.duty_start);
+          kd("duty_full", w.duty_full);
+        } else if constexpr (requires { w.model; }) {
+          kv("preset", quoted(s.controller_preset));
+          kd("deadband_m", w.deadband);
+          if constexpr (std::is_same_v<P, control::DualModeControllerParams>) {
+            if (s.epsilon_auto) o << "# epsilon computed by the attraction analysis (epsilon = \"auto\")\n";
+            kd("epsilon", w.epsilon);
+          }
+          if constexpr (requires { w.local; }) local(w.local);
+          if constexpr (requires { w.global; }) global(w.global);
+          model(w.model);
+        }
+      },
+      c.controller);
 
   if (c.reference) {
     const auto& r = *c.reference;

@@ -3,15 +3,17 @@
 #include <chrono>
 #include <cmath>
 #include <string>
+#include <type_traits>
 
 namespace epclutch::sim {
 
-ObserveResult observe(const estimation::ObserverParams& p, const Log& log) {
+namespace {
+
+template <class Observer>
+ObserveResult run_observer(const typename Observer::Params& p, const Log& log) {
   ObserveResult r;
-  estimation::Observer obs(p);
+  Observer obs(p);
   const std::size_t n = log.t.size();
-  const int nth = p.model.load.basis.size();
-  const bool gradient = p.kind == estimation::ObserverKind::Gradient;
   Trace& tr = r.trace;
   auto add = [&](const std::string& name) {
     tr.names.push_back(name);
@@ -25,14 +27,14 @@ ObserveResult observe(const estimation::ObserverParams& p, const Log& log) {
   const std::size_t c_pa = log.p_a.empty() ? 0 : add("p_a_pa");
   const std::size_t c_v = log.v.empty() ? 0 : add("v_m_s");
   const std::size_t c_us = add("u_supply"), c_ue = add("u_exhaust");
-  const std::size_t c_yh = add("y_hat_m"), c_vh = add("v_hat_m_s"), c_pah = add("p_a_hat_pa"), c_pbh = add("p_b_hat_pa"),
-                    c_zh = add("z_hat");
-  std::size_t c_th = 0;
-  for (int i = 0; i < nth; ++i) c_th = add("theta_hat_" + std::to_string(i + 1)) - static_cast<std::size_t>(i);
-  const std::size_t c_d = add("d_hat");
-  const std::size_t c_f = gradient ? add("f_hat") : 0;
+  // the observer's own columns (y_hat_m, v_hat_m_s, p_a_hat_pa, p_b_hat_pa, z_hat, theta_hat_i, d_hat[, f_hat])
+  const char* names[estimation::kMaxEstimatorColumns];
+  const int n_obs = obs.columns(names);
+  const std::size_t c_obs = tr.columns.size();
+  for (int i = 0; i < n_obs; ++i) add(names[i]);
   const std::size_t c_ad = add("adapting");
 
+  double row[estimation::kMaxEstimatorColumns];
   const auto t0 = std::chrono::steady_clock::now();
   for (std::size_t k = 0; k < n; ++k) {
     Measurement m;
@@ -44,7 +46,6 @@ ObserveResult observe(const estimation::ObserverParams& p, const Log& log) {
       r.fail_time = log.t[k];
       break;
     }
-    const auto& x = obs.state();
     auto& col = tr.columns;
     col[c_t].push_back(log.t[k]);
     if (!log.ref.empty()) col[c_ref].push_back(log.ref[k]);
@@ -53,19 +54,19 @@ ObserveResult observe(const estimation::ObserverParams& p, const Log& log) {
     if (!log.v.empty()) col[c_v].push_back(log.v[k]);
     col[c_us].push_back(log.u[k].supply);
     col[c_ue].push_back(log.u[k].exhaust);
-    col[c_yh].push_back(obs.estimate().y);
-    col[c_vh].push_back(x.v_hat);
-    col[c_pah].push_back(obs.p_a_hat());
-    col[c_pbh].push_back(obs.p_b_hat());
-    col[c_zh].push_back(x.z_hat);
-    for (int i = 0; i < nth; ++i) col[c_th + static_cast<std::size_t>(i)].push_back(x.theta[static_cast<std::size_t>(i)]);
-    col[c_d].push_back(x.d);
-    if (gradient) col[c_f].push_back(x.f);
+    obs.record(row);  // the estimates after this sample's update
+    for (int i = 0; i < n_obs; ++i) col[c_obs + static_cast<std::size_t>(i)].push_back(row[i]);
     col[c_ad].push_back(obs.adapting() ? 1.0 : 0.0);
   }
   r.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.rejected = obs.rejected();
   return r;
+}
+
+}  // namespace
+
+ObserveResult observe(const estimation::ObserverParams& p, const Log& log) {
+  return std::visit([&](const auto& q) { return run_observer<KindOf<std::decay_t<decltype(q)>>>(q, log); }, p);
 }
 
 Metrics observe_metrics(const ObserveResult& r, double t0, double t1) {

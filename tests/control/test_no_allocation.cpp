@@ -10,10 +10,10 @@
 
 #include "epclutch/control/pd_pwm.hpp"
 #include "epclutch/control/presets.hpp"
-#include "epclutch/estimation/observer.hpp"
+#include "epclutch/estimation/estimators.hpp"
 #include "epclutch/estimation/velocity_filter.hpp"
 #include "epclutch/io/scenario.hpp"
-#include "epclutch/sim/closed_loop.hpp"
+#include "epclutch/sim/loop.hpp"
 #include "epclutch/sim/simulation.hpp"
 #include "epclutch/plant/presets.hpp"
 
@@ -32,85 +32,147 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 using namespace epclutch;
 using namespace epclutch::control;
 
+namespace {
+//! An estimate along a slow sine, for the controllers alone.
+ControlInput input_at(int i, estimation::VelocityFilter& vf) {
+  ControlInput in;
+  in.estimate.y = 5e-3 + 1e-3 * std::sin(i * 1e-3);
+  in.estimate.v = vf.update(in.estimate.y);
+  in.estimate.x3 = 80.0 + std::cos(i * 1e-2);
+  in.y_measured = in.estimate.y;
+  in.reference = 5e-3;
+  return in;
+}
+}  // namespace
+
 TEST(NoAllocation, ControllerDecisionsAndVelocityFilter) {
-  std::vector<SwitchedController> ctrls;
-  for (SwitchedKind k : {SwitchedKind::Local, SwitchedKind::Global, SwitchedKind::DualMode}) {
-    auto p = *controller_preset("pre-prototype");
-    p.kind = k;
-    p.epsilon = 1e-2;
-    ctrls.emplace_back(p);
-  }
+  auto p = *controller_preset("pre-prototype");
+  p.epsilon = 1e-2;
+  const LocalController local(LocalControllerParams::of(p));
+  const GlobalController global(GlobalControllerParams::of(p));
+  const DualModeController dual(DualModeControllerParams::of(p));
   PdPwmController pd({});
   estimation::VelocityFilter vf(40.0, 1e-3);
   int sum = 0;
   const long before = g_allocations.load();
   for (int i = 0; i < 10000; ++i) {
-    StateEstimate e;
-    e.y = 5e-3 + 1e-3 * std::sin(i * 1e-3);
-    e.v = vf.update(e.y);
-    e.x3 = 80.0 + std::cos(i * 1e-2);
-    for (const auto& c : ctrls) sum += c.decide(e, 5e-3).u;
-    sum += static_cast<int>(pd.decide(e.y, 5e-3).mode);
+    const ControlInput in = input_at(i, vf);
+    sum += local.decide(in).u + global.decide(in).u + dual.decide(in).u;
+    sum += static_cast<int>(pd.decide(in).mode);
   }
   EXPECT_EQ(g_allocations.load() - before, 0);
   EXPECT_NE(sum, 0);
 }
 
-TEST(NoAllocation, ObserverUpdatesOfEveryKind) {
-  std::vector<estimation::Observer> observers;
-  for (auto k : {estimation::ObserverKind::ReducedOrder, estimation::ObserverKind::AdaptiveReducedOrder,
-                 estimation::ObserverKind::FullOrder, estimation::ObserverKind::Gradient}) {
-    estimation::ObserverParams p;
-    p.kind = k;
-    p.model = *plant::plant_preset("thesis-ch5");
-    p.theta0 = {10, 10, 0, 0};
-    observers.emplace_back(p);
+namespace {
+// The main scenario with the estimator of the given kind ("none": full-state feedback from the
+// sensors with a pressure sensor); epsilon as the analysis gives it (1.2e-6), not "auto": the
+// analysis takes about a second.
+sim::SimulationConfig main_with(const std::string& estimator) {
+  const std::string main_scenario = std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml";
+  if (estimator != "none") {
+    return io::load_scenario(main_scenario, {"observer.kind=\"" + estimator + "\"", "controller.epsilon=1.2e-6"}).config;
   }
-  double sum = 0.0;
-  const long before = g_allocations.load();
-  for (int i = 0; i < 10000; ++i) {
-    Measurement m;
-    m.y = 5e-3 + 4e-3 * std::sin(i * 1e-2);
-    for (auto& o : observers) {
-      o.update(m, ValveCommand::from_switched((i / 20) % 3 - 1));
-      sum += o.estimate().x3;
+  // the file's [observer] keys belong to the observers: the sensors' parameters by hand
+  auto c = io::load_scenario(main_scenario, {"observer.kind=\"true-state\"", "controller.epsilon=1.2e-6", "sensors.pressure=true"}).config;
+  estimation::SensorFeedbackParams sf;
+  sf.initial_position = c.plant.initial_position;
+  sf.velocity = true;
+  sf.sample_period = c.sensors.sample_period;
+  sf.volume = std::get<estimation::TrueStateParams>(c.estimator).volume;
+  c.estimator = sf;
+  return c;
+}
+
+// Every controller kind's parameters: the switched ones from the main scenario, the PD-PWM
+// baseline's tuning, recorded commands (a square wave) for open loop, and none.
+std::vector<ControllerParams> every_controller() {
+  std::vector<ControllerParams> out;
+  const std::string dir = std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/";
+  const auto dm = std::get<DualModeControllerParams>(
+      io::load_scenario(dir + "thesis-ch6-observer-dual-mode.toml", {"controller.epsilon=1.2e-6"}).config.controller);
+  out.emplace_back(LocalControllerParams::of(dm));
+  out.emplace_back(GlobalControllerParams::of(dm));
+  out.emplace_back(dm);
+  out.push_back(io::load_scenario(dir + "thesis-ch4-pd-pwm.toml").config.controller);
+  OpenLoopParams ol;
+  ol.commands.period = 1e-3;
+  for (int k = 0; k < 20000; ++k) {
+    ol.commands.times.push_back(k * 1e-3);
+    ol.commands.duties.push_back(ValveCommand::from_switched((k / 300) % 2 == 0 ? 1 : -1));
+  }
+  out.emplace_back(ol);
+  out.emplace_back(NoControllerParams{});
+  return out;
+}
+
+// 10 000 samples of the one loop (sense, estimate, decide, supervise, observe, actuate,
+// integrate), with the trace recorder or none; construction may allocate, the samples may not.
+template <class Recorder, class EP, class CP>
+void no_allocation_in_the_loop(const sim::SimulationConfig& c, const EP& ep, const CP& cp, long& moves) {
+  sim::Trace trace;
+  Recorder rec = [&] {
+    if constexpr (std::is_same_v<Recorder, sim::TraceRecorder>) {
+      return sim::TraceRecorder(trace);
+    } else {
+      return sim::NoRecorder{};
     }
+  }();
+  sim::Loop<KindOf<EP>, KindOf<CP>, Recorder> loop(c, ep, cp, rec);
+  const long before = g_allocations.load();
+  for (long k = 0; k < 10000; ++k) {
+    ASSERT_TRUE(loop.step()) << status_name(loop.failure().status) << " at " << loop.failure().time;
+    const ControlDecision& d = loop.last_decision();
+    moves += d.u != 0 || d.duties.supply > 0.0 || d.duties.exhaust > 0.0;
   }
   EXPECT_EQ(g_allocations.load() - before, 0);
+}
+}  // namespace
+
+TEST(NoAllocation, ObserverUpdatesOfEveryKind) {
+  const auto controllers = every_controller();
+  const auto c = main_with("full-order");
+  double sum = 0.0;
+  for (const char* kind : {"reduced-order", "adaptive-reduced-order", "full-order", "gradient"}) {
+    const auto ep = main_with(kind).estimator;
+    std::visit(
+        [&](const auto& p) {
+          if constexpr (requires { p.base; }) {
+            KindOf<std::decay_t<decltype(p)>> o(p);
+            const long before = g_allocations.load();
+            for (int i = 0; i < 10000; ++i) {
+              Measurement m;
+              m.y = 5e-3 + 4e-3 * std::sin(i * 1e-2);
+              o.update(m, ValveCommand::from_switched((i / 20) % 3 - 1));
+              sum += o.estimate().x3;
+            }
+            EXPECT_EQ(g_allocations.load() - before, 0) << kind;
+          }
+        },
+        ep);
+  }
   EXPECT_TRUE(std::isfinite(sum));
 }
 
-// The closed loop of Chapter 6 at 1 kHz, every controller with every observer: sense, observe,
-// decide, actuate, integrate ten plant steps. The parts are built from the main scenario's
-// configuration (construction may allocate); the 10 000 samples may not.
-TEST(NoAllocation, ClosedLoopEveryControllerWithEveryObserver) {
-  const std::string main_scenario = std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml";
-  const auto pd_params = io::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch4-pd-pwm.toml").config.pd_pwm;
+// The closed loop of Chapter 6 at 1 kHz, every controller with every estimator, through the
+// loop the product runs.
+TEST(NoAllocation, TheLoopWithEveryControllerAndEveryEstimator) {
+  const auto controllers = every_controller();
   int runs = 0;
-  for (const char* observer : {"reduced-order", "adaptive-reduced-order", "full-order", "gradient"}) {
-    for (const char* controller : {"local", "global", "dual-mode", "pd-pwm"}) {
-      SCOPED_TRACE(std::string(observer) + " + " + controller);
-      // epsilon as the analysis gives it (1.2e-6), not "auto": the analysis takes about a second
-      const auto sc = io::load_scenario(main_scenario, {std::string("observer.kind=\"") + observer + "\"", "controller.epsilon=1.2e-6"});
-      const auto& c = sc.config;
-      auto switched_params = c.switched;
-      const std::string ck = controller;
-      switched_params.kind = ck == "local" ? SwitchedKind::Local : ck == "global" ? SwitchedKind::Global : SwitchedKind::DualMode;
-      const bool use_pd = ck == "pd-pwm";
-      sim::ClosedLoop<estimation::Observer, SwitchedController> loop_switched(c, SwitchedController(switched_params));
-      sim::ClosedLoop<estimation::Observer, PdPwmController> loop_pd(c, PdPwmController(pd_params));
+  for (auto estimator : kind_names<estimation::EstimatorParams>()) {
+    const auto c = main_with(std::string(estimator));
+    for (const auto& controller : controllers) {
+      SCOPED_TRACE(std::string(estimator) + " + " + std::string(kind_name(controller)));
       long moves = 0;
-      const long before = g_allocations.load();
-      for (long k = 0; k < 10000; ++k) {
-        const double ref = c.reference->value_at(static_cast<double>(k) * c.sensors.sample_period);
-        ControlDecision d;
-        ASSERT_EQ(use_pd ? loop_pd.sample(ref, &d) : loop_switched.sample(ref, &d), Status::Ok);
-        moves += d.u != 0 || d.duties.supply > 0.0 || d.duties.exhaust > 0.0;
+      std::visit([&](const auto& ep, const auto& cp) { no_allocation_in_the_loop<sim::NoRecorder>(c, ep, cp, moves); }, c.estimator,
+                 controller);
+      std::visit([&](const auto& ep, const auto& cp) { no_allocation_in_the_loop<sim::TraceRecorder>(c, ep, cp, moves); }, c.estimator,
+                 controller);
+      if (!std::holds_alternative<NoControllerParams>(controller)) {
+        EXPECT_GT(moves, 100) << "the loop really actuated";
       }
-      EXPECT_EQ(g_allocations.load() - before, 0);
-      EXPECT_GT(moves, 100);  // the loop really actuated
       ++runs;
     }
   }
-  EXPECT_EQ(runs, 16);
+  EXPECT_EQ(runs, 36);
 }

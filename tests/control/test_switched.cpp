@@ -12,11 +12,19 @@ using namespace epclutch;
 using namespace epclutch::control;
 
 namespace {
-SwitchedControllerParams preset(const char* name, SwitchedKind kind) {
+SwitchedControllerParams preset(const char* name) {
   auto p = *controller_preset(name);
-  p.kind = kind;
   p.deadband = 0.0;
   return p;
+}
+
+//! A controller's decision on an estimate at a reference (the rest of the input at its defaults).
+template <class C>
+ControlDecision decide(const C& c, const StateEstimate& e, double ref) {
+  ControlInput in;
+  in.estimate = e;
+  in.reference = ref;
+  return c.decide(in);
 }
 
 ControlModelParams spline_model() {
@@ -48,7 +56,7 @@ ControlState rk4(const ControlModelParams& m, const ControlState& x, double u, d
 }  // namespace
 
 TEST(ControlModel, X3StarIsTheEquilibriumOfTheModel) {
-  for (const ControlModelParams& m : {preset("pre-prototype", SwitchedKind::Local).model, spline_model()}) {
+  for (const ControlModelParams& m : {preset("pre-prototype").model, spline_model()}) {
     const LoadView l = LoadView::of(m);
     for (double x1s = 0.0; x1s <= 0.025; x1s += 0.0025) {
       const ControlState x{x1s, 0.0, x3_star(m, l, x1s)};
@@ -63,7 +71,7 @@ TEST(ControlModel, X3StarIsTheEquilibriumOfTheModel) {
 
 TEST(LocalController, VirtualControlRateIsTheTimeDerivativeOfPhi2) {
   // (4.15c): dphi_2/dt along (4.4), checked against a central difference in time
-  const auto p = preset("pre-prototype", SwitchedKind::Local);
+  const auto p = preset("pre-prototype");
   for (const ControlModelParams& m : {p.model, spline_model()}) {
     const LoadView l = LoadView::of(m);
     std::mt19937 g(1);
@@ -89,7 +97,7 @@ TEST(LocalController, VirtualControlRateIsTheTimeDerivativeOfPhi2) {
 
 TEST(LocalController, UnrestrictedBacksteppingInputGivesTheDesignedV1Derivative) {
   // with u = a(xi) / (R T0 Umax), (4.18): V1dot = -alpha1 k xi1^2 - beta1 D/M xi2^2 - lambda1 b xi3^2
-  const auto p = preset("pre-prototype", SwitchedKind::Local);
+  const auto p = preset("pre-prototype");
   const auto& m = p.model;
   const LoadView l = LoadView::of(m);
   std::mt19937 g(2);
@@ -122,7 +130,7 @@ TEST(LocalController, SignOfTheSwitchingLaw) {
 }
 
 TEST(GlobalController, V2DerivativeIsEquation4_35) {
-  const auto p = preset("pre-prototype", SwitchedKind::Global);
+  const auto p = preset("pre-prototype");
   for (const ControlModelParams& m : {p.model, spline_model()}) {
     const LoadView l = LoadView::of(m);
     std::mt19937 g(3);
@@ -150,8 +158,8 @@ TEST(GlobalController, V2DerivativeIsEquation4_35) {
 // rate at most ~ lambda2 R T0 Umax).
 TEST(GlobalController, V2NeverIncreasesAlongClosedLoopTrajectories) {
   for (const char* name : {"pre-prototype", "prototype"}) {
-    const auto p = preset(name, SwitchedKind::Global);
-    const SwitchedController ctrl(p);
+    const auto p = preset(name);
+    const GlobalController ctrl(GlobalControllerParams::of(p));
     const auto& m = p.model;
     const LoadView l = LoadView::of(m);
     const double dt = 1e-5, allowance = 2 * p.global.lambda2 * m.rt0_umax() * m.rt0_umax() * dt * dt;
@@ -164,7 +172,7 @@ TEST(GlobalController, V2NeverIncreasesAlongClosedLoopTrajectories) {
       double v2 = global_lyapunov(m, l, p.global, x, x1s);
       const double v2_start = v2;
       for (int k = 0; k < 50000; ++k) {  // 0.5 s
-        const int u = ctrl.decide(estimate(x), x1s).u;
+        const int u = decide(ctrl, estimate(x), x1s).u;
         x = rk4(m, x, u, dt);
         const double next = global_lyapunov(m, l, p.global, x, x1s);
         ASSERT_LE(next, v2 + allowance + 1e-12 * std::abs(v2)) << name << " trial " << trial << " step " << k;
@@ -180,8 +188,8 @@ TEST(GlobalController, V2NeverIncreasesAlongClosedLoopTrajectories) {
 // state inside the region.
 TEST(LocalController, V1DecreasesInsideTheAttractionRegion) {
   for (const char* name : {"pre-prototype", "prototype"}) {
-    const auto p = preset(name, SwitchedKind::Local);
-    const SwitchedController ctrl(p);
+    const auto p = preset(name);
+    const LocalController ctrl(LocalControllerParams::of(p));
     const auto& m = p.model;
     const LoadView l = LoadView::of(m);
     const double eps = attraction_level(p).epsilon;
@@ -203,7 +211,7 @@ TEST(LocalController, V1DecreasesInsideTheAttractionRegion) {
       ASSERT_LE(v1, eps);
       const double v1_start = v1;
       for (int k = 0; k < 20000; ++k) {  // 20 ms
-        const int u = ctrl.decide(estimate(x), x1s).u;
+        const int u = decide(ctrl, estimate(x), x1s).u;
         x = rk4(m, x, u, dt);
         const double next = local_lyapunov(p.local, backstepping_coordinates(m, l, p.local, x.x1, x.x2, x.x3, x1s));
         ASSERT_LE(next, v1 + allowance + 1e-12 * v1) << name << " trial " << trial << " step " << k;
@@ -220,9 +228,9 @@ TEST(LocalController, V1DecreasesInsideTheAttractionRegion) {
 }
 
 TEST(DualMode, PicksLocalExactlyWhereV1IsWithinEpsilon) {
-  auto p = preset("pre-prototype", SwitchedKind::DualMode);
+  auto p = preset("pre-prototype");
   p.epsilon = 1e-2;  // large enough that both modes occur in the sample
-  const SwitchedController ctrl(p);
+  const DualModeController ctrl(DualModeControllerParams::of(p));
   const auto& m = p.model;
   const LoadView l = LoadView::of(m);
   std::mt19937 g(13);
@@ -232,7 +240,7 @@ TEST(DualMode, PicksLocalExactlyWhereV1IsWithinEpsilon) {
     const double x1s = ux(g);
     ControlState x{x1s + ue(g), uv(g), 0.0};
     x.x3 = x3_star(m, l, x.x1) + ud(g);
-    const auto d = ctrl.decide(estimate(x), x1s);
+    const auto d = decide(ctrl, estimate(x), x1s);
     const Xi xi = backstepping_coordinates(m, l, p.local, x.x1, x.x2, x.x3, x1s);
     if (local_lyapunov(p.local, xi) <= p.epsilon) {
       ASSERT_EQ(d.mode, ControlMode::Local);
@@ -250,16 +258,16 @@ TEST(DualMode, PicksLocalExactlyWhereV1IsWithinEpsilon) {
 
 TEST(Deadband, ValvesClosedInsideTheSteadyStateRequirement) {
   auto p = *controller_preset("pre-prototype");
-  const SwitchedController ctrl(p);
+  const DualModeController ctrl(DualModeControllerParams::of(p));
   StateEstimate e;
   e.y = 5e-3 + 0.39e-3;
   e.x3 = 100.0;
-  auto d = ctrl.decide(e, 5e-3);
+  auto d = decide(ctrl, e, 5e-3);
   EXPECT_EQ(d.mode, ControlMode::Off);
   EXPECT_EQ(d.u, 0);
   EXPECT_EQ(d.duties, (ValveCommand{0, 0}));
   e.y = 5e-3 + 0.41e-3;
-  EXPECT_NE(ctrl.decide(e, 5e-3).mode, ControlMode::Off);
+  EXPECT_NE(decide(ctrl, e, 5e-3).mode, ControlMode::Off);
 }
 
 TEST(Estimate, AdaptedLoadReplacesTheControllersOwn) {

@@ -7,7 +7,8 @@
 #include <cmath>
 #include <random>
 
-#include "epclutch/estimation/observer.hpp"
+#include "epclutch/estimation/estimators.hpp"
+#include "epclutch/io/scenario.hpp"
 #include "epclutch/physics/chamber.hpp"
 #include "epclutch/physics/valve_flow.hpp"
 #include "epclutch/plant/presets.hpp"
@@ -28,17 +29,21 @@ sim::SimulationResult plant_run(double duration, double period, double step = 1e
   c.sensors.sample_period = period;
   c.sensors.position_noise_mean = 0.0;
   c.sensors.position_noise_std = 0.0;
-  c.controller = sim::ControllerKind::PdPwm;
-  c.pd_pwm.sample_period = period;
-  c.pd_pwm.duty_start = c.plant.flow.duty_start_supply;
-  c.pd_pwm.duty_full = c.plant.flow.duty_full_supply;
+  control::PdPwmParams pd;
+  pd.sample_period = period;
+  pd.duty_start = c.plant.flow.duty_start_supply;
+  pd.duty_full = c.plant.flow.duty_full_supply;
+  c.controller = pd;
   c.reference = sim::ReferenceProfile::clutch_sequence(static_cast<int>(std::ceil(duration / 2.5)));
   c.duration = duration;
   return sim::simulate(c);
 }
 
-ObserverParams params(ObserverKind kind, double period, double step = 1e-4) {
-  ObserverParams p;
+// The settings of an [observer] table (every kind's keys), made into the kind's parameters by
+// io::observer_params; `with_observer` runs a body on the observer of the kind they name.
+using Settings = io::ObserverSettings;
+Settings params(const char* kind, double period, double step = 1e-4) {
+  Settings p;
   p.kind = kind;
   p.model = *plant::plant_preset("thesis-ch5");
   p.sample_period = period;
@@ -46,6 +51,18 @@ ObserverParams params(ObserverKind kind, double period, double step = 1e-4) {
   p.theta0 = p.model.load.theta;
   p.d0 = p.model.friction.viscous;
   return p;
+}
+
+template <class Body>
+void with_observer(const Settings& s, Body&& body) {
+  std::visit([&](const auto& q) {
+    KindOf<std::decay_t<decltype(q)>> obs(q);
+    body(obs);
+  }, io::observer_params(s));
+}
+template <class P>
+KindOf<P> make(const Settings& s) {
+  return KindOf<P>(std::get<P>(io::observer_params(s)));
 }
 
 struct Truth {
@@ -60,16 +77,19 @@ Truth truth(const plant::PlantParams& m, const sim::Trace& t, std::size_t k) {
 ValveCommand command(const sim::Trace& t, std::size_t k) { return {(*t.column("u_supply"))[k], (*t.column("u_exhaust"))[k]}; }
 
 // The observer state with initial errors relative to the true state at rest.
-ObserverState perturbed(const ObserverParams& p, double dv, double rel_ma, double rel_mb, double z) {
-  ObserverState x;
+template <class State>
+State perturbed(const Settings& p, double dv, double rel_ma, double rel_mb, double z) {
+  State x;
   const auto& c = p.model.chamber;
   x.v_hat = dv;
   x.z_hat = z;
   x.m_a = (1 + rel_ma) * physics::mass_from_pressure(c, c.ambient_pressure, c.volume_a0);
   x.m_b = (1 + rel_mb) * physics::mass_from_pressure(c, c.ambient_pressure, c.volume_b0);
-  x.theta = p.theta0;
-  x.d = p.d0;
-  x.f = p.model.friction.coulomb;
+  if constexpr (requires { x.theta; }) {
+    x.theta = p.theta0;
+    x.d = p.d0;
+  }
+  if constexpr (requires { x.f; }) x.f = p.model.friction.coulomb;
   return x;
 }
 }  // namespace
@@ -78,9 +98,9 @@ TEST(Observer, Proposition523ReducedOrderErrorsConverge) {
   const double period = 1e-4;
   const auto run = plant_run(3.0, period);
   ASSERT_EQ(run.status, Status::Ok);
-  const auto p = params(ObserverKind::ReducedOrder, period);
-  Observer obs(p);
-  obs.reset(perturbed(p, 0.05, 0.3, 0.1, 0.5));
+  const auto p = params("reduced-order", period);
+  auto obs = make<ReducedOrderObserverParams>(p);
+  obs.reset(perturbed<ReducedOrderObserver::State>(p, 0.05, 0.3, 0.1, 0.5));
   const auto& tr = run.trace;
   double ev = 0, ema = 0, emb = 0, ez = 0;
   for (std::size_t k = 0; k < tr.rows(); ++k) {
@@ -106,11 +126,11 @@ TEST(Observer, Proposition523ReducedOrderErrorsConverge) {
 TEST(Observer, WithoutExcitationTheMassErrorStays) {
   // Remark 5.2.4: at rest with closed valves (a(t) = 0), m~_A does not converge
   // with the deflection error balancing the mass error (5.11), v~ stays zero
-  const auto p = params(ObserverKind::ReducedOrder, 1e-3);
-  Observer obs(p);
+  const auto p = params("reduced-order", 1e-3);
+  auto obs = make<ReducedOrderObserverParams>(p);
   const auto& c = p.model.chamber;
   const double dm = 1e-5;  // kg, about 6 % of the air in A
-  auto x0 = perturbed(p, 0.0, 0.0, 0.0, 0.0);
+  auto x0 = perturbed<ReducedOrderObserver::State>(p, 0.0, 0.0, 0.0, 0.0);
   x0.m_a += dm;
   x0.z_hat = c.area_a * c.gas_constant * c.temperature / (c.volume_a0 * p.model.friction.coulomb) * dm;
   ASSERT_LT(x0.z_hat, 1.0);
@@ -127,7 +147,7 @@ namespace {
 struct LyapunovWeights {
   double m, z, ma, mb, gamma_inv, gamma_d_inv, alpha;
 };
-LyapunovWeights weights(const ObserverParams& p, double alpha) {
+LyapunovWeights weights(const Settings& p, double alpha) {
   const auto& c = p.model.chamber;
   const double rt = c.gas_constant * c.temperature;
   const double vbmin = physics::volume_b(c, p.model.stroke);
@@ -144,15 +164,16 @@ LyapunovWeights weights(const ObserverParams& p, double alpha) {
           c.area_a * rt / p.gains.l_m, ab * ab / (p.model.friction.viscous * b0), 1.0 / p.gains.gamma, 1.0 / p.gains.gamma_d,
           alpha};
 }
-double lyapunov(const LyapunovWeights& w, const ObserverState& s, const Truth& x, const plant::PlantParams& m, bool adaptive,
-                bool full) {
+// U (5.10) of the reduced-order observer, V (5.15) with the adapted theta and D, W (5.24) with y_hat.
+template <class State>
+double lyapunov(const LyapunovWeights& w, const State& s, const Truth& x, const plant::PlantParams& m) {
   double v = 0.5 * w.m * std::pow(s.v_hat - x.v, 2) + 0.5 * w.z * std::pow(s.z_hat - x.z, 2) +
              0.5 * w.ma * std::pow(s.m_a - x.m_a, 2) + 0.5 * w.mb * std::pow(s.m_b - x.m_b, 2);
-  if (adaptive) {
+  if constexpr (requires { s.theta; }) {
     for (int i = 0; i < m.load.basis.size(); ++i) v += 0.5 * w.gamma_inv * std::pow(s.theta[static_cast<std::size_t>(i)] - m.load.theta[static_cast<std::size_t>(i)], 2);
     v += 0.5 * w.gamma_d_inv * std::pow(s.d - m.friction.viscous, 2);
   }
-  if (full) v += 0.5 * w.alpha * std::pow(s.y_hat - x.y, 2);
+  if constexpr (requires { s.y_hat; }) v += 0.5 * w.alpha * std::pow(s.y_hat - x.y, 2);
   return v;
 }
 }  // namespace
@@ -172,32 +193,36 @@ double lyapunov(const LyapunovWeights& w, const ObserverState& s, const Truth& x
 // function must decrease overall.
 TEST(Observer, LyapunovFunctionsDoNotIncrease) {
   struct Case {
-    ObserverKind kind;
+    std::string kind;
     double step, l_y, alpha;
   };
-  const Case cases[] = {{ObserverKind::ReducedOrder, 1e-4, 10, 0},
-                        {ObserverKind::AdaptiveReducedOrder, 1e-4, 10, 0},
-                        {ObserverKind::FullOrder, 2e-6, 3e4, 1.6e6 * 14}};
+  const Case cases[] = {{"reduced-order", 1e-4, 10, 0},
+                        {"adaptive-reduced-order", 1e-4, 10, 0},
+                        {"full-order", 2e-6, 3e4, 1.6e6 * 14}};
   std::mt19937 g(17);
   std::uniform_real_distribution<double> uv(-0.05, 0.05), um(-0.2, 0.2), uz(-0.5, 0.5), ut(-2.0, 2.0), ud(-1000, 1000);
   for (const Case& cs : cases) {
-    const double period = cs.step, duration = cs.kind == ObserverKind::FullOrder ? 0.3 : 2.0;
+    const bool full = cs.kind == "full-order";
+    const double period = cs.step, duration = full ? 0.3 : 2.0;
     const auto run = plant_run(duration, period, cs.step, true);
     ASSERT_EQ(run.status, Status::Ok);
     const auto& tr = run.trace;
     for (int trial = 0; trial < 3; ++trial) {
-      auto p = params(cs.kind, period, cs.step);
+      auto p = params(cs.kind.c_str(), period, cs.step);
       p.gains.l_y = cs.l_y;
       p.gains.gamma_boost = 1.0;
       p.gains.freeze_threshold = 0.0;
       p.gains.freeze_window = period;
       p.bounds = {-1e9, 1e9, -1e9, 1e9, 1.0, 1e9};
-      const bool adaptive = cs.kind != ObserverKind::ReducedOrder;
+      const bool adaptive = cs.kind != "reduced-order";
       p.theta0 = {4 + (adaptive ? ut(g) : 0), 5 + (adaptive ? ut(g) : 0), 0, 0};
       p.d0 = 2500 + (adaptive ? ud(g) : 0);
-      Observer obs(p);
-      auto x0 = perturbed(p, uv(g), um(g), um(g) / 4, uz(g));
-      x0.y_hat = 0.0;
+      // the random draws in a fixed order, whatever the kind
+      const double dv = uv(g), dma = um(g), dmb = um(g) / 4, dz = uz(g);
+      with_observer(p, [&](auto& obs) {
+      using State = std::decay_t<decltype(obs.state())>;
+      auto x0 = perturbed<State>(p, dv, dma, dmb, dz);
+      if constexpr (requires { x0.y_hat; }) x0.y_hat = 0.0;
       obs.reset(x0);
       const auto w = weights(p, cs.alpha);
       // Euler's x + h A x grows a quadratic form by at most h^2 |A x|^2 when its derivative is zero:
@@ -208,9 +233,9 @@ TEST(Observer, LyapunovFunctionsDoNotIncrease) {
       const double kz = p.model.friction.stiffness, fc = p.model.friction.coulomb;
       const double l2 = std::max({kz / p.model.mass, mc.area_a * rt * p.gains.l_m / (p.model.mass * mc.volume_a0 * mc.volume_a0),
                                   std::pow((p.model.friction.viscous + p.gains.l_v) / p.model.mass, 2), std::pow(kz / fc * 0.3, 2),
-                                  cs.kind == ObserverKind::FullOrder ? p.gains.l_y * p.gains.l_y : 0.0});
+                                  full ? p.gains.l_y * p.gains.l_y : 0.0});
       const double allowance = 2 * cs.step * cs.step * l2;
-      double prev = lyapunov(w, obs.state(), truth(p.model, tr, 0), p.model, adaptive, cs.kind == ObserverKind::FullOrder);
+      double prev = lyapunov(w, obs.state(), truth(p.model, tr, 0), p.model);
       const double start = prev;
       const auto& f = p.model.flow;
       for (std::size_t k = 0; k + 1 < tr.rows(); ++k) {
@@ -218,11 +243,12 @@ TEST(Observer, LyapunovFunctionsDoNotIncrease) {
         const ValveCommand u = command(tr, k);
         obs.euler_step(now.y, now.v * cs.step, physics::mean_valve_opening(u.supply, f.duty_start_supply, f.duty_full_supply),
                        physics::mean_valve_opening(u.exhaust, f.duty_start_exhaust, f.duty_full_exhaust), adaptive);
-        const double v = lyapunov(w, obs.state(), truth(p.model, tr, k + 1), p.model, adaptive, cs.kind == ObserverKind::FullOrder);
-        ASSERT_LE(v, prev * (1 + allowance) + 1e-8 * start) << "kind " << static_cast<int>(cs.kind) << " trial " << trial << " step " << k;
+        const double v = lyapunov(w, obs.state(), truth(p.model, tr, k + 1), p.model);
+        ASSERT_LE(v, prev * (1 + allowance) + 1e-8 * start) << "kind " << cs.kind << " trial " << trial << " step " << k;
         prev = v;
       }
-      EXPECT_LT(prev, 0.99 * start) << "kind " << static_cast<int>(cs.kind) << " trial " << trial;
+      EXPECT_LT(prev, 0.99 * start) << "kind " << cs.kind << " trial " << trial;
+      });
     }
   }
 }
@@ -246,12 +272,13 @@ TEST(Observer, AdaptationConvergesFromBothInitialConditions) {
     std::array<double, 4> theta;
     double d;
   };
-  for (ObserverKind kind : {ObserverKind::AdaptiveReducedOrder, ObserverKind::FullOrder}) {
+  for (const char* kind : {"adaptive-reduced-order", "full-order"}) {
     for (const Init& in : {Init{{10, 10, 0, 0}, 50}, Init{{1, 1, 0, 0}, 5000}}) {
       auto p = params(kind, period);
       p.theta0 = in.theta;
       p.d0 = in.d;
-      Observer obs(p);
+      with_observer(p, [&](auto& obs) {
+      if constexpr (requires { obs.state().theta; }) {
       double split_100 = 0.0;
       for (std::size_t k = 0; k < tr.rows(); ++k) {
         Measurement m;
@@ -260,7 +287,7 @@ TEST(Observer, AdaptationConvergesFromBothInitialConditions) {
         if (k == tr.rows() / 2) split_100 = std::hypot(obs.state().theta[0] - 4.0, obs.state().theta[1] - 5.0);
       }
       const auto& s = obs.state();
-      SCOPED_TRACE(::testing::Message() << "kind " << static_cast<int>(kind) << " from theta " << in.theta[0] << " D " << in.d);
+      SCOPED_TRACE(::testing::Message() << "kind " << kind << " from theta " << in.theta[0] << " D " << in.d);
       for (double y : {8e-3, 15e-3}) {
         const double truth_f = p.model.load.force(y), est = p.model.load.force_with(y, s.theta.data());
         EXPECT_NEAR(est, truth_f, 0.01 * truth_f) << "f_l at " << y;
@@ -272,6 +299,8 @@ TEST(Observer, AdaptationConvergesFromBothInitialConditions) {
       } else {
         EXPECT_LT(std::hypot(s.theta[0] - 4.0, s.theta[1] - 5.0), split_100);
       }
+      }
+      });
     }
   }
 }
@@ -280,9 +309,9 @@ TEST(Observer, DifferentiationFreeFormEqualsTheYdotForm) {
   // On a smooth input the increment y_k - y_{k-1} and ydot h differ by O(h^2) per step: the two
   // forms agree to O(h), and the gap shrinks with h.
   auto gap = [](double h) {
-    auto p = params(ObserverKind::AdaptiveReducedOrder, h, h);
+    auto p = params("adaptive-reduced-order", h, h);
     p.theta0 = {6, 7, 0, 0};
-    Observer a(p), b(p);
+    auto a = make<AdaptiveReducedOrderObserverParams>(p), b = make<AdaptiveReducedOrderObserverParams>(p);
     const double w = 2 * 3.14159265358979 * 2.0, amp = 3e-3, base = 5e-3;
     double worst = 0;
     for (int k = 0; k < static_cast<int>(0.5 / h); ++k) {
@@ -301,9 +330,9 @@ TEST(Observer, DifferentiationFreeFormEqualsTheYdotForm) {
 }
 
 TEST(Observer, FrozenAdaptationDoesNotDriftAtRestUnderNoise) {
-  auto p = params(ObserverKind::FullOrder, 1e-3);
+  auto p = params("full-order", 1e-3);
   p.theta0 = {4, 5, 0, 0};
-  Observer obs(p);
+  auto obs = make<FullOrderObserverParams>(p);
   std::mt19937 g(23);
   std::normal_distribution<double> noise(-0.0183e-3, 0.0986e-3);
   for (int k = 0; k < 600000; ++k) {  // 10 minutes at rest
@@ -317,8 +346,8 @@ TEST(Observer, FrozenAdaptationDoesNotDriftAtRestUnderNoise) {
 }
 
 TEST(Observer, RejectsNaNAndOutOfRangeMeasurements) {
-  auto p = params(ObserverKind::FullOrder, 1e-3);
-  Observer obs(p);
+  auto p = params("full-order", 1e-3);
+  auto obs = make<FullOrderObserverParams>(p);
   Measurement m;
   m.y = 1e-3;
   ASSERT_EQ(obs.update(m, {}), Status::Ok);
@@ -333,9 +362,9 @@ TEST(Observer, RejectsNaNAndOutOfRangeMeasurements) {
 
 TEST(Observer, EstimatesStayPhysical) {
   // a wild start: the clamps keep |z| <= 1 and the masses positive
-  auto p = params(ObserverKind::FullOrder, 1e-3);
-  Observer obs(p);
-  auto x = perturbed(p, 0.5, -0.9, -0.9, 1.0);
+  auto p = params("full-order", 1e-3);
+  auto obs = make<FullOrderObserverParams>(p);
+  auto x = perturbed<FullOrderObserver::State>(p, 0.5, -0.9, -0.9, 1.0);
   obs.reset(x);
   Measurement m;
   for (int k = 0; k < 3000; ++k) {
@@ -349,10 +378,9 @@ TEST(Observer, EstimatesStayPhysical) {
 
 // Numerical guards (issue: reliability): an estimate outside the physical bounds stops the run.
 TEST(Observer, PressureEstimateAboveTheBoundIsReported) {
-  ObserverParams p;
-  p.kind = ObserverKind::FullOrder;
-  p.model = *plant::plant_preset("thesis-ch6");
-  Observer o(p);
+  FullOrderObserverParams p;
+  p.base.model = *plant::plant_preset("thesis-ch6");
+  FullOrderObserver o(p);
   Measurement m;
   m.y = 5e-3;
   ASSERT_EQ(o.update(m, {0.0, 0.0}), Status::Ok);

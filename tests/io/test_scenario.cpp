@@ -111,18 +111,38 @@ TEST(Scenario, SwitchedControllerFromPresetWithOverrides) {
   const std::string text = kBase + "[sensors]\npressure = true\n[reference]\nkind = \"clutch-sequence\"\n"
                                    "[controller]\nkind = \"dual-mode\"\npreset = \"prototype\"\nload_exp_k_n = 6500\nepsilon = 2e-4\n";
   const auto s = io::parse_scenario(text, "s.toml");
-  EXPECT_EQ(s.config.controller, sim::ControllerKind::Switched);
-  EXPECT_EQ(s.config.switched.kind, control::SwitchedKind::DualMode);
-  EXPECT_EQ(s.config.switched.local.k, 10.0);                                  // Table 4.3 prototype
-  EXPECT_EQ(s.config.switched.model.load.basis.exponential_params().k, 6500.0);
-  EXPECT_EQ(s.config.switched.model.load.basis.exponential_params().l, 700.0);
-  EXPECT_EQ(s.config.switched.epsilon, 2e-4);
+  const auto* dm = std::get_if<control::DualModeControllerParams>(&s.config.controller);
+  ASSERT_NE(dm, nullptr);
+  EXPECT_EQ(dm->local.k, 10.0);                                  // Table 4.3 prototype
+  EXPECT_EQ(dm->model.load.basis.exponential_params().k, 6500.0);
+  EXPECT_EQ(dm->model.load.basis.exponential_params().l, 700.0);
+  EXPECT_EQ(dm->epsilon, 2e-4);
   std::ostringstream out;
   io::write_scenario(out, s);
   const auto b = io::parse_scenario(out.str(), "resolved.toml");
-  EXPECT_EQ(b.config.switched.epsilon, 2e-4);
-  EXPECT_EQ(b.config.switched.local.beta1, s.config.switched.local.beta1);
-  EXPECT_EQ(b.config.switched.model.load.basis.exponential_params().k, 6500.0);
+  const auto& bm = std::get<control::DualModeControllerParams>(b.config.controller);
+  EXPECT_EQ(bm.epsilon, 2e-4);
+  EXPECT_EQ(bm.local.beta1, dm->local.beta1);
+  EXPECT_EQ(bm.model.load.basis.exponential_params().k, 6500.0);
+}
+
+// Every kind name of the variants is accepted, an unknown one is an input error (never a default).
+TEST(Scenario, EveryKindNameIsKnownAndAnUnknownOneIsAnError) {
+  for (auto name : kind_names<control::ControllerParams>()) {
+    const auto p = kind_by_name<control::ControllerParams>(name);
+    ASSERT_TRUE(p.has_value()) << name;
+    EXPECT_EQ(kind_name(*p), name);
+  }
+  for (auto name : kind_names<estimation::EstimatorParams>()) EXPECT_EQ(kind_name(*kind_by_name<estimation::EstimatorParams>(name)), name);
+  EXPECT_FALSE(kind_by_name<control::ControllerParams>("dual-mod").has_value());
+  EXPECT_FALSE(kind_by_name<estimation::EstimatorParams>("full-ordr").has_value());
+  EXPECT_EQ(scenario_error(kBase + "[controller]\nkind = \"bang-bang\"\n").key(), "controller.kind");
+  EXPECT_EQ(scenario_error(kBase + "[observer]\nkind = \"kalman\"\n").key(), "observer.kind");
+  // the scenario's kinds are the variants' alternatives, by name
+  const auto s = io::parse_scenario(kBase + "[observer]\nkind = \"reduced-order\"\n[controller]\nkind = \"global\"\n"
+                                            "[reference]\nkind = \"clutch-sequence\"\n", "s.toml");
+  EXPECT_EQ(kind_name(s.config.controller), "global");
+  EXPECT_EQ(kind_name(s.config.estimator), "reduced-order");
 }
 
 TEST(Scenario, ResolvedWriteBackReproducesEveryValue) {

@@ -6,9 +6,9 @@
 #include <vector>
 
 #include "epclutch/control/switched.hpp"
-#include "epclutch/estimation/observer.hpp"
+#include "epclutch/estimation/estimators.hpp"
 #include "epclutch/io/scenario.hpp"
-#include "epclutch/sim/closed_loop.hpp"
+#include "epclutch/sim/loop.hpp"
 #include "epclutch/sim/simulation.hpp"
 
 using namespace epclutch;
@@ -20,18 +20,21 @@ struct Run {
   long switches = 0;
 };
 
+// The one loop with the scenario's observer and controller parameters in the scalar of the types.
 template <class Observer, class Controller>
 Run closed_loop(const sim::SimulationConfig& c) {
   Run r;
-  sim::ClosedLoop<Observer, Controller> loop(c, Controller(c.switched));
-  const long n = std::lround(c.duration / c.sensors.sample_period);
+  sim::NoRecorder none;
+  sim::Loop<Observer, Controller> loop(c, std::get<typename Observer::Params>(c.estimator), std::get<typename Controller::Params>(c.controller),
+                                       none);
   int last_u = 0;
-  for (long k = 0; k < n; ++k) {
+  for (long k = 0; k < loop.samples(); ++k) {
     r.y.push_back(loop.plant().state().y);
     r.p_a.push_back(loop.plant().state().p_a);
-    r.p_a_hat.push_back(loop.observer().p_a_hat());
-    ControlDecision d;
-    EXPECT_EQ(loop.sample(c.reference->value_at(loop.time()), &d), Status::Ok);
+    r.p_a_hat.push_back(loop.estimator().estimate().p_a);
+    EXPECT_TRUE(loop.step());
+    EXPECT_EQ(loop.failure().status, Status::Ok);
+    const ControlDecision& d = loop.last_decision();
     r.switches += d.u != last_u;
     last_u = d.u;
   }
@@ -55,8 +58,9 @@ TEST(FloatCore, ObserverInFloatMatchesDoubleOnOneLog) {
   const auto& ym = *run.trace.column("y_meas_m");
   const auto& us = *run.trace.column("u_supply");
   const auto& ue = *run.trace.column("u_exhaust");
-  estimation::Observer od(*sc.config.observer);
-  estimation::ObserverF of(*sc.config.observer);
+  const auto& op = std::get<estimation::FullOrderObserverParams>(sc.config.estimator);
+  estimation::FullOrderObserver od(op);
+  estimation::FullOrderObserverF of(op);
   double dp = 0.0, dth = 0.0, dv = 0.0;
   for (std::size_t k = 0; k < ym.size(); ++k) {
     Measurement m;
@@ -64,7 +68,7 @@ TEST(FloatCore, ObserverInFloatMatchesDoubleOnOneLog) {
     m.y = ym[k];
     ASSERT_EQ(od.update(m, {us[k], ue[k]}), Status::Ok);
     ASSERT_EQ(of.update(m, {us[k], ue[k]}), Status::Ok);
-    dp = std::max(dp, std::abs(od.p_a_hat() - of.p_a_hat()));
+    dp = std::max(dp, std::abs(od.estimate().p_a - of.estimate().p_a));
     dth = std::max(dth, std::abs(od.estimate().theta[0] - of.estimate().theta[0]));
     dv = std::max(dv, std::abs(od.estimate().v - of.estimate().v));
   }
@@ -82,8 +86,8 @@ TEST(FloatCore, ObserverInFloatMatchesDoubleOnOneLog) {
 TEST(FloatCore, MainScenarioInFloatPerformsAsInDouble) {
   const auto sc = io::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml",
                                     {"controller.epsilon=1.2e-6"});
-  const auto d = closed_loop<estimation::Observer, control::SwitchedController>(sc.config);
-  const auto f = closed_loop<estimation::ObserverF, control::SwitchedControllerF>(sc.config);
+  const auto d = closed_loop<estimation::FullOrderObserver, control::DualModeController>(sc.config);
+  const auto f = closed_loop<estimation::FullOrderObserverF, control::DualModeControllerF>(sc.config);
   std::vector<double> ref;
   for (std::size_t k = 0; k < d.y.size(); ++k) ref.push_back(sc.config.reference->value_at(1e-3 * static_cast<double>(k)));
   const double track_d = mean_abs_diff(d.y, ref), track_f = mean_abs_diff(f.y, ref);

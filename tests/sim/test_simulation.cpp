@@ -13,9 +13,10 @@ namespace {
 sim::SimulationConfig validation_run() {
   sim::SimulationConfig c;
   c.plant = *plant::plant_preset("thesis-ch6");
-  c.controller = sim::ControllerKind::OpenLoop;
-  c.commands = io::read_commands(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/data/thesis-ch6-validation-commands.csv");
-  c.duration = c.commands.end();
+  control::OpenLoopParams ol;
+  ol.commands = io::read_commands(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/data/thesis-ch6-validation-commands.csv");
+  c.duration = ol.commands.end();
+  c.controller = ol;
   return c;
 }
 }  // namespace
@@ -55,12 +56,13 @@ TEST(Simulation, SameSeedSameTraceDifferentSeedDifferentNoise) {
 TEST(Simulation, SupplyDelayIsSeenInThePressure) {
   sim::SimulationConfig c;
   c.plant = *plant::plant_preset("thesis-ch6");
-  c.controller = sim::ControllerKind::OpenLoop;
-  c.commands.period = 1e-3;
+  control::OpenLoopParams ol;
+  ol.commands.period = 1e-3;
   for (int k = 0; k < 20; ++k) {
-    c.commands.times.push_back(k * 1e-3);
-    c.commands.duties.push_back({k >= 5 ? 1.0 : 0.0, 0.0});
+    ol.commands.times.push_back(k * 1e-3);
+    ol.commands.duties.push_back({k >= 5 ? 1.0 : 0.0, 0.0});
   }
+  c.controller = ol;
   c.duration = 0.02;
   const auto r = sim::simulate(c);
   const auto& pa = *r.trace.column("p_a_pa");

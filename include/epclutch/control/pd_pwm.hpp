@@ -10,12 +10,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string_view>
 
 #include "epclutch/signals.hpp"
 
 namespace epclutch::control {
 
+class PdPwmController;
+
 struct PdPwmParams {
+  static constexpr std::string_view kName = "pd-pwm";
+  template <class T>
+  using Kind = PdPwmController;  //!< double only: the production baseline
   double kp = 1000.0;            //!< proportional gain: full opening at 1 mm error [1/m]
   double kd = 10.0;              //!< derivative gain [s/m]
   double derivative_tau = 5e-3;  //!< low-pass time constant of the derivative [s]
@@ -27,7 +33,13 @@ struct PdPwmParams {
 
 class PdPwmController {
  public:
+  using Params = PdPwmParams;
+  static constexpr bool kUsesState = false;  //!< the measured position only
   explicit PdPwmController(const PdPwmParams& p) noexcept : p_(p) {}
+
+  //! One sample: the last finite position reading and the reference.
+  ControlDecision decide(const ControlInput& in) noexcept { return decide(in.y_measured, in.reference); }
+  bool switched_input() const noexcept { return false; }
 
   //! One sample with the measured position y [m] and the reference [m].
   ControlDecision decide(double y, double ref) noexcept {

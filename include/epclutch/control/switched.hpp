@@ -5,6 +5,7 @@
 //! Allocation-free and exception-free.
 
 #include <cmath>
+#include <string_view>
 
 #include "epclutch/control/control_model.hpp"
 
@@ -106,11 +107,9 @@ int global_input(const T& s) noexcept {
 double global_lyapunov(const ControlModelParams& m, const LoadView& l, const GlobalGains& g, const ControlState& x,
                        double x1s) noexcept;
 
-enum class SwitchedKind { Local, Global, DualMode };
-
-//! Parameters of a switched controller.
+//! The switched design of Chapter 4 (a Table 4.3 preset over a control model): what the three
+//! switched kinds are made of, and what the stability analysis (analysis.hpp) reads.
 struct SwitchedControllerParams {
-  SwitchedKind kind = SwitchedKind::DualMode;
   ControlModelParams model{};
   LocalGains local{};
   GlobalGains global{};
@@ -118,45 +117,131 @@ struct SwitchedControllerParams {
   double deadband = 0.4e-3;    //!< u = 0 while |y - ref| < deadband [m] (4.5.3; 0 = off)
 };
 
-//! Local, global or dual-mode (4.41) switched control from a StateEstimate.
-//! The switched controller of Chapter 4 (local, global or dual-mode), its arithmetic in T
-//! (double, or float for a single-precision ECU); the parameters stay double and are converted
-//! where used, the estimate arrives as double (StateEstimate) and is converted once.
+//! The deadband of 4.5.3: the steady-state requirement is met, the valves stay closed.
 template <class T>
-class BasicSwitchedController {
- public:
-  explicit BasicSwitchedController(const SwitchedControllerParams& p) noexcept : p_(p) {}
+bool in_deadband(const StateEstimate& x, double ref, double deadband) noexcept {
+  using std::abs;
+  return abs(T(x.y) - T(ref)) < T(deadband);
+}
 
-  ControlDecision decide(const StateEstimate& x, double ref) const noexcept {
-    ControlDecision d;
-    const T y = T(x.y), r = T(ref);
-    using std::abs;
-    if (abs(y - r) < T(p_.deadband)) return d;  // steady-state requirement met: valves closed
-    const LoadView l = LoadView::of(p_.model, x);
-    const T v = T(x.v), x3 = T(x.x3);
-    bool use_local = p_.kind == SwitchedKind::Local;
-    BasicXi<T> xi;
-    if (p_.kind != SwitchedKind::Global) {
-      xi = backstepping_coordinates(p_.model, l, p_.local, y, v, x3, r);
-      if (p_.kind == SwitchedKind::DualMode) use_local = local_lyapunov(p_.local, xi) <= T(p_.epsilon);  // (4.41)
-    }
-    if (use_local) {
-      d.u = local_input(xi);
-      d.mode = ControlMode::Local;
-    } else {
-      d.u = global_input(global_switching_function(p_.model, l, p_.global, y, x3, r));
-      d.mode = ControlMode::Global;
-    }
-    d.duties = ValveCommand::from_switched(d.u);
-    return d;
-  }
-  const SwitchedControllerParams& params() const noexcept { return p_; }
+template <class T>
+ControlDecision switched_decision(int u, ControlMode mode) noexcept {
+  ControlDecision d;
+  d.u = u;
+  d.mode = mode;
+  d.duties = ValveCommand::from_switched(u);
+  return d;
+}
 
- private:
-  SwitchedControllerParams p_;
+template <class T>
+class BasicLocalController;
+template <class T>
+class BasicGlobalController;
+template <class T>
+class BasicDualModeController;
+
+//! The local controller of 4.2 with its deadband.
+struct LocalControllerParams {
+  static constexpr std::string_view kName = "local";
+  template <class T>
+  using Kind = BasicLocalController<T>;
+  ControlModelParams model{};
+  LocalGains local{};
+  double deadband = 0.4e-3;  //!< [m] (4.5.3)
+  static LocalControllerParams of(const SwitchedControllerParams& s) noexcept { return {s.model, s.local, s.deadband}; }
 };
 
-using SwitchedController = BasicSwitchedController<double>;
-using SwitchedControllerF = BasicSwitchedController<float>;
+//! The global controller of 4.3 with its deadband.
+struct GlobalControllerParams {
+  static constexpr std::string_view kName = "global";
+  template <class T>
+  using Kind = BasicGlobalController<T>;
+  ControlModelParams model{};
+  GlobalGains global{};
+  double deadband = 0.4e-3;  //!< [m] (4.5.3)
+  static GlobalControllerParams of(const SwitchedControllerParams& s) noexcept { return {s.model, s.global, s.deadband}; }
+};
+
+//! The dual-mode controller of 4.4: the whole switched design.
+struct DualModeControllerParams : SwitchedControllerParams {
+  static constexpr std::string_view kName = "dual-mode";
+  template <class T>
+  using Kind = BasicDualModeController<T>;
+  static DualModeControllerParams of(const SwitchedControllerParams& s) noexcept { return {s}; }
+};
+
+//! The controllers below decide on the state estimate (Remark 6.1.1); their arithmetic is in T
+//! (double, or float for a single-precision ECU): the parameters stay double and are converted
+//! where used, the estimate arrives as double and is converted once.
+
+//! Local controller (4.19): u1 = -sgn(xi3) of the backstepping coordinates.
+template <class T>
+class BasicLocalController {
+ public:
+  using Params = LocalControllerParams;
+  static constexpr bool kUsesState = true;
+  explicit BasicLocalController(const Params& p) noexcept : p_(p) {}
+  ControlDecision decide(const ControlInput& in) const noexcept {
+    const StateEstimate& x = in.estimate;
+    if (in_deadband<T>(x, in.reference, p_.deadband)) return {};
+    const LoadView l = LoadView::of(p_.model, x);
+    const BasicXi<T> xi = backstepping_coordinates(p_.model, l, p_.local, T(x.y), T(x.v), T(x.x3), T(in.reference));
+    return switched_decision<T>(local_input(xi), ControlMode::Local);
+  }
+  bool switched_input() const noexcept { return true; }
+  const Params& params() const noexcept { return p_; }
+
+ private:
+  Params p_;
+};
+
+//! Global controller (4.37): u2 = -sgn(s) of the switching function (4.36).
+template <class T>
+class BasicGlobalController {
+ public:
+  using Params = GlobalControllerParams;
+  static constexpr bool kUsesState = true;
+  explicit BasicGlobalController(const Params& p) noexcept : p_(p) {}
+  ControlDecision decide(const ControlInput& in) const noexcept {
+    const StateEstimate& x = in.estimate;
+    if (in_deadband<T>(x, in.reference, p_.deadband)) return {};
+    const LoadView l = LoadView::of(p_.model, x);
+    return switched_decision<T>(global_input(global_switching_function(p_.model, l, p_.global, T(x.y), T(x.x3), T(in.reference))),
+                                ControlMode::Global);
+  }
+  bool switched_input() const noexcept { return true; }
+  const Params& params() const noexcept { return p_; }
+
+ private:
+  Params p_;
+};
+
+//! Dual-mode controller (4.41): the local law inside V_1 <= epsilon, the global one outside.
+template <class T>
+class BasicDualModeController {
+ public:
+  using Params = DualModeControllerParams;
+  static constexpr bool kUsesState = true;
+  explicit BasicDualModeController(const Params& p) noexcept : p_(p) {}
+  ControlDecision decide(const ControlInput& in) const noexcept {
+    const StateEstimate& x = in.estimate;
+    if (in_deadband<T>(x, in.reference, p_.deadband)) return {};
+    const LoadView l = LoadView::of(p_.model, x);
+    const T y = T(x.y), r = T(in.reference), x3 = T(x.x3);
+    const BasicXi<T> xi = backstepping_coordinates(p_.model, l, p_.local, y, T(x.v), x3, r);
+    if (local_lyapunov(p_.local, xi) <= T(p_.epsilon)) return switched_decision<T>(local_input(xi), ControlMode::Local);
+    return switched_decision<T>(global_input(global_switching_function(p_.model, l, p_.global, y, x3, r)), ControlMode::Global);
+  }
+  bool switched_input() const noexcept { return true; }
+  const Params& params() const noexcept { return p_; }
+
+ private:
+  Params p_;
+};
+
+using LocalController = BasicLocalController<double>;
+using GlobalController = BasicGlobalController<double>;
+using DualModeController = BasicDualModeController<double>;
+using DualModeControllerF = BasicDualModeController<float>;
 
 }  // namespace epclutch::control

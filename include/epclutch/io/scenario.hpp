@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <array>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -13,6 +14,51 @@
 #include "epclutch/sim/simulation.hpp"
 
 namespace epclutch::io {
+
+//! Gains of an [observer] table (Table 5.2 by default) and the adaptation switches of 5.3.3 /
+//! 6.1.1: the keys of every observer kind (docs/architecture.md).
+struct ObserverGains {
+  double l_y = 10.0;            //!< position filter gain of (5.23a) [1/s]
+  double l_v = 2000.0;          //!< velocity injection [N s/m]
+  double l_m = 1e-5;            //!< mass injection [kg m^2 / m]
+  double gamma = 0.1;           //!< Gamma = gamma I of (5.14)
+  double gamma_boost = 30.0;    //!< Gamma is this many times larger for boost_low <= y <= boost_high (6.1.1)
+  double boost_low = 3e-3;      //!< [m]
+  double boost_high = 6e-3;     //!< [m]
+  double gamma_d = 1e6;         //!< gamma_D of (5.17)
+  double freeze_threshold = estimation::FreezeRule{}.threshold;  //!< [m] (5.3.3)
+  double freeze_window = 10e-3;  //!< [s]
+  int freeze_debounce = 2;       //!< samples
+  double t_d = 20e-3;           //!< gradient method: filter time constant [s]
+  double lambda_theta = 2e-3;   //!< lambda_1 of (5.20)
+  double lambda_d = 2e5;        //!< lambda_2 of (5.21)
+  double lambda_f = 20.0;       //!< lambda_3 of (5.22)
+};
+
+//! Bounds the adaptation keeps its estimates in (parameter projection).
+struct AdaptationBounds {
+  double theta_min = 0.0, theta_max = 1e3;  //!< each theta_hat_i [-]
+  double d_min = 0.0, d_max = 1e5;          //!< D_hat [N s/m]
+  double f_min = 1.0, f_max = 1e4;          //!< F_hat (gradient method) [N]
+};
+
+//! An [observer] table as read, every key resolved; observer_params() makes the kind's parameters.
+struct ObserverSettings {
+  std::string kind = "full-order";
+  plant::PlantParams model{};          //!< the observer-design model (Table 5.1 / 6.1); D_z is ignored (5.1)
+  plant::ValveSetParams valves{};      //!< the observer's copy of the valve delays
+  ObserverGains gains{};
+  AdaptationBounds bounds{};
+  double step = 1e-4;                  //!< Euler step [s]
+  double sample_period = 1e-3;         //!< measurement period [s]
+  std::array<double, 4> theta0{};      //!< initial (or, reduced-order, fixed) theta_hat
+  double d0 = 2500.0;                  //!< initial D_hat [N s/m]
+  double f0 = 400.0;                   //!< initial F_hat [N] (gradient method)
+  double y_reject = 1e-3;              //!< rejection margin outside [0, stroke] [m]
+};
+
+//! The parameters of the observer kind the settings name (InputError for an unknown kind).
+estimation::ObserverParams observer_params(const ObserverSettings& o);
 
 struct Scenario {
   sim::SimulationConfig config;
@@ -26,6 +72,8 @@ struct Scenario {
   bool epsilon_auto = false;           //!< dual-mode epsilon computed by the analysis
   std::string observer_kind = "none";  //!< observer.kind as written
   std::string observer_model;          //!< observer.model: the plant preset of its model ("" = the plant's)
+  std::optional<ObserverSettings> observer;  //!< the [observer] table of an observer kind
+  double velocity_filter_pole = 40.0;  //!< sensors.velocity_filter_pole_rad_s [rad/s] (4.1.1)
 };
 
 //! Loads and validates a scenario. `overrides` are "KEY=VALUE" strings applied before
@@ -44,9 +92,6 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
 Scenario scenario_from_plant_preset(const std::string& preset, const std::vector<std::string>& overrides = {},
                                     std::optional<std::uint64_t> seed = std::nullopt);
 
-//! The kind name of an observer as in files: reduced-order, adaptive-reduced-order, full-order, gradient.
-const char* observer_kind_name(estimation::ObserverKind k);
-
 //! Observer settings for `epclutch observe`: an [observer] table of the given kind with the
 //! "observer.KEY=VALUE" overrides, over the model of `observer.model` (default thesis-ch5), for a
 //! log of the given sample period. `resolved` receives the fully resolved [observer] table.
@@ -54,7 +99,7 @@ estimation::ObserverParams observer_settings(const std::string& kind, const std:
                                              double sample_period, std::string* resolved = nullptr);
 
 //! Writes one fully resolved [observer] table.
-void write_observer_table(std::ostream& out, const estimation::ObserverParams& p, const std::string& model_name);
+void write_observer_table(std::ostream& out, const ObserverSettings& p, const std::string& model_name);
 
 //! Writes the fully resolved scenario: every table, every key, defaults included. Files it
 //! refers to are named by `commands_name` / `reference_name` (copied beside it by the caller).

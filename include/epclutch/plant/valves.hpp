@@ -49,6 +49,13 @@ class DelayLine {
     }
     return current_;
   }
+  //! The events still in the line, oldest first (at most `max`); returns how many.
+  int pending(PendingDuty* out, int max) const noexcept {
+    int n = 0;
+    for (std::size_t i = head_; i != tail_ && n < max; i = (i + 1) % kCapacity) out[n++] = {events_[i].t, events_[i].duty};
+    return n;
+  }
+  double current() const noexcept { return current_; }
 
  private:
   struct Event {
@@ -88,6 +95,12 @@ class ValveDriver {
   //! The duties acting on the flows at time t (after the transport delays).
   ValveCommand applied(double t, double tolerance) noexcept {
     return {supply_.output(t, tolerance), exhaust_.output(t, tolerance)};
+  }
+  //! The commands sent but not yet acting, and the acting duties.
+  void in_flight(ValveCommandsInFlight& f) const noexcept {
+    f.n_supply = supply_.pending(f.supply.data(), ValveCommandsInFlight::kCapacity);
+    f.n_exhaust = exhaust_.pending(f.exhaust.data(), ValveCommandsInFlight::kCapacity);
+    f.acting = {supply_.current(), exhaust_.current()};
   }
   //! The command in force after restriction (what was last sent to the valves).
   const ValveCommand& commanded() const noexcept { return last_; }

@@ -3,7 +3,7 @@
 
 #include <vector>
 
-#include "epclutch/estimation/observer.hpp"
+#include "epclutch/estimation/estimators.hpp"
 #include "epclutch/log.hpp"
 #include "epclutch/sim/metrics.hpp"
 #include "epclutch/sim/simulation.hpp"

@@ -1,0 +1,58 @@
+#pragma once
+//! Every estimator kind, and what an estimator is: it gives a StateEstimate at the sample time
+//! (from the measurement, or the plant's state for the reference run), then updates on the
+//! measurement and the command decided at it, and records its trace columns. Adding a kind:
+//! its header (parameters with kName and Kind<T>, the class), one alternative below, and its
+//! schema in the io floor (docs/architecture.md).
+
+#include <concepts>
+#include <variant>
+
+#include "epclutch/estimation/observer.hpp"
+#include "epclutch/estimation/sensor_feedback.hpp"
+#include "epclutch/kinds.hpp"
+
+namespace epclutch::estimation {
+
+//! Most trace columns one estimator records.
+inline constexpr int kMaxEstimatorColumns = 16;
+
+template <class E>
+concept Estimator = requires(E e, const E& ce, const Measurement& m, const ValveCommand& u, const plant::PlantState* x,
+                             const char** names, double* out) {
+  { e.estimate(m, x) } noexcept -> std::same_as<StateEstimate>;
+  { e.update(m, u) } noexcept -> std::same_as<Status>;
+  { ce.columns(names) } noexcept -> std::same_as<int>;
+  { ce.record(out) } noexcept;
+};
+
+using EstimatorParams = std::variant<SensorFeedbackParams, TrueStateParams, ReducedOrderObserverParams,
+                                     AdaptiveReducedOrderObserverParams, FullOrderObserverParams, GradientObserverParams>;
+//! The observers of Chapter 5 alone (epclutch observe).
+using ObserverParams = std::variant<ReducedOrderObserverParams, AdaptiveReducedOrderObserverParams, FullOrderObserverParams,
+                                    GradientObserverParams>;
+
+//! The shared part of an observer's parameters; nullptr for the sensors and the true state.
+template <class Variant>
+const ObserverModel* observer_model(const Variant& p) noexcept {
+  return std::visit(
+      [](const auto& q) -> const ObserverModel* {
+        if constexpr (requires { q.base; }) {
+          return &q.base;
+        } else {
+          return nullptr;
+        }
+      },
+      p);
+}
+template <class Variant>
+ObserverModel* observer_model(Variant& p) noexcept {
+  return const_cast<ObserverModel*>(observer_model(static_cast<const Variant&>(p)));
+}
+
+//! An observer's parameters as an estimator's.
+inline EstimatorParams as_estimator(const ObserverParams& p) {
+  return std::visit([](const auto& q) { return EstimatorParams(q); }, p);
+}
+
+}  // namespace epclutch::estimation

@@ -1,0 +1,52 @@
+#pragma once
+//! Kinds as types: a scenario's controller and estimator are std::variants of parameter structs,
+//! each naming its kind (`kName`, as in scenario files) and the type that runs it (`Kind<T>`,
+//! T the scalar). These helpers map names to alternatives and back; an unknown name has no
+//! alternative (never a default).
+
+#include <array>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <variant>
+
+namespace epclutch {
+
+//! The type that runs the parameters P in the scalar T.
+template <class P, class T = double>
+using KindOf = typename P::template Kind<T>;
+
+//! Every kind name of a variant of parameter structs, in the order of its alternatives.
+template <class Variant>
+constexpr auto kind_names() noexcept {
+  return []<std::size_t... I>(std::index_sequence<I...>) {
+    return std::array<std::string_view, sizeof...(I)>{std::variant_alternative_t<I, Variant>::kName...};
+  }(std::make_index_sequence<std::variant_size_v<Variant>>{});
+}
+
+//! The kind name of the alternative held.
+template <class Variant>
+constexpr std::string_view kind_name(const Variant& v) noexcept {
+  return std::visit([](const auto& p) { return std::decay_t<decltype(p)>::kName; }, v);
+}
+
+//! The default parameters of the kind called `name`, or nothing for an unknown name.
+template <class Variant>
+std::optional<Variant> kind_by_name(std::string_view name) {
+  std::optional<Variant> out;
+  [&]<std::size_t... I>(std::index_sequence<I...>) {
+    ((std::variant_alternative_t<I, Variant>::kName == name ? (void)out.emplace(std::in_place_index<I>) : (void)0), ...);
+  }(std::make_index_sequence<std::variant_size_v<Variant>>{});
+  return out;
+}
+
+//! "a", "b", "c": the names for a message.
+template <class Variant>
+std::string kind_list() {
+  std::string s;
+  for (auto n : kind_names<Variant>()) s += (s.empty() ? "\"" : ", \"") + std::string(n) + "\"";
+  return s;
+}
+
+}  // namespace epclutch

@@ -91,7 +91,9 @@ struct ControlInput {
   //! known ahead (simulation; a transmission controller that plans its shifts); nullptr otherwise.
   const double* preview = nullptr;
   int preview_count = 0;
-  ValveCommandsInFlight in_flight{};  //!< the commands on their way through the valve delays
+  //! The commands on their way through the valve delays, for a controller that asks for them
+  //! (kUsesValvesInFlight = true); nullptr otherwise.
+  const ValveCommandsInFlight* in_flight = nullptr;
 };
 
 //! Which law produced a command (trace column `mode`, CONTRACT.md). A new controller kind

@@ -4,6 +4,7 @@
 // estimator, and its variant of kinds finds it by name. Used only by this test.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string_view>
 #include <variant>
@@ -32,8 +33,15 @@ class BangBangController {
   using Params = BangBangParams;
   static constexpr bool kUsesState = false;             // the measured position is enough
   static constexpr ControlMode kMode = ControlMode{5};  // its own code in the trace's mode column
+  static constexpr bool kUsesValvesInFlight = true;     // it looks at the commands in flight
   explicit BangBangController(const Params& p) noexcept : p_(p) {}
   ControlDecision decide(const ControlInput& in) noexcept {
+    // what a predictive kind would plan with: the commands still on their way to the valves
+    if (in.in_flight != nullptr) {
+      for (int i = 0; i < in.in_flight->n_supply; ++i) lead = std::max(lead, in.in_flight->supply[static_cast<std::size_t>(i)].t - in.t);
+      for (int i = 0; i < in.in_flight->n_exhaust; ++i) lead = std::max(lead, in.in_flight->exhaust[static_cast<std::size_t>(i)].t - in.t);
+      pending += in.in_flight->n_supply + in.in_flight->n_exhaust;
+    }
     const double e = in.reference - in.y_measured;
     if (e > p_.band) u_ = 1;
     if (e < -p_.band) u_ = -1;
@@ -45,6 +53,8 @@ class BangBangController {
     return d;
   }
   bool switched_input() const noexcept { return true; }
+  double lead = 0.0;  //!< the longest wait of a command in flight seen at a decision [s]
+  long pending = 0;   //!< commands in flight seen, summed over the decisions
 
  private:
   Params p_;
@@ -92,4 +102,9 @@ TEST(NewKind, ABangBangControllerRunsInTheOneLoop) {
   EXPECT_GT(late, 10);
   EXPECT_GE(near, late * 9 / 10) << near << " of " << late << " holds end near their set point";
   EXPECT_GT(loop.driver().input_switches(), 20);
+  // the commands in flight reached it, none further ahead than the longest valve delay (3.5 ms)
+  const auto& ctrl = loop.ecu().controller();
+  EXPECT_GT(ctrl.pending, 20);
+  EXPECT_GT(ctrl.lead, 1e-3);
+  EXPECT_LE(ctrl.lead, sc.config.valves.exhaust_delay + 1e-9);
 }

@@ -29,6 +29,11 @@ concept CommandsBetweenSamples = requires(C c, double t, ValveCommand& u) {
   { c.between_samples(t, u) } noexcept -> std::same_as<bool>;
 };
 
+//! A controller that reads the valve commands in flight (ControlInput::in_flight): the loop
+//! copies them out of the valve driver only for such a kind.
+template <class C>
+concept UsesValvesInFlight = requires { requires C::kUsesValvesInFlight; };
+
 using ControllerParams = std::variant<NoControllerParams, OpenLoopParams, LocalControllerParams, GlobalControllerParams,
                                       DualModeControllerParams, PdPwmParams>;
 

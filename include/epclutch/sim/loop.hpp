@@ -85,7 +85,10 @@ class Loop {
   ControlInput estimate(const Measurement& m) noexcept {
     const auto k = static_cast<std::size_t>(k_);
     ControlInput in = ecu_.estimate(m, &plant_.state(), reference_[k], reference_.data() + k, static_cast<int>(reference_.size() - k));
-    driver_.in_flight(in.in_flight);
+    if constexpr (control::UsesValvesInFlight<Controller>) {
+      driver_.in_flight(in_flight_);
+      in.in_flight = &in_flight_;
+    }
     if (rec_active()) ecu_.estimator().record(row_.data() + estimator_column_);
     return in;
   }
@@ -196,6 +199,7 @@ class Loop {
   std::array<double, kMaxColumns> row_{};
   int n_columns_ = 0, estimator_column_ = 0;
   ControlDecision last_{};
+  ValveCommandsInFlight in_flight_{};
   LoopFailure failure_{};
   int fault_ = 0;
   double fault_time_ = -1.0;

@@ -42,7 +42,12 @@ class TraceRecorder {
     }
   }
   void row(const double* v) noexcept {
-    for (std::size_t j = 0; j < keep_.size(); ++j) t_.columns[j].push_back(v[keep_[j]]);
+    auto* col = t_.columns.data();
+    if (!metrics_only_) {
+      for (std::size_t j = 0; j < keep_.size(); ++j) col[j].push_back(v[j]);
+    } else {
+      for (std::size_t j = 0; j < keep_.size(); ++j) col[j].push_back(v[keep_[j]]);
+    }
   }
   //! The columns the metrics read (metrics.cpp).
   static bool read_by_metrics(std::string_view name) noexcept {

@@ -84,17 +84,14 @@ sim::SimulationConfig main_with(const std::string& estimator) {
   return c;
 }
 
-// Every controller kind's parameters: the switched ones from the main scenario, the PD-PWM
-// baseline's tuning, recorded commands (a square wave) for open loop, and none.
+// Every controller kind's parameters, in the order of the variant: none, recorded commands (a
+// square wave) for open loop, the switched ones from the main scenario, the PD-PWM baseline's tuning.
 std::vector<ControllerParams> every_controller() {
   std::vector<ControllerParams> out;
   const std::string dir = std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/";
   const auto dm = std::get<DualModeControllerParams>(
       io::load_scenario(dir + "thesis-ch6-observer-dual-mode.toml", {"controller.epsilon=1.2e-6"}).config.controller);
-  out.emplace_back(LocalControllerParams::of(dm));
-  out.emplace_back(GlobalControllerParams::of(dm));
-  out.emplace_back(dm);
-  out.push_back(io::load_scenario(dir + "thesis-ch4-pd-pwm.toml").config.controller);
+  out.emplace_back(NoControllerParams{});
   OpenLoopParams ol;
   ol.commands.period = 1e-3;
   for (int k = 0; k < 20000; ++k) {
@@ -102,7 +99,10 @@ std::vector<ControllerParams> every_controller() {
     ol.commands.duties.push_back(ValveCommand::from_switched((k / 300) % 2 == 0 ? 1 : -1));
   }
   out.emplace_back(ol);
-  out.emplace_back(NoControllerParams{});
+  out.emplace_back(LocalControllerParams::of(dm));
+  out.emplace_back(GlobalControllerParams::of(dm));
+  out.emplace_back(dm);
+  out.push_back(io::load_scenario(dir + "thesis-ch4-pd-pwm.toml").config.controller);
   return out;
 }
 
@@ -130,7 +130,6 @@ void no_allocation_in_the_loop(const sim::SimulationConfig& c, const EP& ep, con
 }  // namespace
 
 TEST(NoAllocation, ObserverUpdatesOfEveryKind) {
-  const auto controllers = every_controller();
   const auto c = main_with("full-order");
   double sum = 0.0;
   for (const char* kind : {"reduced-order", "adaptive-reduced-order", "full-order", "gradient"}) {
@@ -158,6 +157,9 @@ TEST(NoAllocation, ObserverUpdatesOfEveryKind) {
 // loop the product runs.
 TEST(NoAllocation, TheLoopWithEveryControllerAndEveryEstimator) {
   const auto controllers = every_controller();
+  // every kind of the variant, each once
+  ASSERT_EQ(controllers.size(), kind_names<ControllerParams>().size());
+  for (std::size_t i = 0; i < controllers.size(); ++i) EXPECT_EQ(controllers[i].index(), i) << kind_name(controllers[i]);
   int runs = 0;
   for (auto estimator : kind_names<estimation::EstimatorParams>()) {
     const auto c = main_with(std::string(estimator));

@@ -19,8 +19,6 @@ int steps_per_sample(const SimulationConfig& c) noexcept {
   return static_cast<int>(std::lround(c.sensors.sample_period / c.integrator.step));
 }
 
-std::uint64_t fault_noise_seed(std::uint64_t seed) noexcept { return seed ^ 0xfa017ULL; }
-
 Supervision supervision_of(const SimulationConfig& c) noexcept {
   Supervision s;
   s.enabled = c.faults.enabled;

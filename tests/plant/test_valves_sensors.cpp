@@ -108,3 +108,33 @@ TEST(Sensors, ColouredNoiseKeepsVarianceAndHasItsCorrelation) {
   EXPECT_NEAR(m.var, 9.72e-9, 0.05 * 9.72e-9);
   EXPECT_NEAR(m.lag1, std::exp(-1e-3 / 10e-3), 0.01);
 }
+
+// Independent noise streams: every (seed, stream) pair starts its own generator. With the former
+// XOR seeding (seed ^ 0x5eed0001 / 0x5eed0002) seed 0's position noise was seed 3's pressure
+// noise, sample for sample; a Monte Carlo campaign over seeds would have reused noise unknowingly.
+TEST(Sensors, NoTwoSeedStreamPairsShareNoise) {
+  std::vector<std::vector<std::uint64_t>> heads;
+  for (std::uint64_t seed = 0; seed < 64; ++seed) {
+    for (auto stream : {NoiseStream::Position, NoiseStream::Pressure, NoiseStream::FaultPosition}) {
+      Rng r(seed, static_cast<std::uint64_t>(stream));
+      std::vector<std::uint64_t> h;
+      for (int i = 0; i < 4; ++i) h.push_back(r.next());
+      heads.push_back(h);
+    }
+  }
+  for (std::size_t a = 0; a < heads.size(); ++a) {
+    for (std::size_t b = a + 1; b < heads.size(); ++b) {
+      for (std::uint64_t x : heads[a]) {
+        for (std::uint64_t y : heads[b]) ASSERT_NE(x, y) << "pairs " << a << " and " << b;  // not even shifted copies
+      }
+    }
+  }
+  // the case of the former seeding, through the sensors
+  SensorParams p;
+  p.pressure = true;
+  p.pressure_noise_std = p.position_noise_std;  // the same std: equal streams would give equal samples
+  Sensors s0(p, 0), s3(p, 3);
+  int equal = 0;
+  for (int k = 0; k < 1000; ++k) equal += (s0.position(0.0) - p.position_noise_mean) == s3.pressure(0.0);
+  EXPECT_EQ(equal, 0);
+}

@@ -17,6 +17,7 @@ namespace {
 
 struct Run {
   std::vector<double> y, p_a, p_a_hat;
+  std::vector<int> u;
   long switches = 0;
 };
 
@@ -35,6 +36,7 @@ Run closed_loop(const sim::SimulationConfig& c) {
     EXPECT_TRUE(loop.step());
     EXPECT_EQ(loop.failure().status, Status::Ok);
     const ControlDecision& d = loop.last_decision();
+    r.u.push_back(d.u);
     r.switches += d.u != last_u;
     last_u = d.u;
   }
@@ -78,9 +80,9 @@ TEST(FloatCore, ObserverInFloatMatchesDoubleOnOneLog) {
 }
 
 // In closed loop the float run makes the same decisions as the double run until an estimate
-// falls within rounding of a switching threshold (here the deadband, at t = 46.6 s: the float
-// position estimate differs by 3e-9 m); from there the two are different realizations of the
-// same loop. The pointwise bound of the issue (0.05 mm, 1 kPa mean over the run) is therefore
+// falls within rounding of a switching threshold (the deadband: the float position estimate
+// differs by nanometres; when that happens depends on the noise realization, 46.6 s with the
+// former seeding, 0.8 s now); from there the two are different realizations of the same loop. The pointwise bound of the issue (0.05 mm, 1 kPa mean over the run) is therefore
 // not met (0.13 mm, 7 kPa: docs/performance.md); the performance is the same: tracking error and
 // pressure-estimation error within 5 % and 1 kPa of the double run's.
 TEST(FloatCore, MainScenarioInFloatPerformsAsInDouble) {
@@ -98,7 +100,12 @@ TEST(FloatCore, MainScenarioInFloatPerformsAsInDouble) {
               1e-3 * mean_abs_diff(d.p_a_hat, f.p_a_hat));
   EXPECT_NEAR(track_f, track_d, 0.05 * track_d);
   EXPECT_NEAR(est_f, est_d, 1e3);
-  // identical for the first 40 s: the runs part only at a threshold crossing
-  for (std::size_t k = 0; k < 40000; ++k) ASSERT_EQ(d.y[k], f.y[k]) << "k = " << k;
+  // the runs part only where a decision differs: until then the plant (double in both) moved
+  // identically, bit for bit
+  std::size_t first = 0;
+  while (first < d.u.size() && d.u[first] == f.u[first]) ++first;
+  std::printf("the first decision that differs: t = %.3f s\n", 1e-3 * static_cast<double>(first));
+  ASSERT_GT(first, 100u) << "float and double decide alike at first";
+  for (std::size_t k = 0; k <= first && k < d.y.size(); ++k) ASSERT_EQ(d.y[k], f.y[k]) << "k = " << k;
   EXPECT_GT(f.switches, 100);
 }

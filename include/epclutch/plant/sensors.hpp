@@ -9,13 +9,28 @@
 
 namespace epclutch::plant {
 
-//! xoshiro256** seeded through splitmix64; normals by the Marsaglia polar method.
+//! The independent noise streams of one run (a run's seed and a stream id name a generator).
+enum class NoiseStream : std::uint64_t {
+  Position = 1,       //!< the position sensor's noise
+  Pressure = 2,       //!< the pressure sensor's noise
+  FaultPosition = 3,  //!< the position noise added by an injected noise fault
+};
+
+//! xoshiro256** seeded through splitmix64 from (seed, stream); normals by the Marsaglia polar
+//! method. The state words are splitmix64 sequences of the seed, the middle two XORed with those
+//! of the stream id; splitmix64's mix is bijective, so two different (seed, stream) pairs never
+//! start from the same state (the first word tells the seed, then the second the stream), and
+//! every output depends on both: no two runs or sensors share noise (a Monte Carlo campaign over
+//! seeds draws independent streams for every sensor of every run).
 class Rng {
  public:
-  explicit Rng(std::uint64_t seed = 1) noexcept { reseed(seed); }
-  void reseed(std::uint64_t seed) noexcept {
-    std::uint64_t x = seed;
-    for (auto& w : s_) w = splitmix64(x);
+  explicit Rng(std::uint64_t seed = 1, std::uint64_t stream = 0) noexcept { reseed(seed, stream); }
+  void reseed(std::uint64_t seed, std::uint64_t stream = 0) noexcept {
+    std::uint64_t a = seed, b = stream;
+    s_[0] = splitmix64(a);
+    s_[1] = splitmix64(a) ^ splitmix64(b);
+    s_[2] = splitmix64(a) ^ splitmix64(b);
+    s_[3] = splitmix64(a);
     have_spare_ = false;
   }
   std::uint64_t next() noexcept {
@@ -77,8 +92,8 @@ struct SensorParams {
 class NoiseSource {
  public:
   NoiseSource() = default;
-  NoiseSource(std::uint64_t seed, double std, double correlation, double sample_period) noexcept
-      : rng_(seed), std_(std) {
+  NoiseSource(std::uint64_t seed, NoiseStream stream, double std, double correlation, double sample_period) noexcept
+      : rng_(seed, static_cast<std::uint64_t>(stream)), std_(std) {
     a_ = correlation > 0.0 ? std::exp(-sample_period / correlation) : 0.0;
     b_ = std::sqrt(1.0 - a_ * a_);
     state_ = std_ * rng_.normal();
@@ -102,8 +117,8 @@ class Sensors {
   Sensors() = default;
   Sensors(const SensorParams& p, std::uint64_t seed) noexcept
       : p_(p),
-        position_(seed ^ 0x5eed0001ULL, p.position_noise_std, p.position_noise_correlation, p.sample_period),
-        pressure_(seed ^ 0x5eed0002ULL, p.pressure_noise_std, 0.0, p.sample_period) {}
+        position_(seed, NoiseStream::Position, p.position_noise_std, p.position_noise_correlation, p.sample_period),
+        pressure_(seed, NoiseStream::Pressure, p.pressure_noise_std, 0.0, p.sample_period) {}
   double position(double y_true) noexcept { return y_true + p_.position_noise_mean + position_.next(); }
   double pressure(double p_true) noexcept { return p_true + pressure_.next(); }
   const SensorParams& params() const noexcept { return p_; }

@@ -38,13 +38,12 @@ struct FaultSettings {
 //! The injected faults of one run. Allocation-free.
 class FaultInjector {
  public:
-  //! `extra_noise_seed`: the stream of the added position noise; std, correlation and period
-  //! of the sensor's own noise.
-  FaultInjector(const FaultSettings& f, std::uint64_t extra_noise_seed, double noise_std, double noise_correlation,
-                double sample_period) noexcept
+  //! The run's seed (the added position noise is its stream NoiseStream::FaultPosition); std,
+  //! correlation and period of the sensor's own noise.
+  FaultInjector(const FaultSettings& f, std::uint64_t seed, double noise_std, double noise_correlation, double sample_period) noexcept
       : f_(f),
         ts_(sample_period),
-        extra_noise_(extra_noise_seed, noise_std * std::sqrt(std::max(0.0, f.noise_factor * f.noise_factor - 1.0)),
+        extra_noise_(seed, plant::NoiseStream::FaultPosition, noise_std * std::sqrt(std::max(0.0, f.noise_factor * f.noise_factor - 1.0)),
                      noise_correlation, sample_period) {}
 
   bool active(double t) const noexcept { return f_.enabled && t >= f_.start - 1e-12; }

@@ -40,7 +40,7 @@ class Loop {
         plant_(c.plant, c.integrator),
         driver_(c.valves),
         sensors_(c.sensors, c.seed),
-        faults_(c.faults, fault_noise_seed(c.seed), c.sensors.position_noise_std, c.sensors.position_noise_correlation,
+        faults_(c.faults, c.seed, c.sensors.position_noise_std, c.sensors.position_noise_correlation,
                 c.sensors.sample_period),
         ecu_(ep, cp, supervision_of(c), c.plant.initial_position),
         rec_(rec),

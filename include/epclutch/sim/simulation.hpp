@@ -63,9 +63,6 @@ using ProgressFn = std::function<void(double fraction)>;
 //! Number of plant steps per sample; the io floor validates that the step divides the period.
 int steps_per_sample(const SimulationConfig& c) noexcept;
 
-//! The seed of the fault injector's added position noise.
-std::uint64_t fault_noise_seed(std::uint64_t seed) noexcept;
-
 //! What a run keeps: every trace column, or only those the metrics read (campaigns).
 enum class Recording { Trace, MetricsOnly };
 

@@ -82,6 +82,9 @@ add_library(epclutch
   src/identification/load_fit.cpp
   src/io/errors.cpp
   src/io/csv.cpp
+  src/io/toml_reader.cpp
+  src/io/schema.cpp
+  src/io/observer_table.cpp
   src/io/scenario.cpp
   src/io/scenario_writer.cpp
   src/io/commands.cpp

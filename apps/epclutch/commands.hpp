@@ -11,6 +11,7 @@ std::function<int()> register_simulate(CLI::App& app);
 std::function<int()> register_replay(CLI::App& app);
 std::function<int()> register_load_curve(CLI::App& app);
 std::function<int()> register_presets(CLI::App& app);
+std::function<int()> register_keys(CLI::App& app);
 std::function<int()> register_analyze(CLI::App& app);
 std::function<int()> register_observe(CLI::App& app);
 std::function<int()> register_bound(CLI::App& app);

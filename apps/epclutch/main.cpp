@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
       epclutch::cli::register_replay(app),
       epclutch::cli::register_load_curve(app),
       epclutch::cli::register_presets(app),
+      epclutch::cli::register_keys(app),
       epclutch::cli::register_analyze(app),
       epclutch::cli::register_observe(app),
       epclutch::cli::register_bound(app),

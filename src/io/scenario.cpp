@@ -19,212 +19,14 @@
 #include "epclutch/kinds.hpp"
 #include "epclutch/plant/plant.hpp"
 #include "epclutch/plant/presets.hpp"
+#include "observer_table.hpp"
+#include "schema.hpp"
+#include "toml_reader.hpp"
 
 namespace epclutch::io {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-struct Range {
-  double lo = -kInf;
-  double hi = kInf;
-  bool lo_open = false;  //!< lo itself is excluded
-  bool hi_open = false;
-  std::string describe() const {
-    std::ostringstream s;
-    s.precision(6);
-    if (lo > -kInf && hi < kInf) {
-      s << "in " << (lo_open ? "(" : "[") << lo << ", " << hi << (hi_open ? ")" : "]");
-    } else if (lo > -kInf) {
-      s << (lo_open ? "> " : ">= ") << lo;
-    } else {
-      s << (hi_open ? "< " : "<= ") << hi;
-    }
-    return s.str();
-  }
-  bool contains(double v) const {
-    if (lo_open ? !(v > lo) : !(v >= lo)) return false;
-    if (hi_open ? !(v < hi) : !(v <= hi)) return false;
-    return true;
-  }
-};
-const Range kPositive{0.0, kInf, true, false};
-const Range kNonNegative{0.0, kInf, false, false};
-
-std::string show(double v) {
-  std::ostringstream s;
-  s.precision(10);
-  s << v;
-  return s.str();
-}
-
-//! What all readers of one scenario share: the file, where --set put values, the directory.
-struct Context {
-  std::string file;
-  std::set<std::string> overridden;
-  std::filesystem::path dir;
-};
-
-//! Validating reader of one TOML table: typed getters with ranges, unknown keys rejected.
-class Reader {
- public:
-  Reader(const toml::table& t, std::string prefix, const Context& ctx) : t_(t), prefix_(std::move(prefix)), ctx_(ctx) {}
-
-  std::string full(std::string_view key) const { return prefix_.empty() ? std::string(key) : prefix_ + "." + std::string(key); }
-
-  [[noreturn]] void fail(const toml::node* n, std::string_view key, const std::string& msg) const {
-    fail_at(n != nullptr ? n->source() : t_.source(), key, msg);
-  }
-  [[noreturn]] void fail_at(const toml::source_region& src, std::string_view key, const std::string& msg) const {
-    const std::string fk = full(key);
-    if (ctx_.overridden.count(fk) > 0) throw InputError("--set", 0, 0, fk, msg);
-    throw InputError(ctx_.file, static_cast<long>(src.begin.line), static_cast<long>(src.begin.column), fk, msg);
-  }
-  [[noreturn]] void fail(std::string_view key, const std::string& msg) { fail(t_.get(key), key, msg); }
-
-  const toml::node* get(std::string_view key) {
-    used_.insert(std::string(key));
-    return t_.get(key);
-  }
-  bool has(std::string_view key) const { return t_.get(key) != nullptr; }
-
-  double to_number(const toml::node* n, std::string_view key, const Range& r) const {
-    if (!n->is_number()) fail(n, key, std::string("must be a number, got ") + type_name(*n));
-    const double v = *n->value<double>();
-    if (!std::isfinite(v)) fail(n, key, "must be finite, got " + show(v));
-    if (!r.contains(v)) fail(n, key, "must be " + r.describe() + ", got " + show(v));
-    return v;
-  }
-  std::optional<double> number(std::string_view key, const Range& r = {}) {
-    const toml::node* n = get(key);
-    if (n == nullptr) return std::nullopt;
-    return to_number(n, key, r);
-  }
-  void number_into(std::string_view key, double& dst, const Range& r = {}) {
-    if (auto v = number(key, r)) dst = *v;
-  }
-  std::optional<std::int64_t> integer(std::string_view key, std::int64_t lo, std::int64_t hi) {
-    const toml::node* n = get(key);
-    if (n == nullptr) return std::nullopt;
-    if (!n->is_integer()) fail(n, key, std::string("must be an integer, got ") + type_name(*n));
-    const std::int64_t v = *n->value<std::int64_t>();
-    if (v < lo || v > hi) fail(n, key, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(v));
-    return v;
-  }
-  std::optional<bool> boolean(std::string_view key) {
-    const toml::node* n = get(key);
-    if (n == nullptr) return std::nullopt;
-    if (!n->is_boolean()) fail(n, key, std::string("must be true or false, got ") + type_name(*n));
-    return *n->value<bool>();
-  }
-  std::optional<std::string> string(std::string_view key, std::initializer_list<std::string_view> allowed = {}) {
-    return string(key, std::span<const std::string_view>(allowed.begin(), allowed.size()));
-  }
-  std::optional<std::string> string(std::string_view key, std::span<const std::string_view> allowed) {
-    const toml::node* n = get(key);
-    if (n == nullptr) return std::nullopt;
-    if (!n->is_string()) fail(n, key, std::string("must be a string, got ") + type_name(*n));
-    std::string v = *n->value<std::string>();
-    if (allowed.size() > 0) {
-      bool ok = false;
-      std::string list;
-      for (auto a : allowed) {
-        ok = ok || a == v;
-        list += (list.empty() ? "" : ", ") + std::string("\"") + std::string(a) + "\"";
-      }
-      if (!ok) fail(n, key, "unknown value \"" + v + "\"; expected one of " + list);
-    }
-    return v;
-  }
-  std::optional<std::vector<double>> numbers(std::string_view key, std::size_t min_size, std::size_t max_size,
-                                             const Range& r = {}) {
-    const toml::node* n = get(key);
-    if (n == nullptr) return std::nullopt;
-    const toml::array* a = n->as_array();
-    if (a == nullptr) fail(n, key, std::string("must be an array of numbers, got ") + type_name(*n));
-    if (a->size() < min_size || a->size() > max_size) {
-      fail(n, key, min_size == max_size ? "must have " + std::to_string(min_size) + " elements, got " + std::to_string(a->size())
-                                        : "must have " + std::to_string(min_size) + " to " + std::to_string(max_size) +
-                                              " elements, got " + std::to_string(a->size()));
-    }
-    std::vector<double> out;
-    for (const auto& el : *a) out.push_back(to_number(&el, key, r));
-    return out;
-  }
-  std::optional<Reader> table(std::string_view key) {
-    const toml::node* n = get(key);
-    if (n == nullptr) return std::nullopt;
-    if (!n->is_table()) fail(n, key, std::string("must be a table, got ") + type_name(*n));
-    return Reader(*n->as_table(), full(key), ctx_);
-  }
-  //! Every key not read is an error (CONTRACT.md: unknown tables or keys are errors).
-  void finish() const {
-    for (const auto& [k, v] : t_) {
-      if (used_.count(std::string(k.str())) == 0) {
-        fail_at(k.source().begin.line > 0 ? k.source() : v.source(), k.str(), prefix_.empty() ? "unknown table or key" : "unknown key");
-      }
-    }
-  }
-  const Context& context() const { return ctx_; }
-
-  static const char* type_name(const toml::node& n) {
-    switch (n.type()) {
-      case toml::node_type::string: return "a string";
-      case toml::node_type::integer: return "an integer";
-      case toml::node_type::floating_point: return "a float";
-      case toml::node_type::boolean: return "a boolean";
-      case toml::node_type::array: return "an array";
-      case toml::node_type::table: return "a table";
-      default: return "a date or time";
-    }
-  }
-
- private:
-  const toml::table& t_;
-  std::string prefix_;
-  const Context& ctx_;
-  std::set<std::string> used_;
-};
-
-//! Applies "KEY=VALUE" to the document.
-void apply_override(toml::table& root, const std::string& kv, Context& ctx) {
-  const auto eq = kv.find('=');
-  if (eq == std::string::npos || eq == 0) throw InputError("--set", 0, 0, kv, "expected KEY=VALUE");
-  const std::string key = kv.substr(0, eq);
-  const std::string value = kv.substr(eq + 1);
-  std::vector<std::string> parts;
-  std::size_t start = 0;
-  for (;;) {
-    const auto dot = key.find('.', start);
-    parts.push_back(key.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
-    if (dot == std::string::npos) break;
-    start = dot + 1;
-  }
-  for (const auto& p : parts) {
-    if (p.empty()) throw InputError("--set", 0, 0, key, "empty component in the key");
-  }
-  toml::table parsed;
-  try {
-    const std::string doc = "v = " + value;
-    parsed = toml::parse(std::string_view(doc), std::string_view("--set"));
-  } catch (const toml::parse_error&) {
-    parsed = toml::table{};
-    parsed.insert_or_assign("v", value);  // a bare word: a string (controller.kind=local)
-  }
-  if (parsed.size() != 1 || !parsed.contains("v")) throw InputError("--set", 0, 0, key, "value must be one TOML value");
-  toml::table* t = &root;
-  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
-    toml::node* n = t->get(parts[i]);
-    if (n == nullptr) {
-      t->insert_or_assign(parts[i], toml::table{});
-      n = t->get(parts[i]);
-    }
-    if (!n->is_table()) throw InputError("--set", 0, 0, key, "'" + parts[i] + "' is not a table");
-    t = n->as_table();
-  }
-  parsed.get("v")->visit([&](auto&& node) { t->insert_or_assign(parts.back(), std::move(node)); });
-  ctx.overridden.insert(key);
-}
+using namespace detail;
 
 //! The load basis of a name the reader has already checked against the list.
 physics::LoadBasisKind basis_kind(const Reader& r, const std::string& key, const std::string& s) {
@@ -236,45 +38,15 @@ physics::LoadBasisKind basis_kind(const Reader& r, const std::string& key, const
 
 void read_plant(Reader r, Scenario& s) {
   auto& c = s.config;
-  const auto preset = r.string("preset", {"thesis-ch4", "thesis-ch5", "thesis-ch6", "thesis-appendix-a"});
+  const auto preset = r.string("preset", schema::kPlantPresets);
   if (!preset) r.fail("preset", "required: one of \"thesis-ch4\", \"thesis-ch5\", \"thesis-ch6\", \"thesis-appendix-a\"");
   s.plant_preset = *preset;
   plant::PlantParams p = *plant::plant_preset(*preset);
 
-  r.number_into("mass_kg", p.mass, kPositive);
-  r.number_into("area_a_m2", p.chamber.area_a, kPositive);
-  r.number_into("area_b_m2", p.chamber.area_b, kPositive);
-  r.number_into("area_rod_m2", p.chamber.area_rod, kPositive);
-  r.number_into("volume_a0_m3", p.chamber.volume_a0, kPositive);
-  r.number_into("volume_b0_m3", p.chamber.volume_b0, kPositive);
-  r.number_into("ambient_pressure_pa", p.chamber.ambient_pressure, kPositive);
-  r.number_into("supply_pressure_pa", p.flow.supply_pressure, kPositive);
-  r.number_into("temperature_k", p.chamber.temperature, kPositive);
-  r.number_into("gas_constant", p.chamber.gas_constant, kPositive);
-  r.number_into("density_kg_m3", p.flow.density, kPositive);
-  r.number_into("viscous_damping", p.friction.viscous, kNonNegative);
-  r.number_into("coulomb_friction_n", p.friction.coulomb, kPositive);
-  r.number_into("asperity_stiffness", p.friction.stiffness, kPositive);
-  r.number_into("deflection_damping", p.friction.deflection_damping, kNonNegative);
-  r.number_into("conductance_supply", p.flow.conductance_supply, kNonNegative);
-  r.number_into("conductance_exhaust", p.flow.conductance_exhaust, kNonNegative);
-  r.number_into("conductance_restriction", p.flow.conductance_restriction, kPositive);
-  const Range b_range{-1.0, 1.0};
-  r.number_into("flow_parameter_supply", p.flow.b_supply, b_range);
-  r.number_into("flow_parameter_exhaust", p.flow.b_exhaust, b_range);
-  r.number_into("flow_parameter_in", p.flow.b_in, b_range);
-  r.number_into("flow_parameter_out", p.flow.b_out, b_range);
-  r.number_into("critical_pressure_ratio", p.flow.critical_ratio, Range{0.0, 1.0, true, true});
-  const Range duty{0.0, 1.0};
-  r.number_into("duty_start_supply", p.flow.duty_start_supply, duty);
-  r.number_into("duty_full_supply", p.flow.duty_full_supply, duty);
-  r.number_into("duty_start_exhaust", p.flow.duty_start_exhaust, duty);
-  r.number_into("duty_full_exhaust", p.flow.duty_full_exhaust, duty);
-  r.number_into("stroke_m", p.stroke, Range{0.0, 1.0, true, false});
-  r.number_into("initial_position_m", p.initial_position, kNonNegative);
+  schema::read(r, schema::plant(), p);
 
   // load: basis, knots, exponential terms, weights
-  if (auto b = r.string("load_basis", {"thesis-ch3", "appendix-a", "exponential"})) {
+  if (auto b = r.string("load_basis", schema::kLoadBases)) {
     const auto kind = basis_kind(r, "load_basis", *b);
     if (kind != p.load.basis.kind()) p.load = plant::default_load(kind);
   }
@@ -308,12 +80,8 @@ void read_plant(Reader r, Scenario& s) {
   }
 
   // integrator
-  if (auto ig = r.string("integrator", {"euler", "rk4", "dopri5"})) {
-    c.integrator.kind = *ig == "euler" ? plant::Integrator::Euler : (*ig == "rk4" ? plant::Integrator::Rk4 : plant::Integrator::Dopri5);
-  }
-  r.number_into("step_s", c.integrator.step, Range{0.0, 1e-3, true, false});
-  r.number_into("dopri5_rel_tol", c.integrator.dopri5.rel_tol, Range{0.0, 1e-2, true, false});
-  r.number_into("dopri5_abs_tol", c.integrator.dopri5.abs_tol, Range{0.0, 1e-2, true, false});
+  if (auto ig = schema::read_choice(r, "integrator", schema::kIntegrators)) c.integrator.kind = static_cast<plant::Integrator>(*ig);
+  schema::read(r, schema::integrator(), c.integrator);
   r.finish();
 
   // cross-checks
@@ -338,47 +106,34 @@ void read_plant(Reader r, Scenario& s) {
 
 void read_valves(Reader r, Scenario& s) {
   auto& v = s.config.valves;
-  if (auto p = r.string("preset", {"pre-prototype", "prototype", "ideal"})) {
+  if (auto p = r.string("preset", schema::kValvePresets)) {
     s.valve_preset = *p;
     v = *plant::valve_preset(*p);
   }
-  const Range delay{0.0, 0.1};
-  r.number_into("supply_delay_s", v.supply_delay, delay);
-  r.number_into("exhaust_delay_s", v.exhaust_delay, delay);
-  r.number_into("min_open_interval_s", v.min_open_interval, Range{0.0, 1.0});
+  schema::read(r, schema::valves(), v);
   r.finish();
 }
 
 void read_sensors(Reader r, Scenario& s) {
   auto& p = s.config.sensors;
-  r.number_into("sample_period_s", p.sample_period, Range{0.0, 0.1, true, false});
-  r.number_into("position_noise_mean_m", p.position_noise_mean, Range{-1e-3, 1e-3});
-  r.number_into("position_noise_std_m", p.position_noise_std, Range{0.0, 1e-3});
-  r.number_into("position_noise_correlation_s", p.position_noise_correlation, Range{0.0, 10.0});
+  schema::read(r, schema::sensors(), p);
   if (auto b = r.boolean("pressure")) p.pressure = *b;
-  r.number_into("pressure_noise_std_pa", p.pressure_noise_std, Range{0.0, 1e5});
   r.number_into("velocity_filter_pole_rad_s", s.velocity_filter_pole, Range{0.0, 1e4, true, false});
   r.finish();
 }
 
 //! The switched design of a local, global or dual-mode controller (the keys of all three).
 control::SwitchedControllerParams read_switched(Reader& r, Scenario& s, const std::string& kind) {
-  const auto preset = r.string("preset", {"pre-prototype", "prototype"});
+  const auto preset = r.string("preset", schema::kControllerPresets);
   s.controller_preset = preset.value_or("pre-prototype");
   control::SwitchedControllerParams c = *control::controller_preset(s.controller_preset);
   r.number_into("deadband_m", c.deadband, Range{0.0, 5e-3});
-  r.number_into("k", c.local.k, kPositive);
-  r.number_into("alpha1", c.local.alpha1, kPositive);
-  r.number_into("beta1", c.local.beta1, kPositive);
-  r.number_into("lambda1", c.local.lambda1, kPositive);
-  r.number_into("b", c.local.b, kPositive);
-  r.number_into("alpha2", c.global.alpha2, kPositive);
-  r.number_into("lambda2", c.global.lambda2, kPositive);
-  r.number_into("viscous_damping", c.model.viscous, kNonNegative);
-  r.number_into("conductance", c.model.conductance, kPositive);
+  schema::read(r, schema::local_gains(), c.local);
+  schema::read(r, schema::global_gains(), c.global);
+  schema::read(r, schema::control_model(), c.model);
   // the controller's load model: the exponential (4.2) of its preset, or a spline basis (Chapter 6,
   // where an adaptive observer supplies theta_hat); its own theta defaults to the plant's
-  if (auto b = r.string("load_basis", {"thesis-ch3", "appendix-a", "exponential"})) {
+  if (auto b = r.string("load_basis", schema::kLoadBases)) {
     const auto bk = basis_kind(r, "load_basis", *b);
     if (bk != physics::LoadBasisKind::Exponential) {
       c.model.load = s.config.plant.load.basis.kind() == bk ? s.config.plant.load : plant::default_load(bk);
@@ -421,12 +176,7 @@ control::PdPwmParams read_pd_pwm(Reader& r, Scenario& s) {
   control::PdPwmParams p;
   p.duty_start = s.config.plant.flow.duty_start_supply;  // the production knows its valves
   p.duty_full = s.config.plant.flow.duty_full_supply;
-  r.number_into("kp", p.kp, kNonNegative);
-  r.number_into("kd", p.kd, kNonNegative);
-  r.number_into("derivative_tau_s", p.derivative_tau, kNonNegative);
-  r.number_into("deadband_m", p.deadband, Range{0.0, 5e-3});
-  r.number_into("duty_start", p.duty_start, Range{0.0, 1.0, false, true});
-  r.number_into("duty_full", p.duty_full, Range{0.0, 1.0, true, false});
+  schema::read(r, schema::pd_pwm(), p);
   if (!(p.duty_full > p.duty_start)) r.fail("duty_full", "must exceed duty_start");
   return p;
 }
@@ -457,72 +207,6 @@ void read_controller(Reader r, Scenario& s) {
       *params);
   s.config.controller = std::move(*params);
   r.finish();
-}
-
-//! The keys of an [observer] table other than kind; `model` is the default observer-design model.
-ObserverSettings read_observer_keys(Reader& r, const std::string& kind, plant::PlantParams model,
-                                   const plant::ValveSetParams& valves, double sample_period, std::string& model_name) {
-  ObserverSettings p;
-  p.kind = kind;
-  if (auto name = r.string("model", {"thesis-ch4", "thesis-ch5", "thesis-ch6", "thesis-appendix-a"})) {
-    model_name = *name;
-    model = *plant::plant_preset(*name);
-  }
-  p.model = model;
-  p.model.friction.deflection_damping = 0.0;  // the observer-design model (5.1) has no D_z
-  p.valves = valves;
-  p.sample_period = sample_period;
-  const auto n = static_cast<std::size_t>(model.load.basis.size());
-  p.theta0 = model.load.theta;
-  p.d0 = model.friction.viscous;
-  p.f0 = model.friction.coulomb;
-  if (auto th = r.numbers("theta0", n, n)) {
-    p.theta0 = {};
-    std::copy(th->begin(), th->end(), p.theta0.begin());
-  }
-  r.number_into("d0", p.d0, kNonNegative);
-  r.number_into("f0", p.f0, kPositive);
-  auto& g = p.gains;
-  r.number_into("l_y", g.l_y, kNonNegative);
-  r.number_into("l_v", g.l_v, kNonNegative);
-  r.number_into("l_m", g.l_m, kNonNegative);
-  r.number_into("gamma", g.gamma, kNonNegative);
-  r.number_into("gamma_boost", g.gamma_boost, kPositive);
-  if (auto z = r.numbers("boost_zone_m", 2, 2, kNonNegative)) {
-    if (!((*z)[1] >= (*z)[0])) r.fail("boost_zone_m", "must be [low, high] with low <= high");
-    g.boost_low = (*z)[0];
-    g.boost_high = (*z)[1];
-  }
-  r.number_into("gamma_d", g.gamma_d, kNonNegative);
-  r.number_into("freeze_threshold_m", g.freeze_threshold, Range{0.0, 0.01});
-  r.number_into("freeze_window_s", g.freeze_window, Range{0.0, 0.25, true, false});
-  if (auto d = r.integer("freeze_debounce", 1, 1000)) g.freeze_debounce = static_cast<int>(*d);
-  r.number_into("t_d_s", g.t_d, Range{0.0, 1.0, true, false});
-  r.number_into("lambda_theta", g.lambda_theta, kNonNegative);
-  r.number_into("lambda_d", g.lambda_d, kNonNegative);
-  r.number_into("lambda_f", g.lambda_f, kNonNegative);
-  r.number_into("step_s", p.step, Range{0.0, 1e-3, true, false});
-  r.number_into("supply_delay_s", p.valves.supply_delay, Range{0.0, 0.1});
-  r.number_into("exhaust_delay_s", p.valves.exhaust_delay, Range{0.0, 0.1});
-  r.number_into("reject_margin_m", p.y_reject, kPositive);
-  auto bounds = [&](const char* key, double& lo, double& hi) {
-    if (auto b = r.numbers(key, 2, 2)) {
-      if (!((*b)[1] > (*b)[0])) r.fail(key, "must be [low, high] with low < high");
-      lo = (*b)[0];
-      hi = (*b)[1];
-    }
-  };
-  bounds("theta_bounds", p.bounds.theta_min, p.bounds.theta_max);
-  bounds("d_bounds", p.bounds.d_min, p.bounds.d_max);
-  bounds("f_bounds", p.bounds.f_min, p.bounds.f_max);
-  const double ratio = sample_period / p.step;
-  if (p.step > sample_period * (1 + 1e-12) || std::abs(ratio - std::round(ratio)) > 1e-6 * ratio) {
-    r.fail("step_s", "must divide the sample period " + show(sample_period) + " s");
-  }
-  if (std::lround(p.gains.freeze_window / sample_period) > estimation::FreezeRule::kMaxWindow) {
-    r.fail("freeze_window_s", "spans more than " + std::to_string(estimation::FreezeRule::kMaxWindow) + " samples");
-  }
-  return p;
 }
 
 void read_observer(Reader r, Scenario& s) {
@@ -560,7 +244,7 @@ void complete_estimator(Scenario& s) {
 }
 
 void read_reference(Reader r, Scenario& s) {
-  const auto kind = r.string("kind", {"clutch-sequence", "steps", "csv"});
+  const auto kind = r.string("kind", schema::kReferenceKinds);
   if (!kind) r.fail("kind", "required: \"clutch-sequence\", \"steps\" or \"csv\"");
   const int repeat = static_cast<int>(r.integer("repeat", 1, 1000000).value_or(1));
   const auto length = r.number("length_s", kPositive);
@@ -611,8 +295,7 @@ void read_metrics(Reader r, Scenario& s) {
     m.engage_zone_low = (*z)[0];
     m.engage_zone_high = (*z)[1];
   }
-  r.number_into("tolerance_engage_m", m.tolerance_engage, kPositive);
-  r.number_into("tolerance_other_m", m.tolerance_other, kPositive);
+  schema::read(r, schema::metrics(), m);
   r.finish();
 }
 
@@ -690,25 +373,13 @@ void check_timing(Reader& root, const Scenario& s) {
 void read_faults(Reader r, Scenario& s) {
   auto& f = s.config.faults;
   f.enabled = true;
-  r.number_into("start_s", f.start, kNonNegative);
-  if (auto v = r.string("sensor", {"none", "stuck", "dropout", "spike", "drift"})) {
-    f.sensor = *v == "stuck" ? sim::SensorFault::Stuck : *v == "dropout" ? sim::SensorFault::Dropout
-             : *v == "spike" ? sim::SensorFault::Spike : *v == "drift" ? sim::SensorFault::Drift : sim::SensorFault::None;
-  }
-  r.number_into("drift_m_per_s", f.drift_rate, Range{-1.0, 1.0});
-  r.number_into("spike_m", f.spike, Range{-0.025, 0.025});
-  r.number_into("spike_period_s", f.spike_period, Range{0.0, 100.0, true, false});
-  if (auto v = r.string("valve", {"none", "supply-stuck-open", "supply-stuck-closed", "exhaust-stuck-open", "exhaust-stuck-closed"})) {
-    f.valve = *v == "supply-stuck-open" ? sim::ValveFault::SupplyStuckOpen : *v == "supply-stuck-closed" ? sim::ValveFault::SupplyStuckClosed
-            : *v == "exhaust-stuck-open" ? sim::ValveFault::ExhaustStuckOpen : *v == "exhaust-stuck-closed" ? sim::ValveFault::ExhaustStuckClosed
-            : sim::ValveFault::None;
-  }
-  r.number_into("supply_pressure_pa", f.supply_pressure, Range{0.0, 2e6});
+  schema::read(r, schema::faults(), f);
+  if (auto v = schema::read_choice(r, "sensor", schema::kSensorFaults)) f.sensor = static_cast<sim::SensorFault>(*v);
+  if (auto v = schema::read_choice(r, "valve", schema::kValveFaults)) f.valve = static_cast<sim::ValveFault>(*v);
   if (f.supply_pressure > 0.0 && f.supply_pressure <= s.config.plant.chamber.ambient_pressure) {
     r.fail("supply_pressure_pa", "must be above the ambient pressure (or 0: unchanged)");
   }
-  r.number_into("noise_factor", f.noise_factor, Range{1.0, 100.0});
-  if (auto v = r.string("safe_action", {"hold", "vent"})) f.safe_action = *v == "vent" ? sim::SafeAction::Vent : sim::SafeAction::Hold;
+  if (auto v = schema::read_choice(r, "safe_action", schema::kSafeActions)) f.safe_action = static_cast<sim::SafeAction>(*v);
   r.finish();
 }
 
@@ -742,65 +413,6 @@ Scenario parse_document(toml::table doc, Context ctx, const std::vector<std::str
 }
 
 }  // namespace
-
-estimation::ObserverParams observer_params(const ObserverSettings& o) {
-  auto p = kind_by_name<estimation::ObserverParams>(o.kind);
-  if (!p) throw InputError("--observer", 0, 0, o.kind, "unknown observer (" + kind_list<estimation::ObserverParams>() + ")");
-  std::visit(
-      [&](auto& q) {
-        using P = std::decay_t<decltype(q)>;
-        const auto& g = o.gains;
-        const auto& b = o.bounds;
-        q.base = {o.model, o.valves, o.step, o.sample_period, g.l_v, g.l_m, o.y_reject};
-        const estimation::FreezeRule freeze{g.freeze_threshold, g.freeze_window, g.freeze_debounce};
-        const estimation::LoadAdaptation adaptation{g.gamma, g.gamma_boost, g.boost_low, g.boost_high, g.gamma_d,
-                                                    b.theta_min, b.theta_max, b.d_min, b.d_max};
-        if constexpr (std::is_same_v<P, estimation::ReducedOrderObserverParams>) {
-          q.theta = o.theta0;
-          q.d = o.d0;
-        } else {
-          q.theta0 = o.theta0;
-          q.d0 = o.d0;
-          q.freeze = freeze;
-          if constexpr (std::is_same_v<P, estimation::GradientObserverParams>) {
-            q.gradient = {g.t_d, g.lambda_theta, g.lambda_d, g.lambda_f, b.theta_min, b.theta_max, b.d_min, b.d_max, b.f_min, b.f_max};
-            q.f0 = o.f0;
-          } else {
-            q.adaptation = adaptation;
-            if constexpr (std::is_same_v<P, estimation::FullOrderObserverParams>) q.l_y = g.l_y;
-          }
-        }
-      },
-      *p);
-  return *p;
-}
-
-estimation::ObserverParams observer_settings(const std::string& kind, const std::vector<std::string>& overrides,
-                                             double sample_period, std::string* resolved) {
-  if (!kind_by_name<estimation::ObserverParams>(kind)) {
-    throw InputError("--observer", 0, 0, kind, "unknown observer (reduced-order, adaptive-reduced-order, full-order, gradient)");
-  }
-  Context ctx;
-  ctx.file = "--set";
-  toml::table doc;
-  doc.insert_or_assign("observer", toml::table{});
-  for (const auto& o : overrides) {
-    if (o.rfind("observer.", 0) != 0) throw InputError("--set", 0, 0, o.substr(0, o.find('=')), "observe takes only observer.KEY=VALUE");
-    apply_override(doc, o, ctx);
-  }
-  Reader root(doc, "", ctx);
-  auto r = *root.table("observer");
-  if (r.has("kind")) r.fail("kind", "give the kind with --observer");
-  std::string model_name = "thesis-ch5";
-  const auto p = read_observer_keys(r, kind, *plant::plant_preset("thesis-ch5"), plant::ValveSetParams{}, sample_period, model_name);
-  r.finish();
-  if (resolved) {
-    std::ostringstream out;
-    write_observer_table(out, p, model_name);
-    *resolved = out.str();
-  }
-  return observer_params(p);
-}
 
 Scenario parse_scenario(const std::string& text, const std::string& file, const std::vector<std::string>& overrides,
                         std::optional<std::uint64_t> seed) {

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <filesystem>
+#include <fstream>
 
 #include <sstream>
 
@@ -179,4 +181,50 @@ TEST(Scenario, AMisspeltKeyFailsBeforeTheAttractionAnalysis) {
   }
   // the analysis alone takes about 0.9 s in release (17 s under ASan); parsing takes milliseconds
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 0.5);
+}
+
+// The schema is written once: every key the writer writes, for every scenario of the project,
+// is one the schema describes (so the keys document lists it), and the document is the schema.
+TEST(Scenario, EveryWrittenKeyIsDescribedByTheSchema) {
+  int keys = 0, files = 0;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios")) {
+    if (entry.path().extension() != ".toml") continue;
+    // a dual-mode epsilon given, not "auto" (the analysis takes a second); other kinds refuse it
+    io::Scenario s;
+    try {
+      s = io::load_scenario(entry.path(), {"controller.epsilon=1.2e-6"});
+    } catch (const io::InputError&) {
+      s = io::load_scenario(entry.path());
+    }
+    std::ostringstream out;
+    io::write_scenario(out, s);
+    std::istringstream in(out.str());
+    std::string line, table;
+    while (std::getline(in, line)) {
+      if (line.empty() || line[0] == '#') continue;
+      if (line[0] == '[') {
+        table = line.substr(1, line.find(']') - 1);
+        continue;
+      }
+      const std::string key = line.substr(0, line.find(" = "));
+      EXPECT_TRUE(io::scenario_key_described(table, key)) << entry.path() << ": [" << table << "] " << key;
+      ++keys;
+    }
+    ++files;
+  }
+  EXPECT_GT(files, 30);
+  EXPECT_GT(keys, 30 * 60);
+  EXPECT_FALSE(io::scenario_key_described("plant", "mas_kg"));
+}
+
+TEST(Scenario, KeysDocumentIsTheSchema) {
+  std::ifstream f(std::string(EPCLUTCH_SOURCE_DIR) + "/docs/scenario-keys.md");
+  ASSERT_TRUE(f) << "docs/scenario-keys.md";
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string doc = ss.str();
+  const auto at = doc.find("Choices:");
+  ASSERT_NE(at, std::string::npos);
+  EXPECT_EQ(doc.substr(at), io::scenario_keys_markdown())
+      << "docs/scenario-keys.md is stale: regenerate it from `epclutch keys` (see its first lines)";
 }

@@ -9,6 +9,7 @@
 #include <optional>
 #include <ostream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "epclutch/sim/simulation.hpp"
@@ -97,6 +98,13 @@ Scenario scenario_from_plant_preset(const std::string& preset, const std::vector
 //! log of the given sample period. `resolved` receives the fully resolved [observer] table.
 estimation::ObserverParams observer_settings(const std::string& kind, const std::vector<std::string>& overrides,
                                              double sample_period, std::string* resolved = nullptr);
+
+//! Every key of a scenario file, per table, with its type or unit, range and meaning, as
+//! markdown (`epclutch keys`, docs/scenario-keys.md): the schema the reader and writer use.
+std::string scenario_keys_markdown();
+
+//! Whether the schema describes `key` of the table `table` (e.g. "plant", "mass_kg").
+bool scenario_key_described(std::string_view table, std::string_view key);
 
 //! Writes one fully resolved [observer] table.
 void write_observer_table(std::ostream& out, const ObserverSettings& p, const std::string& model_name);

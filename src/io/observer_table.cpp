@@ -1,0 +1,130 @@
+// The [observer] table: its keys (every observer kind's, schema.hpp), the parameters of the kind
+// it names, and the settings of `epclutch observe`.
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <type_traits>
+#include <variant>
+
+#include "epclutch/io/scenario.hpp"
+#include "epclutch/kinds.hpp"
+#include "epclutch/plant/presets.hpp"
+#include "observer_table.hpp"
+#include "schema.hpp"
+
+namespace epclutch::io {
+namespace detail {
+
+//! The keys of an [observer] table other than kind; `model` is the default observer-design model.
+ObserverSettings read_observer_keys(Reader& r, const std::string& kind, plant::PlantParams model,
+                                   const plant::ValveSetParams& valves, double sample_period, std::string& model_name) {
+  ObserverSettings p;
+  p.kind = kind;
+  if (auto name = r.string("model", schema::kPlantPresets)) {
+    model_name = *name;
+    model = *plant::plant_preset(*name);
+  }
+  p.model = model;
+  p.model.friction.deflection_damping = 0.0;  // the observer-design model (5.1) has no D_z
+  p.valves = valves;
+  p.sample_period = sample_period;
+  const auto n = static_cast<std::size_t>(model.load.basis.size());
+  p.theta0 = model.load.theta;
+  p.d0 = model.friction.viscous;
+  p.f0 = model.friction.coulomb;
+  if (auto th = r.numbers("theta0", n, n)) {
+    p.theta0 = {};
+    std::copy(th->begin(), th->end(), p.theta0.begin());
+  }
+  schema::read(r, schema::observer(), p);
+  auto& g = p.gains;
+  if (auto z = r.numbers("boost_zone_m", 2, 2, kNonNegative)) {
+    if (!((*z)[1] >= (*z)[0])) r.fail("boost_zone_m", "must be [low, high] with low <= high");
+    g.boost_low = (*z)[0];
+    g.boost_high = (*z)[1];
+  }
+  if (auto d = r.integer("freeze_debounce", 1, 1000)) g.freeze_debounce = static_cast<int>(*d);
+  auto bounds = [&](const char* key, double& lo, double& hi) {
+    if (auto b = r.numbers(key, 2, 2)) {
+      if (!((*b)[1] > (*b)[0])) r.fail(key, "must be [low, high] with low < high");
+      lo = (*b)[0];
+      hi = (*b)[1];
+    }
+  };
+  bounds("theta_bounds", p.bounds.theta_min, p.bounds.theta_max);
+  bounds("d_bounds", p.bounds.d_min, p.bounds.d_max);
+  bounds("f_bounds", p.bounds.f_min, p.bounds.f_max);
+  const double ratio = sample_period / p.step;
+  if (p.step > sample_period * (1 + 1e-12) || std::abs(ratio - std::round(ratio)) > 1e-6 * ratio) {
+    r.fail("step_s", "must divide the sample period " + show(sample_period) + " s");
+  }
+  if (std::lround(p.gains.freeze_window / sample_period) > estimation::FreezeRule::kMaxWindow) {
+    r.fail("freeze_window_s", "spans more than " + std::to_string(estimation::FreezeRule::kMaxWindow) + " samples");
+  }
+  return p;
+}
+
+}  // namespace detail
+
+using namespace detail;
+
+estimation::ObserverParams observer_params(const ObserverSettings& o) {
+  auto p = kind_by_name<estimation::ObserverParams>(o.kind);
+  if (!p) throw InputError("--observer", 0, 0, o.kind, "unknown observer (" + kind_list<estimation::ObserverParams>() + ")");
+  std::visit(
+      [&](auto& q) {
+        using P = std::decay_t<decltype(q)>;
+        const auto& g = o.gains;
+        const auto& b = o.bounds;
+        q.base = {o.model, o.valves, o.step, o.sample_period, g.l_v, g.l_m, o.y_reject};
+        const estimation::FreezeRule freeze{g.freeze_threshold, g.freeze_window, g.freeze_debounce};
+        const estimation::LoadAdaptation adaptation{g.gamma, g.gamma_boost, g.boost_low, g.boost_high, g.gamma_d,
+                                                    b.theta_min, b.theta_max, b.d_min, b.d_max};
+        if constexpr (std::is_same_v<P, estimation::ReducedOrderObserverParams>) {
+          q.theta = o.theta0;
+          q.d = o.d0;
+        } else {
+          q.theta0 = o.theta0;
+          q.d0 = o.d0;
+          q.freeze = freeze;
+          if constexpr (std::is_same_v<P, estimation::GradientObserverParams>) {
+            q.gradient = {g.t_d, g.lambda_theta, g.lambda_d, g.lambda_f, b.theta_min, b.theta_max, b.d_min, b.d_max, b.f_min, b.f_max};
+            q.f0 = o.f0;
+          } else {
+            q.adaptation = adaptation;
+            if constexpr (std::is_same_v<P, estimation::FullOrderObserverParams>) q.l_y = g.l_y;
+          }
+        }
+      },
+      *p);
+  return *p;
+}
+
+estimation::ObserverParams observer_settings(const std::string& kind, const std::vector<std::string>& overrides,
+                                             double sample_period, std::string* resolved) {
+  if (!kind_by_name<estimation::ObserverParams>(kind)) {
+    throw InputError("--observer", 0, 0, kind, "unknown observer (reduced-order, adaptive-reduced-order, full-order, gradient)");
+  }
+  Context ctx;
+  ctx.file = "--set";
+  toml::table doc;
+  doc.insert_or_assign("observer", toml::table{});
+  for (const auto& o : overrides) {
+    if (o.rfind("observer.", 0) != 0) throw InputError("--set", 0, 0, o.substr(0, o.find('=')), "observe takes only observer.KEY=VALUE");
+    apply_override(doc, o, ctx);
+  }
+  Reader root(doc, "", ctx);
+  auto r = *root.table("observer");
+  if (r.has("kind")) r.fail("kind", "give the kind with --observer");
+  std::string model_name = "thesis-ch5";
+  const auto p = read_observer_keys(r, kind, *plant::plant_preset("thesis-ch5"), plant::ValveSetParams{}, sample_period, model_name);
+  r.finish();
+  if (resolved) {
+    std::ostringstream out;
+    write_observer_table(out, p, model_name);
+    *resolved = out.str();
+  }
+  return observer_params(p);
+}
+
+}  // namespace epclutch::io

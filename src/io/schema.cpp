@@ -1,0 +1,323 @@
+// The scenario schema (schema.hpp): one line per key.
+#include "schema.hpp"
+
+#include <charconv>
+#include <sstream>
+#include <vector>
+
+namespace epclutch::io::schema {
+namespace {
+
+using detail::kNonNegative;
+using detail::kPositive;
+using detail::Range;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+const Range kAny{};
+const Range kDuty{0.0, 1.0};
+const Range kFlowParameter{-1.0, 1.0};
+
+// one numeric key: its name, the member of S it sets, range, unit, meaning
+#define EPCLUTCH_KEY(name, member, range, unit, doc) \
+  NumberKey<S> { name, [](S& s) -> double& { return s.member; }, range, unit, doc }
+
+}  // namespace
+
+std::span<const NumberKey<plant::PlantParams>> plant() {
+  using S = plant::PlantParams;
+  static const NumberKey<S> keys[] = {
+      EPCLUTCH_KEY("mass_kg", mass, kPositive, "kg", "piston mass M"),
+      EPCLUTCH_KEY("area_a_m2", chamber.area_a, kPositive, "m^2", "piston area of chamber A"),
+      EPCLUTCH_KEY("area_b_m2", chamber.area_b, kPositive, "m^2", "piston area of chamber B (< A_A)"),
+      EPCLUTCH_KEY("area_rod_m2", chamber.area_rod, kPositive, "m^2", "rod area A_0 = A_A - A_B (3.2)"),
+      EPCLUTCH_KEY("volume_a0_m3", chamber.volume_a0, kPositive, "m^3", "dead volume of chamber A"),
+      EPCLUTCH_KEY("volume_b0_m3", chamber.volume_b0, kPositive, "m^3", "volume of chamber B at y = 0 (> A_B stroke)"),
+      EPCLUTCH_KEY("ambient_pressure_pa", chamber.ambient_pressure, kPositive, "Pa", "P_0"),
+      EPCLUTCH_KEY("supply_pressure_pa", flow.supply_pressure, kPositive, "Pa", "P_S (> P_0)"),
+      EPCLUTCH_KEY("temperature_k", chamber.temperature, kPositive, "K", "T_0 (isothermal chambers)"),
+      EPCLUTCH_KEY("gas_constant", chamber.gas_constant, kPositive, "J/(kg K)", "R of air"),
+      EPCLUTCH_KEY("density_kg_m3", flow.density, kPositive, "kg/m^3", "rho_0 of the orifice flow (3.18)"),
+      EPCLUTCH_KEY("viscous_damping", friction.viscous, kNonNegative, "N s/m", "D"),
+      EPCLUTCH_KEY("coulomb_friction_n", friction.coulomb, kPositive, "N", "F of LuGre"),
+      EPCLUTCH_KEY("asperity_stiffness", friction.stiffness, kPositive, "N/m", "K_z of LuGre"),
+      EPCLUTCH_KEY("deflection_damping", friction.deflection_damping, kNonNegative, "N s/m", "D_z of LuGre"),
+      EPCLUTCH_KEY("conductance_supply", flow.conductance_supply, kNonNegative, "m^4 s/kg", "C of the supply valve"),
+      EPCLUTCH_KEY("conductance_exhaust", flow.conductance_exhaust, kNonNegative, "m^4 s/kg", "C of the exhaust valve"),
+      EPCLUTCH_KEY("conductance_restriction", flow.conductance_restriction, kPositive, "m^4 s/kg", "C of the restriction of chamber B (3.21)"),
+      EPCLUTCH_KEY("flow_parameter_supply", flow.b_supply, kFlowParameter, "-", "B of the supply valve"),
+      EPCLUTCH_KEY("flow_parameter_exhaust", flow.b_exhaust, kFlowParameter, "-", "B of the exhaust valve"),
+      EPCLUTCH_KEY("flow_parameter_in", flow.b_in, kFlowParameter, "-", "B of the restriction, inflow"),
+      EPCLUTCH_KEY("flow_parameter_out", flow.b_out, kFlowParameter, "-", "B of the restriction, outflow"),
+      EPCLUTCH_KEY("critical_pressure_ratio", flow.critical_ratio, (Range{0.0, 1.0, true, true}), "-", "b of the pressure-ratio function (3.17)"),
+      EPCLUTCH_KEY("duty_start_supply", flow.duty_start_supply, kDuty, "-", "R_0 of the supply valve (3.19)"),
+      EPCLUTCH_KEY("duty_full_supply", flow.duty_full_supply, kDuty, "-", "R_1 of the supply valve (> R_0)"),
+      EPCLUTCH_KEY("duty_start_exhaust", flow.duty_start_exhaust, kDuty, "-", "R_0 of the exhaust valve (3.20)"),
+      EPCLUTCH_KEY("duty_full_exhaust", flow.duty_full_exhaust, kDuty, "-", "R_1 of the exhaust valve (> R_0)"),
+      EPCLUTCH_KEY("stroke_m", stroke, (Range{0.0, 1.0, true, false}), "m", "end stop (the other is y = 0)"),
+      EPCLUTCH_KEY("initial_position_m", initial_position, kNonNegative, "m", "y(0), within the stroke"),
+  };
+  return keys;
+}
+
+std::span<const NumberKey<plant::IntegratorSettings>> integrator() {
+  using S = plant::IntegratorSettings;
+  static const NumberKey<S> keys[] = {
+      EPCLUTCH_KEY("step_s", step, (Range{0.0, 1e-3, true, false}), "s", "plant step; divides the sample period"),
+      EPCLUTCH_KEY("dopri5_rel_tol", dopri5.rel_tol, (Range{0.0, 1e-2, true, false}), "-", "relative tolerance of dopri5"),
+      EPCLUTCH_KEY("dopri5_abs_tol", dopri5.abs_tol, (Range{0.0, 1e-2, true, false}), "-", "absolute tolerance of dopri5 (scaled per state)"),
+  };
+  return keys;
+}
+
+std::span<const NumberKey<plant::ValveSetParams>> valves() {
+  using S = plant::ValveSetParams;
+  static const NumberKey<S> keys[] = {
+      EPCLUTCH_KEY("supply_delay_s", supply_delay, (Range{0.0, 0.1}), "s", "transport delay of the supply valve (6.1.1)"),
+      EPCLUTCH_KEY("exhaust_delay_s", exhaust_delay, (Range{0.0, 0.1}), "s", "transport delay of the exhaust valve"),
+      EPCLUTCH_KEY("min_open_interval_s", min_open_interval, (Range{0.0, 1.0}), "s", "least time between two openings of a valve (2.2.2; 0 = off)"),
+  };
+  return keys;
+}
+
+std::span<const NumberKey<plant::SensorParams>> sensors() {
+  using S = plant::SensorParams;
+  static const NumberKey<S> keys[] = {
+      EPCLUTCH_KEY("sample_period_s", sample_period, (Range{0.0, 0.1, true, false}), "s", "sampling of sensors and controller (2.2)"),
+      EPCLUTCH_KEY("position_noise_mean_m", position_noise_mean, (Range{-1e-3, 1e-3}), "m", "mean of the position noise (2.2.4)"),
+      EPCLUTCH_KEY("position_noise_std_m", position_noise_std, (Range{0.0, 1e-3}), "m", "std of the position noise"),
+      EPCLUTCH_KEY("position_noise_correlation_s", position_noise_correlation, (Range{0.0, 10.0}), "s", "correlation time of coloured noise (0 = white)"),
+      EPCLUTCH_KEY("pressure_noise_std_pa", pressure_noise_std, (Range{0.0, 1e5}), "Pa", "std of the pressure sensor's noise"),
+  };
+  return keys;
+}
+
+std::span<const NumberKey<control::LocalGains>> local_gains() {
+  using S = control::LocalGains;
+  static const NumberKey<S> keys[] = {
+      EPCLUTCH_KEY("k", k, kPositive, "1/s", "virtual-control gain of the local controller (4.8)"),
+      EPCLUTCH_KEY("alpha1", alpha1, kPositive, "-", "alpha_1 of U_1 (4.9)"),
+      EPCLUTCH_KEY("beta1", beta1, kPositive, "-", "beta_1 of U_2 (4.12)"),
+      EPCLUTCH_KEY("lambda1", lambda1, kPositive, "-", "lambda_1 of V_1 (4.16)"),
+      EPCLUTCH_KEY("b", b, kPositive, "1/s", "b of (4.18), the attraction analysis only"),
+  };
+  return keys;
+}
+
+std::span<const NumberKey<control::GlobalGains>> global_gains() {
+  using S = control::GlobalGains;
+  static const NumberKey<S> keys[] = {
+      EPCLUTCH_KEY("alpha2", alpha2, kPositive, "-", "alpha_2 of V_2 (4.28)"),
+      EPCLUTCH_KEY("lambda2", lambda2, kPositive, "-", "lambda_2 of V_2 (4.28)"),
+  };
+  return keys;
+}
+
+std::span<const NumberKey<control::ControlModelParams>> control_model() {
+  using S = control::ControlModelParams;
+  static const NumberKey<S> keys[] = {
+      EPCLUTCH_KEY("viscous_damping", viscous, kNonNegative, "N s/m", "D of the control model (replaced by D_hat with an adaptive observer)"),
+      EPCLUTCH_KEY("conductance", conductance, kPositive, "m^4 s/kg", "C of U_max = rho_0 C P_S (4.1.1)"),
+  };
+  return keys;
+}
+
+std::span<const NumberKey<control::PdPwmParams>> pd_pwm() {
+  using S = control::PdPwmParams;
+  static const NumberKey<S> keys[] = {
+      EPCLUTCH_KEY("kp", kp, kNonNegative, "1/m", "proportional gain (full opening at 1/kp error)"),
+      EPCLUTCH_KEY("kd", kd, kNonNegative, "s/m", "derivative gain, on the measurement"),
+      EPCLUTCH_KEY("derivative_tau_s", derivative_tau, kNonNegative, "s", "low-pass time constant of the derivative"),
+      EPCLUTCH_KEY("deadband_m", deadband, (Range{0.0, 5e-3}), "m", "valves closed while |ref - y| is below it (4.5.3; pd-pwm and the switched kinds)"),
+      EPCLUTCH_KEY("duty_start", duty_start, (Range{0.0, 1.0, false, true}), "-", "R_0 the duty map starts at (default: the plant's)"),
+      EPCLUTCH_KEY("duty_full", duty_full, (Range{0.0, 1.0, true, false}), "-", "R_1 of full opening (> duty_start)"),
+  };
+  return keys;
+}
+
+std::span<const NumberKey<ObserverSettings>> observer() {
+  using S = ObserverSettings;
+  static const NumberKey<S> keys[] = {
+      EPCLUTCH_KEY("d0", d0, kNonNegative, "N s/m", "initial D_hat (reduced-order: the fixed D)"),
+      EPCLUTCH_KEY("f0", f0, kPositive, "N", "initial F_hat (gradient)"),
+      EPCLUTCH_KEY("l_y", gains.l_y, kNonNegative, "1/s", "position filter gain (5.23a), full-order"),
+      EPCLUTCH_KEY("l_v", gains.l_v, kNonNegative, "N s/m", "velocity injection (5.6a)"),
+      EPCLUTCH_KEY("l_m", gains.l_m, kNonNegative, "kg m", "mass injection (5.6d)"),
+      EPCLUTCH_KEY("gamma", gains.gamma, kNonNegative, "-", "Gamma = gamma I of (5.14)"),
+      EPCLUTCH_KEY("gamma_boost", gains.gamma_boost, kPositive, "-", "Gamma times this inside boost_zone_m (6.1.1)"),
+      EPCLUTCH_KEY("gamma_d", gains.gamma_d, kNonNegative, "-", "gamma_D of (5.17)"),
+      EPCLUTCH_KEY("freeze_threshold_m", gains.freeze_threshold, (Range{0.0, 0.01}), "m", "adaptation only after the position moved this far over freeze_window_s (5.3.3)"),
+      EPCLUTCH_KEY("freeze_window_s", gains.freeze_window, (Range{0.0, 0.25, true, false}), "s", "window of the freeze rule (at most 255 samples)"),
+      EPCLUTCH_KEY("t_d_s", gains.t_d, (Range{0.0, 1.0, true, false}), "s", "filter time constant of the gradient method (Figure 5.7)"),
+      EPCLUTCH_KEY("lambda_theta", gains.lambda_theta, kNonNegative, "-", "lambda_1 of (5.20)"),
+      EPCLUTCH_KEY("lambda_d", gains.lambda_d, kNonNegative, "-", "lambda_2 of (5.21)"),
+      EPCLUTCH_KEY("lambda_f", gains.lambda_f, kNonNegative, "-", "lambda_3 of (5.22)"),
+      EPCLUTCH_KEY("step_s", step, (Range{0.0, 1e-3, true, false}), "s", "Euler step of the observer; divides the sample period"),
+      EPCLUTCH_KEY("supply_delay_s", valves.supply_delay, (Range{0.0, 0.1}), "s", "the observer's copy of the supply delay"),
+      EPCLUTCH_KEY("exhaust_delay_s", valves.exhaust_delay, (Range{0.0, 0.1}), "s", "the observer's copy of the exhaust delay"),
+      EPCLUTCH_KEY("reject_margin_m", y_reject, kPositive, "m", "a reading further outside [0, stroke] is rejected"),
+  };
+  return keys;
+}
+
+std::span<const NumberKey<sim::MetricsSettings>> metrics() {
+  using S = sim::MetricsSettings;
+  static const NumberKey<S> keys[] = {
+      EPCLUTCH_KEY("tolerance_engage_m", tolerance_engage, kPositive, "m", "position tolerance inside the engagement zone (2.2.1)"),
+      EPCLUTCH_KEY("tolerance_other_m", tolerance_other, kPositive, "m", "position tolerance elsewhere"),
+  };
+  return keys;
+}
+
+std::span<const NumberKey<sim::FaultSettings>> faults() {
+  using S = sim::FaultSettings;
+  static const NumberKey<S> keys[] = {
+      EPCLUTCH_KEY("start_s", start, kNonNegative, "s", "when the fault begins"),
+      EPCLUTCH_KEY("drift_m_per_s", drift_rate, (Range{-1.0, 1.0}), "m/s", "sensor = drift: its rate"),
+      EPCLUTCH_KEY("spike_m", spike, (Range{-0.025, 0.025}), "m", "sensor = spike: its height"),
+      EPCLUTCH_KEY("spike_period_s", spike_period, (Range{0.0, 100.0, true, false}), "s", "sensor = spike: every this long"),
+      EPCLUTCH_KEY("supply_pressure_pa", supply_pressure, (Range{0.0, 2e6}), "Pa", "P_S from start_s on (0: unchanged; else above P_0)"),
+      EPCLUTCH_KEY("noise_factor", noise_factor, (Range{1.0, 100.0}), "-", "position noise std times this from start_s on"),
+  };
+  return keys;
+}
+
+#undef EPCLUTCH_KEY
+
+std::string toml_number(double v) {
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  std::string s(buf, res.ptr);
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s;
+}
+
+namespace {
+
+template <std::size_t N>
+std::string choices(const std::array<std::string_view, N>& names) {
+  std::string s;
+  for (auto n : names) s += (s.empty() ? "`" : ", `") + std::string(n) + "`";
+  return s;
+}
+
+//! The keys that are not plain numbers, per table.
+struct Table {
+  std::string_view name;
+  std::vector<OtherKey> others;
+};
+const std::vector<Table>& tables() {
+  static const std::vector<Table> t = {
+      {"plant",
+       {{"preset", "name", "required: the parameter set"},
+        {"load_basis", "name", "the load model; its defaults come with it"},
+        {"load_knots_m", "array of numbers", "knots of a spline basis (3.25), (A.14)"},
+        {"load_exp_k_n", "number", "K_l of the exponential load (4.2) [N]"},
+        {"load_exp_l_per_m", "number", "L_l of the exponential load [1/m]"},
+        {"load_exp_m_n_per_m", "number", "M_l of the exponential load [N/m]"},
+        {"theta", "array of numbers", "the load weights, one per basis function"},
+        {"integrator", "name", "the plant's integration method"}}},
+      {"valves", {{"preset", "name", "a valve set (Tables 2.1/2.2); without one the delays of 6.1.1"}}},
+      {"sensors",
+       {{"pressure", "true or false", "a chamber-A pressure sensor is present"},
+        {"velocity_filter_pole_rad_s", "number", "pole a of the velocity filter of 4.1.1 [rad/s], > 0"}}},
+      {"observer",
+       {{"kind", "name", "the estimator: the sensors (`none`), the true state, or an observer of Chapter 5"},
+        {"model", "name", "plant preset of the observer-design model (default: the plant's)"},
+        {"theta0", "array of numbers", "initial theta_hat (reduced-order: the fixed theta)"},
+        {"boost_zone_m", "[low, high]", "where Gamma is boosted (6.1.1)"},
+        {"freeze_debounce", "integer in [1, 1000]", "consecutive samples over the threshold before adaptation"},
+        {"theta_bounds", "[low, high]", "projection of each theta_hat_i"},
+        {"d_bounds", "[low, high]", "projection of D_hat"},
+        {"f_bounds", "[low, high]", "projection of F_hat (gradient)"}}},
+      {"controller",
+       {{"kind", "name", "the controller"},
+        {"preset", "name", "switched kinds: the Table 4.3 tuning"},
+        {"commands", "file", "open-loop: COMMANDS.csv (t_s,u_supply,u_exhaust or t_s,u)"},
+        {"epsilon", "number > 0 or \"auto\"", "dual-mode: the attraction level of (4.41); auto: from the analysis"},
+        {"load_basis", "name", "switched kinds: the control model's load (the observer's basis to use its theta_hat)"},
+        {"load_exp_k_n", "number", "exponential load K_l [N]"},
+        {"load_exp_l_per_m", "number", "exponential load L_l [1/m]"},
+        {"load_exp_m_n_per_m", "number", "exponential load M_l [N/m]"},
+        {"theta", "array of numbers", "the control model's load weights (spline bases)"}}},
+      {"reference",
+       {{"kind", "name", "the set-point profile"},
+        {"repeat", "integer", "cycles"},
+        {"steps", "[[t_s, ref_m], ...]", "kind = steps: the steps of one cycle"},
+        {"length_s", "number", "kind = steps or csv: the length of one cycle [s]"},
+        {"file", "file", "kind = csv: t_s,ref_m"}}},
+      {"metrics", {{"engage_zone_m", "[low, high]", "the engagement zone of 2.2.1 [m]"}}},
+      {"faults",
+       {{"sensor", "name", "the sensor fault"},
+        {"valve", "name", "the valve fault"},
+        {"safe_action", "name", "what the loop does once a fault is latched"}}},
+      {"simulation",
+       {{"duration_s", "number", "simulated time [s] (default: the reference's or the commands' length)"},
+        {"seed", "integer >= 0", "the noise seed: every sensor draws its own stream of it"}}},
+  };
+  return t;
+}
+
+template <class S>
+void numbers_markdown(std::ostringstream& o, std::span<const NumberKey<S>> keys) {
+  for (const auto& k : keys) o << "| `" << k.key << "` | number [" << k.unit << "], " << k.range.describe() << " | " << k.doc << " |\n";
+}
+
+}  // namespace
+
+std::string markdown() {
+  std::ostringstream o;
+  o << "Choices: plant presets " << choices(kPlantPresets) << "; valve presets " << choices(kValvePresets)
+    << "; controller presets " << choices(kControllerPresets) << "; load bases " << choices(kLoadBases) << "; integrators "
+    << choices(kIntegrators) << "; controller kinds " << choices(kind_names<control::ControllerParams>()) << "; observer kinds "
+    << choices(kind_names<estimation::EstimatorParams>()) << "; reference kinds " << choices(kReferenceKinds) << "; sensor faults "
+    << choices(kSensorFaults) << "; valve faults " << choices(kValveFaults) << "; safe actions " << choices(kSafeActions) << ".\n";
+  for (const auto& t : tables()) {
+    o << "\n### [" << t.name << "]\n\n| key | type, range | meaning |\n|---|---|---|\n";
+    for (const auto& k : t.others) o << "| `" << k.key << "` | " << k.type << " | " << k.doc << " |\n";
+    if (t.name == "plant") {
+      numbers_markdown(o, plant());
+      numbers_markdown(o, integrator());
+    }
+    if (t.name == "valves") numbers_markdown(o, valves());
+    if (t.name == "sensors") numbers_markdown(o, sensors());
+    if (t.name == "observer") numbers_markdown(o, observer());
+    if (t.name == "controller") {
+      numbers_markdown(o, local_gains());
+      numbers_markdown(o, global_gains());
+      numbers_markdown(o, control_model());
+      numbers_markdown(o, pd_pwm());
+    }
+    if (t.name == "metrics") numbers_markdown(o, metrics());
+    if (t.name == "faults") numbers_markdown(o, faults());
+  }
+  return o.str();
+}
+
+bool describes(std::string_view table, std::string_view key) {
+  for (const auto& t : tables()) {
+    if (t.name != table) continue;
+    for (const auto& k : t.others) {
+      if (k.key == key) return true;
+    }
+  }
+  auto in = [&](auto keys) {
+    for (const auto& k : keys) {
+      if (k.key == key) return true;
+    }
+    return false;
+  };
+  if (table == "plant") return in(plant()) || in(integrator());
+  if (table == "valves") return in(valves());
+  if (table == "sensors") return in(sensors());
+  if (table == "observer") return in(observer());
+  if (table == "controller") return in(local_gains()) || in(global_gains()) || in(control_model()) || in(pd_pwm());
+  if (table == "metrics") return in(metrics());
+  if (table == "faults") return in(faults());
+  return false;
+}
+
+}  // namespace epclutch::io::schema
+
+namespace epclutch::io {
+std::string scenario_keys_markdown() { return schema::markdown(); }
+bool scenario_key_described(std::string_view table, std::string_view key) { return schema::describes(table, key); }
+}  // namespace epclutch::io

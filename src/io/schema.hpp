@@ -1,0 +1,99 @@
+#pragma once
+// The scenario schema, written once: every numeric key of every table with its member, unit,
+// range and meaning; the names of every choice; and the other keys (arrays, names, files) with
+// their meaning. The reader validates against it, the writer writes from it, the messages name
+// its ranges, and `epclutch keys` prints it as the table of docs/scenario-keys.md. Internal to
+// the io floor.
+
+#include <array>
+#include <optional>
+#include <ostream>
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "epclutch/io/scenario.hpp"
+#include "toml_reader.hpp"
+
+namespace epclutch::io::schema {
+
+//! A number in a table: the key, the member it sets, its range, unit and meaning.
+template <class S>
+struct NumberKey {
+  std::string_view key;
+  double& (*at)(S&);
+  detail::Range range;
+  std::string_view unit;
+  std::string_view doc;
+};
+
+//! A key that is not a plain number (an array, a name, a file, an integer): for the docs.
+struct OtherKey {
+  std::string_view key;
+  std::string_view type;
+  std::string_view doc;
+};
+
+//! The numeric keys of each table (or part of one).
+std::span<const NumberKey<plant::PlantParams>> plant();
+std::span<const NumberKey<plant::IntegratorSettings>> integrator();
+std::span<const NumberKey<plant::ValveSetParams>> valves();
+std::span<const NumberKey<plant::SensorParams>> sensors();
+std::span<const NumberKey<control::LocalGains>> local_gains();
+std::span<const NumberKey<control::GlobalGains>> global_gains();
+std::span<const NumberKey<control::ControlModelParams>> control_model();
+std::span<const NumberKey<control::PdPwmParams>> pd_pwm();
+std::span<const NumberKey<ObserverSettings>> observer();
+std::span<const NumberKey<sim::MetricsSettings>> metrics();
+std::span<const NumberKey<sim::FaultSettings>> faults();
+
+//! The names of each choice, in the order of its enum (or its presets).
+inline constexpr std::array<std::string_view, 4> kPlantPresets = {"thesis-ch4", "thesis-ch5", "thesis-ch6", "thesis-appendix-a"};
+inline constexpr std::array<std::string_view, 3> kValvePresets = {"pre-prototype", "prototype", "ideal"};
+inline constexpr std::array<std::string_view, 2> kControllerPresets = {"pre-prototype", "prototype"};
+inline constexpr std::array<std::string_view, 3> kLoadBases = {"thesis-ch3", "appendix-a", "exponential"};  // physics::LoadBasisKind
+inline constexpr std::array<std::string_view, 3> kIntegrators = {"euler", "rk4", "dopri5"};              // plant::Integrator
+inline constexpr std::array<std::string_view, 3> kReferenceKinds = {"clutch-sequence", "steps", "csv"};
+inline constexpr std::array<std::string_view, 5> kSensorFaults = {"none", "stuck", "dropout", "spike", "drift"};  // sim::SensorFault
+inline constexpr std::array<std::string_view, 5> kValveFaults = {"none", "supply-stuck-open", "supply-stuck-closed",
+                                                                 "exhaust-stuck-open", "exhaust-stuck-closed"};  // sim::ValveFault
+inline constexpr std::array<std::string_view, 2> kSafeActions = {"hold", "vent"};                                // sim::SafeAction
+
+//! The index of `name` in a list of choices (the reader has checked it is there).
+template <std::size_t N>
+int index_of(const std::array<std::string_view, N>& names, std::string_view name) noexcept {
+  for (std::size_t i = 0; i < N; ++i) {
+    if (names[i] == name) return static_cast<int>(i);
+  }
+  return 0;
+}
+
+//! Reads every numeric key of `keys` present in the table into `s`.
+template <class S>
+void read(detail::Reader& r, std::span<const NumberKey<S>> keys, S& s) {
+  for (const auto& k : keys) r.number_into(k.key, k.at(s), k.range);
+}
+
+//! A choice: the index of the name given, or nothing when the key is absent.
+template <std::size_t N>
+std::optional<int> read_choice(detail::Reader& r, std::string_view key, const std::array<std::string_view, N>& names) {
+  if (auto v = r.string(key, std::span<const std::string_view>(names.data(), N))) return index_of(names, *v);
+  return std::nullopt;
+}
+
+//! Shortest round-trip text of a double, always recognisable as a TOML float.
+std::string toml_number(double v);
+
+//! Writes every numeric key of `keys` as `key = value` lines.
+template <class S>
+void write(std::ostream& o, std::span<const NumberKey<S>> keys, const S& s) {
+  for (const auto& k : keys) o << k.key << " = " << toml_number(k.at(const_cast<S&>(s))) << "\n";
+}
+
+//! The whole schema as markdown: per table, every key with its type or unit, range and meaning.
+std::string markdown();
+
+//! Every key the schema describes in the table `table` ("plant", "observer", ...).
+bool describes(std::string_view table, std::string_view key);
+
+}  // namespace epclutch::io::schema

@@ -26,28 +26,6 @@ void adapt_load(const LoadAdaptation& a, T h, T v_hat, T dy, T y_load, const T* 
   l.d += T(a.gamma_d) * v_hat * e;
 }
 
-//! The columns every observer records, then the adaptive ones.
-int chamber_columns(const char** names, int n_theta) noexcept {
-  int k = 0;
-  for (const char* c : {"y_hat_m", "v_hat_m_s", "p_a_hat_pa", "p_b_hat_pa", "z_hat"}) names[k++] = c;
-  for (int i = 0; i < n_theta; ++i) names[k++] = kThetaColumns[static_cast<std::size_t>(i)];
-  names[k++] = "d_hat";
-  return k;
-}
-template <class T>
-int record_chamber(const StateEstimate& e, const ChamberEstimate<T>& x, const std::array<T, 4>& theta, T d, int n_theta,
-                   double* out) noexcept {
-  int k = 0;
-  out[k++] = e.y;
-  out[k++] = static_cast<double>(x.v_hat);
-  out[k++] = e.p_a;
-  out[k++] = e.p_b;
-  out[k++] = static_cast<double>(x.z_hat);
-  for (int i = 0; i < n_theta; ++i) out[k++] = static_cast<double>(theta[static_cast<std::size_t>(i)]);
-  out[k++] = static_cast<double>(d);
-  return k;
-}
-
 //! One sample of an observer `o` with state `x` and intake `in`: the measurement intake, the
 //! Euler steps at the observer's step, the held sample. `first(y)` runs on the first sample.
 template <class T, class Obs, class First>
@@ -71,13 +49,6 @@ bool run_sample(const ObserverModel& m, MeasurementIntake<T>& in, ChamberEstimat
 }  // namespace
 
 // --- reduced-order (5.6) ---------------------------------------------------------------------
-
-template <class T>
-BasicReducedOrderObserver<T>::BasicReducedOrderObserver(const Params& p) noexcept : p_(p) {
-  rt_ = gas_rt<T>(p_.base);
-  in_.reset(p_.base, FreezeRule{});
-  x_ = initial_chamber_estimate<T>(p_.base);
-}
 
 template <class T>
 void BasicReducedOrderObserver<T>::euler_step(T y, T dy, T os, T oe, bool) noexcept {
@@ -104,24 +75,11 @@ StateEstimate BasicReducedOrderObserver<T>::estimate() const noexcept {
   return e;
 }
 
-template <class T>
-int BasicReducedOrderObserver<T>::columns(const char** names) const noexcept {
-  return chamber_columns(names, p_.base.model.load.basis.size());
-}
-template <class T>
-void BasicReducedOrderObserver<T>::record(double* out) const noexcept {
-  std::array<T, 4> theta{};
-  for (std::size_t i = 0; i < 4; ++i) theta[i] = T(p_.theta[i]);
-  record_chamber(estimate(), x_, theta, T(p_.d), p_.base.model.load.basis.size(), out);
-}
-
 // --- adaptive reduced-order (5.6), (5.14), (5.17) --------------------------------------------
 
 template <class T>
-BasicAdaptiveReducedOrderObserver<T>::BasicAdaptiveReducedOrderObserver(const Params& p) noexcept : p_(p) {
-  rt_ = gas_rt<T>(p_.base);
-  in_.reset(p_.base, p_.freeze);
-  static_cast<ChamberEstimate<T>&>(x_) = initial_chamber_estimate<T>(p_.base);
+BasicAdaptiveReducedOrderObserver<T>::BasicAdaptiveReducedOrderObserver(const AdaptiveReducedOrderObserverParams& p) noexcept
+    : Front(p, p.freeze) {
   for (std::size_t i = 0; i < 4; ++i) x_.theta[i] = T(p_.theta0[i]);
   x_.d = T(p_.d0);
 }
@@ -146,31 +104,10 @@ Status BasicAdaptiveReducedOrderObserver<T>::update(const Measurement& meas, con
   return sample_status<T>(p_.base, rt_, x_, std::isfinite(x_.d) && std::isfinite(x_.theta[0]));
 }
 
-template <class T>
-StateEstimate BasicAdaptiveReducedOrderObserver<T>::estimate() const noexcept {
-  StateEstimate e = chamber_state_estimate<T>(p_.base, rt_, x_);
-  e.has_load = true;
-  for (std::size_t i = 0; i < 4; ++i) e.theta[i] = static_cast<double>(x_.theta[i]);
-  e.d = static_cast<double>(x_.d);
-  return e;
-}
-
-template <class T>
-int BasicAdaptiveReducedOrderObserver<T>::columns(const char** names) const noexcept {
-  return chamber_columns(names, p_.base.model.load.basis.size());
-}
-template <class T>
-void BasicAdaptiveReducedOrderObserver<T>::record(double* out) const noexcept {
-  record_chamber<T>(estimate(), x_, x_.theta, x_.d, p_.base.model.load.basis.size(), out);
-}
-
 // --- full-order (5.23) -----------------------------------------------------------------------
 
 template <class T>
-BasicFullOrderObserver<T>::BasicFullOrderObserver(const Params& p) noexcept : p_(p) {
-  rt_ = gas_rt<T>(p_.base);
-  in_.reset(p_.base, p_.freeze);
-  static_cast<ChamberEstimate<T>&>(x_) = initial_chamber_estimate<T>(p_.base);
+BasicFullOrderObserver<T>::BasicFullOrderObserver(const FullOrderObserverParams& p) noexcept : Front(p, p.freeze) {
   x_.y_hat = x_.y_meas;
   for (std::size_t i = 0; i < 4; ++i) x_.theta[i] = T(p_.theta0[i]);
   x_.d = T(p_.d0);
@@ -201,32 +138,10 @@ Status BasicFullOrderObserver<T>::update(const Measurement& meas, const ValveCom
   return sample_status<T>(p_.base, rt_, x_, std::isfinite(x_.y_hat) && std::isfinite(x_.d) && std::isfinite(x_.theta[0]));
 }
 
-template <class T>
-StateEstimate BasicFullOrderObserver<T>::estimate() const noexcept {
-  StateEstimate e = chamber_state_estimate<T>(p_.base, rt_, x_);
-  e.y = static_cast<double>(x_.y_hat);
-  e.has_load = true;
-  for (std::size_t i = 0; i < 4; ++i) e.theta[i] = static_cast<double>(x_.theta[i]);
-  e.d = static_cast<double>(x_.d);
-  return e;
-}
-
-template <class T>
-int BasicFullOrderObserver<T>::columns(const char** names) const noexcept {
-  return chamber_columns(names, p_.base.model.load.basis.size());
-}
-template <class T>
-void BasicFullOrderObserver<T>::record(double* out) const noexcept {
-  record_chamber<T>(estimate(), x_, x_.theta, x_.d, p_.base.model.load.basis.size(), out);
-}
-
 // --- gradient method (5.19)-(5.22) -----------------------------------------------------------
 
 template <class T>
-BasicGradientObserver<T>::BasicGradientObserver(const Params& p) noexcept : p_(p) {
-  rt_ = gas_rt<T>(p_.base);
-  in_.reset(p_.base, p_.freeze);
-  static_cast<ChamberEstimate<T>&>(x_) = initial_chamber_estimate<T>(p_.base);
+BasicGradientObserver<T>::BasicGradientObserver(const GradientObserverParams& p) noexcept : Front(p, p.freeze) {
   for (std::size_t i = 0; i < 4; ++i) x_.theta[i] = T(p_.theta0[i]);
   x_.d = T(p_.d0);
   x_.f = T(p_.f0);
@@ -283,27 +198,6 @@ template <class T>
 Status BasicGradientObserver<T>::update(const Measurement& meas, const ValveCommand& u) noexcept {
   if (!run_sample<T>(p_.base, in_, x_, *this, meas, u, [this](T y) { x_.y_f = {y, T(0)}; })) return Status::QueueOverflow;
   return sample_status<T>(p_.base, rt_, x_, std::isfinite(x_.d) && std::isfinite(x_.theta[0]));
-}
-
-template <class T>
-StateEstimate BasicGradientObserver<T>::estimate() const noexcept {
-  StateEstimate e = chamber_state_estimate<T>(p_.base, rt_, x_);
-  e.has_load = true;
-  for (std::size_t i = 0; i < 4; ++i) e.theta[i] = static_cast<double>(x_.theta[i]);
-  e.d = static_cast<double>(x_.d);
-  return e;
-}
-
-template <class T>
-int BasicGradientObserver<T>::columns(const char** names) const noexcept {
-  const int k = chamber_columns(names, p_.base.model.load.basis.size());
-  names[k] = "f_hat";
-  return k + 1;
-}
-template <class T>
-void BasicGradientObserver<T>::record(double* out) const noexcept {
-  const int k = record_chamber<T>(estimate(), x_, x_.theta, x_.d, p_.base.model.load.basis.size(), out);
-  out[k] = static_cast<double>(x_.f);
 }
 
 template class BasicReducedOrderObserver<double>;

@@ -276,6 +276,73 @@ StateEstimate chamber_state_estimate(const ObserverModel& m, T rt, const Chamber
 //! Names of the trace columns of theta_hat_1..4.
 inline constexpr std::array<const char*, 4> kThetaColumns = {"theta_hat_1", "theta_hat_2", "theta_hat_3", "theta_hat_4"};
 
+//! The theta and D of an adaptive observer.
+template <class T>
+struct AdaptedLoad {
+  std::array<T, 4> theta{};  //!< theta_hat [-]
+  T d = 0;                   //!< D_hat [N s/m]
+};
+
+//! The front every observer kind shares (a small front over its own params and state, CRTP):
+//! the accessors, the estimator concept's estimate(m, truth), and the trace columns y_hat_m,
+//! v_hat_m_s, p_a_hat_pa, p_b_hat_pa, z_hat, theta_hat_i, d_hat (and f_hat where the state has F).
+//! Derived provides estimate(), update() and euler_step().
+template <class Derived, class P, class S, class T>
+class ObserverFront {
+ public:
+  using Params = P;
+  using State = S;
+  //! The estimate at the sample time, before this sample's update (the estimator concept).
+  StateEstimate estimate(const Measurement&, const plant::PlantState*) const noexcept { return self().estimate(); }
+  const State& state() const noexcept { return x_; }
+  //! Replaces the estimates (e.g. to start from chosen initial errors).
+  void reset(const State& x) noexcept { x_ = x; }
+  const Params& params() const noexcept { return p_; }
+  long rejected() const noexcept { return in_.rejected(); }
+  //! What the freeze rule of 5.3.3 says for this sample (the `adapting` column of observe).
+  bool adapting() const noexcept { return in_.adapting(); }
+  int columns(const char** names) const noexcept {
+    int k = 0;
+    for (const char* c : {"y_hat_m", "v_hat_m_s", "p_a_hat_pa", "p_b_hat_pa", "z_hat"}) names[k++] = c;
+    for (int i = 0; i < n_theta(); ++i) names[k++] = kThetaColumns[static_cast<std::size_t>(i)];
+    names[k++] = "d_hat";
+    if constexpr (requires { x_.f; }) names[k++] = "f_hat";
+    return k;
+  }
+  void record(double* out) const noexcept {
+    const StateEstimate e = self().estimate();
+    int k = 0;
+    for (double v : {e.y, static_cast<double>(x_.v_hat), e.p_a, e.p_b, static_cast<double>(x_.z_hat)}) out[k++] = v;
+    for (int i = 0; i < n_theta(); ++i) out[k++] = e.theta[static_cast<std::size_t>(i)];
+    out[k++] = e.d;
+    if constexpr (requires { x_.f; }) out[k++] = static_cast<double>(x_.f);
+  }
+
+ protected:
+  ObserverFront(const P& p, const FreezeRule& freeze) noexcept : p_(p) {
+    rt_ = gas_rt<T>(p_.base);
+    in_.reset(p_.base, freeze);
+    static_cast<ChamberEstimate<T>&>(x_) = initial_chamber_estimate<T>(p_.base);
+  }
+  int n_theta() const noexcept { return p_.base.model.load.basis.size(); }
+  //! The chamber part of the estimate, with the adapted theta_hat and D_hat where the state has them.
+  StateEstimate chamber_and_load() const noexcept {
+    StateEstimate e = chamber_state_estimate<T>(p_.base, rt_, x_);
+    if constexpr (requires { x_.theta; }) {
+      e.has_load = true;
+      for (std::size_t i = 0; i < 4; ++i) e.theta[i] = static_cast<double>(x_.theta[i]);
+      e.d = static_cast<double>(x_.d);
+    }
+    return e;
+  }
+  const Derived& self() const noexcept { return static_cast<const Derived&>(*this); }
+
+  P p_;
+  S x_{};
+  MeasurementIntake<T> in_;
+  T rt_ = 0;
+};
+
 // ---------------------------------------------------------------------------------------------
 
 template <class T>
@@ -292,34 +359,23 @@ struct ReducedOrderObserverParams {
 
 //! (5.6) with fixed theta and D: the reduced-order observer of 5.2.
 template <class T>
-class BasicReducedOrderObserver {
+class BasicReducedOrderObserver : public ObserverFront<BasicReducedOrderObserver<T>, ReducedOrderObserverParams, ChamberEstimate<T>, T> {
+  using Front = ObserverFront<BasicReducedOrderObserver<T>, ReducedOrderObserverParams, ChamberEstimate<T>, T>;
+  using Front::in_;
+  using Front::p_;
+  using Front::rt_;
+  using Front::x_;
+
  public:
-  using Params = ReducedOrderObserverParams;
-  using State = ChamberEstimate<T>;
-  explicit BasicReducedOrderObserver(const Params& p) noexcept;
-  //! The estimate at the sample time, before this sample's update (the estimator concept).
-  StateEstimate estimate(const Measurement&, const plant::PlantState*) const noexcept { return estimate(); }
+  explicit BasicReducedOrderObserver(const ReducedOrderObserverParams& p) noexcept : Front(p, FreezeRule{}) {}
+  using Front::estimate;
   //! One sample: the measurement of this sample and the valve command decided at it.
   Status update(const Measurement& m, const ValveCommand& u) noexcept;
   //! One Euler step with measurement increment dy (Remark 5.2.1: dy = y_k - y_{k-1}; the ydot
   //! form passes ydot * step) and the mean valve openings; public for the propositions' tests.
   void euler_step(T y, T dy, T opening_supply, T opening_exhaust, bool adapt = false) noexcept;
+  //! y (held), v, x3 = R T0 m_A, p_A, p_B, z; the fixed theta and D (not flagged as adapted).
   StateEstimate estimate() const noexcept;
-  const State& state() const noexcept { return x_; }
-  void reset(const State& x) noexcept { x_ = x; }
-  const Params& params() const noexcept { return p_; }
-  long rejected() const noexcept { return in_.rejected(); }
-  //! What the freeze rule of 5.3.3 says (nothing adapts here; the `adapting` column of observe).
-  bool adapting() const noexcept { return in_.adapting(); }
-  //! Trace columns: y_hat_m, v_hat_m_s, p_a_hat_pa, p_b_hat_pa, z_hat, theta_hat_i, d_hat.
-  int columns(const char** names) const noexcept;
-  void record(double* out) const noexcept;
-
- private:
-  Params p_;
-  State x_{};
-  MeasurementIntake<T> in_;
-  T rt_ = 0;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -338,42 +394,26 @@ struct AdaptiveReducedOrderObserverParams {
   double d0 = 2500.0;              //!< initial D_hat [N s/m]
 };
 
-//! The theta and D of an adaptive observer.
-template <class T>
-struct AdaptedLoad {
-  std::array<T, 4> theta{};  //!< theta_hat [-]
-  T d = 0;                   //!< D_hat [N s/m]
-};
-
 //! The state of an adaptive observer of (5.6): the chamber estimate and theta_hat, D_hat.
 template <class T>
 struct AdaptiveReducedOrderState : ChamberEstimate<T>, AdaptedLoad<T> {};
 
 //! (5.6) with the adaptation (5.14), (5.17): 5.3.
 template <class T>
-class BasicAdaptiveReducedOrderObserver {
+class BasicAdaptiveReducedOrderObserver
+    : public ObserverFront<BasicAdaptiveReducedOrderObserver<T>, AdaptiveReducedOrderObserverParams, AdaptiveReducedOrderState<T>, T> {
+  using Front = ObserverFront<BasicAdaptiveReducedOrderObserver<T>, AdaptiveReducedOrderObserverParams, AdaptiveReducedOrderState<T>, T>;
+  using Front::in_;
+  using Front::p_;
+  using Front::rt_;
+  using Front::x_;
+
  public:
-  using Params = AdaptiveReducedOrderObserverParams;
-  using State = AdaptiveReducedOrderState<T>;
-  explicit BasicAdaptiveReducedOrderObserver(const Params& p) noexcept;
-  //! The estimate at the sample time, before this sample's update (the estimator concept).
-  StateEstimate estimate(const Measurement&, const plant::PlantState*) const noexcept { return estimate(); }
+  explicit BasicAdaptiveReducedOrderObserver(const AdaptiveReducedOrderObserverParams& p) noexcept;
+  using Front::estimate;
   Status update(const Measurement& m, const ValveCommand& u) noexcept;
   void euler_step(T y, T dy, T opening_supply, T opening_exhaust, bool adapt) noexcept;
-  StateEstimate estimate() const noexcept;
-  const State& state() const noexcept { return x_; }
-  void reset(const State& x) noexcept { x_ = x; }
-  const Params& params() const noexcept { return p_; }
-  long rejected() const noexcept { return in_.rejected(); }
-  bool adapting() const noexcept { return in_.adapting(); }
-  int columns(const char** names) const noexcept;
-  void record(double* out) const noexcept;
-
- private:
-  Params p_;
-  State x_{};
-  MeasurementIntake<T> in_;
-  T rt_ = 0;
+  StateEstimate estimate() const noexcept { return this->chamber_and_load(); }
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -400,30 +440,25 @@ struct FullOrderState : ChamberEstimate<T>, AdaptedLoad<T> {
 
 //! (5.23): the full-order observer of 5.4 with (5.14) and (5.17); the load at y_hat (5.23b).
 template <class T>
-class BasicFullOrderObserver {
+class BasicFullOrderObserver : public ObserverFront<BasicFullOrderObserver<T>, FullOrderObserverParams, FullOrderState<T>, T> {
+  using Front = ObserverFront<BasicFullOrderObserver<T>, FullOrderObserverParams, FullOrderState<T>, T>;
+  using Front::in_;
+  using Front::p_;
+  using Front::rt_;
+  using Front::x_;
+
  public:
-  using Params = FullOrderObserverParams;
-  using State = FullOrderState<T>;
-  explicit BasicFullOrderObserver(const Params& p) noexcept;
-  //! The estimate at the sample time, before this sample's update (the estimator concept).
-  StateEstimate estimate(const Measurement&, const plant::PlantState*) const noexcept { return estimate(); }
+  explicit BasicFullOrderObserver(const FullOrderObserverParams& p) noexcept;
+  using Front::estimate;
+  //! The first update still takes the first measurement as y_hat.
   Status update(const Measurement& m, const ValveCommand& u) noexcept;
   void euler_step(T y, T dy, T opening_supply, T opening_exhaust, bool adapt) noexcept;
-  StateEstimate estimate() const noexcept;
-  const State& state() const noexcept { return x_; }
-  //! Replaces the estimates; the first update still takes the first measurement as y_hat.
-  void reset(const State& x) noexcept { x_ = x; }
-  const Params& params() const noexcept { return p_; }
-  long rejected() const noexcept { return in_.rejected(); }
-  bool adapting() const noexcept { return in_.adapting(); }
-  int columns(const char** names) const noexcept;
-  void record(double* out) const noexcept;
-
- private:
-  Params p_;
-  State x_{};
-  MeasurementIntake<T> in_;
-  T rt_ = 0;
+  //! As the adaptive reduced-order one, with y = y_hat.
+  StateEstimate estimate() const noexcept {
+    StateEstimate e = this->chamber_and_load();
+    e.y = static_cast<double>(this->x_.y_hat);
+    return e;
+  }
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -453,30 +488,19 @@ struct GradientState : ChamberEstimate<T>, AdaptedLoad<T> {
 
 //! (5.6) with theta, D and F from the gradient method (5.19)-(5.22): 5.3.4.
 template <class T>
-class BasicGradientObserver {
+class BasicGradientObserver : public ObserverFront<BasicGradientObserver<T>, GradientObserverParams, GradientState<T>, T> {
+  using Front = ObserverFront<BasicGradientObserver<T>, GradientObserverParams, GradientState<T>, T>;
+  using Front::in_;
+  using Front::p_;
+  using Front::rt_;
+  using Front::x_;
+
  public:
-  using Params = GradientObserverParams;
-  using State = GradientState<T>;
-  explicit BasicGradientObserver(const Params& p) noexcept;
-  //! The estimate at the sample time, before this sample's update (the estimator concept).
-  StateEstimate estimate(const Measurement&, const plant::PlantState*) const noexcept { return estimate(); }
+  explicit BasicGradientObserver(const GradientObserverParams& p) noexcept;
+  using Front::estimate;
   Status update(const Measurement& m, const ValveCommand& u) noexcept;
   void euler_step(T y, T dy, T opening_supply, T opening_exhaust, bool adapt) noexcept;
-  StateEstimate estimate() const noexcept;
-  const State& state() const noexcept { return x_; }
-  void reset(const State& x) noexcept { x_ = x; }
-  const Params& params() const noexcept { return p_; }
-  long rejected() const noexcept { return in_.rejected(); }
-  bool adapting() const noexcept { return in_.adapting(); }
-  //! The reduced-order columns and f_hat.
-  int columns(const char** names) const noexcept;
-  void record(double* out) const noexcept;
-
- private:
-  Params p_;
-  State x_{};
-  MeasurementIntake<T> in_;
-  T rt_ = 0;
+  StateEstimate estimate() const noexcept { return this->chamber_and_load(); }
 };
 
 extern template class BasicReducedOrderObserver<double>;

@@ -109,3 +109,34 @@ TEST(FloatCore, MainScenarioInFloatPerformsAsInDouble) {
   for (std::size_t k = 0; k <= first && k < d.y.size(); ++k) ASSERT_EQ(d.y[k], f.y[k]) << "k = " << k;
   EXPECT_GT(f.switches, 100);
 }
+
+// Every observer kind in float in the one loop with the dual-mode controller in float, 40 s of
+// the main scenario: the same tracking and estimation as the double run of the same kinds
+// (within 10 % and 2 kPa: the runs part at their first different decision, as above).
+TEST(FloatCore, EveryObserverKindInFloatPerformsAsInDouble) {
+  int kinds = 0;
+  for (const char* kind : {"reduced-order", "adaptive-reduced-order", "full-order", "gradient"}) {
+    SCOPED_TRACE(kind);
+    const auto sc = io::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml",
+                                      {"controller.epsilon=1.2e-6", "reference.repeat=16", std::string("observer.kind=") + kind});
+    std::visit(
+        [&](const auto& p) {
+          using P = std::decay_t<decltype(p)>;
+          if constexpr (requires { p.base; }) {
+            const auto d = closed_loop<KindOf<P, double>, control::DualModeController>(sc.config);
+            const auto f = closed_loop<KindOf<P, float>, control::DualModeControllerF>(sc.config);
+            std::vector<double> ref;
+            for (std::size_t k = 0; k < d.y.size(); ++k) ref.push_back(sc.config.reference->value_at(1e-3 * static_cast<double>(k)));
+            const double track_d = mean_abs_diff(d.y, ref), track_f = mean_abs_diff(f.y, ref);
+            EXPECT_NEAR(track_f, track_d, 0.1 * track_d);
+            EXPECT_NEAR(mean_abs_diff(f.p_a, f.p_a_hat), mean_abs_diff(d.p_a, d.p_a_hat), 2e3);
+            std::printf("%s: mean |y - ref| %.4f / %.4f mm, mean |p_A_hat - p_A| %.2f / %.2f kPa (double / float)\n", kind, 1e3 * track_d,
+                        1e3 * track_f, 1e-3 * mean_abs_diff(d.p_a, d.p_a_hat), 1e-3 * mean_abs_diff(f.p_a, f.p_a_hat));
+            EXPECT_GT(f.switches, 10);
+            ++kinds;
+          }
+        },
+        sc.config.estimator);
+  }
+  EXPECT_EQ(kinds, 4);
+}

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "epclutch/io/csv.hpp"
+#include "epclutch/io/scenario.hpp"
 #include "epclutch/plant/presets.hpp"
 #include "epclutch/sim/metrics.hpp"
 #include "epclutch/sim/simulation.hpp"
@@ -156,4 +157,29 @@ TEST(Metrics, CountsAndShares) {
   const auto mu = sim::compute_metrics({}, u);
   EXPECT_EQ(mu.number("unsettled_steps"), 1);
   EXPECT_NEAR(mu.number("settle_time_mean_s"), 0.15, 1e-12);  // only the settled step is averaged
+}
+
+// The recorder policies: keeping only the metrics' columns (campaigns) gives the same metrics as
+// the full trace, from fewer columns.
+TEST(Simulation, MetricsOnlyRecordingGivesTheSameMetrics) {
+  const auto sc = io::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml",
+                                    {"controller.epsilon=1.2e-6", "reference.repeat=4"});
+  const auto full = sim::simulate(sc.config);
+  const auto lean = sim::simulate(sc.config, {}, sim::Recording::MetricsOnly);
+  ASSERT_EQ(full.status, Status::Ok);
+  ASSERT_EQ(lean.status, Status::Ok);
+  EXPECT_LT(lean.trace.names.size(), full.trace.names.size() / 2);
+  EXPECT_EQ(lean.trace.rows(), full.trace.rows());
+  const auto a = sim::compute_metrics(sc.config.metrics, full);
+  const auto b = sim::compute_metrics(sc.config.metrics, lean);
+  int compared = 0;
+  for (const auto& [key, value] : a.items) {
+    if (key == "wall_time_s" || key == "realtime_factor") continue;
+    const auto* other = b.find(key);
+    ASSERT_NE(other, nullptr) << key;
+    EXPECT_EQ(value, *other) << key;
+    ++compared;
+  }
+  EXPECT_GT(compared, 15);
+  EXPECT_EQ(a.items.size(), b.items.size());
 }

@@ -150,16 +150,9 @@ std::string bound_json(const Scenario& s, const std::string& name) {
 
 LoadCurve load_curve(const std::string& basis, const std::vector<double>& theta, double from, double to, double step,
                      const std::vector<double>& knots) {
-  physics::LoadBasisKind kind{};
-  if (basis == "appendix-a") {
-    kind = physics::LoadBasisKind::AppendixA;
-  } else if (basis == "exponential") {
-    kind = physics::LoadBasisKind::Exponential;
-  } else if (basis == "thesis-ch3") {
-    kind = physics::LoadBasisKind::ThesisCh3;
-  } else {
-    throw InputError("--basis", 0, 0, basis, "expected thesis-ch3, appendix-a or exponential");
-  }
+  const auto named = physics::LoadBasis::kind_of(basis);
+  if (!named) throw InputError("--basis", 0, 0, basis, "expected thesis-ch3, appendix-a or exponential");
+  const physics::LoadBasisKind kind = *named;
   physics::LoadModel m = plant::default_load(kind);
   if (!knots.empty()) {
     if (kind == physics::LoadBasisKind::Exponential) throw InputError("--knots", 0, 0, "knots", "the exponential load has no knots");
@@ -301,13 +294,11 @@ IdentifyOutput identify_log(const Log& log, const std::string& log_name, const I
   const Scenario sc = scenario_from_plant_preset(o.plant, sets);
   plant::PlantParams model = sc.config.plant;
   if (!o.basis.empty()) {
-    if (o.basis == "appendix-a") {
-      model.load.basis = physics::LoadBasis::appendix_a();
-    } else if (o.basis == "thesis-ch3") {
-      model.load.basis = physics::LoadBasis::thesis_ch3();
-    } else {
+    const auto kind = physics::LoadBasis::kind_of(o.basis);
+    if (!kind || *kind == physics::LoadBasisKind::Exponential) {
       throw InputError("--basis", 0, 0, o.basis, "expected appendix-a or thesis-ch3 (the exponential load has no weights to fit)");
     }
+    model.load.basis = *kind == physics::LoadBasisKind::AppendixA ? physics::LoadBasis::appendix_a() : physics::LoadBasis::thesis_ch3();
   }
   if (model.load.basis.kind() == physics::LoadBasisKind::Exponential) {
     throw InputError("--basis", 0, 0, "exponential", "the exponential load has no weights to fit: choose appendix-a or thesis-ch3");

@@ -30,9 +30,7 @@ using namespace detail;
 
 //! The load basis of a name the reader has already checked against the list.
 physics::LoadBasisKind basis_kind(const Reader& r, const std::string& key, const std::string& s) {
-  if (s == "thesis-ch3") return physics::LoadBasisKind::ThesisCh3;
-  if (s == "appendix-a") return physics::LoadBasisKind::AppendixA;
-  if (s == "exponential") return physics::LoadBasisKind::Exponential;
+  if (const auto k = physics::LoadBasis::kind_of(s)) return *k;
   r.fail(nullptr, key, "unknown load basis \"" + s + "\"");
 }
 

@@ -138,6 +138,13 @@ std::string_view LoadBasis::name_of(LoadBasisKind kind) {
   return "?";
 }
 
+std::optional<LoadBasisKind> LoadBasis::kind_of(std::string_view name) noexcept {
+  for (auto k : {LoadBasisKind::ThesisCh3, LoadBasisKind::AppendixA, LoadBasisKind::Exponential}) {
+    if (name_of(k) == name) return k;
+  }
+  return std::nullopt;
+}
+
 const char* LoadBasis::knots_problem(LoadBasisKind kind, std::span<const double> t) noexcept {
   switch (kind) {
     case LoadBasisKind::ThesisCh3:

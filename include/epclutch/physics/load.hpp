@@ -91,6 +91,8 @@ class LoadBasis {
   static std::span<const double> default_knots(LoadBasisKind kind);
   //! Basis name as used in files and on the command line: thesis-ch3, appendix-a, exponential.
   static std::string_view name_of(LoadBasisKind kind);
+  //! The kind named `name` in scenario files and options (the inverse of name_of), or nothing.
+  static std::optional<LoadBasisKind> kind_of(std::string_view name) noexcept;
 
   LoadBasisKind kind() const noexcept { return kind_; }
   std::string_view name() const noexcept { return name_of(kind_); }

@@ -87,7 +87,7 @@ add_library(epclutch
   src/io/observer_table.cpp
   src/io/scenario.cpp
   src/io/scenario_writer.cpp
-  src/io/commands.cpp
+  src/app/commands.cpp
   src/io/output.cpp)
 add_library(epclutch::epclutch ALIAS epclutch)
 target_compile_features(epclutch PUBLIC cxx_std_20)

@@ -9,6 +9,7 @@
 
 #include <cmath>
 
+#include "epclutch/app/commands.hpp"
 #include "epclutch/control/pd_pwm.hpp"
 #include "epclutch/control/presets.hpp"
 #include "epclutch/io/scenario.hpp"
@@ -57,7 +58,7 @@ void BM_PdPwmDecision(benchmark::State& state) {
 BENCHMARK(BM_PdPwmDecision);
 
 void BM_FullStateFeedback150s(benchmark::State& state) {
-  auto s = io::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch4-dual-mode-pre-prototype-relaxed.toml",
+  auto s = app::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch4-dual-mode-pre-prototype-relaxed.toml",
                              {"reference.repeat=60"});
   for (auto _ : state) {
     const auto r = sim::simulate(s.config);

@@ -10,7 +10,7 @@
 #include <map>
 
 #include "epclutch/identification/load_fit.hpp"
-#include "epclutch/io/commands.hpp"
+#include "epclutch/app/commands.hpp"
 #include "epclutch/io/scenario.hpp"
 #include "epclutch/sim/simulation.hpp"
 
@@ -28,10 +28,10 @@ const LogFixture& appendix_a_log(int seconds) {
   auto it = cache.find(seconds);
   if (it != cache.end()) return it->second;
   LogFixture f;
-  f.s = io::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-appendix-a-log.toml",
+  f.s = app::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-appendix-a-log.toml",
                           {"simulation.duration_s=" + std::to_string(seconds)});
   const auto run = sim::simulate(f.s.config);
-  f.log = io::log_from_columns(run.trace.names, run.trace.columns, "trace");
+  f.log = app::log_from_columns(run.trace.names, run.trace.columns, "trace");
   return cache.emplace(seconds, std::move(f)).first->second;
 }
 

@@ -22,6 +22,7 @@
 
 #include <optional>
 
+#include "epclutch/app/commands.hpp"
 #include "epclutch/io/scenario.hpp"
 #include "epclutch/sim/loop.hpp"
 #include "epclutch/sim/simulation.hpp"
@@ -40,7 +41,7 @@ double thread_cpu_ns() {
 }
 
 void BM_EcuStepWorstCase(benchmark::State& state) {
-  const auto sc = io::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml");
+  const auto sc = app::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml");
   const auto& c = sc.config;
   const long n = std::lround(c.duration / c.sensors.sample_period) + 1;
   std::vector<double> ns(static_cast<std::size_t>(n)), cpu(static_cast<std::size_t>(n));
@@ -98,7 +99,7 @@ void BM_EcuStepWorstCase(benchmark::State& state) {
 BENCHMARK(BM_EcuStepWorstCase)->Unit(benchmark::kMillisecond)->Iterations(5);
 
 void BM_ClosedLoopSample(benchmark::State& state) {
-  const auto sc = io::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml");
+  const auto sc = app::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml");
   const auto& c = sc.config;
   sim::NoRecorder none;
   std::optional<MainLoop> loop;

@@ -8,6 +8,7 @@
 
 #include <cmath>
 
+#include "epclutch/app/commands.hpp"
 #include "epclutch/estimation/estimators.hpp"
 #include "epclutch/io/scenario.hpp"
 #include "epclutch/plant/presets.hpp"
@@ -52,7 +53,7 @@ BENCHMARK(BM_ObserverUpdate)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->ArgName("kind(0=re
 
 void BM_Observe150s(benchmark::State& state) {
   // the log: the truck-log scenario's plant and PD-PWM driver, simulated once
-  auto s = io::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch5-truck-log.toml");
+  auto s = app::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch5-truck-log.toml");
   const auto run = sim::simulate(s.config);
   sim::Log log;
   log.period = s.config.sensors.sample_period;

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <vector>
 
+#include "epclutch/app/commands.hpp"
 #include "epclutch/io/scenario.hpp"
 #include "epclutch/sim/ecu.hpp"
 #include "epclutch/sim/simulation.hpp"
@@ -14,7 +15,7 @@
 int main(int argc, char** argv) {
   using namespace epclutch;
   const long n = argc > 1 ? std::atol(argv[1]) : 10000;
-  const auto sc = io::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml",
+  const auto sc = app::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml",
                                     {"reference.repeat=6"});
   // the measurements of a closed-loop run (15 s), replayed to the ECU step in a loop
   const auto run = sim::simulate(sc.config);

@@ -3,15 +3,15 @@
 #include <cstdio>
 #include <exception>
 
-#include "epclutch/io/commands.hpp"
+#include "epclutch/app/commands.hpp"
 #include "epclutch/io/errors.hpp"
 
 int main(int argc, char** argv) {
   using namespace epclutch;
   const char* path = argc > 1 ? argv[1] : EPCLUTCH_SOURCE_DIR "/scenarios/thesis-ch6-observer-dual-mode.toml";
   try {
-    const io::Scenario s = io::load_scenario(path);
-    const sim::SimulationResult r = io::run_checked(s);
+    const io::Scenario s = app::load_scenario(path);
+    const sim::SimulationResult r = app::run_checked(s);
     const sim::Metrics m = sim::run_metrics(s.config, r);
     std::printf("%s: %zu samples\n", path, r.trace.rows());
     std::printf("  mean |y - ref|        %.4f mm (floor ratio %.2f)\n", 1e3 * m.number("mean_abs_position_error_m"), m.number("floor_ratio"));

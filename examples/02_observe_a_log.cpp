@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <exception>
 
-#include "epclutch/io/commands.hpp"
+#include "epclutch/app/commands.hpp"
 #include "epclutch/io/csv.hpp"
 #include "epclutch/io/errors.hpp"
 
@@ -17,7 +17,7 @@ int main(int argc, char** argv) {
   try {
     const Log log = io::read_log(argv[1]);
     const double end = log.t.back();
-    const auto o = io::observe_log(log, argv[1], "full-order", {"observer.theta0=[10,10]", "observer.d0=50"}, end - 10.0, end);
+    const auto o = app::observe_log(log, argv[1], "full-order", {"observer.theta0=[10,10]", "observer.d0=50"}, end - 10.0, end);
     std::printf("%s: full-order observer, pressure error over the last 10 s: mean %.2f kPa, max %.2f kPa\n", argv[1],
                 1e-3 * o.metrics.number("mean_abs_pressure_error_pa"), 1e-3 * o.metrics.number("max_abs_pressure_error_pa"));
   } catch (const io::InputError& e) {

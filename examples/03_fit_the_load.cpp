@@ -3,7 +3,7 @@
 #include <cstdio>
 #include <exception>
 
-#include "epclutch/io/commands.hpp"
+#include "epclutch/app/commands.hpp"
 #include "epclutch/io/csv.hpp"
 #include "epclutch/io/errors.hpp"
 
@@ -16,10 +16,10 @@ int main(int argc, char** argv) {
   try {
     const Log log = io::read_log(argv[1]);
     for (int n : {1, 8}) {
-      io::IdentifyOptions o;
+      app::IdentifyOptions o;
       o.method = n == 1 ? "ballistic" : "partitioned";
       o.partitions = n == 1 ? 0 : n;
-      const auto r = io::identify_log(log, argv[1], o);
+      const auto r = app::identify_log(log, argv[1], o);
       std::printf("%-11s N = %d: theta = [%.5g, %.5g, %.5g], position rms %.4f mm, %d iterations, %.2f s\n", o.method.c_str(), n,
                   r.fit.theta[0], r.fit.theta[1], r.fit.theta[2], 1e3 * r.fit.position_rms, r.fit.iterations, r.fit.wall_time);
     }

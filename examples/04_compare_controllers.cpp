@@ -4,7 +4,7 @@
 #include <exception>
 #include <string>
 
-#include "epclutch/io/commands.hpp"
+#include "epclutch/app/commands.hpp"
 #include "epclutch/io/errors.hpp"
 
 int main() {
@@ -12,8 +12,8 @@ int main() {
   try {
     for (const char* name : {"thesis-ch4-local-pre-prototype", "thesis-ch4-global-pre-prototype",
                              "thesis-ch4-dual-mode-pre-prototype-relaxed", "thesis-ch4-pd-pwm"}) {
-      const auto s = io::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/" + name + ".toml", {"reference.repeat=4"});
-      const auto r = io::run_checked(s);
+      const auto s = app::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/" + name + ".toml", {"reference.repeat=4"});
+      const auto r = app::run_checked(s);
       const auto m = sim::run_metrics(s.config, r);
       std::printf("%-44s mean |e| %.3f mm, reach %.0f ms mean, %ld switches\n", name, 1e3 * m.number("mean_abs_position_error_m"),
                   1e3 * m.number("reach_time_mean_s"), static_cast<long>(m.number("input_switches")));

@@ -4,10 +4,9 @@
 #include <fmt/core.h>
 
 #include <memory>
-#include <nlohmann/json.hpp>
 
 #include "commands.hpp"
-#include "epclutch/io/commands.hpp"
+#include "epclutch/app/commands.hpp"
 #include "epclutch/io/errors.hpp"
 
 namespace epclutch::cli {
@@ -23,30 +22,26 @@ std::function<int()> register_analyze(CLI::App& app) {
   c->add_flag("--json", a->json, "Print JSON");
   return [a, c]() -> int {
     if (!c->parsed()) return -1;
-    const std::string text = io::analyze_json(a->preset);
-    const auto j = nlohmann::json::parse(text);
+    const app::Analysis r = app::analyze(a->preset);
     if (a->json) {
-      fmt::print("{}\n", text);
+      fmt::print("{}\n", app::to_json(r.record()));
       return 0;
     }
-    const double eps = j["attraction_level"], ratio = j["alpha_ratio"], bound = j["alpha_ratio_bound"];
-    const double ml = j["ml"], ml_worst = j["ml_bound_worst"], beta1_printed = j["beta1_printed"];
+    const double eps = r.attraction.epsilon, ratio = r.alpha_ratio, bound = r.alpha_bound.bound;
     fmt::print("stability analysis, controller preset {} (Table 4.3, model Table 4.2)\n", a->preset);
     fmt::print("  attraction level epsilon (Remark 4.2.3): {:.4g} (thesis {:.2g}); with the printed beta_1 = {}: {:.4g}\n", eps,
-               j["attraction_level_thesis"].get<double>(), beta1_printed, j["attraction_level_with_printed_beta1"].get<double>());
+               r.attraction_thesis, r.beta1_printed, r.attraction_with_printed_beta1);
     fmt::print("    worst reference x1* = {:.4g} mm, limiting boundary point xi = ({:.3g}, {:.3g}, {:.3g})\n",
-               1e3 * j["attraction_reference_worst_m"].get<double>(), j["attraction_boundary_xi"][0].get<double>(),
-               j["attraction_boundary_xi"][1].get<double>(), j["attraction_boundary_xi"][2].get<double>());
+               1e3 * r.attraction.x1s_worst, r.attraction.xi_worst.xi1, r.attraction.xi_worst.xi2, r.attraction.xi_worst.xi3);
     fmt::print("  alpha_2/lambda_2 bound (4.32): {:.6g} at x1 = {:.3g} mm, x1* = {:.3g} mm; preset {:.4g}: {}\n", bound,
-               1e3 * j["alpha_ratio_bound_at_m"][0].get<double>(), 1e3 * j["alpha_ratio_bound_at_m"][1].get<double>(), ratio,
-               ratio < bound ? "satisfied" : "VIOLATED");
+               1e3 * r.alpha_bound.x1, 1e3 * r.alpha_bound.x1s, ratio, ratio < bound ? "satisfied" : "VIOLATED");
     fmt::print("  M_l bound (4.27): {:.6g} N/m at x_max = 25 mm (tightest over the stroke {:.6g}); M_l = {:.6g}: {}\n",
-               j["ml_bound"].get<double>(), ml_worst, ml, ml < ml_worst ? "satisfied" : "VIOLATED");
-    if (!j["alpha1_equals_beta1_k2"].get<bool>()) {
+               r.ml_bound.at_x_max, r.ml_bound.worst, r.ml, r.ml < r.ml_bound.worst ? "satisfied" : "VIOLATED");
+    if (!r.alpha1_equals_beta1_k2) {
       fmt::print("  note: Table 4.3 prints beta_1 = {} but the backstepping design needs alpha_1 = beta_1 k^2; beta_1 = {:.6g} is used\n",
-                 beta1_printed, j["beta1_used"].get<double>());
+                 r.beta1_printed, r.beta1_used);
     }
-    fmt::print("  method: {}\n", j["method"].get<std::string>());
+    fmt::print("  method: {}\n", r.method);
     return 0;
   };
 }

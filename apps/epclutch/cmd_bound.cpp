@@ -4,12 +4,11 @@
 #include <fmt/core.h>
 
 #include <memory>
-#include <nlohmann/json.hpp>
 
 #include "commands.hpp"
 #include "epclutch/io/errors.hpp"
 #include "epclutch/io/scenario.hpp"
-#include "epclutch/io/commands.hpp"
+#include "epclutch/app/commands.hpp"
 
 namespace epclutch::cli {
 
@@ -26,24 +25,22 @@ std::function<int()> register_bound(CLI::App& app) {
   c->add_flag("--json", a->json, "Print JSON");
   return [a, c]() -> int {
     if (!c->parsed()) return -1;
-    const auto s = io::load_scenario(a->scenario, a->sets);
-    const std::string text = io::bound_json(s, a->scenario);
+    const auto s = app::load_scenario(a->scenario, a->sets);
+    const app::BoundReport r = app::bound(s, a->scenario);
     if (a->json) {
-      fmt::print("{}\n", text);
+      fmt::print("{}\n", app::to_json(r.record()));
       return 0;
     }
-    const auto j = nlohmann::json::parse(text);
     fmt::print("physical floor of tracking: {} (plant {}, valve delays {:.3g} / {:.3g} ms)\n", a->scenario, s.plant_preset,
                1e3 * s.config.valves.supply_delay, 1e3 * s.config.valves.exhaust_delay);
     fmt::print("  {:>8} {:>8} {:>8} {:>10} {:>14} {:>16}\n", "t [s]", "from", "to [mm]", "tol [mm]", "min reach [ms]", "error int [mm s]");
-    for (const auto& st : j["steps"]) {
-      fmt::print("  {:8.3f} {:8.2f} {:8.2f} {:10.2f} {:>14} {:16.4f}\n", st["t_start_s"].get<double>(), 1e3 * st["from_m"].get<double>(),
-                 1e3 * st["to_m"].get<double>(), 1e3 * st["tolerance_m"].get<double>(),
-                 st["reached"].get<bool>() ? fmt::format("{:.1f}", 1e3 * st["min_reach_time_s"].get<double>()) : std::string("not reached"),
-                 1e3 * st["error_integral_m_s"].get<double>());
+    for (const auto& st : r.bound.steps) {
+      if (st.t_start >= r.cycle_length) continue;  // one cycle's steps
+      fmt::print("  {:8.3f} {:8.2f} {:8.2f} {:10.2f} {:>14} {:16.4f}\n", st.t_start, 1e3 * st.from, 1e3 * st.to, 1e3 * st.tolerance,
+                 st.reached ? fmt::format("{:.1f}", 1e3 * st.reach_time) : std::string("not reached"), 1e3 * st.error_integral);
     }
-    fmt::print("  floor of the mean absolute position error over {:.1f} s: {:.4f} mm\n", j["duration_s"].get<double>(),
-               1e3 * j["floor_mean_abs_position_error_m"].get<double>());
+    fmt::print("  floor of the mean absolute position error over {:.1f} s: {:.4f} mm\n", r.bound.duration,
+               1e3 * r.bound.floor_mean_abs_error);
     return 0;
   };
 }

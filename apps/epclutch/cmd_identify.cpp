@@ -14,7 +14,7 @@
 
 #include "commands.hpp"
 #include "run.hpp"
-#include "epclutch/io/commands.hpp"
+#include "epclutch/app/commands.hpp"
 #include "epclutch/io/csv.hpp"
 #include "epclutch/io/errors.hpp"
 #include "epclutch/io/output.hpp"
@@ -23,7 +23,7 @@
 namespace epclutch::cli {
 std::function<int()> register_identify(CLI::App& app) {
   struct Args {
-    io::IdentifyOptions o;
+    app::IdentifyOptions o;
     std::string log, theta0, lower, upper;
     bool force = false, quiet = false;
     std::filesystem::path out;
@@ -54,8 +54,8 @@ std::function<int()> register_identify(CLI::App& app) {
     a->o.upper = parse_numbers("--upper", a->upper);
     const Log log = io::read_log(a->log);
     io::OutputDir out(a->out, a->force);
-    const auto r = io::identify_log(log, a->log, a->o);
-    io::write_identify(r, log, out);
+    const auto r = app::identify_log(log, a->log, a->o);
+    app::write_identify(r, log, out);
     const auto& f = r.fit;
     if (!a->quiet) {
       std::string th;

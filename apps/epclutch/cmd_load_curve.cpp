@@ -10,7 +10,7 @@
 #include "commands.hpp"
 #include "run.hpp"
 #include "epclutch/io/errors.hpp"
-#include "epclutch/io/commands.hpp"
+#include "epclutch/app/commands.hpp"
 
 namespace epclutch::cli {
 namespace {
@@ -40,7 +40,7 @@ std::function<int()> register_load_curve(CLI::App& app) {
   return [a, c]() -> int {
     if (!c->parsed()) return -1;
     const std::vector<double> th = parse_numbers("--theta", a->theta);
-    const auto curve = io::load_curve(a->basis, th, a->from, a->to, a->step);
+    const auto curve = app::load_curve(a->basis, th, a->from, a->to, a->step);
     std::string out;
     for (std::size_t i = 0; i < curve.names.size(); ++i) out += (i > 0 ? "," : "") + curve.names[i];
     out += "\n";

@@ -14,7 +14,7 @@
 #include "epclutch/io/csv.hpp"
 #include "epclutch/io/errors.hpp"
 #include "epclutch/io/output.hpp"
-#include "epclutch/io/commands.hpp"
+#include "epclutch/app/commands.hpp"
 #include "epclutch/io/scenario.hpp"
 
 namespace epclutch::cli {
@@ -46,10 +46,10 @@ std::function<int()> register_observe(CLI::App& app) {
     }
     const Log log = io::read_log(a->log);
     io::OutputDir out(a->out, a->force);
-    const auto o = io::observe_log(log, a->log, a->kind, a->sets, t0, t1);
+    const auto o = app::observe_log(log, a->log, a->kind, a->sets, t0, t1);
     const auto& r = o.result;
     const auto& m = o.metrics;
-    io::write_observe(o, a->kind, out);
+    app::write_observe(o, a->kind, out);
     if (!a->quiet) {
       fmt::print("observe: {} samples, {} observer", r.trace.rows(), a->kind);
       if (m.find("mean_abs_pressure_error_pa")) {

@@ -3,7 +3,7 @@
 #include <fmt/core.h>
 
 #include "commands.hpp"
-#include "epclutch/io/commands.hpp"
+#include "epclutch/app/commands.hpp"
 
 namespace epclutch::cli {
 
@@ -17,7 +17,7 @@ std::function<int()> register_presets(CLI::App& app) {
         {"controller", "controller presets ([controller] preset = ..., epclutch analyze --preset ...):"},
         {"basis", "load bases (load_basis = ..., epclutch load-curve --basis ...):"},
     };
-    const auto rows = io::preset_rows();
+    const auto rows = app::preset_rows();
     for (const auto& t : titles) {
       fmt::print("{}\n", t[1]);
       for (const auto& r : rows) {

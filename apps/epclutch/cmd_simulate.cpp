@@ -6,7 +6,7 @@
 #include "commands.hpp"
 #include "epclutch/io/csv.hpp"
 #include "epclutch/io/scenario.hpp"
-#include "epclutch/io/commands.hpp"
+#include "epclutch/app/commands.hpp"
 #include "run.hpp"
 
 namespace epclutch::cli {
@@ -41,7 +41,7 @@ std::function<int()> register_simulate(CLI::App& app) {
   return [a, c]() -> int {
     if (!c->parsed()) return -1;
     a->run.command = "simulate";
-    const io::Scenario s = io::load_scenario(a->scenario, a->sets, seed_of(*a));
+    const io::Scenario s = app::load_scenario(a->scenario, a->sets, seed_of(*a));
     return run_scenario(s, a->run);
   };
 }
@@ -55,7 +55,7 @@ std::function<int()> register_replay(CLI::App& app) {
   return [a, c]() -> int {
     if (!c->parsed()) return -1;
     a->run.command = "replay";
-    const io::Scenario s = io::replay_scenario(a->scenario, a->plant, a->sets, seed_of(*a));
+    const io::Scenario s = app::replay_scenario(a->scenario, a->plant, a->sets, seed_of(*a));
     return run_scenario(s, a->run);
   };
 }

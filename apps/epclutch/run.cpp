@@ -7,7 +7,7 @@
 #include <cmath>
 #include <string_view>
 
-#include "epclutch/io/commands.hpp"
+#include "epclutch/app/commands.hpp"
 #include "epclutch/io/errors.hpp"
 
 namespace epclutch::cli {
@@ -39,9 +39,9 @@ int run_scenario(const io::Scenario& s, const RunOptions& o) {
   if (show_progress) {
     progress = [&](double f) { fmt::print(stderr, "\r{}: {:5.1f} %", o.command, 100.0 * f); };
   }
-  const sim::SimulationResult r = io::run_checked(s, progress);
+  const sim::SimulationResult r = app::run_checked(s, progress);
   if (show_progress) fmt::print(stderr, "\r{}: 100.0 %\n", o.command);
-  const sim::Metrics m = io::write_run(s, r, out);
+  const sim::Metrics m = app::write_run(s, r, out);
   if (!o.quiet) {
     fmt::print("{}: {} samples, {:.3g} s simulated in {:.3g} s (real-time factor {:.0f}) -> {}\n", o.command,
                r.trace.rows(), m.number("duration_s"), r.wall_time, m.number("realtime_factor"), o.out.string());

@@ -17,7 +17,6 @@ Plots: ``epclutch.plot``; the thesis's figures: ``python3 -m epclutch.figures OU
 """
 from __future__ import annotations
 
-import json
 import os
 from dataclasses import dataclass, field
 from typing import Any, Iterable, Mapping, Optional, Sequence, Union
@@ -75,7 +74,7 @@ def simulate(scenario: Union[Scenario, PathLike], overrides: Iterable[str] = (),
     elif list(overrides) or seed is not None:
         raise TypeError("overrides and seed apply when the scenario is given as a file; load_scenario(...) takes them")
     r = _core.simulate(scenario, None if out is None else os.fspath(out), force)
-    return Run(trace=r["trace"], metrics=json.loads(r["metrics_json"]), scenario=scenario,
+    return Run(trace=r["trace"], metrics=r["metrics"], scenario=scenario,
                out=None if out is None else os.fspath(out), extra={"wall_time_s": r["wall_time_s"]})
 
 
@@ -99,7 +98,7 @@ def observe(log: LogLike, observer: str, overrides: Iterable[str] = (), window: 
     if not t0 < t1:
         raise InputError(f"--window: {window}: expected T0,T1 with T0 < T1")
     r = _core.observe(_log(log), observer, _overrides(overrides), t0, t1, None if out is None else os.fspath(out), force)
-    return Run(trace=r["trace"], metrics=json.loads(r["metrics_json"]), out=None if out is None else os.fspath(out),
+    return Run(trace=r["trace"], metrics=r["metrics"], out=None if out is None else os.fspath(out),
                extra={"observer_toml": r["observer_toml"]})
 
 
@@ -115,21 +114,21 @@ def identify(log: LogLike, method: str = "ballistic", partitions: int = 0, basis
     r = _core.identify(_log(log), method, int(partitions), basis, plant, _overrides(sets), [float(x) for x in theta0],
                        [float(x) for x in lower], [float(x) for x in upper], float(pressure_weight), float(step),
                        bool(single_stage), bool(fit_offset), None if out is None else os.fspath(out), force)
-    fit = json.loads(r.pop("fit_json"))
+    fit = r.pop("fit")
     fit["trace"] = r
     return fit
 
 
 def analyze(preset: str) -> dict[str, Any]:
     """``epclutch analyze --json``: epsilon, the alpha2/lambda2 bound and the M_l bound of Chapter 4."""
-    return json.loads(_core.analyze(preset))
+    return _core.analyze(preset)
 
 
 def bound(scenario: Union[Scenario, PathLike], overrides: Iterable[str] = ()) -> dict[str, Any]:
     """``epclutch bound --json``: the physical floor of tracking for a scenario."""
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario, overrides)
-    return json.loads(_core.bound(scenario))
+    return _core.bound(scenario)
 
 
 def load_curve(basis: str, theta: Optional[Sequence[float]] = None, start: float = 0.0, stop: float = 0.025,

@@ -1,7 +1,11 @@
 // epclutch._core: the C++ library for Python (pybind11). One function per command of
-// CONTRACT.md, all through io/commands.hpp as the CLI, so results, files and error messages are
+// CONTRACT.md, all through app/commands.hpp as the CLI, so results, files and error messages are
 // the CLI's. The GIL is released while a run, an observer, a fit or an analysis computes.
 #include <pybind11/numpy.h>
+#include <cmath>
+#include <type_traits>
+#include <variant>
+
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
@@ -10,7 +14,7 @@
 #include <optional>
 #include <sstream>
 
-#include "epclutch/io/commands.hpp"
+#include "epclutch/app/commands.hpp"
 #include "epclutch/io/csv.hpp"
 #include "epclutch/io/errors.hpp"
 #include "epclutch/io/output.hpp"
@@ -51,28 +55,82 @@ Log log_of(const py::object& log, std::string& name) {
     columns.emplace_back(a.data(), a.data() + a.size());
   }
   name = "<log arrays>";
-  return io::log_from_columns(names, columns, name);
+  return app::log_from_columns(names, columns, name);
+}
+
+//! A number as Python has it from the JSON files: a non-finite one is None (JSON null).
+py::object number(double v) { return std::isfinite(v) ? py::object(py::float_(v)) : py::object(py::none()); }
+
+//! The metrics as a dict (the keys and values of metrics.json), converted, not parsed.
+py::dict metrics_dict(const sim::Metrics& m) {
+  py::dict d;
+  for (const auto& [k, v] : m.items) {
+    std::visit(
+        [&](const auto& x) {
+          using X = std::decay_t<decltype(x)>;
+          if constexpr (std::is_same_v<X, double>) {
+            d[py::str(k)] = number(x);
+          } else if constexpr (std::is_same_v<X, long>) {
+            d[py::str(k)] = py::int_(x);
+          } else {
+            py::list l;
+            for (double e : x) l.append(number(e));
+            d[py::str(k)] = l;
+          }
+        },
+        v);
+  }
+  return d;
+}
+
+//! A typed result's record (app::Record) as a dict, the keys of its --json output.
+py::object record_object(const app::Value& x);
+py::dict record_dict(const app::Record& r) {
+  py::dict d;
+  for (const auto& [k, v] : r) d[py::str(k)] = record_object(v);
+  return d;
+}
+py::object record_object(const app::Value& x) {
+  return std::visit(
+      [](const auto& v) -> py::object {
+        using V = std::decay_t<decltype(v)>;
+        if constexpr (std::is_same_v<V, std::monostate>) {
+          return py::none();
+        } else if constexpr (std::is_same_v<V, double>) {
+          return number(v);
+        } else if constexpr (std::is_same_v<V, std::vector<double>>) {
+          py::list l;
+          for (double e : v) l.append(number(e));
+          return l;
+        } else if constexpr (std::is_same_v<V, std::vector<app::Record>>) {
+          py::list l;
+          for (const auto& r : v) l.append(record_dict(r));
+          return l;
+        } else {
+          return py::cast(v);
+        }
+      },
+      x.v);
 }
 
 struct Run {
   sim::SimulationResult result;
-  std::string metrics_json;
+  sim::Metrics metrics;
 };
 
 Run simulate_scenario(const io::Scenario& s, const std::optional<std::filesystem::path>& out, bool force) {
   Run r;
   std::optional<io::OutputDir> dir;
   if (out) dir.emplace(*out, force);  // a bad out fails before the run
-  r.result = io::run_checked(s);
-  const sim::Metrics m = dir ? io::write_run(s, r.result, *dir) : sim::run_metrics(s.config, r.result);
-  r.metrics_json = io::metrics_json(m);
+  r.result = app::run_checked(s);
+  r.metrics = dir ? app::write_run(s, r.result, *dir) : sim::run_metrics(s.config, r.result);
   return r;
 }
 
 py::dict run_dict(const Run& r) {
   py::dict d;
   d["trace"] = columns_dict(r.result.trace.names, r.result.trace.columns);
-  d["metrics_json"] = r.metrics_json;
+  d["metrics"] = metrics_dict(r.metrics);
   d["wall_time_s"] = r.result.wall_time;
   return d;
 }
@@ -95,26 +153,26 @@ PYBIND11_MODULE(_core, m) {
       .def_static(
           "load",
           [](const std::filesystem::path& path, const std::vector<std::string>& overrides, std::optional<std::int64_t> seed) {
-            return io::load_scenario(path, overrides, seed_of(seed));
+            return app::load_scenario(path, overrides, seed_of(seed));
           },
           py::arg("path"), py::arg("overrides") = std::vector<std::string>{}, py::arg("seed") = py::none(),
           "Loads a scenario file with KEY=VALUE overrides (as --set) and an optional seed (as --seed)")
       .def_static(
           "parse",
           [](const std::string& text, const std::string& file, const std::vector<std::string>& overrides,
-             std::optional<std::int64_t> seed) { return io::parse_scenario(text, file, overrides, seed_of(seed)); },
+             std::optional<std::int64_t> seed) { return app::parse_scenario(text, file, overrides, seed_of(seed)); },
           py::arg("text"), py::arg("file") = "<string>", py::arg("overrides") = std::vector<std::string>{},
           py::arg("seed") = py::none(), "Parses scenario TOML text; `file` names it in messages")
       .def_static(
           "from_plant_preset",
           [](const std::string& preset, const std::vector<std::string>& overrides, std::optional<std::int64_t> seed) {
-            return io::scenario_from_plant_preset(preset, overrides, seed_of(seed));
+            return app::scenario_from_plant_preset(preset, overrides, seed_of(seed));
           },
           py::arg("preset"), py::arg("overrides") = std::vector<std::string>{}, py::arg("seed") = py::none())
       .def_static(
           "replay",
           [](const std::filesystem::path& commands, const std::string& plant, const std::vector<std::string>& overrides,
-             std::optional<std::int64_t> seed) { return io::replay_scenario(commands, plant, overrides, seed_of(seed)); },
+             std::optional<std::int64_t> seed) { return app::replay_scenario(commands, plant, overrides, seed_of(seed)); },
           py::arg("commands"), py::arg("plant"), py::arg("overrides") = std::vector<std::string>{}, py::arg("seed") = py::none(),
           "The scenario of `epclutch replay COMMANDS.csv --plant PRESET_OR_SCENARIO`")
       .def(
@@ -153,19 +211,17 @@ PYBIND11_MODULE(_core, m) {
          std::optional<std::filesystem::path> out, bool force) {
         std::string name;
         const Log l = log_of(log, name);
-        io::ObserveOutput o;
-        std::string metrics;
+        app::ObserveOutput o;
         {
           py::gil_scoped_release release;
           std::optional<io::OutputDir> dir;
           if (out) dir.emplace(*out, force);
-          o = io::observe_log(l, name, kind, overrides, t0, t1);
-          metrics = io::metrics_json(o.metrics);
-          if (dir) io::write_observe(o, kind, *dir);
+          o = app::observe_log(l, name, kind, overrides, t0, t1);
+          if (dir) app::write_observe(o, kind, *dir);
         }
         py::dict d;
         d["trace"] = columns_dict(o.result.trace.names, o.result.trace.columns);
-        d["metrics_json"] = metrics;
+        d["metrics"] = metrics_dict(o.metrics);
         d["observer_toml"] = o.resolved;
         return d;
       },
@@ -181,7 +237,7 @@ PYBIND11_MODULE(_core, m) {
          std::optional<std::filesystem::path> out, bool force) {
         std::string name;
         const Log l = log_of(log, name);
-        io::IdentifyOptions o;
+        app::IdentifyOptions o;
         o.method = method;
         o.partitions = partitions;
         o.basis = basis;
@@ -194,16 +250,16 @@ PYBIND11_MODULE(_core, m) {
         o.step = step;
         o.single_stage = single_stage;
         o.fit_offset = fit_offset;
-        io::IdentifyOutput r;
+        app::IdentifyOutput r;
         {
           py::gil_scoped_release release;
           std::optional<io::OutputDir> dir;
           if (out) dir.emplace(*out, force);
-          r = io::identify_log(l, name, o);
-          if (dir) io::write_identify(r, l, *dir);
+          r = app::identify_log(l, name, o);
+          if (dir) app::write_identify(r, l, *dir);
         }
         py::dict d;
-        d["fit_json"] = r.json;
+        d["fit"] = record_dict(r.record);
         d["t_s"] = to_array(l.t);
         d["y_meas_m"] = to_array(l.y);
         d["y_sim_m"] = to_array(r.fit.y_sim);
@@ -221,24 +277,32 @@ PYBIND11_MODULE(_core, m) {
   m.def(
       "analyze",
       [](const std::string& preset) {
-        py::gil_scoped_release release;
-        return io::analyze_json(preset);
+        app::Analysis a;
+        {
+          py::gil_scoped_release release;
+          a = app::analyze(preset);
+        }
+        return record_dict(a.record());
       },
-      py::arg("preset"), "Stability analysis of Chapter 4 for a controller preset, as JSON text");
+      py::arg("preset"), "Stability analysis of Chapter 4 for a controller preset (the keys of analyze --json)");
 
   m.def(
       "bound",
       [](const io::Scenario& s) {
-        py::gil_scoped_release release;
-        return io::bound_json(s, s.file.empty() ? std::string("scenario") : s.file);
+        app::BoundReport b;
+        {
+          py::gil_scoped_release release;
+          b = app::bound(s, s.file.empty() ? std::string("scenario") : s.file);
+        }
+        return record_dict(b.record());
       },
-      py::arg("scenario"), "The physical floor of tracking, as JSON text");
+      py::arg("scenario"), "The physical floor of tracking (the keys of bound --json)");
 
   m.def(
       "load_curve",
       [](const std::string& basis, const std::vector<double>& theta, double start, double stop, double step,
          const std::vector<double>& knots) {
-        const auto c = io::load_curve(basis, theta, start, stop, step, knots);
+        const auto c = app::load_curve(basis, theta, start, stop, step, knots);
         return columns_dict(c.names, c.columns);
       },
       py::arg("basis"), py::arg("theta") = std::vector<double>{}, py::arg("start") = 0.0, py::arg("stop") = 0.025,
@@ -247,21 +311,21 @@ PYBIND11_MODULE(_core, m) {
   m.def(
       "flow_curves",
       [](const std::string& plant, const std::vector<double>& pressures) {
-        const auto c = io::flow_curves(plant, pressures);
+        const auto c = app::flow_curves(plant, pressures);
         return columns_dict(c.names, c.columns);
       },
       py::arg("plant"), py::arg("pressures"), "w_v(p, u = 1), w_v(p, u = -1) (3.18) and w_r(p) (3.21) on a pressure grid");
 
   m.def(
       "alpha_ratio_curve",
-      [](const std::string& preset, const std::vector<double>& x1, double x1s) { return to_array(io::alpha_ratio_curve(preset, x1, x1s)); },
+      [](const std::string& preset, const std::vector<double>& x1, double x1s) { return to_array(app::alpha_ratio_curve(preset, x1, x1s)); },
       py::arg("preset"), py::arg("x1"), py::arg("x1s"), "The right-hand side of (4.32) over x1 at one x1* (Figure 4.1)");
 
   m.def(
       "presets",
       []() {
         py::list l;
-        for (const auto& r : io::preset_rows()) {
+        for (const auto& r : app::preset_rows()) {
           py::dict d;
           d["kind"] = r.kind;
           d["name"] = r.name;

@@ -12,12 +12,10 @@
 #include <sstream>
 #include <toml++/toml.h>
 
-#include "epclutch/control/analysis.hpp"
 #include "epclutch/control/presets.hpp"
 #include "epclutch/io/csv.hpp"
 #include "epclutch/io/errors.hpp"
 #include "epclutch/kinds.hpp"
-#include "epclutch/plant/plant.hpp"
 #include "epclutch/plant/presets.hpp"
 #include "observer_table.hpp"
 #include "schema.hpp"
@@ -325,26 +323,6 @@ void check_timing(Reader& root, const Scenario& s) {
     root.fail("plant", "step_s = " + show(c.integrator.step) + " s must divide sensors.sample_period_s = " +
                            show(c.sensors.sample_period) + " s");
   }
-  // a step that makes the integration unstable for this plant is bad input, found before the
-  // run: a 0.1 s probe (supply open, hold, exhaust open, hold; 26 us at 0.1 ms Euler) must stay
-  // within the plant's state checks
-  {
-    plant::Plant probe(c.plant, c.integrator);
-    const double h = c.integrator.step;
-    const long n = std::max(1L, std::lround(0.1 / h));
-    for (long k = 0; k < n; ++k) {
-      const double t = static_cast<double>(k) * h;
-      const ValveCommand u = t < 0.03 ? ValveCommand{1.0, 0.0} : (t >= 0.05 && t < 0.08) ? ValveCommand{0.0, 1.0} : ValveCommand{0.0, 0.0};
-      const Status st = probe.step(u);
-      if (st != Status::Ok) {
-        root.fail("plant", "step_s = " + show(h) + " s is too large for the " +
-                               (c.integrator.kind == plant::Integrator::Euler ? std::string("explicit Euler") : std::string("chosen")) +
-                               " integration of this plant: a 0.1 s probe (supply open, hold, exhaust open) became " +
-                               status_name(st) + " at t = " + show(t + h) +
-                               " s; use a smaller plant.step_s or integrator = \"rk4\", or check the parameters");
-      }
-    }
-  }
   const double longest = std::max(c.valves.supply_delay, c.valves.exhaust_delay);
   if (longest / c.integrator.step >= 1000.0) {
     root.fail("valves", "a delay of " + show(longest) + " s spans more than 1000 plant steps");
@@ -404,15 +382,19 @@ Scenario parse_document(toml::table doc, Context ctx, const std::vector<std::str
   read_simulation(sim_table ? *sim_table : Reader(empty, "simulation", ctx), s, seed);
   check_timing(root, s);
   complete_estimator(s);
+  // the checks that need dynamics (the plant-step probe, epsilon = "auto") are the application
+  // floor's (app::load_scenario): until then an automatic epsilon is NaN, never a number
   if (auto* dm = std::get_if<control::DualModeControllerParams>(&s.config.controller); dm && s.epsilon_auto) {
-    dm->epsilon = control::attraction_level(*dm).epsilon;
+    dm->epsilon = std::numeric_limits<double>::quiet_NaN();
   }
+  const auto at = plant->location();
+  s.plant_location = {ctx.file, at.first, at.second};
   return s;
 }
 
 }  // namespace
 
-Scenario parse_scenario(const std::string& text, const std::string& file, const std::vector<std::string>& overrides,
+Scenario read_scenario_text(const std::string& text, const std::string& file, const std::vector<std::string>& overrides,
                         std::optional<std::uint64_t> seed) {
   Context ctx;
   ctx.file = file;
@@ -427,21 +409,21 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
   return parse_document(std::move(doc), std::move(ctx), overrides, seed);
 }
 
-Scenario load_scenario(const std::filesystem::path& path, const std::vector<std::string>& overrides,
+Scenario read_scenario(const std::filesystem::path& path, const std::vector<std::string>& overrides,
                        std::optional<std::uint64_t> seed) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string(), 0, 0, "", "cannot open scenario file");
   std::ostringstream ss;
   ss << in.rdbuf();
-  return parse_scenario(ss.str(), path.string(), overrides, seed);
+  return read_scenario_text(ss.str(), path.string(), overrides, seed);
 }
 
-Scenario scenario_from_plant_preset(const std::string& preset, const std::vector<std::string>& overrides,
+Scenario read_plant_preset_scenario(const std::string& preset, const std::vector<std::string>& overrides,
                                     std::optional<std::uint64_t> seed) {
   if (!plant::plant_preset(preset)) {
     throw InputError("--plant", 0, 0, preset, "unknown plant preset or scenario file (presets: thesis-ch4, thesis-ch5, thesis-ch6, thesis-appendix-a)");
   }
-  return parse_scenario("[plant]\npreset = \"" + preset + "\"\n", "--plant", overrides, seed);
+  return read_scenario_text("[plant]\npreset = \"" + preset + "\"\n", "--plant", overrides, seed);
 }
 
 }  // namespace epclutch::io

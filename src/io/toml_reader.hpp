@@ -83,6 +83,10 @@ class Reader {
     return t_.get(key);
   }
   bool has(std::string_view key) const { return t_.get(key) != nullptr; }
+  //! Where this table begins in its file (line, column).
+  std::pair<long, long> location() const {
+    return {static_cast<long>(t_.source().begin.line), static_cast<long>(t_.source().begin.column)};
+  }
 
   double to_number(const toml::node* n, std::string_view key, const Range& r) const {
     if (!n->is_number()) fail(n, key, std::string("must be a number, got ") + type_name(*n));

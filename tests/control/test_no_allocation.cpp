@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "epclutch/app/commands.hpp"
 #include "epclutch/control/pd_pwm.hpp"
 #include "epclutch/control/presets.hpp"
 #include "epclutch/estimation/estimators.hpp"
@@ -71,10 +72,10 @@ namespace {
 sim::SimulationConfig main_with(const std::string& estimator) {
   const std::string main_scenario = std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml";
   if (estimator != "none") {
-    return io::load_scenario(main_scenario, {"observer.kind=\"" + estimator + "\"", "controller.epsilon=1.2e-6"}).config;
+    return app::load_scenario(main_scenario, {"observer.kind=\"" + estimator + "\"", "controller.epsilon=1.2e-6"}).config;
   }
   // the file's [observer] keys belong to the observers: the sensors' parameters by hand
-  auto c = io::load_scenario(main_scenario, {"observer.kind=\"true-state\"", "controller.epsilon=1.2e-6", "sensors.pressure=true"}).config;
+  auto c = app::load_scenario(main_scenario, {"observer.kind=\"true-state\"", "controller.epsilon=1.2e-6", "sensors.pressure=true"}).config;
   estimation::SensorFeedbackParams sf;
   sf.initial_position = c.plant.initial_position;
   sf.velocity = true;
@@ -90,7 +91,7 @@ std::vector<ControllerParams> every_controller() {
   std::vector<ControllerParams> out;
   const std::string dir = std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/";
   const auto dm = std::get<DualModeControllerParams>(
-      io::load_scenario(dir + "thesis-ch6-observer-dual-mode.toml", {"controller.epsilon=1.2e-6"}).config.controller);
+      app::load_scenario(dir + "thesis-ch6-observer-dual-mode.toml", {"controller.epsilon=1.2e-6"}).config.controller);
   out.emplace_back(NoControllerParams{});
   OpenLoopParams ol;
   ol.commands.period = 1e-3;
@@ -102,7 +103,7 @@ std::vector<ControllerParams> every_controller() {
   out.emplace_back(LocalControllerParams::of(dm));
   out.emplace_back(GlobalControllerParams::of(dm));
   out.emplace_back(dm);
-  out.push_back(io::load_scenario(dir + "thesis-ch4-pd-pwm.toml").config.controller);
+  out.push_back(app::load_scenario(dir + "thesis-ch4-pd-pwm.toml").config.controller);
   return out;
 }
 

@@ -11,12 +11,10 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size > 8192) return 0;
   const std::string text(reinterpret_cast<const char*>(data), size);
-  // epsilon = "auto" (also the default of a dual-mode controller) runs the attraction analysis,
-  // about a second, 17 s under ASan: out of scope for fuzzing, it is validated before it
-  if (text.find("auto") != std::string::npos) return 0;
-  if (text.find("dual-mode") != std::string::npos && text.find("epsilon") == std::string::npos) return 0;
+  // the reader alone (io): the checks that need dynamics (the plant-step probe, the attraction
+  // analysis of epsilon = "auto", about a second) are the application floor's, not a parser's
   try {
-    const auto s = epclutch::io::parse_scenario(text, "fuzz.toml");
+    const auto s = epclutch::io::read_scenario_text(text, "fuzz.toml");
     (void)s;
   } catch (const epclutch::io::InputError&) {
   }

@@ -29,12 +29,11 @@ repeat = 2
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size > 4096) return 0;
   const std::string text(reinterpret_cast<const char*>(data), size);
-  if (text.find("auto") != std::string::npos) return 0;  // the attraction analysis: out of scope
   std::vector<std::string> sets;
   std::istringstream in(text);
   for (std::string line; std::getline(in, line);) sets.push_back(line);
   try {
-    const auto s = epclutch::io::parse_scenario(kBase, "fuzz-base.toml", sets);
+    const auto s = epclutch::io::read_scenario_text(kBase, "fuzz-base.toml", sets);
     (void)s;
   } catch (const epclutch::io::InputError&) {
   }

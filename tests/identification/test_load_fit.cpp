@@ -7,7 +7,7 @@
 #include <stdexcept>
 
 #include "epclutch/identification/load_fit.hpp"
-#include "epclutch/io/commands.hpp"
+#include "epclutch/app/commands.hpp"
 #include "epclutch/io/scenario.hpp"
 #include "epclutch/sim/simulation.hpp"
 
@@ -29,10 +29,10 @@ struct Fixture {
 Fixture make_log(double seconds, std::vector<std::string> overrides = {}) {
   overrides.push_back("simulation.duration_s=" + std::to_string(seconds));
   Fixture f;
-  f.s = io::load_scenario(kScenario, overrides);
+  f.s = app::load_scenario(kScenario, overrides);
   const auto run = sim::simulate(f.s.config);
   EXPECT_EQ(run.status, Status::Ok);
-  f.log = io::log_from_columns(run.trace.names, run.trace.columns, "trace");
+  f.log = app::log_from_columns(run.trace.names, run.trace.columns, "trace");
   return f;
 }
 

@@ -8,6 +8,7 @@
 
 #include <sstream>
 
+#include "epclutch/app/commands.hpp"
 #include "epclutch/io/errors.hpp"
 #include "epclutch/io/scenario.hpp"
 
@@ -19,7 +20,7 @@ const std::string kBase = "[plant]\npreset = \"thesis-ch6\"\n[simulation]\ndurat
 
 InputError scenario_error(const std::string& text, const std::vector<std::string>& sets = {}) {
   try {
-    io::parse_scenario(text, "s.toml", sets);
+    app::parse_scenario(text, "s.toml", sets);
   } catch (const InputError& e) {
     return e;
   }
@@ -29,7 +30,7 @@ InputError scenario_error(const std::string& text, const std::vector<std::string
 }  // namespace
 
 TEST(Scenario, PresetAndOverride) {
-  const auto s = io::parse_scenario("[plant]\npreset = \"thesis-ch6\"\nmass_kg = 12\ntheta = [3.5, 6]\n[simulation]\nduration_s = 1\n", "s.toml");
+  const auto s = app::parse_scenario("[plant]\npreset = \"thesis-ch6\"\nmass_kg = 12\ntheta = [3.5, 6]\n[simulation]\nduration_s = 1\n", "s.toml");
   EXPECT_EQ(s.config.plant.mass, 12.0);
   EXPECT_EQ(s.config.plant.load.theta[0], 3.5);
   EXPECT_EQ(s.config.plant.friction.coulomb, 200.0);  // Table 6.1
@@ -90,7 +91,7 @@ TEST(Scenario, CrossChecks) {
 }
 
 TEST(Scenario, SetOverridesAndTheirErrors) {
-  const auto s = io::parse_scenario(kBase, "s.toml", {"plant.theta=[5,9]", "plant.integrator=rk4", "sensors.pressure=true"});
+  const auto s = app::parse_scenario(kBase, "s.toml", {"plant.theta=[5,9]", "plant.integrator=rk4", "sensors.pressure=true"});
   EXPECT_EQ(s.config.plant.load.theta[1], 9.0);
   EXPECT_EQ(s.config.integrator.kind, plant::Integrator::Rk4);
   EXPECT_TRUE(s.config.sensors.pressure);
@@ -102,7 +103,7 @@ TEST(Scenario, SetOverridesAndTheirErrors) {
 }
 
 TEST(Scenario, LoadBasisSwitchBringsItsDefaults) {
-  const auto s = io::parse_scenario(kBase, "s.toml", {"plant.load_basis=exponential", "plant.load_exp_k_n=3500"});
+  const auto s = app::parse_scenario(kBase, "s.toml", {"plant.load_basis=exponential", "plant.load_exp_k_n=3500"});
   EXPECT_EQ(s.config.plant.load.basis.kind(), physics::LoadBasisKind::Exponential);
   EXPECT_EQ(s.config.plant.load.basis.exponential_params().k, 3500.0);
   EXPECT_EQ(s.config.plant.load.basis.exponential_params().l, 500.0);
@@ -112,7 +113,7 @@ TEST(Scenario, LoadBasisSwitchBringsItsDefaults) {
 TEST(Scenario, SwitchedControllerFromPresetWithOverrides) {
   const std::string text = kBase + "[sensors]\npressure = true\n[reference]\nkind = \"clutch-sequence\"\n"
                                    "[controller]\nkind = \"dual-mode\"\npreset = \"prototype\"\nload_exp_k_n = 6500\nepsilon = 2e-4\n";
-  const auto s = io::parse_scenario(text, "s.toml");
+  const auto s = app::parse_scenario(text, "s.toml");
   const auto* dm = std::get_if<control::DualModeControllerParams>(&s.config.controller);
   ASSERT_NE(dm, nullptr);
   EXPECT_EQ(dm->local.k, 10.0);                                  // Table 4.3 prototype
@@ -121,7 +122,7 @@ TEST(Scenario, SwitchedControllerFromPresetWithOverrides) {
   EXPECT_EQ(dm->epsilon, 2e-4);
   std::ostringstream out;
   io::write_scenario(out, s);
-  const auto b = io::parse_scenario(out.str(), "resolved.toml");
+  const auto b = app::parse_scenario(out.str(), "resolved.toml");
   const auto& bm = std::get<control::DualModeControllerParams>(b.config.controller);
   EXPECT_EQ(bm.epsilon, 2e-4);
   EXPECT_EQ(bm.local.beta1, dm->local.beta1);
@@ -141,7 +142,7 @@ TEST(Scenario, EveryKindNameIsKnownAndAnUnknownOneIsAnError) {
   EXPECT_EQ(scenario_error(kBase + "[controller]\nkind = \"bang-bang\"\n").key(), "controller.kind");
   EXPECT_EQ(scenario_error(kBase + "[observer]\nkind = \"kalman\"\n").key(), "observer.kind");
   // the scenario's kinds are the variants' alternatives, by name
-  const auto s = io::parse_scenario(kBase + "[observer]\nkind = \"reduced-order\"\n[controller]\nkind = \"global\"\n"
+  const auto s = app::parse_scenario(kBase + "[observer]\nkind = \"reduced-order\"\n[controller]\nkind = \"global\"\n"
                                             "[reference]\nkind = \"clutch-sequence\"\n", "s.toml");
   EXPECT_EQ(kind_name(s.config.controller), "global");
   EXPECT_EQ(kind_name(s.config.estimator), "reduced-order");
@@ -150,10 +151,10 @@ TEST(Scenario, EveryKindNameIsKnownAndAnUnknownOneIsAnError) {
 TEST(Scenario, ResolvedWriteBackReproducesEveryValue) {
   const std::string text = kBase + "[valves]\npreset = \"prototype\"\n[sensors]\npressure = true\nposition_noise_correlation_s = 0.01\n"
                                    "[reference]\nkind = \"steps\"\nsteps = [[0, 0], [0.05, 0.006]]\nlength_s = 0.1\nrepeat = 3\n";
-  const auto a = io::parse_scenario(text, "s.toml", {"plant.theta=[3.1, 6.7]", "plant.initial_position_m=0.001"}, 77);
+  const auto a = app::parse_scenario(text, "s.toml", {"plant.theta=[3.1, 6.7]", "plant.initial_position_m=0.001"}, 77);
   std::ostringstream out;
   io::write_scenario(out, a);
-  const auto b = io::parse_scenario(out.str(), "resolved.toml");
+  const auto b = app::parse_scenario(out.str(), "resolved.toml");
   std::ostringstream again;
   io::write_scenario(again, b);
   EXPECT_EQ(out.str(), again.str());  // a fixed point: every value survives the round trip
@@ -174,7 +175,7 @@ TEST(Scenario, AMisspeltKeyFailsBeforeTheAttractionAnalysis) {
       "preset = \"pre-prototype\"\nload_basis = \"thesis-ch3\"\nespnoil = 1.2e-6\n[reference]\nkind = \"clutch-sequence\"\n";
   const auto t0 = std::chrono::steady_clock::now();
   try {
-    (void)epclutch::io::parse_scenario(text, "typo.toml");
+    (void)epclutch::app::parse_scenario(text, "typo.toml");
     FAIL() << "an unknown key must be an error";
   } catch (const epclutch::io::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("espnoil"), std::string::npos) << e.what();
@@ -192,9 +193,9 @@ TEST(Scenario, EveryWrittenKeyIsDescribedByTheSchema) {
     // a dual-mode epsilon given, not "auto" (the analysis takes a second); other kinds refuse it
     io::Scenario s;
     try {
-      s = io::load_scenario(entry.path(), {"controller.epsilon=1.2e-6"});
+      s = app::load_scenario(entry.path(), {"controller.epsilon=1.2e-6"});
     } catch (const io::InputError&) {
-      s = io::load_scenario(entry.path());
+      s = app::load_scenario(entry.path());
     }
     std::ostringstream out;
     io::write_scenario(out, s);

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 
+#include "epclutch/app/commands.hpp"
 #include "epclutch/estimation/fault_monitor.hpp"
 #include "epclutch/io/scenario.hpp"
 #include "epclutch/sim/simulation.hpp"
@@ -25,7 +26,7 @@ struct Case {
 };
 
 sim::SimulationResult run(const std::string& name, const std::vector<std::string>& sets = {}) {
-  const auto s = io::load_scenario(kDir + name + ".toml", sets);
+  const auto s = app::load_scenario(kDir + name + ".toml", sets);
   auto r = sim::simulate(s.config);
   EXPECT_EQ(r.status, Status::Ok) << name;
   return r;
@@ -42,7 +43,7 @@ TEST(Faults, EveryInjectedFaultIsLatchedInTimeAndTheSafeActionTaken) {
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.name);
-    const auto s = io::load_scenario(kDir + std::string(c.name) + ".toml");
+    const auto s = app::load_scenario(kDir + std::string(c.name) + ".toml");
     const auto r = sim::simulate(s.config);
     ASSERT_EQ(r.status, Status::Ok);
     EXPECT_EQ(r.fault, static_cast<int>(c.code)) << estimation::fault_name(static_cast<FaultCode>(r.fault));
@@ -87,10 +88,10 @@ TEST(Faults, VentingEngagesThePullTypeClutch) {
 }
 
 TEST(Faults, TheFaultsTableIsWrittenBackAndReadAgain) {
-  const auto s = io::load_scenario(kDir + "sensor-spike.toml", {"faults.spike_m=0.004", "faults.safe_action=\"vent\""});
+  const auto s = app::load_scenario(kDir + "sensor-spike.toml", {"faults.spike_m=0.004", "faults.safe_action=\"vent\""});
   std::ostringstream out;
   io::write_scenario(out, s);
-  const auto again = io::parse_scenario(out.str(), "again.toml");
+  const auto again = app::parse_scenario(out.str(), "again.toml");
   EXPECT_TRUE(again.config.faults.enabled);
   EXPECT_EQ(again.config.faults.sensor, sim::SensorFault::Spike);
   EXPECT_DOUBLE_EQ(again.config.faults.spike, 0.004);

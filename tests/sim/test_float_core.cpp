@@ -5,6 +5,7 @@
 #include <cmath>
 #include <vector>
 
+#include "epclutch/app/commands.hpp"
 #include "epclutch/control/switched.hpp"
 #include "epclutch/estimation/estimators.hpp"
 #include "epclutch/io/scenario.hpp"
@@ -54,7 +55,7 @@ double mean_abs_diff(const std::vector<double>& a, const std::vector<double>& b)
 // The observer in float against double on the same log (no feedback): the bound
 // (pressure within 1 kPa mean) holds by far.
 TEST(FloatCore, ObserverInFloatMatchesDoubleOnOneLog) {
-  const auto sc = io::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml",
+  const auto sc = app::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml",
                                     {"controller.epsilon=1.2e-6"});
   const auto run = sim::simulate(sc.config);
   const auto& ym = *run.trace.column("y_meas_m");
@@ -86,7 +87,7 @@ TEST(FloatCore, ObserverInFloatMatchesDoubleOnOneLog) {
 // not met (0.13 mm, 7 kPa: docs/performance.md); the performance is the same: tracking error and
 // pressure-estimation error within 5 % and 1 kPa of the double run's.
 TEST(FloatCore, MainScenarioInFloatPerformsAsInDouble) {
-  const auto sc = io::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml",
+  const auto sc = app::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml",
                                     {"controller.epsilon=1.2e-6"});
   const auto d = closed_loop<estimation::FullOrderObserver, control::DualModeController>(sc.config);
   const auto f = closed_loop<estimation::FullOrderObserverF, control::DualModeControllerF>(sc.config);
@@ -117,7 +118,7 @@ TEST(FloatCore, EveryObserverKindInFloatPerformsAsInDouble) {
   int kinds = 0;
   for (const char* kind : {"reduced-order", "adaptive-reduced-order", "full-order", "gradient"}) {
     SCOPED_TRACE(kind);
-    const auto sc = io::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml",
+    const auto sc = app::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml",
                                       {"controller.epsilon=1.2e-6", "reference.repeat=16", std::string("observer.kind=") + kind});
     std::visit(
         [&](const auto& p) {

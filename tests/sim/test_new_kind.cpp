@@ -9,6 +9,7 @@
 #include <string_view>
 #include <variant>
 
+#include "epclutch/app/commands.hpp"
 #include "epclutch/control/controllers.hpp"
 #include "epclutch/io/scenario.hpp"
 #include "epclutch/kinds.hpp"
@@ -73,7 +74,7 @@ TEST(NewKind, ABangBangControllerRunsInTheOneLoop) {
   const auto params = kind_by_name<example::Controllers>("bang-bang");
   ASSERT_TRUE(params.has_value());
   // the main scenario's world and observer, the new controller in place of dual-mode
-  const auto sc = io::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml",
+  const auto sc = app::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml",
                                     {"controller.epsilon=1.2e-6", "reference.repeat=4"});
   sim::Trace trace;
   sim::TraceRecorder rec(trace);

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string>
 
+#include "epclutch/app/commands.hpp"
 #include "epclutch/io/output.hpp"
 #include "epclutch/io/scenario.hpp"
 #include "epclutch/sim/simulation.hpp"
@@ -27,7 +28,7 @@ struct Range {
 };
 
 void run_without_excitation(double ref, double max_theta_drift, double max_d_drift) {
-  const auto sc = io::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml",
+  const auto sc = app::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml",
                                     {"reference.kind=\"steps\"", "reference.steps=[[0.0, " + std::to_string(ref) + "]]",
                                      "reference.length_s=600", "reference.repeat=1", "controller.epsilon=1.2e-6"});
   ASSERT_DOUBLE_EQ(sc.config.duration, 600.0);
@@ -69,7 +70,7 @@ TEST(RobustAdaptation, TenMinutesOfANonExcitingReference) { run_without_excitati
 // Determinism: the same scenario and seed give the same trace bytes, whatever the number of
 // threads formatting it (1 to 8), and again on a second run.
 TEST(Determinism, TraceBytesDoNotDependOnTheThreadCount) {
-  const auto sc = io::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml",
+  const auto sc = app::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml",
                                     {"reference.repeat=12", "controller.epsilon=1.2e-6"});
   const auto a = sim::simulate(sc.config), b = sim::simulate(sc.config);
   ASSERT_GT(a.trace.rows(), 20000u);  // long enough to be split into blocks

@@ -2,6 +2,7 @@
 // done-when check of the foundation issue (a 1.2 s replay with thesis-ch6 is physically sound).
 #include <gtest/gtest.h>
 
+#include "epclutch/app/commands.hpp"
 #include "epclutch/io/csv.hpp"
 #include "epclutch/io/scenario.hpp"
 #include "epclutch/plant/presets.hpp"
@@ -162,7 +163,7 @@ TEST(Metrics, CountsAndShares) {
 // The recorder policies: keeping only the metrics' columns (campaigns) gives the same metrics as
 // the full trace, from fewer columns.
 TEST(Simulation, MetricsOnlyRecordingGivesTheSameMetrics) {
-  const auto sc = io::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml",
+  const auto sc = app::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml",
                                     {"controller.epsilon=1.2e-6", "reference.repeat=4"});
   const auto full = sim::simulate(sc.config);
   const auto lean = sim::simulate(sc.config, {}, sim::Recording::MetricsOnly);

@@ -75,22 +75,28 @@ struct Scenario {
   std::string observer_model;          //!< observer.model: the plant preset of its model ("" = the plant's)
   std::optional<ObserverSettings> observer;  //!< the [observer] table of an observer kind
   double velocity_filter_pole = 40.0;  //!< sensors.velocity_filter_pole_rad_s [rad/s] (4.1.1)
+  //! Where [plant] is written, for the messages of the checks that need dynamics.
+  struct Location {
+    std::string file;
+    long line = 0, column = 0;
+  } plant_location;
 };
 
-//! Loads and validates a scenario. `overrides` are "KEY=VALUE" strings applied before
+//! Reads and validates a scenario. `overrides` are "KEY=VALUE" strings applied before
 //! validation (VALUE is a TOML value; a bare word is taken as a string). `seed` overrides
-//! simulation.seed. Throws InputError.
-Scenario load_scenario(const std::filesystem::path& path, const std::vector<std::string>& overrides = {},
+//! simulation.seed. Throws InputError. The checks that need dynamics are not run here: a
+//! dual-mode epsilon = "auto" is left NaN and the plant step is not probed; app::load_scenario
+//! (app/commands.hpp) reads and completes a scenario, and is what a run uses.
+Scenario read_scenario(const std::filesystem::path& path, const std::vector<std::string>& overrides = {},
                        std::optional<std::uint64_t> seed = std::nullopt);
 
-//! Parses scenario text (for tests and bindings); `file` names it in messages and anchors
-//! relative paths at its directory.
-Scenario parse_scenario(const std::string& text, const std::string& file, const std::vector<std::string>& overrides = {},
+//! Reads scenario text; `file` names it in messages and anchors relative paths at its directory.
+Scenario read_scenario_text(const std::string& text, const std::string& file, const std::vector<std::string>& overrides = {},
                         std::optional<std::uint64_t> seed = std::nullopt);
 
 //! A scenario with the plant preset and every other table at its default (replay --plant NAME),
 //! then the overrides. InputError naming --plant for an unknown preset.
-Scenario scenario_from_plant_preset(const std::string& preset, const std::vector<std::string>& overrides = {},
+Scenario read_plant_preset_scenario(const std::string& preset, const std::vector<std::string>& overrides = {},
                                     std::optional<std::uint64_t> seed = std::nullopt);
 
 //! Observer settings for `epclutch observe`: an [observer] table of the given kind with the

@@ -1,20 +1,43 @@
 #pragma once
-//! The commands of CONTRACT.md as library calls: what the CLI (apps/epclutch) and the Python
-//! module (python/) share, so that both give the same results, files and error messages.
-//! Everything here may throw InputError (bad input, exit 2) or SimulationFailure (exit 1).
+//! The application floor (ARCHITECTURE.md): the commands of CONTRACT.md as library calls, what
+//! the CLI (apps/epclutch) and the Python module (python/) share, so that both give the same
+//! results, files and error messages. Typed results: the CLI prints them, Python converts them.
+//! Everything here may throw io::InputError (bad input, exit 2) or io::SimulationFailure (exit 1).
 
 #include <array>
+#include <utility>
+#include <variant>
 #include <filesystem>
 #include <string>
 #include <vector>
 
+#include "epclutch/control/analysis.hpp"
 #include "epclutch/identification/load_fit.hpp"
 #include "epclutch/io/output.hpp"
 #include "epclutch/io/scenario.hpp"
+#include "epclutch/sim/bound.hpp"
 #include "epclutch/sim/metrics.hpp"
 #include "epclutch/sim/observe.hpp"
 
-namespace epclutch::io {
+namespace epclutch::app {
+
+using io::OutputDir;
+using io::Scenario;
+
+//! Reads a scenario (io::read_scenario) and runs the checks that need dynamics: a 0.1 s probe
+//! of the plant at its step (a step that makes the integration diverge is bad input, exit 2,
+//! naming [plant]), and a dual-mode epsilon = "auto" computed by the attraction analysis
+//! (Remark 4.2.3, about a second). What every run uses. Throws InputError.
+Scenario load_scenario(const std::filesystem::path& path, const std::vector<std::string>& overrides = {},
+                       std::optional<std::uint64_t> seed = std::nullopt);
+//! The same from scenario text (`file` names it in messages, anchors its relative paths).
+Scenario parse_scenario(const std::string& text, const std::string& file, const std::vector<std::string>& overrides = {},
+                        std::optional<std::uint64_t> seed = std::nullopt);
+//! The same for a plant preset with every other table at its default (replay --plant NAME).
+Scenario scenario_from_plant_preset(const std::string& preset, const std::vector<std::string>& overrides = {},
+                                    std::optional<std::uint64_t> seed = std::nullopt);
+//! The checks that need dynamics, on a scenario read by io (what the three above add).
+void complete_scenario(Scenario& s);
 
 //! Runs a scenario; SimulationFailure (naming the time, the state and the likely cause) when the
 //! run stops on numerical trouble.
@@ -30,11 +53,44 @@ sim::Metrics write_run(const Scenario& s, const sim::SimulationResult& r, Output
 Scenario replay_scenario(const std::filesystem::path& commands, const std::string& plant, std::vector<std::string> overrides,
                          std::optional<std::uint64_t> seed = std::nullopt);
 
-//! `epclutch analyze --preset NAME --json`: the stability analysis of Chapter 4 as JSON text.
-std::string analyze_json(const std::string& preset);
+//! A typed result as named fields in order: what the JSON writer (`--json`) and the Python
+//! conversion (a dict) both walk, so the two give the same keys.
+struct Value;
+using Record = std::vector<std::pair<std::string, Value>>;
+struct Value {
+  std::variant<std::monostate, double, long, bool, std::string, std::vector<double>, std::vector<Record>> v;  //!< monostate: null
+};
+//! The record as JSON text (2-space indent).
+std::string to_json(const Record& r);
 
-//! `epclutch bound SCENARIO --json` as JSON text (one cycle's steps).
-std::string bound_json(const Scenario& s, const std::string& name);
+//! `epclutch analyze --preset NAME`: the stability analysis of Chapter 4.
+struct Analysis {
+  std::string preset;
+  control::AttractionLevel attraction{};          //!< epsilon of Remark 4.2.3 with its worst reference and boundary point
+  double attraction_thesis = 0.0;                 //!< the thesis's epsilon
+  double attraction_with_printed_beta1 = 0.0;     //!< epsilon with Table 4.3's printed beta_1
+  long evaluations = 0;                           //!< V_1 evaluations of both searches
+  control::AlphaRatioBound alpha_bound{};         //!< the bound of (4.32) and where it is tightest
+  double alpha_ratio = 0.0;                       //!< the preset's alpha_2 / lambda_2
+  control::MlBound ml_bound{};                    //!< the bound of (4.27)
+  double ml = 0.0;                                //!< the preset's M_l [N/m]
+  double beta1_used = 0.0, beta1_printed = 0.0;
+  bool alpha1_equals_beta1_k2 = true;             //!< the printed beta_1 meets alpha_1 = beta_1 k^2
+  std::string method;                             //!< how the searches work
+  double wall_time = 0.0;                         //!< [s]
+  Record record() const;                          //!< the fields of `epclutch analyze --json`
+};
+Analysis analyze(const std::string& preset);
+
+//! `epclutch bound SCENARIO`: the physical floor of tracking (one cycle's steps).
+struct BoundReport {
+  std::string scenario, plant;
+  double supply_delay = 0.0, exhaust_delay = 0.0;  //!< [s]
+  sim::Bound bound{};                              //!< the floor, every step of the run
+  double cycle_length = 0.0;                       //!< steps of the first cycle are reported [s]
+  Record record() const;                           //!< the fields of `epclutch bound --json`
+};
+BoundReport bound(const Scenario& s, const std::string& name);
 
 //! `epclutch load-curve`: columns y_m, phi_1..phi_n, f_l_N of a basis on a grid; `theta` empty
 //! for the preset's weights.
@@ -87,7 +143,7 @@ struct IdentifyOptions {
 };
 struct IdentifyOutput {
   identification::FitResult fit;
-  std::string json;  //!< fit.json
+  Record record;     //!< the fields of fit.json
   int n = 0;         //!< basis size
 };
 //! Validates the options (InputError naming the option), checks the log (InputError naming it
@@ -101,4 +157,4 @@ void write_identify(const IdentifyOutput& r, const Log& log, OutputDir& out);
 Log log_from_columns(const std::vector<std::string>& names, const std::vector<std::vector<double>>& columns,
                      const std::string& name);
 
-}  // namespace epclutch::io
+}  // namespace epclutch::app

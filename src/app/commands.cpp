@@ -1,4 +1,4 @@
-#include "epclutch/io/commands.hpp"
+#include "epclutch/app/commands.hpp"
 
 #include <fmt/core.h>
 #include <fmt/format.h>
@@ -8,6 +8,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
+#include <type_traits>
 
 #include "epclutch/control/analysis.hpp"
 #include "epclutch/control/presets.hpp"
@@ -15,10 +16,60 @@
 #include "epclutch/io/errors.hpp"
 #include "epclutch/io/output.hpp"
 #include "epclutch/physics/valve_flow.hpp"
+#include "epclutch/plant/plant.hpp"
 #include "epclutch/plant/presets.hpp"
 #include "epclutch/sim/bound.hpp"
 
-namespace epclutch::io {
+namespace epclutch::app {
+
+using namespace io;
+
+void complete_scenario(Scenario& s) {
+  const auto& c = s.config;
+  // a step that makes the integration unstable for this plant is bad input, found before the
+  // run: a 0.1 s probe (supply open, hold, exhaust open, hold; 26 us at 0.1 ms Euler) must stay
+  // within the plant's state checks
+  plant::Plant probe(c.plant, c.integrator);
+  const double h = c.integrator.step;
+  const long n = std::max(1L, std::lround(0.1 / h));
+  for (long k = 0; k < n; ++k) {
+    const double t = static_cast<double>(k) * h;
+    const ValveCommand u = t < 0.03 ? ValveCommand{1.0, 0.0} : (t >= 0.05 && t < 0.08) ? ValveCommand{0.0, 1.0} : ValveCommand{0.0, 0.0};
+    const Status st = probe.step(u);
+    if (st != Status::Ok) {
+      const auto& at = s.plant_location;
+      throw InputError(at.file, at.line, at.column, "plant",
+                       fmt::format("step_s = {:.10g} s is too large for the {} integration of this plant: a 0.1 s probe (supply open, hold, "
+                                   "exhaust open) became {} at t = {:.10g} s; use a smaller plant.step_s or integrator = \"rk4\", or "
+                                   "check the parameters",
+                                   h, c.integrator.kind == plant::Integrator::Euler ? "explicit Euler" : "chosen", status_name(st), t + h));
+    }
+  }
+  // epsilon = "auto" after every other check: the analysis takes about a second
+  if (auto* dm = std::get_if<control::DualModeControllerParams>(&s.config.controller); dm && s.epsilon_auto) {
+    dm->epsilon = control::attraction_level(*dm).epsilon;
+  }
+}
+
+Scenario load_scenario(const std::filesystem::path& path, const std::vector<std::string>& overrides, std::optional<std::uint64_t> seed) {
+  Scenario s = io::read_scenario(path, overrides, seed);
+  complete_scenario(s);
+  return s;
+}
+
+Scenario parse_scenario(const std::string& text, const std::string& file, const std::vector<std::string>& overrides,
+                        std::optional<std::uint64_t> seed) {
+  Scenario s = io::read_scenario_text(text, file, overrides, seed);
+  complete_scenario(s);
+  return s;
+}
+
+Scenario scenario_from_plant_preset(const std::string& preset, const std::vector<std::string>& overrides,
+                                    std::optional<std::uint64_t> seed) {
+  Scenario s = io::read_plant_preset_scenario(preset, overrides, seed);
+  complete_scenario(s);
+  return s;
+}
 
 sim::SimulationResult run_checked(const Scenario& s, const sim::ProgressFn& progress) {
   sim::SimulationResult r = sim::simulate(s.config, progress);
@@ -82,70 +133,114 @@ Scenario replay_scenario(const std::filesystem::path& commands, const std::strin
   return s;
 }
 
-std::string analyze_json(const std::string& preset) {
+namespace {
+nlohmann::ordered_json json_of(const Record& r);
+nlohmann::ordered_json json_of(const Value& x) {
+  return std::visit(
+      [](const auto& v) -> nlohmann::ordered_json {
+        using V = std::decay_t<decltype(v)>;
+        if constexpr (std::is_same_v<V, std::monostate>) {
+          return nullptr;
+        } else if constexpr (std::is_same_v<V, std::vector<Record>>) {
+          auto a = nlohmann::ordered_json::array();
+          for (const auto& r : v) a.push_back(json_of(r));
+          return a;
+        } else {
+          return nlohmann::ordered_json(v);
+        }
+      },
+      x.v);
+}
+nlohmann::ordered_json json_of(const Record& r) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::object();
+  for (const auto& [k, v] : r) j[k] = json_of(v);
+  return j;
+}
+}  // namespace
+
+std::string to_json(const Record& r) { return json_of(r).dump(2); }
+
+Analysis analyze(const std::string& preset) {
   const auto p = control::controller_preset(preset);
   if (!p) throw InputError("--preset", 0, 0, preset, "unknown controller preset (pre-prototype, prototype)");
-  double beta1_printed = 0.0;
+  Analysis a;
+  a.preset = preset;
   for (const auto& info : control::controller_presets()) {
-    if (info.name == preset) beta1_printed = info.beta1_printed;
+    if (info.name == preset) a.beta1_printed = info.beta1_printed;
   }
   const auto t0 = std::chrono::steady_clock::now();
-  const auto eps = control::attraction_level(*p);
+  a.attraction = control::attraction_level(*p);
   auto printed = *p;
-  printed.local.beta1 = beta1_printed;
+  printed.local.beta1 = a.beta1_printed;
   const auto eps_printed = control::attraction_level(printed);
-  const auto ab = control::alpha_ratio_bound(p->model);
-  const auto ml = control::ml_bound(p->model);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const double ratio = p->global.alpha2 / p->global.lambda2;
-  const auto& e = p->model.load.basis.exponential_params();
-  const bool consistent = std::abs(p->local.alpha1 - beta1_printed * p->local.k * p->local.k) <= 1e-9 * p->local.alpha1;
-  nlohmann::ordered_json j;
-  j["preset"] = preset;
-  j["attraction_level"] = eps.epsilon;
-  j["attraction_level_thesis"] = preset == "pre-prototype" ? 9.7e-7 : 4.5e-7;
-  j["attraction_level_with_printed_beta1"] = eps_printed.epsilon;
-  j["attraction_reference_worst_m"] = eps.x1s_worst;
-  j["attraction_boundary_xi"] = {eps.xi_worst.xi1, eps.xi_worst.xi2, eps.xi_worst.xi3};
-  j["attraction_evaluations"] = eps.evaluations + eps_printed.evaluations;
-  j["alpha_ratio_bound"] = ab.bound;
-  j["alpha_ratio_bound_at_m"] = {ab.x1, ab.x1s};
-  j["alpha_ratio"] = ratio;
-  j["alpha_ratio_ok"] = ratio < ab.bound;
-  j["ml_bound"] = ml.at_x_max;
-  j["ml_bound_worst"] = ml.worst;
-  j["ml"] = e.m;
-  j["ml_ok"] = e.m < ml.worst;
-  j["beta1_used"] = p->local.beta1;
-  j["beta1_printed"] = beta1_printed;
-  j["alpha1_equals_beta1_k2"] = consistent;
-  j["method"] =
+  a.attraction_with_printed_beta1 = eps_printed.epsilon;
+  a.evaluations = a.attraction.evaluations + eps_printed.evaluations;
+  a.alpha_bound = control::alpha_ratio_bound(p->model);
+  a.ml_bound = control::ml_bound(p->model);
+  a.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  a.attraction_thesis = preset == "pre-prototype" ? 9.7e-7 : 4.5e-7;
+  a.alpha_ratio = p->global.alpha2 / p->global.lambda2;
+  a.ml = p->model.load.basis.exponential_params().m;
+  a.beta1_used = p->local.beta1;
+  a.alpha1_equals_beta1_k2 = std::abs(p->local.alpha1 - a.beta1_printed * p->local.k * p->local.k) <= 1e-9 * p->local.alpha1;
+  a.method =
       "epsilon: min of V1 on the boundary |a(xi)| = R T0 Umax over rays from xi = 0 (first crossing by march + "
       "bisection), multistart (400 directions x 26 references) + Nelder-Mead over (direction, x1*); alpha bound: min of "
       "the right-hand side of (4.32) on a 201 x 201 grid of (x1, x1*) in [0, 25 mm]^2 refined by Nelder-Mead, L'Hospital "
       "limit on the diagonal";
-  j["wall_time_s"] = wall;
-  return j.dump(2);
+  return a;
 }
 
-std::string bound_json(const Scenario& s, const std::string& name) {
+Record Analysis::record() const {
+  const auto& xi = attraction.xi_worst;
+  return {{"preset", {preset}},
+          {"attraction_level", {attraction.epsilon}},
+          {"attraction_level_thesis", {attraction_thesis}},
+          {"attraction_level_with_printed_beta1", {attraction_with_printed_beta1}},
+          {"attraction_reference_worst_m", {attraction.x1s_worst}},
+          {"attraction_boundary_xi", {std::vector<double>{xi.xi1, xi.xi2, xi.xi3}}},
+          {"attraction_evaluations", {evaluations}},
+          {"alpha_ratio_bound", {alpha_bound.bound}},
+          {"alpha_ratio_bound_at_m", {std::vector<double>{alpha_bound.x1, alpha_bound.x1s}}},
+          {"alpha_ratio", {alpha_ratio}},
+          {"alpha_ratio_ok", {alpha_ratio < alpha_bound.bound}},
+          {"ml_bound", {ml_bound.at_x_max}},
+          {"ml_bound_worst", {ml_bound.worst}},
+          {"ml", {ml}},
+          {"ml_ok", {ml < ml_bound.worst}},
+          {"beta1_used", {beta1_used}},
+          {"beta1_printed", {beta1_printed}},
+          {"alpha1_equals_beta1_k2", {alpha1_equals_beta1_k2}},
+          {"method", {method}},
+          {"wall_time_s", {wall_time}}};
+}
+
+BoundReport bound(const Scenario& s, const std::string& name) {
   if (!s.config.reference) throw InputError(name, 0, 0, "reference", "the bound needs a [reference]");
-  const auto b = sim::physical_floor(s.config);
-  const auto& r = *s.config.reference;
-  nlohmann::ordered_json j;
-  j["scenario"] = name;
-  j["plant"] = s.plant_preset;
-  j["supply_delay_s"] = s.config.valves.supply_delay;
-  j["exhaust_delay_s"] = s.config.valves.exhaust_delay;
-  j["duration_s"] = b.duration;
-  j["floor_mean_abs_position_error_m"] = b.floor_mean_abs_error;
-  j["steps"] = nlohmann::ordered_json::array();
-  for (const auto& st : b.steps) {
-    if (st.t_start >= r.length) continue;  // one cycle's steps (the cycles repeat)
-    j["steps"].push_back({{"t_start_s", st.t_start}, {"from_m", st.from}, {"to_m", st.to}, {"tolerance_m", st.tolerance},
-                          {"reached", st.reached}, {"min_reach_time_s", st.reach_time}, {"error_integral_m_s", st.error_integral}});
+  BoundReport b;
+  b.scenario = name;
+  b.plant = s.plant_preset;
+  b.supply_delay = s.config.valves.supply_delay;
+  b.exhaust_delay = s.config.valves.exhaust_delay;
+  b.bound = sim::physical_floor(s.config);
+  b.cycle_length = s.config.reference->length;
+  return b;
+}
+
+Record BoundReport::record() const {
+  std::vector<Record> steps;
+  for (const auto& st : bound.steps) {
+    if (st.t_start >= cycle_length) continue;  // one cycle's steps (the cycles repeat)
+    steps.push_back({{"t_start_s", {st.t_start}}, {"from_m", {st.from}}, {"to_m", {st.to}}, {"tolerance_m", {st.tolerance}},
+                     {"reached", {st.reached}}, {"min_reach_time_s", {st.reach_time}}, {"error_integral_m_s", {st.error_integral}}});
   }
-  return j.dump(2);
+  return {{"scenario", {scenario}},
+          {"plant", {plant}},
+          {"supply_delay_s", {supply_delay}},
+          {"exhaust_delay_s", {exhaust_delay}},
+          {"duration_s", {bound.duration}},
+          {"floor_mean_abs_position_error_m", {bound.floor_mean_abs_error}},
+          {"steps", {steps}}};
 }
 
 LoadCurve load_curve(const std::string& basis, const std::vector<double>& theta, double from, double to, double step,
@@ -333,42 +428,42 @@ IdentifyOutput identify_log(const Log& log, const std::string& log_name, const I
   }
   const auto& f = r.fit;
   auto first_n = [n](const std::array<double, 4>& v) { return std::vector<double>(v.begin(), v.begin() + n); };
-  auto number_or_null = [](double v) { return v >= 0.0 ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr); };
-  nlohmann::ordered_json j;
-  j["theta"] = first_n(f.theta);
-  j["method"] = o.method;
-  j["partitions"] = s.partitions;
-  j["position_error"] = f.position_error;
-  j["pressure_error"] = number_or_null(f.pressure_error);
-  j["iterations"] = f.iterations;
-  j["wall_time_s"] = f.wall_time;
-  j["theta_std"] = first_n(f.theta_std);
-  j["converged"] = f.converged;
-  j["fit_offset"] = s.fit_offset;
-  j["offset_m"] = f.offset;
-  if (s.fit_offset) j["offset_std_m"] = f.offset_std;
-  j["basis"] = std::string(model.load.basis.name());
-  j["plant"] = o.plant;
-  j["log"] = log_name;
-  j["samples"] = log.t.size();
-  j["position_rms_m"] = f.position_rms;
-  j["pressure_rms_pa"] = number_or_null(f.pressure_rms);
-  j["pressure_error_a26"] = number_or_null(f.pressure_error_a26);
-  j["pressure_rms_a26_pa"] = number_or_null(f.pressure_rms_a26);
-  j["jacobian_condition"] = f.condition;
-  j["cost"] = f.cost;
-  j["two_stage"] = s.two_stage;
+  auto number_or_null = [](double v) { return v >= 0.0 ? Value{v} : Value{}; };
+  Record& j = r.record;
+  auto add = [&j](const char* k, Value v) { j.emplace_back(k, std::move(v)); };
+  add("theta", {first_n(f.theta)});
+  add("method", {o.method});
+  add("partitions", {static_cast<long>(s.partitions)});
+  add("position_error", {f.position_error});
+  add("pressure_error", number_or_null(f.pressure_error));
+  add("iterations", {static_cast<long>(f.iterations)});
+  add("wall_time_s", {f.wall_time});
+  add("theta_std", {first_n(f.theta_std)});
+  add("converged", {f.converged});
+  add("fit_offset", {s.fit_offset});
+  add("offset_m", {f.offset});
+  if (s.fit_offset) add("offset_std_m", {f.offset_std});
+  add("basis", {std::string(model.load.basis.name())});
+  add("plant", {o.plant});
+  add("log", {log_name});
+  add("samples", {static_cast<long>(log.t.size())});
+  add("position_rms_m", {f.position_rms});
+  add("pressure_rms_pa", number_or_null(f.pressure_rms));
+  add("pressure_error_a26", number_or_null(f.pressure_error_a26));
+  add("pressure_rms_a26_pa", number_or_null(f.pressure_rms_a26));
+  add("jacobian_condition", {f.condition});
+  add("cost", {f.cost});
+  add("two_stage", {s.two_stage});
   if (s.two_stage) {
-    j["theta_coarse"] = first_n(f.theta_coarse);
-    j["regressor_condition"] = f.regressor_condition;
+    add("theta_coarse", {first_n(f.theta_coarse)});
+    add("regressor_condition", {f.regressor_condition});
   }
-  j["start"] = f.start;
-  j["theta_start"] = first_n(f.theta_start);
-  j["step_s"] = s.step;
-  j["pressure_weight"] = s.pressure_weight;
-  j["theta0"] = first_n(s.theta0);
-  j["solver_report"] = f.report;
-  r.json = j.dump(2);
+  add("start", {f.start});
+  add("theta_start", {first_n(f.theta_start)});
+  add("step_s", {s.step});
+  add("pressure_weight", {s.pressure_weight});
+  add("theta0", {first_n(s.theta0)});
+  add("solver_report", {f.report});
   return r;
 }
 
@@ -380,7 +475,7 @@ void write_identify(const IdentifyOutput& r, const Log& log, const std::filesyst
 void write_identify(const IdentifyOutput& r, const Log& log, OutputDir& out) {
   {
     std::ofstream f(out.path() / "fit.json", std::ios::binary);
-    f << r.json << '\n';
+    f << to_json(r.record) << '\n';
     if (!f) throw std::runtime_error("cannot write fit.json");
   }
   {
@@ -419,4 +514,4 @@ Log log_from_columns(const std::vector<std::string>& names, const std::vector<st
   return log_from_csv(t);
 }
 
-}  // namespace epclutch::io
+}  // namespace epclutch::app

@@ -19,6 +19,9 @@ const Range kFlowParameter{-1.0, 1.0};
 // one numeric key: its name, the member of S it sets, range, unit, meaning
 #define EPCLUTCH_KEY(name, member, range, unit, doc) \
   NumberKey<S> { name, [](S& s) -> double& { return s.member; }, range, unit, doc }
+// the same with its default taken from elsewhere
+#define EPCLUTCH_KEY_FROM(name, member, range, unit, doc, from) \
+  NumberKey<S> { name, [](S& s) -> double& { return s.member; }, range, unit, doc, from }
 
 }  // namespace
 
@@ -127,8 +130,8 @@ std::span<const NumberKey<control::PdPwmParams>> pd_pwm() {
       EPCLUTCH_KEY("kd", kd, kNonNegative, "s/m", "derivative gain, on the measurement"),
       EPCLUTCH_KEY("derivative_tau_s", derivative_tau, kNonNegative, "s", "low-pass time constant of the derivative"),
       EPCLUTCH_KEY("deadband_m", deadband, (Range{0.0, 5e-3}), "m", "valves closed while |ref - y| is below it (4.5.3; pd-pwm and the switched kinds)"),
-      EPCLUTCH_KEY("duty_start", duty_start, (Range{0.0, 1.0, false, true}), "-", "R_0 the duty map starts at (default: the plant's)"),
-      EPCLUTCH_KEY("duty_full", duty_full, (Range{0.0, 1.0, true, false}), "-", "R_1 of full opening (> duty_start)"),
+      EPCLUTCH_KEY_FROM("duty_start", duty_start, (Range{0.0, 1.0, false, true}), "-", "R_0 the duty map starts at", "the plant's duty_start_supply"),
+      EPCLUTCH_KEY_FROM("duty_full", duty_full, (Range{0.0, 1.0, true, false}), "-", "R_1 of full opening (> duty_start)", "the plant's duty_full_supply"),
   };
   return keys;
 }
@@ -136,8 +139,8 @@ std::span<const NumberKey<control::PdPwmParams>> pd_pwm() {
 std::span<const NumberKey<ObserverSettings>> observer() {
   using S = ObserverSettings;
   static const NumberKey<S> keys[] = {
-      EPCLUTCH_KEY("d0", d0, kNonNegative, "N s/m", "initial D_hat (reduced-order: the fixed D)"),
-      EPCLUTCH_KEY("f0", f0, kPositive, "N", "initial F_hat (gradient)"),
+      EPCLUTCH_KEY_FROM("d0", d0, kNonNegative, "N s/m", "initial D_hat (reduced-order: the fixed D)", "the model's D"),
+      EPCLUTCH_KEY_FROM("f0", f0, kPositive, "N", "initial F_hat (gradient)", "the model's F"),
       EPCLUTCH_KEY("l_y", gains.l_y, kNonNegative, "1/s", "position filter gain (5.23a), full-order"),
       EPCLUTCH_KEY("l_v", gains.l_v, kNonNegative, "N s/m", "velocity injection (5.6a)"),
       EPCLUTCH_KEY("l_m", gains.l_m, kNonNegative, "kg m", "mass injection (5.6d)"),
@@ -151,8 +154,8 @@ std::span<const NumberKey<ObserverSettings>> observer() {
       EPCLUTCH_KEY("lambda_d", gains.lambda_d, kNonNegative, "-", "lambda_2 of (5.21)"),
       EPCLUTCH_KEY("lambda_f", gains.lambda_f, kNonNegative, "-", "lambda_3 of (5.22)"),
       EPCLUTCH_KEY("step_s", step, (Range{0.0, 1e-3, true, false}), "s", "Euler step of the observer; divides the sample period"),
-      EPCLUTCH_KEY("supply_delay_s", valves.supply_delay, (Range{0.0, 0.1}), "s", "the observer's copy of the supply delay"),
-      EPCLUTCH_KEY("exhaust_delay_s", valves.exhaust_delay, (Range{0.0, 0.1}), "s", "the observer's copy of the exhaust delay"),
+      EPCLUTCH_KEY_FROM("supply_delay_s", valves.supply_delay, (Range{0.0, 0.1}), "s", "the observer's copy of the supply delay", "[valves]"),
+      EPCLUTCH_KEY_FROM("exhaust_delay_s", valves.exhaust_delay, (Range{0.0, 0.1}), "s", "the observer's copy of the exhaust delay", "[valves]"),
       EPCLUTCH_KEY("reject_margin_m", y_reject, kPositive, "m", "a reading further outside [0, stroke] is rejected"),
   };
   return keys;
@@ -181,6 +184,7 @@ std::span<const NumberKey<sim::FaultSettings>> faults() {
 }
 
 #undef EPCLUTCH_KEY
+#undef EPCLUTCH_KEY_FROM
 
 std::string toml_number(double v) {
   char buf[64];
@@ -256,9 +260,17 @@ const std::vector<Table>& tables() {
   return t;
 }
 
+//! The numeric keys' rows; the default is the struct's own unless the key names its source, or
+//! `preset` names the preset that sets the whole table.
 template <class S>
-void numbers_markdown(std::ostringstream& o, std::span<const NumberKey<S>> keys) {
-  for (const auto& k : keys) o << "| `" << k.key << "` | number [" << k.unit << "], " << k.range.describe() << " | " << k.doc << " |\n";
+void numbers_markdown(std::ostringstream& o, std::span<const NumberKey<S>> keys, std::string_view preset = {}) {
+  S defaults{};
+  for (const auto& k : keys) {
+    const std::string d = !preset.empty() ? std::string(preset)
+                          : !k.default_from.empty() ? std::string(k.default_from)
+                                                    : "`" + toml_number(k.at(defaults)) + "`";
+    o << "| `" << k.key << "` | number [" << k.unit << "], " << k.range.describe() << " | " << d << " | " << k.doc << " |\n";
+  }
 }
 
 }  // namespace
@@ -271,19 +283,19 @@ std::string markdown() {
     << choices(kind_names<estimation::EstimatorParams>()) << "; reference kinds " << choices(kReferenceKinds) << "; sensor faults "
     << choices(kSensorFaults) << "; valve faults " << choices(kValveFaults) << "; safe actions " << choices(kSafeActions) << ".\n";
   for (const auto& t : tables()) {
-    o << "\n### [" << t.name << "]\n\n| key | type, range | meaning |\n|---|---|---|\n";
-    for (const auto& k : t.others) o << "| `" << k.key << "` | " << k.type << " | " << k.doc << " |\n";
+    o << "\n### [" << t.name << "]\n\n| key | type, range | default | meaning |\n|---|---|---|---|\n";
+    for (const auto& k : t.others) o << "| `" << k.key << "` | " << k.type << " | - | " << k.doc << " |\n";
     if (t.name == "plant") {
-      numbers_markdown(o, plant());
+      numbers_markdown(o, plant(), "the plant preset");
       numbers_markdown(o, integrator());
     }
-    if (t.name == "valves") numbers_markdown(o, valves());
+    if (t.name == "valves") numbers_markdown(o, valves());  // without a valve preset
     if (t.name == "sensors") numbers_markdown(o, sensors());
     if (t.name == "observer") numbers_markdown(o, observer());
     if (t.name == "controller") {
-      numbers_markdown(o, local_gains());
-      numbers_markdown(o, global_gains());
-      numbers_markdown(o, control_model());
+      numbers_markdown(o, local_gains(), "the controller preset");
+      numbers_markdown(o, global_gains(), "the controller preset");
+      numbers_markdown(o, control_model(), "the controller preset");
       numbers_markdown(o, pd_pwm());
     }
     if (t.name == "metrics") numbers_markdown(o, metrics());

@@ -25,6 +25,7 @@ struct NumberKey {
   detail::Range range;
   std::string_view unit;
   std::string_view doc;
+  std::string_view default_from = {};  //!< where the default comes from when not the struct's own
 };
 
 //! A key that is not a plain number (an array, a name, a file, an integer): for the docs.

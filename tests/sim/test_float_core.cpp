@@ -141,3 +141,34 @@ TEST(FloatCore, EveryObserverKindInFloatPerformsAsInDouble) {
   }
   EXPECT_EQ(kinds, 4);
 }
+
+// Every switched controller kind in float in the one loop with the full-order observer in float:
+// the same tracking as the double run of the same kinds (40 s of the main scenario).
+TEST(FloatCore, EverySwitchedControllerInFloatPerformsAsInDouble) {
+  const auto sc = io::read_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml",
+                                    {"controller.epsilon=1.2e-6", "reference.repeat=16"});
+  const auto design = std::get<control::DualModeControllerParams>(sc.config.controller);
+  std::vector<double> ref;
+  auto check = [&](const char* name, const ::Run& d, const ::Run& f) {
+    SCOPED_TRACE(name);
+    if (ref.empty()) {
+      for (std::size_t k = 0; k < d.y.size(); ++k) ref.push_back(sc.config.reference->value_at(1e-3 * static_cast<double>(k)));
+    }
+    const double track_d = mean_abs_diff(d.y, ref), track_f = mean_abs_diff(f.y, ref);
+    std::printf("%s: mean |y - ref| %.4f / %.4f mm (double / float)\n", name, 1e3 * track_d, 1e3 * track_f);
+    EXPECT_NEAR(track_f, track_d, 0.1 * track_d);
+    EXPECT_GT(f.switches, 10);
+  };
+  auto config_with = [&](const control::ControllerParams& c) {
+    auto cfg = sc.config;
+    cfg.controller = c;
+    return cfg;
+  };
+  using FO = estimation::FullOrderObserver;
+  using FOF = estimation::FullOrderObserverF;
+  const auto local = config_with(control::LocalControllerParams::of(design));
+  check("local", closed_loop<FO, control::LocalController>(local), closed_loop<FOF, control::BasicLocalController<float>>(local));
+  const auto global = config_with(control::GlobalControllerParams::of(design));
+  check("global", closed_loop<FO, control::GlobalController>(global), closed_loop<FOF, control::BasicGlobalController<float>>(global));
+  check("dual-mode", closed_loop<FO, control::DualModeController>(sc.config), closed_loop<FOF, control::DualModeControllerF>(sc.config));
+}

@@ -29,8 +29,9 @@ int main() {
   op.d0 = 2500.0;
   auto cp = control::DualModeControllerParams::of(*control::controller_preset("pre-prototype"));
   cp.epsilon = 1.2e-6;
-  // the ECU's stages of the one loop (sim/ecu.hpp): estimate, decide, supervise, observe
-  sim::Ecu<Observer, Controller> ecu(op, cp, sim::Supervision{}, op.base.model.initial_position);
+  // the ECU's stages of the one loop (sim/ecu.hpp): estimate, decide, (supervise), observe; the
+  // fault monitor compiled out here, so that the flash figure is the observer's and the controller's
+  sim::Ecu<Observer, Controller, false> ecu(op, cp, sim::Supervision{}, op.base.model.initial_position);
   unsigned last = 0;
   for (;;) {
     while (g_tick == last) {

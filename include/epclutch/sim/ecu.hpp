@@ -22,7 +22,10 @@ struct Supervision {
   SafeAction safe_action = SafeAction::Hold;
 };
 
-template <class Estimator, class Controller>
+//! `Supervised = false` compiles the fault monitor out (an ECU build without it: the flash
+//! figure of the observer and the controller alone); the simulated loop always has it, switched
+//! on by the scenario's [faults].
+template <class Estimator, class Controller, bool Supervised = true>
   requires estimation::Estimator<Estimator> && control::Controller<Controller>
 class Ecu {
  public:
@@ -49,6 +52,7 @@ class Ecu {
   //! the safe action replaces the command. `p_a_fallback` is the pressure the monitor reads when
   //! the estimate has none (no observer, no pressure sensor). Returns the latched code (0: none).
   int supervise(const Measurement& m, const ControlInput& in, double p_a_fallback, ControlDecision& d) noexcept {
+    if constexpr (!Supervised) return 0;
     if (!supervision_.enabled) return 0;
     const StateEstimate& e = in.estimate;
     const double pa_hat = e.observed ? e.p_a : (m.has_pressure ? m.p_a : p_a_fallback);

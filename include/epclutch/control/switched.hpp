@@ -124,8 +124,8 @@ bool in_deadband(const StateEstimate& x, double ref, double deadband) noexcept {
   return abs(T(x.y) - T(ref)) < T(deadband);
 }
 
-template <class T>
-ControlDecision switched_decision(int u, ControlMode mode) noexcept {
+//! The decision of a switched law: u in {-1, 0, 1} and its duties (Table 3.1).
+inline ControlDecision switched_decision(int u, ControlMode mode) noexcept {
   ControlDecision d;
   d.u = u;
   d.mode = mode;
@@ -186,7 +186,7 @@ class BasicLocalController {
     if (in_deadband<T>(x, in.reference, p_.deadband)) return {};
     const LoadView l = LoadView::of(p_.model, x);
     const BasicXi<T> xi = backstepping_coordinates(p_.model, l, p_.local, T(x.y), T(x.v), T(x.x3), T(in.reference));
-    return switched_decision<T>(local_input(xi), ControlMode::Local);
+    return switched_decision(local_input(xi), ControlMode::Local);
   }
   bool switched_input() const noexcept { return true; }
   const Params& params() const noexcept { return p_; }
@@ -206,7 +206,7 @@ class BasicGlobalController {
     const StateEstimate& x = in.estimate;
     if (in_deadband<T>(x, in.reference, p_.deadband)) return {};
     const LoadView l = LoadView::of(p_.model, x);
-    return switched_decision<T>(global_input(global_switching_function(p_.model, l, p_.global, T(x.y), T(x.x3), T(in.reference))),
+    return switched_decision(global_input(global_switching_function(p_.model, l, p_.global, T(x.y), T(x.x3), T(in.reference))),
                                 ControlMode::Global);
   }
   bool switched_input() const noexcept { return true; }
@@ -229,8 +229,8 @@ class BasicDualModeController {
     const LoadView l = LoadView::of(p_.model, x);
     const T y = T(x.y), r = T(in.reference), x3 = T(x.x3);
     const BasicXi<T> xi = backstepping_coordinates(p_.model, l, p_.local, y, T(x.v), x3, r);
-    if (local_lyapunov(p_.local, xi) <= T(p_.epsilon)) return switched_decision<T>(local_input(xi), ControlMode::Local);
-    return switched_decision<T>(global_input(global_switching_function(p_.model, l, p_.global, y, x3, r)), ControlMode::Global);
+    if (local_lyapunov(p_.local, xi) <= T(p_.epsilon)) return switched_decision(local_input(xi), ControlMode::Local);
+    return switched_decision(global_input(global_switching_function(p_.model, l, p_.global, y, x3, r)), ControlMode::Global);
   }
   bool switched_input() const noexcept { return true; }
   const Params& params() const noexcept { return p_; }

@@ -32,24 +32,6 @@ using EstimatorParams = std::variant<SensorFeedbackParams, TrueStateParams, Redu
 using ObserverParams = std::variant<ReducedOrderObserverParams, AdaptiveReducedOrderObserverParams, FullOrderObserverParams,
                                     GradientObserverParams>;
 
-//! The shared part of an observer's parameters; nullptr for the sensors and the true state.
-template <class Variant>
-const ObserverModel* observer_model(const Variant& p) noexcept {
-  return std::visit(
-      [](const auto& q) -> const ObserverModel* {
-        if constexpr (requires { q.base; }) {
-          return &q.base;
-        } else {
-          return nullptr;
-        }
-      },
-      p);
-}
-template <class Variant>
-ObserverModel* observer_model(Variant& p) noexcept {
-  return const_cast<ObserverModel*>(observer_model(static_cast<const Variant&>(p)));
-}
-
 //! An observer's parameters as an estimator's.
 inline EstimatorParams as_estimator(const ObserverParams& p) {
   return std::visit([](const auto& q) { return EstimatorParams(q); }, p);

@@ -148,7 +148,6 @@ class MeasurementIntake {
   bool first() const noexcept { return samples_ == 0; }
   bool adapting() const noexcept { return adapting_; }
   long rejected() const noexcept { return rejected_; }
-  long samples() const noexcept { return samples_; }
 
  private:
   double time() const noexcept { return static_cast<double>(samples_) * sample_period_; }

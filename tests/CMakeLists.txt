@@ -1,4 +1,5 @@
 find_package(GTest REQUIRED)
+find_package(rapidcheck REQUIRED)
 include(GoogleTest)
 add_executable(epclutch_tests
   physics/test_pressure_ratio.cpp
@@ -19,10 +20,11 @@ add_executable(epclutch_tests
   control/test_switched.cpp
   control/test_analysis.cpp
   control/test_pd_pwm.cpp
+  control/test_predictive.cpp
   estimation/test_velocity_filter.cpp
   estimation/test_observer.cpp
   identification/test_load_fit.cpp)
-target_link_libraries(epclutch_tests PRIVATE epclutch::epclutch epclutch_warnings GTest::gtest_main)
+target_link_libraries(epclutch_tests PRIVATE epclutch::epclutch epclutch_warnings GTest::gtest_main rapidcheck_gtest rapidcheck)
 target_compile_definitions(epclutch_tests PRIVATE EPCLUTCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(epclutch_tests DISCOVERY_TIMEOUT 60)
 

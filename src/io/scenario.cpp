@@ -177,6 +177,40 @@ control::PdPwmParams read_pd_pwm(Reader& r, Scenario& s) {
   return p;
 }
 
+//! The predictive controller: its prediction model (the observer's, else the plant, or a preset),
+//! the delays it assumes and its tuning.
+control::PredictiveControllerParams read_predictive(Reader& r, Scenario& s) {
+  control::PredictiveControllerParams p;
+  p.prediction_model = s.observer ? s.observer->model : s.config.plant;
+  p.prediction_valves = s.observer ? s.observer->valves : s.config.valves;
+  if (auto name = r.string("model", schema::kPlantPresets)) {
+    s.controller_model = *name;
+    p.prediction_model = *plant::plant_preset(*name);
+  }
+  const auto n = static_cast<std::size_t>(p.prediction_model.load.basis.size());
+  if (auto th = r.numbers("theta", n, n)) {
+    p.prediction_model.load.theta = {};
+    std::copy(th->begin(), th->end(), p.prediction_model.load.theta.begin());
+  }
+  schema::read(r, schema::predictive_valves(), p.prediction_valves);
+  auto& st = p.settings;
+  st.sample_period = s.config.sensors.sample_period;
+  if (auto pos = r.string("position", schema::kPredictivePositions)) st.measured_position = *pos == "measured";
+  schema::read(r, schema::predictive(), st);
+  if (!(st.max_hold < st.horizon)) r.fail("max_hold_s", "must be shorter than horizon_s = " + show(st.horizon) + " s");
+  const double steps = st.horizon / st.step;
+  if (steps > control::PredictiveController::kMaxSteps + 1e-9) {
+    r.fail("horizon_s", "spans " + show(std::round(steps)) + " prediction steps; at most " +
+                            std::to_string(control::PredictiveController::kMaxSteps) + " (prediction_step_s = " + show(st.step) + " s)");
+  }
+  if (st.max_hold < st.sample_period) r.fail("max_hold_s", "must be at least one sample period (" + show(st.sample_period) + " s)");
+  if (st.budget < std::round(steps)) {
+    r.fail("budget_steps", "must allow one prediction over the horizon: at least " + show(std::round(steps)));
+  }
+  st.budget = std::floor(st.budget);
+  return p;
+}
+
 void read_controller(Reader r, Scenario& s) {
   static constexpr auto names = kind_names<control::ControllerParams>();
   const auto kind = r.string("kind", {names.begin(), names.end()}).value_or("none");
@@ -198,6 +232,8 @@ void read_controller(Reader r, Scenario& s) {
           p = P::of(read_switched(r, s, kind));
         } else if constexpr (std::is_same_v<P, control::PdPwmParams>) {
           p = read_pd_pwm(r, s);
+        } else if constexpr (std::is_same_v<P, control::PredictiveControllerParams>) {
+          p = read_predictive(r, s);
         }
       },
       *params);
@@ -338,6 +374,11 @@ void check_timing(Reader& root, const Scenario& s) {
   if (model != nullptr && s.observer && s.observer->kind != "reduced-order" &&
       model->load.basis.kind() != s.observer->model.load.basis.kind()) {
     root.fail("controller", "the controller's load_basis must be the observer's (" + std::string(s.observer->model.load.basis.name()) +
+                                ") to use its theta_hat (Remark 6.1.1)");
+  }
+  if (const auto* pr = std::get_if<control::PredictiveControllerParams>(&c.controller);
+      pr && s.observer && s.observer->kind != "reduced-order" && pr->prediction_model.load.basis.kind() != s.observer->model.load.basis.kind()) {
+    root.fail("controller", "the prediction model's load basis must be the observer's (" + std::string(s.observer->model.load.basis.name()) +
                                 ") to use its theta_hat (Remark 6.1.1)");
   }
   if (const auto* ol = std::get_if<control::OpenLoopParams>(&c.controller); ol && ol->commands.period < c.integrator.step * (1.0 - 1e-9)) {

@@ -68,6 +68,11 @@ void write_controller(const Lines& w, const Scenario& s, const std::string& comm
           w.ks("commands", commands_name);
         } else if constexpr (std::is_same_v<P, control::PdPwmParams>) {
           schema::write(w.o, schema::pd_pwm(), p);
+        } else if constexpr (std::is_same_v<P, control::PredictiveControllerParams>) {
+          if (!s.controller_model.empty()) w.ks("model", s.controller_model);
+          w.kv("theta", array(p.prediction_model.load.theta.data(), static_cast<std::size_t>(p.prediction_model.load.basis.size())));
+          schema::write(w.o, schema::predictive_valves(), p.prediction_valves);
+          schema::write(w.o, schema::predictive(), p.settings);
         } else if constexpr (requires { p.model; }) {
           w.ks("preset", s.controller_preset);
           w.kd("deadband_m", p.deadband);

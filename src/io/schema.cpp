@@ -136,6 +136,31 @@ std::span<const NumberKey<control::PdPwmParams>> pd_pwm() {
   return keys;
 }
 
+std::span<const NumberKey<control::PredictiveSettings>> predictive() {
+  using S = control::PredictiveSettings;
+  static const NumberKey<S> keys[] = {
+      EPCLUTCH_KEY("horizon_s", horizon, (Range{0.0, 0.5, true, false}), "s", "predictive: prediction horizon (at most 512 prediction steps)"),
+      EPCLUTCH_KEY("max_hold_s", max_hold, (Range{0.0, 0.5, true, false}), "s", "predictive: longest valve opening considered (< horizon_s)"),
+      EPCLUTCH_KEY("prediction_step_s", step, (Range{0.0, 0.01, true, false}), "s", "predictive: step of the prediction model"),
+      EPCLUTCH_KEY("band_m", band, (Range{0.0, 5e-3}), "m", "predictive: no valve opens while the predicted end position is this close to the set point"),
+      EPCLUTCH_KEY("opening_price_m_s", opening_price, kNonNegative, "m s", "predictive: price of one valve opening in the cost int |y - r| dt"),
+      EPCLUTCH_KEY("terminal_weight_s", terminal_weight, kNonNegative, "s", "predictive: the end error counts as if it lasted this long after the horizon"),
+      EPCLUTCH_KEY("hold_filter_s", hold_filter, (Range{0.0, 1.0}), "s", "predictive: time constant of the low-pass of the predicted end error while the valves rest (0 = none)"),
+      EPCLUTCH_KEY("rest_window_s", rest_window, (Range{0.0, 0.25, true, false}), "s", "predictive: once the valves rest and the low-passed measured position stands still this long, its error decides (at most 255 samples)"),
+      EPCLUTCH_KEY("budget_steps", budget, (Range{1.0, 1e6}), "-", "predictive: most model steps of one decision (at least horizon_s / prediction_step_s)"),
+  };
+  return keys;
+}
+
+std::span<const NumberKey<plant::ValveSetParams>> predictive_valves() {
+  using S = plant::ValveSetParams;
+  static const NumberKey<S> keys[] = {
+      EPCLUTCH_KEY_FROM("supply_delay_s", supply_delay, (Range{0.0, 0.1}), "s", "predictive: the supply delay the prediction assumes", "the observer's, else [valves]"),
+      EPCLUTCH_KEY_FROM("exhaust_delay_s", exhaust_delay, (Range{0.0, 0.1}), "s", "predictive: the exhaust delay the prediction assumes", "the observer's, else [valves]"),
+  };
+  return keys;
+}
+
 std::span<const NumberKey<ObserverSettings>> observer() {
   using S = ObserverSettings;
   static const NumberKey<S> keys[] = {
@@ -241,7 +266,8 @@ const std::vector<Table>& tables() {
         {"load_exp_k_n", "number", "exponential load K_l [N]"},
         {"load_exp_l_per_m", "number", "exponential load L_l [1/m]"},
         {"load_exp_m_n_per_m", "number", "exponential load M_l [N/m]"},
-        {"theta", "array of numbers", "the control model's load weights (spline bases)"}}},
+        {"theta", "array of numbers", "the control model's load weights (spline bases); predictive: the prediction model's"},
+        {"model", "name", "predictive: plant preset of the prediction model (default: the observer's model, else the plant)"}}},
       {"reference",
        {{"kind", "name", "the set-point profile"},
         {"repeat", "integer", "cycles"},
@@ -297,6 +323,8 @@ std::string markdown() {
       numbers_markdown(o, global_gains(), "the controller preset");
       numbers_markdown(o, control_model(), "the controller preset");
       numbers_markdown(o, pd_pwm());
+      numbers_markdown(o, predictive());
+      numbers_markdown(o, predictive_valves());
     }
     if (t.name == "metrics") numbers_markdown(o, metrics());
     if (t.name == "faults") numbers_markdown(o, faults());
@@ -321,7 +349,8 @@ bool describes(std::string_view table, std::string_view key) {
   if (table == "valves") return in(valves());
   if (table == "sensors") return in(sensors());
   if (table == "observer") return in(observer());
-  if (table == "controller") return in(local_gains()) || in(global_gains()) || in(control_model()) || in(pd_pwm());
+  if (table == "controller") return in(local_gains()) || in(global_gains()) || in(control_model()) || in(pd_pwm()) || in(predictive()) ||
+                                  in(predictive_valves());
   if (table == "metrics") return in(metrics());
   if (table == "faults") return in(faults());
   return false;

@@ -44,6 +44,8 @@ std::span<const NumberKey<control::LocalGains>> local_gains();
 std::span<const NumberKey<control::GlobalGains>> global_gains();
 std::span<const NumberKey<control::ControlModelParams>> control_model();
 std::span<const NumberKey<control::PdPwmParams>> pd_pwm();
+std::span<const NumberKey<control::PredictiveSettings>> predictive();
+std::span<const NumberKey<plant::ValveSetParams>> predictive_valves();
 std::span<const NumberKey<ObserverSettings>> observer();
 std::span<const NumberKey<sim::MetricsSettings>> metrics();
 std::span<const NumberKey<sim::FaultSettings>> faults();
@@ -58,6 +60,7 @@ inline constexpr std::array<std::string_view, 3> kReferenceKinds = {"clutch-sequ
 inline constexpr std::array<std::string_view, 5> kSensorFaults = {"none", "stuck", "dropout", "spike", "drift"};  // sim::SensorFault
 inline constexpr std::array<std::string_view, 5> kValveFaults = {"none", "supply-stuck-open", "supply-stuck-closed",
                                                                  "exhaust-stuck-open", "exhaust-stuck-closed"};  // sim::ValveFault
+inline constexpr std::array<std::string_view, 2> kPredictivePositions = {"estimate", "measured"};
 inline constexpr std::array<std::string_view, 2> kSafeActions = {"hold", "vent"};                                // sim::SafeAction
 
 //! The index of `name` in a list of choices (the reader has checked it is there).

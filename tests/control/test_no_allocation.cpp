@@ -86,7 +86,8 @@ sim::SimulationConfig main_with(const std::string& estimator) {
 }
 
 // Every controller kind's parameters, in the order of the variant: none, recorded commands (a
-// square wave) for open loop, the switched ones from the main scenario, the PD-PWM baseline's tuning.
+// square wave) for open loop, the switched ones from the main scenario, the PD-PWM baseline's tuning,
+// the predictive one of the main job.
 std::vector<ControllerParams> every_controller() {
   std::vector<ControllerParams> out;
   const std::string dir = std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/";
@@ -104,6 +105,7 @@ std::vector<ControllerParams> every_controller() {
   out.emplace_back(GlobalControllerParams::of(dm));
   out.emplace_back(dm);
   out.push_back(app::load_scenario(dir + "thesis-ch4-pd-pwm.toml").config.controller);
+  out.push_back(app::load_scenario(dir + "epclutch-predictive-observer.toml").config.controller);
   return out;
 }
 
@@ -177,5 +179,5 @@ TEST(NoAllocation, TheLoopWithEveryControllerAndEveryEstimator) {
       ++runs;
     }
   }
-  EXPECT_EQ(runs, 36);
+  EXPECT_EQ(runs, 42);
 }

@@ -10,6 +10,7 @@
 
 #include "epclutch/control/open_loop.hpp"
 #include "epclutch/control/pd_pwm.hpp"
+#include "epclutch/control/predictive.hpp"
 #include "epclutch/control/switched.hpp"
 #include "epclutch/kinds.hpp"
 
@@ -35,7 +36,7 @@ template <class C>
 concept UsesValvesInFlight = requires { requires C::kUsesValvesInFlight; };
 
 using ControllerParams = std::variant<NoControllerParams, OpenLoopParams, LocalControllerParams, GlobalControllerParams,
-                                      DualModeControllerParams, PdPwmParams>;
+                                      DualModeControllerParams, PdPwmParams, PredictiveControllerParams>;
 
 //! Whether the kind decides on the state estimate (it needs an estimator beyond the sensors).
 inline bool uses_state(const ControllerParams& p) noexcept {

@@ -71,6 +71,7 @@ struct Scenario {
   std::string controller_kind = "none";//!< controller.kind as written
   std::string controller_preset;       //!< controller.preset (switched controllers)
   bool epsilon_auto = false;           //!< dual-mode epsilon computed by the analysis
+  std::string controller_model;        //!< predictive: controller.model, the plant preset of its model ("" = the observer's, else the plant)
   std::string observer_kind = "none";  //!< observer.kind as written
   std::string observer_model;          //!< observer.model: the plant preset of its model ("" = the plant's)
   std::optional<ObserverSettings> observer;  //!< the [observer] table of an observer kind

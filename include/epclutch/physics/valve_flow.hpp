@@ -46,7 +46,7 @@ EPCLUTCH_INLINE T orifice_flow(double density, double conductance, const T& p_lo
 //! w_v = rho_0 C_s omega(p_A/P_S) P_S y_s - rho_0 C_e omega(P_0/p_A) p_A y_e,
 //! where y_s, y_e are the mean openings of (3.19)/(3.20) [kg/s].
 template <class T>
-T valve_flow(const FlowParams& f, double ambient_pressure, const T& p_a, const T& opening_supply, const T& opening_exhaust) {
+EPCLUTCH_INLINE T valve_flow(const FlowParams& f, double ambient_pressure, const T& p_a, const T& opening_supply, const T& opening_exhaust) {
   const T ps = T(f.supply_pressure);
   const T p0 = T(ambient_pressure);
   T w(0.0);
@@ -64,7 +64,7 @@ T valve_flow(const FlowParams& f, double ambient_pressure, const T& p_a, const T
 //! (THESIS-NOTES.md: the printed C_e in the outflow is a typo), B-valued as (A.12)/(A.13):
 //! w_r = rho_0 C_r omega(p_B/P_0, B_in) P_0 - rho_0 C_r omega(P_0/p_B, B_out) p_B [kg/s].
 template <class T>
-T restriction_flow(const FlowParams& f, double ambient_pressure, const T& p_b) {
+EPCLUTCH_INLINE T restriction_flow(const FlowParams& f, double ambient_pressure, const T& p_b) {
   const T p0 = T(ambient_pressure);
   // omega vanishes for r >= 1: only the flow down the pressure difference is non-zero
   if (p_b < p0) return orifice_flow(f.density, f.conductance_restriction, p_b, p0, f.b_in, f.critical_ratio);

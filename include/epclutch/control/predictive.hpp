@@ -1,0 +1,489 @@
+#pragma once
+//! The predictive on/off controller (beyond the thesis, docs/model.md "Predictive on/off
+//! control"): each sample it predicts the actuator model (6.1) / (5.5) from the state estimate,
+//! with the load theta_hat and damping D_hat the estimator believes (Remark 6.1.1), the valve
+//! delays of its model and the commands it has already sent, and chooses u in {-1, 0, 1}:
+//!
+//!   - closed: the valves stay closed from now on (u = 0). Its predicted end position y_H(0)
+//!     decides: within the hold band of the set point, nothing is commanded;
+//!   - "open the valve towards the set point for k samples, then closed" (move blocking, k in
+//!     1 .. K): the end position y_H(k) grows monotonically with k, so the k whose end position
+//!     is nearest the set point is found by bisection (about log2 K predictions, the open
+//!     trajectory computed once and shared, every candidate continued from its closing step);
+//!   - a valve opens when its best k lands nearer than closed does and its cost
+//!     int |y - r| dt + w_T |y_H - r| plus the price of an opening is below closed's; an open
+//!     valve stays open while one more sample lands nearer than closing now.
+//!
+//! The prediction is the 5-state model in the masses (y, v, m_A, m_B, z) at a coarse step: the
+//! viscous term and the deflection z (5.1) implicit (stable at any step), the rest explicit, the
+//! valves' openings averaged over each step (delays need not be multiples of it). A computation
+//! budget bounds the model steps of one decision. Allocation-free and exception-free; arithmetic
+//! in T (double, or float for a single-precision ECU).
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <string_view>
+
+#include "epclutch/physics/chamber.hpp"
+#include "epclutch/physics/friction.hpp"
+#include "epclutch/physics/load.hpp"
+#include "epclutch/physics/valve_flow.hpp"
+#include "epclutch/plant/model.hpp"
+#include "epclutch/plant/valves.hpp"
+#include "epclutch/signals.hpp"
+
+namespace epclutch::control {
+
+//! The tuning of the predictive controller (scenario keys of [controller], docs/scenario-keys.md).
+struct PredictiveSettings {
+  double horizon = 0.16;          //!< prediction horizon from the decision [s]
+  double max_hold = 0.10;         //!< longest opening considered, K samples [s] (< horizon)
+  double step = 2e-3;             //!< step of the prediction [s]
+  double band = 0.1e-3;           //!< hold band: nothing opens while |y_H(0) - r| is within it [m]
+  double opening_price = 2e-5;    //!< price of one valve opening in the cost [m s]
+  double terminal_weight = 0.3;   //!< the end error counts as if it lasted this long after the horizon [s]
+  double sample_period = 1e-3;    //!< commands are held this long [s]
+  double budget = 2000;           //!< most model steps of one decision (the bound of its computation time)
+  double rest_window = 0.05;      //!< the valves rest and the measured position stands still this long: trust it [s]
+  bool corrections_from_rest = true;  //!< after the step's move, open only from rest
+  bool cost_descent = true;       //!< refine the bisection's hold by descending the cost
+  bool measured_position = false; //!< start the prediction at the measured position, not the estimate's
+  double hold_filter = 0.02;      //!< time constant of the hold statistic's low-pass [s] (0: none)
+};
+
+template <class T>
+class BasicPredictiveController;
+
+//! The predictive controller: its prediction model (the observer-design model of Table 5.1 /
+//! 6.1 by default), that model's valve delays, and its tuning.
+struct PredictiveControllerParams {
+  static constexpr std::string_view kName = "predictive";
+  template <class T>
+  using Kind = BasicPredictiveController<T>;
+  plant::PlantParams prediction_model{};   //!< (6.1): load basis and theta, friction, flows
+  plant::ValveSetParams prediction_valves{};  //!< the delays the controller assumes
+  PredictiveSettings settings{};
+};
+
+//! What one decision did (for the benchmarks and the tests).
+struct PredictiveDecisionInfo {
+  int model_steps = 0;    //!< model steps computed
+  int predictions = 0;    //!< trajectories (closed, open prefix, continuations)
+  int hold = 0;           //!< k of the best candidate (0: closed)
+  double end_error_closed = 0.0;  //!< y_H(0) - r [m]
+  double end_error_best = 0.0;    //!< y_H(k) - r of the best candidate [m]
+};
+
+template <class T>
+class BasicPredictiveController {
+ public:
+  using Params = PredictiveControllerParams;
+  static constexpr bool kUsesState = true;
+  //! Its own code in the trace's mode column (CONTRACT.md): a valve commanded by the prediction.
+  static constexpr ControlMode kMode = ControlMode{5};
+  static constexpr int kMaxSteps = 512;  //!< longest horizon in model steps
+  static constexpr int kMaxPending = 16; //!< most commands in flight per valve
+
+  explicit BasicPredictiveController(const Params& p) noexcept : p_(p) {
+    const auto& s = p_.settings;
+    h_ = T(s.step);
+    n_ = std::clamp(static_cast<int>(std::lround(s.horizon / s.step)), 1, kMaxSteps);
+    k_max_ = std::max(1, static_cast<int>(std::lround(s.max_hold / s.sample_period)));
+    hold_alpha_ = s.sample_period / (s.hold_filter + s.sample_period);
+    rest_n_ = std::clamp(static_cast<int>(std::lround(s.rest_window / s.sample_period)), 1, static_cast<int>(kRestWindow) - 1);
+    supply_.reset(p_.prediction_valves.supply_delay, 0.0);
+    exhaust_.reset(p_.prediction_valves.exhaust_delay, 0.0);
+    const auto& m = p_.prediction_model;
+    const auto& c = m.chamber;
+    rt_ = T(c.gas_constant * c.temperature);
+    inv_mass_ = T(1.0 / m.mass);
+    coulomb_ = T(m.friction.coulomb);
+    z_rate_ = T(m.friction.stiffness / m.friction.coulomb);
+    p0_ = T(c.ambient_pressure);
+    ps_ = T(m.flow.supply_pressure);
+    // the load basis tabulated over the stroke (the force table is its combination with theta)
+    inv_dy_ = T(kLoadTable / m.stroke);
+    for (int j = 0; j <= kLoadTable; ++j) {
+      std::array<double, physics::kMaxBasisFunctions> phi{};
+      m.load.basis.evaluate(m.stroke * j / kLoadTable, phi.data());
+      for (int i = 0; i < m.load.basis.size(); ++i) phi_table_[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] = T(phi[static_cast<std::size_t>(i)]);
+    }
+  }
+
+  ControlDecision decide(const ControlInput& in) noexcept {
+    info_ = {};
+    const double t = in.t;
+    prepare_openings(t);
+    // at rest within the band nothing is predicted: the valves have rested for the rest window,
+    // the low-passed measured position stands still within the band of an unchanged set point
+    const bool changed = in.reference != last_reference_;
+    const bool rest = observe_rest(in.y_measured, moving_ || u_ != 0);
+    if (rest && !changed && u_ == 0 && std::abs(y_filtered_ - in.reference) <= p_.settings.band) return command(t, 0);
+    const StateEstimate& e = in.estimate;
+    set_load(e.has_load ? e.theta.data() : p_.prediction_model.load.theta.data(),
+             e.has_load ? e.d : p_.prediction_model.friction.viscous);
+    damping_ = T(1) / (T(1) + h_ * viscous_ * inv_mass_);
+    X x0 = initial_state(e);
+    if (p_.settings.measured_position) x0.y = std::clamp(T(in.y_measured), T(0), T(p_.prediction_model.stroke));
+    const T r = T(in.reference);
+    budget_ = static_cast<int>(p_.settings.budget);
+
+    // closed from now on, in the model's view
+    const Outcome model = run(x0, 0, 0, 0, r, T(0));
+    info_.end_error_closed = static_cast<double>(model.error);
+    // the model's offset: at rest, how far the model's closed end position lies from where the
+    // piston stands (an error of the estimate's position, pressure or load); it shifts the aim
+    // point of every prediction until the set point changes (offset-free predictive control)
+    if (changed) offset_ = T(0);
+    if (rest) {
+      // within half the band the model is trusted (the low-passed measurement's own noise)
+      const T d = model.error - T(y_filtered_ - in.reference), w = T(0.5 * p_.settings.band);
+      offset_ = d > w ? d - w : (d < -w ? d + w : T(0));
+    }
+    const T aim = r + offset_;
+    Outcome closed = model;
+    closed.error -= offset_;
+    bool closed_cost = offset_ == T(0);  // the cost is against r until re-run against the aim
+    const auto closed_at_aim = [&]() -> const Outcome& {
+      if (!closed_cost) closed = run(x0, 0, 0, 0, aim, T(0)), closed_cost = true;
+      return closed;
+    };
+    // the hold statistic, what opens a valve from rest: the closed end error, low-passed while
+    // the valves rest (noise in the estimate must not open them), reset at a change of the set
+    // point and while a valve acts; at rest it is the measured position's error
+    const bool fresh = changed || u_ != 0;
+    last_reference_ = in.reference;
+    filtered_error_ = fresh ? closed.error : filtered_error_ + T(hold_alpha_) * (closed.error - filtered_error_);
+    const T statistic = rest ? closed.error : filtered_error_;
+    int u = 0, plan = 0;
+    const T band = T(p_.settings.band);
+    using std::abs;
+    if (changed) moved_ = false;
+    if (u_ == 0) {
+      // once the step's move is made, the valves open again only from rest: a correction decided
+      // on a settling piston would answer the model's error in its transient
+      if (abs(statistic) > band && (rest || !moved_ || !p_.settings.corrections_from_rest)) {
+        const int s = statistic < T(0) ? 1 : -1;
+        // aim where the statistic says the piston would end: the instantaneous prediction also
+        // carries the estimate's noise, closed.error - statistic
+        const T noise = closed.error - statistic, point = aim + noise;
+        const Outcome stay = noise == T(0) ? closed_at_aim() : run(x0, 0, 0, 0, point, T(0));
+        const Outcome best = search(x0, s, stay, point);
+        if (best.hold > 0 && abs(best.error) < abs(stay.error) && best.cost + T(p_.settings.opening_price) < stay.cost) {
+          u = s;
+          plan = best.hold;
+        }
+      }
+    } else if (plan_ > kReplanWithin) {
+      // an open valve whose plan closes it later: the plan, one sample on, still beats closing now
+      // (re-planned in full only near its end, or when it no longer does)
+      start_open(x0);
+      const Outcome shifted = candidate(u_, plan_ - 1, aim);
+      if (shifted.cost < closed_at_aim().cost) {
+        u = u_;
+        plan = plan_ - 1;
+      } else {
+        const Outcome best = search(x0, u_, closed_at_aim(), aim);
+        if (best.hold > 0 && best.cost < closed.cost) u = u_, plan = best.hold;
+      }
+    } else if (T(u_) * closed.error < T(0)) {  // an open valve, and closing now stops short
+      const Outcome best = search(x0, u_, closed_at_aim(), aim);
+      if (best.hold > 0 && best.cost < closed.cost) u = u_, plan = best.hold;
+    } else if (p_.settings.cost_descent) {  // closing now reaches the set point: one more sample?
+      start_open(x0);
+      if (candidate(u_, 1, aim).cost < closed_at_aim().cost) u = u_, plan = 1;
+    }
+    if (u_ != 0 && u == 0) moved_ = true;
+    plan_ = plan;
+    return command(t, u);
+  }
+  bool switched_input() const noexcept { return true; }
+  const Params& params() const noexcept { return p_; }
+  //! What the last decision did.
+  const PredictiveDecisionInfo& last_decision() const noexcept { return info_; }
+
+ private:
+  //! The prediction's state: position, velocity, the air masses of A and B, the deflection (5.1).
+  struct X {
+    T y = 0, v = 0, ma = 0, mb = 0, z = 0;
+  };
+  //! A candidate's result: end error y_H - r, its cost, its hold k.
+  struct Outcome {
+    T error = 0, cost = 0;
+    int hold = 0;
+  };
+
+  //! The load theta and damping of this decision; the force table follows a change of theta.
+  void set_load(const double* theta, double viscous) noexcept {
+    viscous_ = T(viscous);
+    bool same = true;
+    for (std::size_t i = 0; i < 4; ++i) same = same && T(theta[i]) == theta_[i];
+    if (same && have_table_) return;
+    for (std::size_t i = 0; i < 4; ++i) theta_[i] = T(theta[i]);
+    const int n = p_.prediction_model.load.basis.size();
+    for (std::size_t j = 0; j <= static_cast<std::size_t>(kLoadTable); ++j) {
+      T f = 0;
+      for (int i = 0; i < n; ++i) f += theta_[static_cast<std::size_t>(i)] * phi_table_[static_cast<std::size_t>(i)][j];
+      force_table_[j] = f;
+    }
+    have_table_ = true;
+  }
+  //! f_l(y) from the force table, linearly interpolated [N].
+  EPCLUTCH_INLINE T load(T y) const noexcept {
+    const T x = y * inv_dy_;
+    const int j = std::clamp(static_cast<int>(x), 0, kLoadTable - 1);
+    const T frac = x - T(j);
+    const T a = force_table_[static_cast<std::size_t>(j)], b = force_table_[static_cast<std::size_t>(j) + 1];
+    return a + frac * (b - a);
+  }
+
+  //! The decision u: it enters the controller's copy of the valve delays.
+  ControlDecision command(double t, int u) noexcept {
+    u_ = u;
+    const ValveCommand duties = ValveCommand::from_switched(u);
+    supply_.push(t, duties.supply);
+    exhaust_.push(t, duties.exhaust);
+    ControlDecision d;
+    d.u = u;
+    d.duties = duties;
+    d.mode = u == 0 ? ControlMode::Off : kMode;
+    return d;
+  }
+
+  //! The low-passed measured position and whether it has stood still, with the valves resting,
+  //! over the rest window.
+  bool observe_rest(double y, bool acting) noexcept {
+    if (!std::isfinite(y)) return false;
+    if (!have_y_) {
+      y_filtered_ = y;
+      have_y_ = true;
+    }
+    y_filtered_ += hold_alpha_ * (y - y_filtered_);
+    const std::size_t head = static_cast<std::size_t>(rest_head_);
+    const double old = rest_history_[(head + kRestWindow - static_cast<std::size_t>(rest_n_)) % kRestWindow];
+    rest_history_[head] = y_filtered_;
+    rest_head_ = (rest_head_ + 1) % static_cast<int>(kRestWindow);
+    resting_ = acting ? 0 : resting_ + 1;
+    return resting_ > rest_n_ && std::abs(y_filtered_ - old) < p_.settings.band;
+  }
+
+  //! The state the prediction starts from: the estimate's, with p_B = P_0 and the deflection of
+  //! the static force balance where the estimator has no chamber B (the sensors).
+  X initial_state(const StateEstimate& e) const noexcept {
+    const auto& m = p_.prediction_model;
+    const auto& c = m.chamber;
+    X x;
+    x.y = std::clamp(T(e.y), T(0), T(m.stroke));
+    x.v = T(e.v);
+    const T pa = std::max(T(e.p_a), p0_);
+    const T pb = e.p_b > 0.0 ? T(e.p_b) : p0_;
+    x.ma = pa * physics::volume_a(c, x.y) / rt_;
+    x.mb = pb * physics::volume_b(c, x.y) / rt_;
+    if (e.p_b > 0.0) {
+      x.z = T(e.z);
+    } else {
+      const T net = physics::pressure_force(c, pa, pb) - load(x.y) - viscous_ * x.v;
+      x.z = std::clamp(net / coulomb_, T(-1), T(1));
+    }
+    return x;
+  }
+
+  //! The commands in flight (the controller's own, through its model's delays) as the mean
+  //! openings (3.19)/(3.20) over each prediction step when nothing more is commanded.
+  void prepare_openings(double t) noexcept {
+    const double tol = 1e-9;
+    const auto& f = p_.prediction_model.flow;
+    moving_ = false;
+    fill_base(supply_, t, tol, f.duty_start_supply, f.duty_full_supply, p_.prediction_valves.supply_delay, base_supply_, n_base_supply_);
+    fill_base(exhaust_, t, tol, f.duty_start_exhaust, f.duty_full_exhaust, p_.prediction_valves.exhaust_delay, base_exhaust_, n_base_exhaust_);
+  }
+  void fill_base(plant::DelayLine& line, double t, double tol, double r0, double r1, double delay,
+                 std::array<T, kMaxSteps>& out, int& n_out) noexcept {
+    // piecewise constant: the acting duty until the first event, each event's until the next,
+    // closed from t + delay on (what is commanded from now on is the candidate's)
+    std::array<PendingDuty, kMaxPending> ev{};
+    const double acting = line.output(t, tol);
+    const int n_ev = line.pending(ev.data(), kMaxPending);
+    moving_ = moving_ || n_ev > 0 || acting != 0.0;
+    const double h = p_.settings.step, until = t + delay;
+    n_out = std::min(n_, static_cast<int>(std::ceil(delay / h)));
+    for (int j = 0; j < n_out; ++j) {
+      const double a = t + j * h, b = std::min(a + h, until);
+      double sum = 0.0, from = a, duty = acting;
+      for (int i = 0; i <= n_ev && from < b; ++i) {
+        const double to = i < n_ev ? std::min(b, std::max(from, ev[static_cast<std::size_t>(i)].t)) : b;
+        sum += physics::mean_valve_opening(duty, r0, r1) * (to - from);
+        if (i < n_ev) duty = ev[static_cast<std::size_t>(i)].duty;
+        from = to;
+      }
+      out[static_cast<std::size_t>(j)] = T(sum / h);
+    }
+  }
+  //! The opening of the commands in flight at prediction step j.
+  T base(const std::array<T, kMaxSteps>& b, int n, int j) const noexcept { return j < n ? b[static_cast<std::size_t>(j)] : T(0); }
+
+  //! The share of prediction step j during which a valve opened by the commands of samples
+  //! 0 .. k - 1 (from now) acts, with its delay.
+  T coverage(int j, int k, double delay) const noexcept {
+    const double h = p_.settings.step, a = j * h, b = a + h;
+    const double lo = delay, hi = delay + k * p_.settings.sample_period;
+    const double c = std::min(b, hi) - std::max(a, lo);
+    return c > 0.0 ? T(c / h) : T(0);
+  }
+
+  //! One model step of (6.1) in the masses: viscous friction and z implicit, the rest explicit.
+  EPCLUTCH_INLINE void advance(X& x, T os, T oe) const noexcept {
+    const auto& m = p_.prediction_model;
+    const auto& c = m.chamber;
+    const T va = physics::volume_a(c, x.y), vb = physics::volume_b(c, x.y);
+    const T pa = rt_ * x.ma / va, pb = rt_ * x.mb / vb;
+    const T force = physics::pressure_force(c, pa, pb) - load(x.y) - coulomb_ * x.z;
+    const T wv = physics::valve_flow(m.flow, c.ambient_pressure, pa, os, oe);
+    const T wr = physics::restriction_flow(m.flow, c.ambient_pressure, pb);
+    x.v = (x.v + h_ * inv_mass_ * force) * damping_;
+    x.y += h_ * x.v;
+    if (x.y <= T(0)) {
+      x.y = T(0);
+      if (x.v < T(0)) x.v = T(0);
+    } else if (x.y >= T(m.stroke)) {
+      x.y = T(m.stroke);
+      if (x.v > T(0)) x.v = T(0);
+    }
+    using std::abs;
+    const T ah = z_rate_ * h_;
+    x.z = (x.z + ah * x.v) / (T(1) + ah * abs(x.v));
+    x.ma += h_ * wv;
+    x.mb += h_ * wr;
+    // an open valve does not overshoot its source's pressure (the explicit step near r = 1)
+    const T va1 = physics::volume_a(c, x.y);
+    if (os > T(0) && rt_ * x.ma > ps_ * va1) x.ma = ps_ * va1 / rt_;
+    if (oe > T(0) && rt_ * x.ma < p0_ * va1) x.ma = p0_ * va1 / rt_;
+  }
+
+  //! The trajectory from x at step j0 to the horizon: valve s (0: none) open for k samples from
+  //! now; returns the end error and the cost from j0 on plus `cost0`.
+  Outcome run(X x, int j0, int s, int k, T r, T cost0) noexcept {
+    using std::abs;
+    T cost = cost0;
+    const double ds = p_.prediction_valves.supply_delay, de = p_.prediction_valves.exhaust_delay;
+    for (int j = j0; j < n_; ++j) {
+      T os = base(base_supply_, n_base_supply_, j), oe = base(base_exhaust_, n_base_exhaust_, j);
+      if (s > 0) os += coverage(j, k, ds);
+      if (s < 0) oe += coverage(j, k, de);
+      advance(x, os, oe);
+      cost += h_ * abs(x.y - r);
+    }
+    info_.model_steps += n_ - j0;
+    budget_ -= n_ - j0;
+    ++info_.predictions;
+    Outcome o;
+    o.error = x.y - r;
+    o.cost = cost + T(p_.settings.terminal_weight) * abs(o.error);
+    o.hold = k;
+    return o;
+  }
+
+  //! The always-open trajectory of valve s (k = K) up to step j: its states and costs, computed once.
+  void extend_open(int s, int j, T r) noexcept {
+    using std::abs;
+    const double delay = s > 0 ? p_.prediction_valves.supply_delay : p_.prediction_valves.exhaust_delay;
+    while (open_n_ < j) {
+      const int i = open_n_;
+      X x = open_x_[static_cast<std::size_t>(i)];
+      T os = base(base_supply_, n_base_supply_, i), oe = base(base_exhaust_, n_base_exhaust_, i);
+      (s > 0 ? os : oe) += coverage(i, k_max_, delay);
+      advance(x, os, oe);
+      open_x_[static_cast<std::size_t>(i + 1)] = x;
+      open_cost_[static_cast<std::size_t>(i + 1)] = open_cost_[static_cast<std::size_t>(i)] + h_ * abs(x.y - r);
+      ++open_n_;
+      ++info_.model_steps;
+      --budget_;
+    }
+  }
+
+  //! Candidate k of valve s: the shared open trajectory up to the step its valve closes in, then
+  //! its own continuation.
+  Outcome candidate(int s, int k, T r) noexcept {
+    const double delay = s > 0 ? p_.prediction_valves.supply_delay : p_.prediction_valves.exhaust_delay;
+    const int j = std::min(n_, static_cast<int>((delay + k * p_.settings.sample_period) / p_.settings.step));
+    extend_open(s, j, r);
+    return run(open_x_[static_cast<std::size_t>(j)], j, s, k, r, open_cost_[static_cast<std::size_t>(j)]);
+  }
+
+  //! The k in 1 .. K whose end position is nearest r (s y_H(k) grows with k), by bisection
+  //! within the budget, then refined down the cost; `closed` is k = 0.
+  //! Starts the shared open trajectory at x0.
+  void start_open(const X& x0) noexcept {
+    open_x_[0] = x0;
+    open_cost_[0] = T(0);
+    open_n_ = 0;
+  }
+
+  Outcome search(const X& x0, int s, const Outcome& closed, T r) noexcept {
+    using std::abs;
+    start_open(x0);
+    const auto affordable = [&] { return budget_ >= n_; };
+    Outcome lo = closed, hi = candidate(s, k_max_, r);
+    Outcome best = hi;
+    if (T(s) * hi.error < T(0)) return remember(best);  // even the longest opening stops short
+    while (hi.hold - lo.hold > 1 && affordable()) {
+      const Outcome mid = candidate(s, (lo.hold + hi.hold) / 2, r);
+      (T(s) * mid.error < T(0) ? lo : hi) = mid;
+    }
+    best = (lo.hold > 0 && abs(lo.error) <= abs(hi.error)) ? lo : hi;
+    // then down the cost from there: a slightly longer opening may arrive sooner at a small end error
+    if (p_.settings.cost_descent) {
+      for (int dir : {1, -1}) {
+        for (int k = best.hold + dir; k >= 1 && k <= k_max_ && affordable(); k += dir) {
+          const Outcome c = candidate(s, k, r);
+          if (!(c.cost < best.cost)) break;
+          best = c;
+        }
+      }
+    }
+    return remember(best);
+  }
+  const Outcome& remember(const Outcome& best) noexcept {
+    info_.hold = best.hold;
+    info_.end_error_best = static_cast<double>(best.error);
+    return best;
+  }
+
+  Params p_;
+  plant::DelayLine supply_, exhaust_;  //!< the controller's copy of the valve delays
+  int u_ = 0;                          //!< the last command
+  int plan_ = 0;                       //!< samples the open valve's plan still keeps it open
+  static constexpr int kReplanWithin = 3;  //!< a plan this close to its end is searched anew
+  bool moving_ = false;                //!< a command of the controller's still in flight
+  double last_reference_ = -1.0;
+  double hold_alpha_ = 1.0;            //!< T_s / (hold_filter + T_s)
+  T filtered_error_ = 0;
+  bool moved_ = false;                 //!< the step's move has been made (a valve opened and closed)
+  T offset_ = 0;                       //!< model end position minus the standing piston's, at rest [m]
+  static constexpr std::size_t kRestWindow = 256;  //!< longest rest window in samples
+  std::array<double, kRestWindow> rest_history_{};
+  int rest_head_ = 0, rest_n_ = 50, resting_ = 0;
+  double y_filtered_ = 0.0;
+  bool have_y_ = false;
+  int n_ = 1, k_max_ = 1, budget_ = 0;
+  T h_ = 0, rt_ = 0, inv_mass_ = 0, coulomb_ = 0, z_rate_ = 0, p0_ = 0, ps_ = 0, viscous_ = 0, damping_ = 0;
+  std::array<T, 4> theta_{};
+  static constexpr int kLoadTable = 512;  //!< intervals of the load table over the stroke
+  std::array<std::array<T, kLoadTable + 1>, physics::kMaxBasisFunctions> phi_table_{};
+  std::array<T, kLoadTable + 1> force_table_{};
+  T inv_dy_ = 0;
+  bool have_table_ = false;
+  std::array<T, kMaxSteps> base_supply_{}, base_exhaust_{};
+  int n_base_supply_ = 0, n_base_exhaust_ = 0;
+  std::array<X, kMaxSteps + 1> open_x_{};
+  std::array<T, kMaxSteps + 1> open_cost_{};
+  int open_n_ = 0;
+  PredictiveDecisionInfo info_{};
+};
+
+using PredictiveController = BasicPredictiveController<double>;
+using PredictiveControllerF = BasicPredictiveController<float>;
+
+}  // namespace epclutch::control

@@ -1,0 +1,202 @@
+// The predictive on/off controller (control/predictive.hpp): on its own model it reaches every
+// set point with one valve opening and holds it; it commands nothing while its prediction stays
+// in the hold band; random set points and starts end within tolerance with a bounded number of
+// openings; it is deterministic for a seed; the same law survives model errors without a limit
+// cycle; in float it tracks as in double.
+#include <gtest/gtest.h>
+#include <rapidcheck/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "epclutch/app/commands.hpp"
+#include "epclutch/control/controllers.hpp"
+#include "epclutch/io/scenario.hpp"
+#include "epclutch/sim/bound.hpp"
+#include "epclutch/sim/loop.hpp"
+#include "epclutch/sim/metrics.hpp"
+#include "epclutch/sim/simulation.hpp"
+
+using namespace epclutch;
+
+namespace {
+
+const std::string kDir = std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/";
+
+io::Scenario true_state(std::vector<std::string> overrides) {
+  return app::load_scenario(kDir + "epclutch-predictive-true-state.toml", overrides);
+}
+
+struct Outcome {
+  sim::SimulationResult result;
+  sim::Metrics metrics;
+  std::vector<sim::StepResponse> steps;
+};
+
+Outcome run(const io::Scenario& sc) {
+  Outcome o;
+  o.result = sim::simulate(sc.config);
+  EXPECT_EQ(o.result.status, Status::Ok) << status_name(o.result.status) << " at " << o.result.fail_time;
+  o.metrics = sim::run_metrics(sc.config, o.result);
+  o.steps = sim::step_responses(sc.config.metrics, o.result.trace);
+  return o;
+}
+
+//! Valve openings (a valve going from closed to open) in samples [a, b) of a trace.
+long openings_in(const sim::Trace& t, std::size_t a, std::size_t b) {
+  const auto& s = *t.column("u_supply");
+  const auto& e = *t.column("u_exhaust");
+  long n = 0;
+  for (std::size_t k = std::max<std::size_t>(a, 1); k < b; ++k) n += (s[k] > 0 && s[k - 1] == 0) + (e[k] > 0 && e[k - 1] == 0);
+  return n;
+}
+
+}  // namespace
+
+// On the controller's own model (no noise, no model error, the delays known): every step of the
+// clutch sequence is reached within its tolerance and held, with at most one opening per step.
+TEST(Predictive, OnItsOwnModelEveryStepIsReachedAndHeldWithOneOpening) {
+  const auto sc = true_state({"sensors.position_noise_std_m=0", "sensors.position_noise_mean_m=0", "reference.repeat=4"});
+  const auto o = run(sc);
+  ASSERT_EQ(o.steps.size(), 24u);
+  for (const auto& st : o.steps) {
+    SCOPED_TRACE("step at " + std::to_string(st.t_start) + " s to " + std::to_string(st.ref * 1e3) + " mm");
+    EXPECT_TRUE(st.reached);
+    EXPECT_TRUE(st.settled);
+    EXPECT_LT(st.steady_error, st.tolerance);
+    if (st.in_zone) {
+      EXPECT_LE(st.reach_time, 0.1);  // 2.2.1
+    }
+  }
+  EXPECT_LE(o.result.valve_openings, static_cast<long>(o.steps.size()));
+  EXPECT_GE(o.result.valve_openings, static_cast<long>(o.steps.size()) - 4);  // the steps to 0 mm: 4 of them may start at the stop
+  // near the floor: only the delays and the coast to rest above it
+  EXPECT_LT(o.metrics.number("floor_ratio"), 1.10);
+}
+
+// It commands nothing while the prediction stays within the hold band, and opens the right
+// valve when it does not.
+TEST(Predictive, CommandsNothingWhileThePredictionStaysInTheHoldBand) {
+  const auto sc = true_state({});
+  const auto& p = std::get<control::PredictiveControllerParams>(sc.config.controller);
+  const plant::PlantState rest = sim::rest_state(sc.config.plant, 5e-3);
+  ControlInput in;
+  in.estimate.y = rest.y;
+  in.estimate.p_a = rest.p_a;
+  in.estimate.p_b = rest.p_b;
+  in.y_measured = rest.y;
+  const auto decide_at = [&](double ref, int samples) {
+    control::PredictiveController c(p);
+    std::vector<int> u;
+    for (int k = 0; k < samples; ++k) {
+      in.t = k * 1e-3;
+      in.reference = ref;
+      u.push_back(c.decide(in).u);
+    }
+    return u;
+  };
+  // at rest in equilibrium, the set point inside the band: never a command
+  for (double d : {0.0, 0.5 * p.settings.band, -0.9 * p.settings.band}) {
+    const auto u = decide_at(5e-3 + d, 300);
+    EXPECT_TRUE(std::all_of(u.begin(), u.end(), [](int v) { return v == 0; })) << d;
+  }
+  // beyond it, the valve towards the set point, at once
+  EXPECT_EQ(decide_at(5.5e-3, 1).front(), 1);
+  EXPECT_EQ(decide_at(4.5e-3, 1).front(), -1);
+  // in the loop: a set point the piston rests on (the end stop at 0 mm) for 2 s: no opening
+  const auto still = run(true_state({"reference.kind=steps", "reference.steps=[[0.0, 0.0]]", "reference.length_s=2.0",
+                                     "simulation.duration_s=2.0"}));
+  EXPECT_EQ(still.result.valve_openings, 0);
+  EXPECT_EQ(still.result.input_switches, 0);
+}
+
+// Random set points and starts: the position ends within tolerance, the openings per step are bounded.
+RC_GTEST_PROP(Predictive, RandomSetPointsEndWithinToleranceWithBoundedOpenings, ()) {
+  const double y0 = *rc::gen::inRange(0, 200) * 0.1e-3;  // 0 .. 19.9 mm
+  const double r = *rc::gen::inRange(10, 210) * 0.1e-3;   // 1 .. 20.9 mm
+  RC_PRE(std::abs(r - y0) > 0.5e-3);
+  const std::string steps = "reference.steps=[[0.0, " + std::to_string(y0) + "], [0.5, " + std::to_string(r) + "]]";
+  const auto sc = true_state({"sensors.position_noise_std_m=0", "sensors.position_noise_mean_m=0", "reference.kind=steps", steps,
+                              "reference.length_s=1.2", "reference.repeat=1"});
+  const auto res = sim::simulate(sc.config);
+  RC_ASSERT(res.status == Status::Ok);
+  const auto& y = *res.trace.column("y_m");
+  const double tol = (r >= sc.config.metrics.engage_zone_low && r <= sc.config.metrics.engage_zone_high) ? sc.config.metrics.tolerance_engage
+                                                                                                           : sc.config.metrics.tolerance_other;
+  RC_ASSERT(std::abs(y.back() - r) <= tol);
+  const long per_step_bound = 2;
+  RC_ASSERT(res.valve_openings <= 2 * per_step_bound);
+  // the second step's own openings
+  RC_ASSERT(openings_in(res.trace, 500, y.size()) <= per_step_bound);
+}
+
+// Deterministic for a seed: the same run twice is the same trace; another seed is another run.
+TEST(Predictive, DeterministicForASeed) {
+  const auto a = sim::simulate(app::load_scenario(kDir + "epclutch-predictive-observer.toml", {"reference.repeat=2"}).config);
+  const auto b = sim::simulate(app::load_scenario(kDir + "epclutch-predictive-observer.toml", {"reference.repeat=2"}).config);
+  const auto c = sim::simulate(app::load_scenario(kDir + "epclutch-predictive-observer.toml", {"reference.repeat=2"}, 2).config);
+  EXPECT_EQ(a.trace.columns, b.trace.columns);
+  EXPECT_EQ(a.valve_openings, b.valve_openings);
+  EXPECT_NE(a.trace.columns, c.trace.columns);
+}
+
+// The same law, unchanged (its model stays Table 6.1 with the 6.1.1 delays), on a worn clutch,
+// a lower supply, valve delays 50 % longer than its model's, coloured noise and another
+// reference: near the floor, at most three openings per step, and never a limit cycle (every
+// hold ends at rest, the valves closed over its last 150 ms).
+TEST(Predictive, TheSameLawSurvivesModelErrorsWithoutALimitCycle) {
+  const std::vector<std::string> model = {"controller.model=thesis-ch6", "controller.supply_delay_s=0.002",
+                                          "controller.exhaust_delay_s=0.0035", "reference.repeat=8"};
+  const std::vector<std::pair<std::string, std::vector<std::string>>> cases = {
+      {"worn clutch", {"plant.theta=[3.9, 7.8]"}},
+      {"lower supply", {"plant.supply_pressure_pa=8e5"}},
+      {"slower valves", {"valves.supply_delay_s=0.003", "valves.exhaust_delay_s=0.00525"}},
+      {"coloured noise", {"sensors.position_noise_correlation_s=0.005"}},
+      {"another reference",
+       {"reference.kind=steps", "reference.steps=[[0.0, 0.0], [0.3, 0.012], [0.9, 0.004], [1.5, 0.015], [2.1, 0.007], [2.6, 0.0]]",
+        "reference.length_s=3.0"}},
+  };
+  for (const auto& [name, extra] : cases) {
+    SCOPED_TRACE(name);
+    auto overrides = model;
+    overrides.insert(overrides.end(), extra.begin(), extra.end());
+    const auto o = run(true_state(overrides));
+    ASSERT_FALSE(o.steps.empty());
+    EXPECT_LE(o.metrics.number("floor_ratio"), 1.20);
+    EXPECT_LE(o.result.valve_openings, 3 * static_cast<long>(o.steps.size()));
+    const auto& t = *o.result.trace.column("t_s");
+    for (const auto& st : o.steps) {
+      const auto b = static_cast<std::size_t>(std::lround(st.t_end / 1e-3));
+      const auto a = b - 150;
+      EXPECT_EQ(openings_in(o.result.trace, a, std::min(b, t.size())), 0) << "still opening at the end of the hold at " << st.t_start;
+      EXPECT_TRUE(st.settled) << st.t_start;
+    }
+  }
+}
+
+// The float build (single-precision ECU) tracks as the double one in the loop with the full-order observer.
+TEST(Predictive, InFloatItTracksAsInDouble) {
+  const auto sc = app::load_scenario(kDir + "epclutch-predictive-observer.toml", {"reference.repeat=4"});
+  const auto& ep = std::get<estimation::FullOrderObserverParams>(sc.config.estimator);
+  const auto& cp = std::get<control::PredictiveControllerParams>(sc.config.controller);
+  const auto mean_error = [&](auto* tag) {
+    using Loop = std::remove_pointer_t<decltype(tag)>;
+    sim::Trace trace;
+    sim::TraceRecorder rec(trace);
+    Loop loop(sc.config, ep, cp, rec);
+    while (loop.step()) {
+    }
+    EXPECT_EQ(loop.failure().status, Status::Ok);
+    const auto& y = *trace.column("y_m");
+    const auto& r = *trace.column("ref_m");
+    double sum = 0.0;
+    for (std::size_t k = 0; k < y.size(); ++k) sum += std::abs(y[k] - r[k]);
+    return std::pair{sum / static_cast<double>(y.size()), loop.driver().valve_openings()};
+  };
+  const auto [ed, od] = mean_error(static_cast<sim::Loop<estimation::FullOrderObserver, control::PredictiveController, sim::TraceRecorder>*>(nullptr));
+  const auto [ef, of] = mean_error(static_cast<sim::Loop<estimation::FullOrderObserverF, control::PredictiveControllerF, sim::TraceRecorder>*>(nullptr));
+  EXPECT_NEAR(ef, ed, 0.05 * ed);
+  EXPECT_LE(of, od * 3 / 2 + 10);
+}

@@ -1,29 +1,42 @@
 #!/usr/bin/env bash
 # Sets up, builds and runs the main job: the observer-based dual-mode control of thesis
 # Chapter 6 with a position sensor only (scenarios/thesis-ch6-observer-dual-mode.toml, 150 s),
-# then prints its headline metrics beside the thesis's Table 6.2 and the physical floor.
+# and the same job with the predictive on/off controller (epclutch-predictive-observer.toml, the
+# full-order observer; epclutch-predictive-gradient.toml, the gradient observer), then prints
+# them side by side with the physical floor and the thesis's Table 6.2.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/setup-debian.sh
 cmake --preset release >/dev/null
 cmake --build --preset release -j "$(nproc)"
 out=${1:-out/main}
+# the thesis's design and the predictive one on the same 150 s, the same plant, noise and seed
 build/release/bin/epclutch simulate scenarios/thesis-ch6-observer-dual-mode.toml --out "$out" --force
-/usr/bin/python3 - "$out/metrics.json" <<'PY'
+build/release/bin/epclutch simulate scenarios/epclutch-predictive-observer.toml --out "$out-predictive" --force
+build/release/bin/epclutch simulate scenarios/epclutch-predictive-gradient.toml --out "$out-predictive-gradient" --force
+/usr/bin/python3 - "$out" "$out-predictive" "$out-predictive-gradient" <<'PY'
 import json, sys
-m = json.load(open(sys.argv[1]))
+thesis, pred, grad = (json.load(open(d + "/metrics.json")) for d in sys.argv[1:4])
+mm = lambda v: "%.3f mm" % (1e3 * v)
+def per_step(m):
+    return "%d (%.1f/step)" % (m["valve_openings"], m["valve_openings"] / m["steps"])
 rows = [
-    ("mean |y - ref|", "%.3f mm" % (1e3 * m["mean_abs_position_error_m"]), "0.963 mm"),
-    ("floor of that (epclutch bound)", "%.3f mm" % (1e3 * m["floor_mean_abs_position_error_m"]), "-"),
-    ("floor ratio (achieved / floor)", "%.2f" % m["floor_ratio"], "-"),
-    ("engagement steps meeting 2.2.1", "%.0f %%" % (100 * m.get("engagement_steps_meeting_requirement", 0)), "-"),
-    ("mean |p_A_hat - p_A|", "%.2f kPa" % (1e-3 * m["mean_abs_pressure_error_pa"]), "14.03 kPa"),
-    ("input switches", "%d" % m["input_switches"], "247"),
-    ("controller switches", "%d" % m.get("controller_switches", 0), "2163"),
-    ("theta_hat, D_hat at the end", "[%s], %.0f" % (", ".join("%.2f" % t for t in m["theta_hat_final"]), m["d_hat_final"]), "-"),
-    ("real-time factor (loop)", "%.0f" % m["realtime_factor"], "-"),
+    ("mean |y - ref|", lambda m: mm(m["mean_abs_position_error_m"]), mm(thesis["floor_mean_abs_position_error_m"]), "0.963 mm"),
+    ("floor ratio (achieved / floor)", lambda m: "%.2f" % m["floor_ratio"], "1.00", "-"),
+    ("engagement steps meeting 2.2.1", lambda m: "%.0f %%" % (100 * m.get("engagement_steps_meeting_requirement", 0)), "100 %", "-"),
+    ("valve openings", per_step, "%d (1.0/step)" % thesis["steps"], "-"),
+    ("input switches", lambda m: "%d" % m["input_switches"], "-", "247"),
+    ("mean |p_A_hat - p_A|", lambda m: "%.2f kPa" % (1e-3 * m["mean_abs_pressure_error_pa"]), "-", "14.03 kPa"),
+    ("theta_hat at the end", lambda m: "[%s]" % ", ".join("%.2f" % t for t in m["theta_hat_final"]), "[3, 6]", "-"),
+    ("D_hat at the end", lambda m: "%.0f" % m["d_hat_final"], "2500", "-"),
+    ("real-time factor (loop)", lambda m: "%.0f" % m["realtime_factor"], "-", "-"),
 ]
-print("\nheadline metrics (%s, %.0f s)        ours          thesis Table 6.2" % (sys.argv[1], m["duration_s"]))
-for name, ours, thesis in rows:
-    print("  %-36s %-14s %s" % (name, ours, thesis))
+print("\nthe main job, %.0f s, seed 1 (%s)" % (thesis["duration_s"], ", ".join(sys.argv[1:4])))
+head = ("", "thesis dual-mode", "predictive", "predictive", "physical", "thesis")
+sub = ("", "full-order obs.", "full-order obs.", "gradient obs.", "floor", "Table 6.2")
+fmt = "  %-32s %-18s %-18s %-18s %-15s %s"
+print(fmt % head)
+print(fmt % sub)
+for name, f, floor, table in rows:
+    print(fmt % (name, f(thesis), f(pred), f(grad), floor, table))
 PY

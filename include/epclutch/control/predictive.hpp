@@ -121,6 +121,8 @@ class BasicPredictiveController {
     const bool changed = in.reference != last_reference_;
     const bool rest = observe_rest(in.y_measured, moving_ || u_ != 0);
     if (rest && !changed && u_ == 0 && std::abs(y_filtered_ - in.reference) <= p_.settings.band) return command(t, 0);
+    // nor while the piston settles after the step's move: the valves open again only from rest
+    if (!rest && !changed && u_ == 0 && moved_ && p_.settings.corrections_from_rest) return command(t, 0);
     const StateEstimate& e = in.estimate;
     set_load(e.has_load ? e.theta.data() : p_.prediction_model.load.theta.data(),
              e.has_load ? e.d : p_.prediction_model.friction.viscous);

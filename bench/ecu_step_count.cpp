@@ -1,5 +1,7 @@
 // Runs N ECU steps (full-order observer update + dual-mode decision, the main scenario's
-// settings) on a recorded measurement sequence, for callgrind's instruction count:
+// settings; with the argument `predictive`, the predictive decision of
+// epclutch-predictive-observer.toml) on a recorded measurement sequence, for callgrind's
+// instruction count:
 //   valgrind --tool=callgrind --callgrind-out-file=/dev/null build/release/bench/ecu_step_count 1000
 //   valgrind --tool=callgrind --callgrind-out-file=/dev/null build/release/bench/ecu_step_count 11000
 // (instructions per step = difference of the two totals / 10000; tools/callgrind_step.sh does it).
@@ -12,19 +14,18 @@
 #include "epclutch/sim/ecu.hpp"
 #include "epclutch/sim/simulation.hpp"
 
-int main(int argc, char** argv) {
+namespace {
+template <class Controller>
+double steps(const epclutch::io::Scenario& sc, long n) {
   using namespace epclutch;
-  const long n = argc > 1 ? std::atol(argv[1]) : 10000;
-  const auto sc = app::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml",
-                                    {"reference.repeat=6"});
   // the measurements of a closed-loop run (15 s), replayed to the ECU step in a loop
   const auto run = sim::simulate(sc.config);
   const auto& y = *run.trace.column("y_meas_m");
   const auto& ref = *run.trace.column("ref_m");
   // the ECU's stages (sim/ecu.hpp), as on the target
-  sim::Ecu<estimation::FullOrderObserver, control::DualModeController> ecu(
-      std::get<estimation::FullOrderObserverParams>(sc.config.estimator), std::get<control::DualModeControllerParams>(sc.config.controller),
-      sim::Supervision{}, sc.config.plant.initial_position);
+  sim::Ecu<estimation::FullOrderObserver, Controller> ecu(std::get<estimation::FullOrderObserverParams>(sc.config.estimator),
+                                                         std::get<typename Controller::Params>(sc.config.controller),
+                                                         sim::Supervision{}, sc.config.plant.initial_position);
   double sum = 0.0;
   for (long k = 0; k < n; ++k) {
     const std::size_t i = static_cast<std::size_t>(k) % y.size();
@@ -34,6 +35,18 @@ int main(int argc, char** argv) {
     const ControlDecision d = ecu.step(m, ref[i]);
     sum += d.duties.supply - d.duties.exhaust;
   }
+  return sum;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace epclutch;
+  const long n = argc > 1 ? std::atol(argv[1]) : 10000;
+  const bool predictive = argc > 2 && std::string(argv[2]) == "predictive";
+  const auto sc = app::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + (predictive ? "/scenarios/epclutch-predictive-observer.toml"
+                                                                                    : "/scenarios/thesis-ch6-observer-dual-mode.toml"),
+                                    {"reference.repeat=6"});
+  const double sum = predictive ? steps<control::PredictiveController>(sc, n) : steps<control::DualModeController>(sc, n);
   std::printf("%ld steps, checksum %.6g\n", n, sum);
   return 0;
 }

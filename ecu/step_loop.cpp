@@ -1,6 +1,6 @@
 // A tiny ECU step loop for the cross build (Cortex-M4F): the full-order adaptive observer and
-// the dual-mode controller of Chapter 6, built once from the presets, then one step per 1 ms
-// tick. The I/O is volatile memory standing in for the ADC and the valve drivers.
+// the dual-mode controller of Chapter 6 (or, with EPCLUTCH_ECU_PREDICTIVE, the predictive on/off
+// controller), built once from the presets, then one step per 1 ms tick. The I/O is volatile memory standing in for the ADC and the valve drivers.
 #include "epclutch/control/presets.hpp"
 #include "epclutch/plant/presets.hpp"
 #include "epclutch/sim/ecu.hpp"
@@ -16,10 +16,18 @@ volatile unsigned g_tick = 0;         // incremented by the 1 kHz timer interrup
 using namespace epclutch;
 #ifdef EPCLUTCH_ECU_FLOAT
 using Observer = estimation::FullOrderObserverF;  // single precision: the FPU of the Cortex-M4F
+#ifdef EPCLUTCH_ECU_PREDICTIVE
+using Controller = control::PredictiveControllerF;
+#else
 using Controller = control::DualModeControllerF;
+#endif
 #else
 using Observer = estimation::FullOrderObserver;
+#ifdef EPCLUTCH_ECU_PREDICTIVE
+using Controller = control::PredictiveController;
+#else
 using Controller = control::DualModeController;
+#endif
 #endif
 
 int main() {
@@ -27,8 +35,14 @@ int main() {
   op.base.model = *plant::plant_preset("thesis-ch6");
   op.theta0 = {3.0, 6.0, 0.0, 0.0};
   op.d0 = 2500.0;
+#ifdef EPCLUTCH_ECU_PREDICTIVE
+  control::PredictiveControllerParams cp;  // the predictive controller over the observer's model
+  cp.prediction_model = op.base.model;
+  cp.prediction_valves = op.base.valves;
+#else
   auto cp = control::DualModeControllerParams::of(*control::controller_preset("pre-prototype"));
   cp.epsilon = 1.2e-6;
+#endif
   // the ECU's stages of the one loop (sim/ecu.hpp): estimate, decide, (supervise), observe; the
   // fault monitor compiled out here, so that the flash figure is the observer's and the controller's
   sim::Ecu<Observer, Controller, false> ecu(op, cp, sim::Supervision{}, op.base.model.initial_position);

@@ -139,7 +139,7 @@ std::span<const NumberKey<control::PdPwmParams>> pd_pwm() {
 std::span<const NumberKey<control::PredictiveSettings>> predictive() {
   using S = control::PredictiveSettings;
   static const NumberKey<S> keys[] = {
-      EPCLUTCH_KEY("horizon_s", horizon, (Range{0.0, 0.5, true, false}), "s", "predictive: prediction horizon (at most 512 prediction steps)"),
+      EPCLUTCH_KEY("horizon_s", horizon, (Range{0.0, 0.5, true, false}), "s", "predictive: prediction horizon (at most 256 prediction steps)"),
       EPCLUTCH_KEY("max_hold_s", max_hold, (Range{0.0, 0.5, true, false}), "s", "predictive: longest valve opening considered (< horizon_s)"),
       EPCLUTCH_KEY("prediction_step_s", step, (Range{0.0, 0.01, true, false}), "s", "predictive: step of the prediction model"),
       EPCLUTCH_KEY("band_m", band, (Range{0.0, 5e-3}), "m", "predictive: no valve opens while the predicted end position is this close to the set point"),

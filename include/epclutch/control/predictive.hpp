@@ -83,7 +83,7 @@ class BasicPredictiveController {
   static constexpr bool kUsesState = true;
   //! Its own code in the trace's mode column (CONTRACT.md): a valve commanded by the prediction.
   static constexpr ControlMode kMode = ControlMode{5};
-  static constexpr int kMaxSteps = 512;  //!< longest horizon in model steps
+  static constexpr int kMaxSteps = 256;  //!< longest horizon in model steps
   static constexpr int kMaxPending = 16; //!< most commands in flight per valve
 
   explicit BasicPredictiveController(const Params& p) noexcept : p_(p) {

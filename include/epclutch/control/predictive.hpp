@@ -162,8 +162,10 @@ class BasicPredictiveController {
     int u = 0, plan = 0;
     const T band = T(p_.settings.band);
     using std::abs;
-    if (changed) moved_ = false;
-    if (u_ == 0) {
+    if (changed) moved_ = opened_ = false;
+    // a valve open the wrong way (the set point changed under it) is no move to finish
+    const bool wrong_way = u_ != 0 && T(u_) * closed.error > T(0) && abs(closed.error) > band;
+    if (u_ == 0 || wrong_way) {
       // once the step's move is made, the valves open again only from rest: a correction decided
       // on a settling piston would answer the model's error in its transient
       if (abs(statistic) > band && (rest || !moved_ || !p_.settings.corrections_from_rest)) {
@@ -197,7 +199,8 @@ class BasicPredictiveController {
       start_open(x0);
       if (candidate(u_, 1, aim).cost < closed_at_aim().cost) u = u_, plan = 1;
     }
-    if (u_ != 0 && u == 0) moved_ = true;
+    if (u != 0) opened_ = true;
+    if (u_ != 0 && u == 0 && opened_) moved_ = true;
     plan_ = plan;
     return command(t, u);
   }
@@ -463,6 +466,7 @@ class BasicPredictiveController {
   double hold_alpha_ = 1.0;            //!< T_s / (hold_filter + T_s)
   T filtered_error_ = 0;
   bool moved_ = false;                 //!< the step's move has been made (a valve opened and closed)
+  bool opened_ = false;                //!< a valve has been opened for the present set point
   T offset_ = 0;                       //!< model end position minus the standing piston's, at rest [m]
   static constexpr std::size_t kRestWindow = 256;  //!< longest rest window in samples
   std::array<double, kRestWindow> rest_history_{};

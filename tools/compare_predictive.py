@@ -54,6 +54,7 @@ def main(argv):
         ("predictive, full-order observer", "epclutch-predictive-observer.toml", ()),
         ("predictive, full-order observer, its y_hat", "epclutch-predictive-observer.toml", ("controller.position=estimate",)),
         ("predictive, gradient observer", "epclutch-predictive-gradient.toml", ()),
+        ("predictive, gradient observer, corrections any time", "epclutch-predictive-gradient.toml", ("controller.corrections=any-time",)),
         ("predictive, adaptation off (true theta, D)", "epclutch-predictive-observer.toml", ("observer.gamma=0", "observer.gamma_d=0")),
         ("predictive, pressure sensor + velocity filter", "epclutch-predictive-pressure-sensor.toml", ()),
         ("predictive, true state", "epclutch-predictive-true-state.toml", ()),

@@ -196,6 +196,7 @@ control::PredictiveControllerParams read_predictive(Reader& r, Scenario& s) {
   auto& st = p.settings;
   st.sample_period = s.config.sensors.sample_period;
   if (auto pos = r.string("position", schema::kPredictivePositions)) st.measured_position = *pos == "measured";
+  if (auto c = r.string("corrections", schema::kPredictiveCorrections)) st.corrections_from_rest = *c == "from-rest";
   schema::read(r, schema::predictive(), st);
   if (!(st.max_hold < st.horizon)) r.fail("max_hold_s", "must be shorter than horizon_s = " + show(st.horizon) + " s");
   const double steps = st.horizon / st.step;

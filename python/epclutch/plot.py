@@ -137,7 +137,7 @@ def valves(run: Any, title: str = "Valve input and controller mode") -> plt.Figu
     t = tr["t_s"]
     fig, axes = _panels(title, rows=2)
     window = zoom_window(t)
-    modes = {0: "off", 1: "local", 2: "global", 3: "pd-pwm", 4: "open loop"}
+    modes = {0: "off", 1: "local", 2: "global", 3: "pd-pwm", 4: "open loop", 5: "predictive"}
     for col in range(2):
         ax, axm = axes[0][col], axes[1][col]
         if "u_supply" in tr:

@@ -135,3 +135,15 @@ def test_parallel_runs_give_the_sequential_results(src):
         parallel = [r.metrics["mean_abs_position_error_m"] for r in pool.map(epclutch.simulate, scenarios)]
     assert parallel == sequential
     assert len(set(sequential)) == 4  # the seeds differ
+
+
+def test_the_predictive_controller_from_python(src, tmp_path):
+    """The predictive kind through the same API: the CLI's trace, its mode code, few openings."""
+    scenario = src / "scenarios" / "epclutch-predictive-true-state.toml"
+    run = epclutch.simulate(scenario, ["reference.repeat=2", "controller.prediction_step_s=0.002"], seed=3)
+    cli("simulate", scenario, "--set", "reference.repeat=2", "--seed", "3", "--out", tmp_path / "cli", "--quiet")
+    np.testing.assert_array_equal(run.trace["u"], epclutch.read_csv(tmp_path / "cli" / "trace.csv")["u"])
+    assert set(np.unique(run.trace["mode"])) <= {0.0, 5.0} and 5.0 in run.trace["mode"]
+    assert run.metrics["valve_openings"] <= run.metrics["steps"]
+    assert run.metrics["floor_ratio"] < 1.15
+    assert epclutch.load_scenario(scenario).controller_kind == "predictive"

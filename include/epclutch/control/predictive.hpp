@@ -1,24 +1,29 @@
 #pragma once
-//! The predictive on/off controller (beyond the thesis, docs/model.md "Predictive on/off
-//! control"): each sample it predicts the actuator model (6.1) / (5.5) from the state estimate,
-//! with the load theta_hat and damping D_hat the estimator believes (Remark 6.1.1), the valve
-//! delays of its model and the commands it has already sent, and chooses u in {-1, 0, 1}:
+//! The predictive on/off controller (beyond the thesis; docs/model.md, "Beyond the thesis: the
+//! predictive on/off controller"): each sample it predicts the actuator model (6.1) / (5.5) from
+//! the state estimate, with the load theta_hat and damping D_hat the estimator believes (Remark
+//! 6.1.1), the valve delays of its model and the commands it has already sent, and chooses
+//! u in {-1, 0, 1}:
 //!
-//!   - closed: the valves stay closed from now on (u = 0). Its predicted end position y_H(0)
-//!     decides: within the hold band of the set point, nothing is commanded;
+//!   - closed: the valves stay closed from now on (u = 0). Its predicted end position y_H(0),
+//!     low-passed while the valves rest, decides: within the hold band, nothing is commanded;
 //!   - "open the valve towards the set point for k samples, then closed" (move blocking, k in
 //!     1 .. K): the end position y_H(k) grows monotonically with k, so the k whose end position
 //!     is nearest the set point is found by bisection (about log2 K predictions, the open
-//!     trajectory computed once and shared, every candidate continued from its closing step);
-//!   - a valve opens when its best k lands nearer than closed does and its cost
-//!     int |y - r| dt + w_T |y_H - r| plus the price of an opening is below closed's; an open
-//!     valve stays open while one more sample lands nearer than closing now.
+//!     trajectory computed once and shared, every candidate continued from its closing step),
+//!     then refined down the cost int |y - r| dt + w_T |y_H - r|;
+//!   - a valve opens when its best k lands nearer than closed does and costs less by the price
+//!     of an opening; an open valve stays open while one more sample costs less than closing now;
+//!   - at rest (valves resting, the measured position standing still) the model's end position
+//!     minus the piston's is an offset that shifts every later aim (offset-free predictive
+//!     control); after a step's move the valves open again only from rest.
 //!
 //! The prediction is the 5-state model in the masses (y, v, m_A, m_B, z) at a coarse step: the
 //! viscous term and the deflection z (5.1) implicit (stable at any step), the rest explicit, the
-//! valves' openings averaged over each step (delays need not be multiples of it). A computation
-//! budget bounds the model steps of one decision. Allocation-free and exception-free; arithmetic
-//! in T (double, or float for a single-precision ECU).
+//! valves' openings averaged over each step (delays need not be multiples of it), the load from
+//! a table over the stroke. A computation budget bounds the model steps of one decision.
+//! Allocation-free and exception-free; arithmetic in T (double, or float for a single-precision
+//! ECU).
 
 #include <algorithm>
 #include <array>

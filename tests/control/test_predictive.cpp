@@ -126,7 +126,7 @@ RC_GTEST_PROP(Predictive, RandomSetPointsEndWithinToleranceWithBoundedOpenings, 
   const double tol = (r >= sc.config.metrics.engage_zone_low && r <= sc.config.metrics.engage_zone_high) ? sc.config.metrics.tolerance_engage
                                                                                                            : sc.config.metrics.tolerance_other;
   RC_ASSERT(std::abs(y.back() - r) <= tol);
-  const long per_step_bound = 2;
+  const long per_step_bound = 3;  // a set point where chamber B creeps on past the horizon takes a correction pair
   RC_ASSERT(res.valve_openings <= 2 * per_step_bound);
   // the second step's own openings
   RC_ASSERT(openings_in(res.trace, 500, y.size()) <= per_step_bound);

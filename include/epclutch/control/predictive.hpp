@@ -89,7 +89,10 @@ class BasicPredictiveController {
   //! Its own code in the trace's mode column (CONTRACT.md): a valve commanded by the prediction.
   static constexpr ControlMode kMode = ControlMode{5};
   static constexpr int kMaxSteps = 256;  //!< longest horizon in model steps
-  static constexpr int kMaxPending = 16; //!< most commands in flight per valve
+  static constexpr int kMaxPending = 16; //!< most commands in flight per valve the prediction reads
+  //! The controller's copy of a valve's delay: its commands change at most once per sample, so
+  //! 127 changes in flight cover the longest delay the schema allows (0.1 s) at 1 ms.
+  using CommandLine = plant::BasicDelayLine<128>;
 
   explicit BasicPredictiveController(const Params& p) noexcept : p_(p) {
     const auto& s = p_.settings;
@@ -309,7 +312,7 @@ class BasicPredictiveController {
     fill_base(supply_, t, tol, f.duty_start_supply, f.duty_full_supply, p_.prediction_valves.supply_delay, base_supply_, n_base_supply_);
     fill_base(exhaust_, t, tol, f.duty_start_exhaust, f.duty_full_exhaust, p_.prediction_valves.exhaust_delay, base_exhaust_, n_base_exhaust_);
   }
-  void fill_base(plant::DelayLine& line, double t, double tol, double r0, double r1, double delay,
+  void fill_base(CommandLine& line, double t, double tol, double r0, double r1, double delay,
                  std::array<T, kMaxSteps>& out, int& n_out) noexcept {
     // piecewise constant: the acting duty until the first event, each event's until the next,
     // closed from t + delay on (what is commanded from now on is the candidate's)
@@ -462,7 +465,7 @@ class BasicPredictiveController {
   }
 
   Params p_;
-  plant::DelayLine supply_, exhaust_;  //!< the controller's copy of the valve delays
+  CommandLine supply_, exhaust_;       //!< the controller's copy of the valve delays
   int u_ = 0;                          //!< the last command
   int plan_ = 0;                       //!< samples the open valve's plan still keeps it open
   static constexpr int kReplanWithin = 3;  //!< a plan this close to its end is searched anew

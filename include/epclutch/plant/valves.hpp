@@ -17,10 +17,11 @@ struct ValveSetParams {
   double min_open_interval = 0.0;   //!< minimum time between two openings of one valve [s] (2.2.2; 0 = off)
 };
 
-//! A pure transport delay of one duty signal: events (time, duty) in a ring buffer.
-class DelayLine {
+//! A pure transport delay of one duty signal: events (time, duty) in a ring buffer of N - 1.
+template <std::size_t N>
+class BasicDelayLine {
  public:
-  static constexpr std::size_t kCapacity = 1024;
+  static constexpr std::size_t kCapacity = N;
 
   void reset(double delay, double initial) noexcept {
     delay_ = delay;
@@ -67,6 +68,10 @@ class DelayLine {
   double delay_ = 0.0;
   double current_ = 0.0, last_pushed_ = 0.0;
 };
+
+//! The delay line of the valve driver and of the observers' copies (a command per plant step
+//! of recorded PWM logs fits).
+using DelayLine = BasicDelayLine<1024>;
 
 //! Turns commanded duties into the duties that reach the valves' flow, and counts wear.
 class ValveDriver {

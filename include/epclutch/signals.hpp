@@ -73,7 +73,9 @@ struct PendingDuty {
 };
 
 //! The valve commands sent but not yet acting (6.1.1: 2 ms supply, 3.5 ms exhaust), oldest first,
-//! and what acts now. A predictive controller needs them; the switched ones of Chapter 4 do not.
+//! and what acts now, with the true delays (the valve driver's). The controllers of the product do
+//! not read them (the predictive one keeps its own copy through the delays it believes); a kind
+//! for a test or a simulation study may (tests/sim/test_new_kind.cpp).
 struct ValveCommandsInFlight {
   static constexpr int kCapacity = 8;
   std::array<PendingDuty, kCapacity> supply{}, exhaust{};

@@ -53,7 +53,6 @@ struct PredictiveSettings {
   double budget = 2000;           //!< most model steps of one decision (the bound of its computation time)
   double rest_window = 0.05;      //!< the valves rest and the measured position stands still this long: trust it [s]
   bool corrections_from_rest = true;  //!< after the step's move, open only from rest
-  bool cost_descent = true;       //!< refine the bisection's hold by descending the cost
   bool measured_position = false; //!< start the prediction at the measured position, not the estimate's
   double hold_filter = 0.02;      //!< time constant of the hold statistic's low-pass [s] (0: none)
 };
@@ -74,11 +73,7 @@ struct PredictiveControllerParams {
 
 //! What one decision did (for the benchmarks and the tests).
 struct PredictiveDecisionInfo {
-  int model_steps = 0;    //!< model steps computed
-  int predictions = 0;    //!< trajectories (closed, open prefix, continuations)
-  int hold = 0;           //!< k of the best candidate (0: closed)
-  double end_error_closed = 0.0;  //!< y_H(0) - r [m]
-  double end_error_best = 0.0;    //!< y_H(k) - r of the best candidate [m]
+  int model_steps = 0;    //!< model steps computed (the budget bounds them)
 };
 
 template <class T>
@@ -142,7 +137,6 @@ class BasicPredictiveController {
 
     // closed from now on, in the model's view
     const Outcome model = run(x0, 0, 0, 0, r, T(0));
-    info_.end_error_closed = static_cast<double>(model.error);
     // the model's offset: at rest, how far the model's closed end position lies from where the
     // piston stands (an error of the estimate's position, pressure or load); it shifts the aim
     // point of every prediction until the set point changes (offset-free predictive control)
@@ -203,7 +197,7 @@ class BasicPredictiveController {
     } else if (T(u_) * closed.error < T(0)) {  // an open valve, and closing now stops short
       const Outcome best = search(x0, u_, closed_at_aim(), aim);
       if (best.hold > 0 && best.cost < closed.cost) u = u_, plan = best.hold;
-    } else if (p_.settings.cost_descent) {  // closing now reaches the set point: one more sample?
+    } else {  // closing now reaches the set point: one more sample?
       start_open(x0);
       if (candidate(u_, 1, aim).cost < closed_at_aim().cost) u = u_, plan = 1;
     }
@@ -390,7 +384,6 @@ class BasicPredictiveController {
     }
     info_.model_steps += n_ - j0;
     budget_ -= n_ - j0;
-    ++info_.predictions;
     Outcome o;
     o.error = x.y - r;
     o.cost = cost + T(p_.settings.terminal_weight) * abs(o.error);
@@ -440,27 +433,20 @@ class BasicPredictiveController {
     const auto affordable = [&] { return budget_ >= n_; };
     Outcome lo = closed, hi = candidate(s, k_max_, r);
     Outcome best = hi;
-    if (T(s) * hi.error < T(0)) return remember(best);  // even the longest opening stops short
+    if (T(s) * hi.error < T(0)) return best;  // even the longest opening stops short
     while (hi.hold - lo.hold > 1 && affordable()) {
       const Outcome mid = candidate(s, (lo.hold + hi.hold) / 2, r);
       (T(s) * mid.error < T(0) ? lo : hi) = mid;
     }
     best = (lo.hold > 0 && abs(lo.error) <= abs(hi.error)) ? lo : hi;
     // then down the cost from there: a slightly longer opening may arrive sooner at a small end error
-    if (p_.settings.cost_descent) {
-      for (int dir : {1, -1}) {
-        for (int k = best.hold + dir; k >= 1 && k <= k_max_ && affordable(); k += dir) {
-          const Outcome c = candidate(s, k, r);
-          if (!(c.cost < best.cost)) break;
-          best = c;
-        }
+    for (int dir : {1, -1}) {
+      for (int k = best.hold + dir; k >= 1 && k <= k_max_ && affordable(); k += dir) {
+        const Outcome c = candidate(s, k, r);
+        if (!(c.cost < best.cost)) break;
+        best = c;
       }
     }
-    return remember(best);
-  }
-  const Outcome& remember(const Outcome& best) noexcept {
-    info_.hold = best.hold;
-    info_.end_error_best = static_cast<double>(best.error);
     return best;
   }
 

@@ -39,6 +39,7 @@ set(EPCLUTCH_CORE_SOURCES
   src/control/switched.cpp
   src/control/presets.cpp
   src/estimation/observer.cpp
+  src/estimation/kalman.cpp
   src/plant/presets.cpp
   src/plant/plant.cpp)
 add_library(epclutch_core STATIC ${EPCLUTCH_CORE_SOURCES})

@@ -23,6 +23,7 @@ add_executable(epclutch_tests
   control/test_predictive.cpp
   estimation/test_velocity_filter.cpp
   estimation/test_observer.cpp
+  estimation/test_kalman.cpp
   identification/test_load_fit.cpp)
 target_link_libraries(epclutch_tests PRIVATE epclutch::epclutch epclutch_warnings GTest::gtest_main rapidcheck_gtest rapidcheck)
 target_compile_definitions(epclutch_tests PRIVATE EPCLUTCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

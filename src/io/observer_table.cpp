@@ -87,7 +87,10 @@ estimation::ObserverParams observer_params(const ObserverSettings& o) {
           q.theta0 = o.theta0;
           q.d0 = o.d0;
           q.freeze = freeze;
-          if constexpr (std::is_same_v<P, estimation::GradientObserverParams>) {
+          if constexpr (std::is_base_of_v<estimation::KalmanParams, P>) {
+            q.noise = o.kalman;
+            q.bounds = {b.theta_min, b.theta_max, b.d_min, b.d_max};
+          } else if constexpr (std::is_same_v<P, estimation::GradientObserverParams>) {
             q.gradient = {g.t_d, g.lambda_theta, g.lambda_d, g.lambda_f, b.theta_min, b.theta_max, b.d_min, b.d_max, b.f_min, b.f_max};
             q.f0 = o.f0;
           } else {
@@ -103,7 +106,7 @@ estimation::ObserverParams observer_params(const ObserverSettings& o) {
 estimation::ObserverParams observer_settings(const std::string& kind, const std::vector<std::string>& overrides,
                                              double sample_period, std::string* resolved) {
   if (!kind_by_name<estimation::ObserverParams>(kind)) {
-    throw InputError("--observer", 0, 0, kind, "unknown observer (reduced-order, adaptive-reduced-order, full-order, gradient)");
+    throw InputError("--observer", 0, 0, kind, "unknown observer (" + kind_list<estimation::ObserverParams>() + ")");
   }
   Context ctx;
   ctx.file = "--set";

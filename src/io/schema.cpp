@@ -182,6 +182,18 @@ std::span<const NumberKey<ObserverSettings>> observer() {
       EPCLUTCH_KEY_FROM("supply_delay_s", valves.supply_delay, (Range{0.0, 0.1}), "s", "the observer's copy of the supply delay", "[valves]"),
       EPCLUTCH_KEY_FROM("exhaust_delay_s", valves.exhaust_delay, (Range{0.0, 0.1}), "s", "the observer's copy of the exhaust delay", "[valves]"),
       EPCLUTCH_KEY("reject_margin_m", y_reject, kPositive, "m", "a reading further outside [0, stroke] is rejected"),
+      EPCLUTCH_KEY("measurement_std_m", kalman.measurement_std, (Range{0.0, 0.01, true, false}), "m", "ekf, ukf: std of the position noise (2.2.4: variance 9.72e-3 mm^2)"),
+      EPCLUTCH_KEY("measurement_bias_m", kalman.measurement_bias, (Range{-1e-3, 1e-3}), "m", "ekf, ukf: mean of the position noise, subtracted (2.2.4)"),
+      EPCLUTCH_KEY("process_position_std_m", kalman.position_std, kNonNegative, "m", "ekf, ukf: unmodelled change of the position per sample"),
+      EPCLUTCH_KEY("process_force_std_n", kalman.force_std, kNonNegative, "N", "ekf, ukf: unmodelled force on the piston, std per sample"),
+      EPCLUTCH_KEY("process_flow_std_kg_s", kalman.flow_std, kNonNegative, "kg/s", "ekf, ukf: unmodelled mass flow into each chamber (a leak), std per sample"),
+      EPCLUTCH_KEY("process_flow_relative_std", kalman.flow_relative_std, kNonNegative, "-", "ekf, ukf: error of the modelled flow into each chamber, relative, std per sample"),
+      EPCLUTCH_KEY("process_deflection_std", kalman.deflection_std, kNonNegative, "-", "ekf, ukf: unmodelled change of the friction state z per sample"),
+      EPCLUTCH_KEY("process_theta_std_per_sqrt_s", kalman.theta_rate_std, kNonNegative, "1/sqrt(s)", "ekf, ukf: random walk of each theta_i while the freeze rule lets it adapt"),
+      EPCLUTCH_KEY("process_d_std_per_sqrt_s", kalman.d_rate_std, kNonNegative, "N s/m/sqrt(s)", "ekf, ukf: random walk of D while the freeze rule lets it adapt"),
+      EPCLUTCH_KEY("theta0_std", kalman.theta0_std, kPositive, "-", "ekf, ukf: initial std of each theta_i, and the most it grows to"),
+      EPCLUTCH_KEY("d0_std", kalman.d0_std, kPositive, "N s/m", "ekf, ukf: initial std of D_hat, and the most it grows to"),
+      EPCLUTCH_KEY("innovation_gate", kalman.innovation_gate, (Range{0.0, 1e3}), "std", "ekf, ukf: a reading this many predicted stds off is rejected (0: none; at most 10 in a row)"),
   };
   return keys;
 }

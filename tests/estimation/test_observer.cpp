@@ -56,8 +56,11 @@ Settings params(const char* kind, double period, double step = 1e-4) {
 template <class Body>
 void with_observer(const Settings& s, Body&& body) {
   std::visit([&](const auto& q) {
-    KindOf<std::decay_t<decltype(q)>> obs(q);
-    body(obs);
+    using P = std::decay_t<decltype(q)>;
+    if constexpr (!std::is_base_of_v<estimation::KalmanParams, P>) {  // the Luenberger-type observers of Chapter 5
+      KindOf<P> obs(q);
+      body(obs);
+    }
   }, io::observer_params(s));
 }
 template <class P>

@@ -8,6 +8,7 @@
 #include <concepts>
 #include <variant>
 
+#include "epclutch/estimation/kalman.hpp"
 #include "epclutch/estimation/observer.hpp"
 #include "epclutch/estimation/sensor_feedback.hpp"
 #include "epclutch/kinds.hpp"
@@ -27,10 +28,11 @@ concept Estimator = requires(E e, const E& ce, const Measurement& m, const Valve
 };
 
 using EstimatorParams = std::variant<SensorFeedbackParams, TrueStateParams, ReducedOrderObserverParams,
-                                     AdaptiveReducedOrderObserverParams, FullOrderObserverParams, GradientObserverParams>;
-//! The observers of Chapter 5 alone (epclutch observe).
+                                     AdaptiveReducedOrderObserverParams, FullOrderObserverParams, GradientObserverParams,
+                                     ExtendedKalmanFilterParams, UnscentedKalmanFilterParams>;
+//! The observers of Chapter 5 and the Kalman filters: what runs on a log alone (epclutch observe).
 using ObserverParams = std::variant<ReducedOrderObserverParams, AdaptiveReducedOrderObserverParams, FullOrderObserverParams,
-                                    GradientObserverParams>;
+                                    GradientObserverParams, ExtendedKalmanFilterParams, UnscentedKalmanFilterParams>;
 
 //! An observer's parameters as an estimator's.
 inline EstimatorParams as_estimator(const ObserverParams& p) {

@@ -56,6 +56,7 @@ struct ObserverSettings {
   double d0 = 2500.0;                  //!< initial D_hat [N s/m]
   double f0 = 400.0;                   //!< initial F_hat [N] (gradient method)
   double y_reject = 1e-3;              //!< rejection margin outside [0, stroke] [m]
+  estimation::KalmanNoise kalman{};    //!< the noise the Kalman filters assume (ekf, ukf)
 };
 
 //! The parameters of the observer kind the settings name (InputError for an unknown kind).

@@ -4,6 +4,7 @@
 //! Templated on the scalar so that ceres::Jet flows through (identification floor).
 
 #include <cmath>
+#include <type_traits>
 
 //! Small hot functions the compiler must inline into the plant step (GCC/Clang).
 #if defined(__GNUC__)
@@ -33,7 +34,8 @@ EPCLUTCH_INLINE T sqrt_bounded_slope(const T& x) {
   if constexpr (requires { x.a; x.v; }) {
     T out;
     out.a = sqrt(x.a);
-    out.v = x.v * (0.5 / sqrt(x.a > kSqrtSlopeFloor ? x.a : kSqrtSlopeFloor));
+    using A = std::decay_t<decltype(x.a)>;  // double for ceres::Jet, float for a float derivative
+    out.v = x.v * (A(0.5) / sqrt(x.a > A(kSqrtSlopeFloor) ? x.a : A(kSqrtSlopeFloor)));
     return out;
   } else {
     return sqrt(x);

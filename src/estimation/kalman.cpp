@@ -1,0 +1,574 @@
+#include "epclutch/estimation/kalman.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace epclutch::estimation {
+namespace {
+
+//! A value with its derivative along one direction (forward mode), for the slope of the flow
+//! functions in the Jacobian. Members a and v as ceres::Jet, so the pressure-ratio functions
+//! bound the slope of sqrt(1 - r^2) at equal pressures (physics::sqrt_bounded_slope).
+template <class T>
+struct Slope {
+  T a = 0, v = 0;
+  Slope() = default;
+  Slope(T value, T slope) : a(value), v(slope) {}
+  template <class U>
+    requires std::is_arithmetic_v<U>
+  Slope(U value) : a(T(value)), v(0) {}  // NOLINT: constants enter as T(c)
+  friend Slope operator+(Slope x, Slope y) { return {x.a + y.a, x.v + y.v}; }
+  friend Slope operator-(Slope x, Slope y) { return {x.a - y.a, x.v - y.v}; }
+  friend Slope operator-(Slope x) { return {-x.a, -x.v}; }
+  friend Slope operator*(Slope x, Slope y) { return {x.a * y.a, x.a * y.v + x.v * y.a}; }
+  friend Slope operator/(Slope x, Slope y) { return {x.a / y.a, (x.v * y.a - x.a * y.v) / (y.a * y.a)}; }
+  Slope& operator+=(Slope y) { return *this = *this + y; }
+  Slope& operator-=(Slope y) { return *this = *this - y; }
+  friend bool operator<(Slope x, Slope y) { return x.a < y.a; }
+  friend bool operator<=(Slope x, Slope y) { return x.a <= y.a; }
+  friend bool operator>(Slope x, Slope y) { return x.a > y.a; }
+  friend bool operator>=(Slope x, Slope y) { return x.a >= y.a; }
+  friend bool operator==(Slope x, Slope y) { return x.a == y.a; }
+  friend bool operator!=(Slope x, Slope y) { return x.a != y.a; }
+};
+
+//! Scaled units of the states (y, v, m_A, m_B, z, theta..., D): mm, dm/s, g, 10 g, -, -, kN s/m.
+constexpr double kScaleY = 1e-3, kScaleV = 0.1, kScaleMa = 1e-3, kScaleMb = 1e-2, kScaleD = 1e3;
+
+//! Cholesky factor L (lower, row-major n x n) of a; false when a is not positive definite.
+template <class T>
+bool cholesky(const std::array<std::array<T, kMaxKalmanStates>, kMaxKalmanStates>& a, int n,
+              std::array<std::array<T, kMaxKalmanStates>, kMaxKalmanStates>& l) noexcept {
+  using std::sqrt;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j <= i; ++j) {
+      T s = a[i][j];
+      for (int k = 0; k < j; ++k) s -= l[i][k] * l[j][k];
+      if (i == j) {
+        if (!(s > T(0))) return false;
+        l[i][i] = sqrt(s);
+      } else {
+        l[i][j] = s / l[j][j];
+      }
+    }
+    for (int j = i + 1; j < n; ++j) l[i][j] = T(0);
+  }
+  return true;
+}
+
+}  // namespace
+
+// --- the shared front ------------------------------------------------------------------------
+
+template <class D, class P, class T>
+KalmanFront<D, P, T>::KalmanFront(const P& p) noexcept : Front(p, p.freeze) {
+  auto& x = this->x_;
+  const auto& c = p.base.model.chamber;
+  n_theta_ = p.base.model.load.basis.size();
+  n_ = 6 + n_theta_;
+  steps_ = std::max(1, static_cast<int>(std::lround(p.base.sample_period / p.base.step)));
+  x.y_hat = x.y_meas;
+  for (std::size_t i = 0; i < 4; ++i) x.theta[i] = T(p.theta0[i]);
+  x.d = T(p.d0);
+  scale_ = {};
+  scale_[0] = T(kScaleY);
+  scale_[1] = T(kScaleV);
+  scale_[2] = T(kScaleMa);
+  scale_[3] = T(kScaleMb);
+  scale_[4] = T(1);
+  for (int i = 0; i < n_theta_; ++i) scale_[static_cast<std::size_t>(5 + i)] = T(1);
+  scale_[static_cast<std::size_t>(n_ - 1)] = T(kScaleD);
+  // the starting covariance: the first reading, at rest, both chambers near ambient (A.24)
+  const double y0 = p.base.model.initial_position;
+  const double rt = c.gas_constant * c.temperature;
+  // p_A within 10 kPa; p_B, vented to ambient through the restriction, within 1 kPa (a larger
+  // start error in B would meet the infinite slope of sqrt(1 - r^2) at r = 1, which the
+  // linearisation cannot follow: tests/estimation/test_kalman.cpp, NEES)
+  const double sp = 0.1e5, sp_b = 0.01e5;  // [Pa]
+  KalmanVector<double> var{};
+  var[0] = p.noise.measurement_std * p.noise.measurement_std;
+  var[1] = 0.01 * 0.01;
+  var[2] = std::pow(sp * physics::volume_a(c, y0) / rt, 2);
+  var[3] = std::pow(sp_b * physics::volume_b(c, y0) / rt, 2);
+  var[4] = 0.5 * 0.5;
+  for (int i = 0; i < n_theta_; ++i) var[static_cast<std::size_t>(5 + i)] = p.noise.theta0_std * p.noise.theta0_std;
+  var[static_cast<std::size_t>(n_ - 1)] = p.noise.d0_std * p.noise.d0_std;
+  x.p = {};
+  cap_ = {};
+  for (int i = 0; i < n_; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    const double s = static_cast<double>(scale_[k]);
+    x.p[k][k] = T(var[k] / (s * s));
+    if (i >= 5) cap_[k] = x.p[k][k];
+  }
+}
+
+template <class D, class P, class T>
+void KalmanFront<D, P, T>::to_vector(KalmanVector<T>& v) const noexcept {
+  const auto& x = this->x_;
+  v = {};
+  v[0] = x.y_hat;
+  v[1] = x.v_hat;
+  v[2] = x.m_a;
+  v[3] = x.m_b;
+  v[4] = x.z_hat;
+  for (int i = 0; i < n_theta_; ++i) v[static_cast<std::size_t>(5 + i)] = x.theta[static_cast<std::size_t>(i)];
+  v[static_cast<std::size_t>(n_ - 1)] = x.d;
+}
+
+template <class D, class P, class T>
+void KalmanFront<D, P, T>::from_vector(const KalmanVector<T>& v) noexcept {
+  auto& x = this->x_;
+  x.y_hat = v[0];
+  x.v_hat = v[1];
+  x.m_a = v[2];
+  x.m_b = v[3];
+  x.z_hat = v[4];
+  for (int i = 0; i < n_theta_; ++i) x.theta[static_cast<std::size_t>(i)] = v[static_cast<std::size_t>(5 + i)];
+  x.d = v[static_cast<std::size_t>(n_ - 1)];
+}
+
+template <class D, class P, class T>
+KalmanVector<double> KalmanFront<D, P, T>::vector() const noexcept {
+  KalmanVector<T> v;
+  to_vector(v);
+  KalmanVector<double> out{};
+  for (int i = 0; i < n_; ++i) out[static_cast<std::size_t>(i)] = static_cast<double>(v[static_cast<std::size_t>(i)]);
+  return out;
+}
+
+template <class D, class P, class T>
+void KalmanFront<D, P, T>::model_step(KalmanVector<T>& x, T os, T oe, T* jac) const noexcept {
+  using std::abs;
+  const auto& b = this->p_.base;
+  const auto& m = b.model;
+  const auto& c = m.chamber;
+  const T h = T(b.step), mass = T(m.mass), rt = this->rt_;
+  const T y = x[0], v = x[1], ma = x[2], mb = x[3], z = x[4];
+  const auto id = static_cast<std::size_t>(n_ - 1);
+  const T d = x[id];
+  const T va = physics::volume_a(c, y), vb = physics::volume_b(c, y);
+  const T pa = rt * ma / va, pb = rt * mb / vb;
+  T phi[physics::kMaxBasisFunctions], dphi[physics::kMaxBasisFunctions];
+  m.load.basis.evaluate(y, phi);
+  T fl = 0, dfl = 0;
+  if (jac != nullptr) m.load.basis.evaluate_slope(y, dphi);
+  for (int i = 0; i < n_theta_; ++i) {
+    fl += phi[i] * x[static_cast<std::size_t>(5 + i)];
+    if (jac != nullptr) dfl += dphi[i] * x[static_cast<std::size_t>(5 + i)];
+  }
+  const T fc = T(m.friction.coulomb), kz = T(m.friction.stiffness);
+  const T acc = (-fl - d * v - fc * z + physics::pressure_force(c, pa, pb)) / mass;  // (5.5b)
+  const Slope<T> wv = physics::valve_flow(m.flow, c.ambient_pressure, Slope<T>(pa, T(1)), Slope<T>(os, T(0)), Slope<T>(oe, T(0)));
+  const Slope<T> wr = physics::restriction_flow(m.flow, c.ambient_pressure, Slope<T>(pb, T(1)));
+  const T sv = v > T(0) ? T(1) : (v < T(0) ? T(-1) : T(0));
+  const T zd = kz / fc * (v - abs(v) * z);  // (5.5c)
+
+  KalmanVector<T> next = x;
+  next[0] = y + h * v;
+  next[1] = v + h * acc;
+  next[2] = ma + h * wv.a;
+  next[3] = mb + h * wr.a;
+  next[4] = z + h * zd;
+
+  const int n = n_;
+  auto J = [&](int i, int k) -> T& { return jac[i * n + k]; };
+  if (jac != nullptr) {
+    for (int i = 0; i < n * n; ++i) jac[i] = T(0);
+    for (int i = 0; i < n; ++i) J(i, i) = T(1);
+    const T aa = T(c.area_a), ab = T(c.area_b);
+    const T dpa_dy = -pa * aa / va, dpb_dy = pb * ab / vb;
+    J(0, 1) = h;
+    J(1, 0) = h / mass * (-dfl + aa * dpa_dy - ab * dpb_dy);
+    J(1, 1) = T(1) - h * d / mass;
+    J(1, 2) = h * aa * rt / (va * mass);
+    J(1, 3) = -h * ab * rt / (vb * mass);
+    J(1, 4) = -h * fc / mass;
+    for (int i = 0; i < n_theta_; ++i) J(1, 5 + i) = -h * phi[i] / mass;
+    J(1, n - 1) = -h * v / mass;
+    J(2, 0) = h * wv.v * dpa_dy;
+    J(2, 2) = T(1) + h * wv.v * rt / va;
+    J(3, 0) = h * wr.v * dpb_dy;
+    J(3, 3) = T(1) + h * wr.v * rt / vb;
+    J(4, 1) = h * kz / fc * (T(1) - sv * z);
+    J(4, 4) = T(1) - h * kz / fc * abs(v);
+  }
+  auto freeze_row = [&](int i) {
+    if (jac == nullptr) return;
+    for (int k = 0; k < n; ++k) J(i, k) = T(0);
+  };
+  // |z| <= 1 (5.2.4), masses positive, the inelastic end stops of the plant
+  if (next[4] > T(1) || next[4] < T(-1)) {
+    next[4] = std::clamp(next[4], T(-1), T(1));
+    freeze_row(4);
+  }
+  const T m_min = T(1e-3 * physics::mass_from_pressure(c, c.ambient_pressure, c.volume_a0));
+  if (next[2] < m_min) {
+    next[2] = m_min;
+    freeze_row(2);
+  }
+  if (next[3] < m_min) {
+    next[3] = m_min;
+    freeze_row(3);
+  }
+  const T stroke = T(m.stroke);
+  if (next[0] <= T(0) || next[0] >= stroke) {
+    const bool low = next[0] <= T(0);
+    next[0] = low ? T(0) : stroke;
+    freeze_row(0);
+    if (low ? next[1] < T(0) : next[1] > T(0)) {
+      next[1] = T(0);
+      freeze_row(1);
+    }
+  }
+  x = next;
+}
+
+template <class D, class P, class T>
+void KalmanFront<D, P, T>::correct(T y) noexcept {
+  using std::sqrt;
+  auto& x = this->x_;
+  auto& p = x.p;
+  const auto& nz = this->p_.noise;
+  const T sy = scale_[0];
+  const T r = T(nz.measurement_std * nz.measurement_std) / (sy * sy);
+  const T nu = (y - T(nz.measurement_bias) - x.y_hat) / sy;  // innovation, scaled
+  const T s = p[0][0] + r;
+  x.innovation = nu * sy;
+  x.innovation_var = s * sy * sy;
+  if (nz.innovation_gate > 0.0 && nu * nu > T(nz.innovation_gate * nz.innovation_gate) * s) {
+    // outside the gate: rejected, unless kMaxGated were in a row; then every sample is taken
+    // until one falls inside the gate again (the position really moved, e.g. a re-mounted sensor)
+    if (x.gated_in_a_row < kMaxGated) {
+      ++x.gated_in_a_row;
+      ++x.gated;
+      return;
+    }
+  } else {
+    x.gated_in_a_row = 0;
+  }
+  // the gain; while the freeze rule holds the parameters (5.3.3), their rows are zero: at rest the
+  // readings say nothing about the load, and an end stop would bias them (Schmidt's consider
+  // filter). The Joseph form below is the covariance of any gain.
+  // Within three noise stds of an end stop a reading corrects the position alone: there it says
+  // only that the force may push into the stop, readings beyond the stop cannot be followed and
+  // those inside it can, and that difference would drive the force states (p_A down, z into the
+  // stop) ever further at rest (tests/estimation/test_kalman.cpp). The flows keep p_A meanwhile.
+  const bool adapt = this->in_.adapting();
+  const T near = T(3.0 * nz.measurement_std);
+  const bool at_stop = x.y_hat <= near || x.y_hat >= T(this->p_.base.model.stroke) - near;
+  KalmanVector<T> k{}, p0{};
+  for (int i = 0; i < n_; ++i) {
+    const auto a = static_cast<std::size_t>(i);
+    p0[a] = p[a][0];
+    k[a] = (i == 0 || (!at_stop && (i < 5 || adapt))) ? p0[a] / s : T(0);
+  }
+  KalmanVector<T> v;
+  to_vector(v);
+  for (int i = 0; i < n_; ++i) v[static_cast<std::size_t>(i)] += k[static_cast<std::size_t>(i)] * nu * scale_[static_cast<std::size_t>(i)];
+  from_vector(v);
+  // Joseph form for H = e_0: (I - K H) P (I - K H)^T + K R K^T, symmetric term by term
+  for (int i = 0; i < n_; ++i) {
+    for (int j = 0; j <= i; ++j) {
+      const auto a = static_cast<std::size_t>(i), bj = static_cast<std::size_t>(j);
+      const T pij = p[a][bj] - k[a] * p0[bj] - p0[a] * k[bj] + s * k[a] * k[bj];
+      p[a][bj] = pij;
+      p[bj][a] = pij;
+    }
+  }
+}
+
+template <class D, class P, class T>
+void KalmanFront<D, P, T>::add_process_noise(T dma, T dmb) noexcept {
+  auto& x = this->x_;
+  const auto& nz = this->p_.noise;
+  const auto& b = this->p_.base;
+  const double ts = b.sample_period;
+  auto add = [&](int i, double std_physical) {
+    const auto k = static_cast<std::size_t>(i);
+    const double s = static_cast<double>(scale_[k]);
+    x.p[k][k] += T(std_physical * std_physical / (s * s));
+  };
+  add(0, nz.position_std);
+  add(1, nz.force_std * ts / b.model.mass);
+  // the flows: an absolute part (a leak) and a part relative to the modelled flow over the sample
+  const double ra = nz.flow_relative_std * static_cast<double>(dma), rb = nz.flow_relative_std * static_cast<double>(dmb);
+  add(2, std::sqrt(ra * ra + nz.flow_std * ts * nz.flow_std * ts));
+  add(3, std::sqrt(rb * rb + nz.flow_std * ts * nz.flow_std * ts));
+  add(4, nz.deflection_std);
+  if (this->in_.adapting()) {
+    for (int i = 0; i < n_theta_; ++i) add(5 + i, nz.theta_rate_std * std::sqrt(ts));
+    add(n_ - 1, nz.d_rate_std * std::sqrt(ts));
+  }
+}
+
+template <class D, class P, class T>
+void KalmanFront<D, P, T>::cap_parameter_variance() noexcept {
+  using std::sqrt;
+  auto& p = this->x_.p;
+  for (int i = 5; i < n_; ++i) {
+    const auto a = static_cast<std::size_t>(i);
+    if (!(p[a][a] > cap_[a])) continue;
+    const T f = sqrt(cap_[a] / p[a][a]);  // D P D with D = diag(1, .., f, .., 1): still positive definite
+    for (int j = 0; j < n_; ++j) {
+      const auto bj = static_cast<std::size_t>(j);
+      p[a][bj] *= f;
+      p[bj][a] *= f;
+    }
+  }
+}
+
+template <class D, class P, class T>
+void KalmanFront<D, P, T>::project() noexcept {
+  auto& x = this->x_;
+  const auto& pp = this->p_;
+  const auto& m = pp.base.model;
+  const auto& c = m.chamber;
+  for (int i = 0; i < n_theta_; ++i) {
+    auto& t = x.theta[static_cast<std::size_t>(i)];
+    t = std::clamp(t, T(pp.bounds.theta_min), T(pp.bounds.theta_max));
+  }
+  x.d = std::clamp(x.d, T(pp.bounds.d_min), T(pp.bounds.d_max));
+  x.y_hat = std::clamp(x.y_hat, T(0), T(m.stroke));
+  x.z_hat = std::clamp(x.z_hat, T(-1), T(1));
+  const T m_min = T(1e-3 * physics::mass_from_pressure(c, c.ambient_pressure, c.volume_a0));
+  const T p_max = T(1.05 * m.flow.supply_pressure);  // no chamber is above the supply
+  const T ma_max = p_max * physics::volume_a(c, x.y_hat) / this->rt_, mb_max = p_max * physics::volume_b(c, x.y_hat) / this->rt_;
+  x.m_a = std::clamp(x.m_a, m_min, ma_max);
+  x.m_b = std::clamp(x.m_b, m_min, mb_max);
+}
+
+template <class D, class P, class T>
+Status KalmanFront<D, P, T>::update(const Measurement& meas, const ValveCommand& u) noexcept {
+  auto& x = this->x_;
+  auto& in = this->in_;
+  const auto& b = this->p_.base;
+  const long rejected = in.rejected();
+  T y = 0;
+  if (!in.begin(b, meas, u, x, y)) return Status::QueueOverflow;
+  if (in.first()) {
+    x.y_hat = std::clamp(y - T(this->p_.noise.measurement_bias), T(0), T(b.model.stroke));
+  } else if (in.rejected() == rejected) {
+    correct(y);
+    project();
+  }
+  const T ma = x.m_a, mb = x.m_b;
+  static_cast<D&>(*this).predict();
+  add_process_noise(x.m_a - ma, x.m_b - mb);
+  cap_parameter_variance();
+  project();
+  x.y_meas = y;
+  in.end();
+  bool ok = std::isfinite(x.y_hat) && std::isfinite(x.d);
+  for (int i = 0; i < n_; ++i) ok = ok && std::isfinite(x.p[static_cast<std::size_t>(i)][static_cast<std::size_t>(i)]);
+  for (int i = 0; i < n_theta_; ++i) ok = ok && std::isfinite(x.theta[static_cast<std::size_t>(i)]);
+  return sample_status<T>(b, this->rt_, x, ok);
+}
+
+template <class D, class P, class T>
+StateEstimate KalmanFront<D, P, T>::estimate() const noexcept {
+  const auto& x = this->x_;
+  const auto& b = this->p_.base;
+  const auto& c = b.model.chamber;
+  StateEstimate e;
+  e.y = static_cast<double>(x.y_hat);
+  e.v = static_cast<double>(x.v_hat);
+  e.x3 = static_cast<double>(this->rt_ * x.m_a);
+  e.p_a = static_cast<double>(this->rt_ * x.m_a / physics::volume_a(c, x.y_hat));
+  e.p_b = static_cast<double>(this->rt_ * x.m_b / physics::volume_b(c, x.y_hat));
+  e.z = static_cast<double>(x.z_hat);
+  e.observed = true;
+  e.has_load = true;
+  for (std::size_t i = 0; i < 4; ++i) e.theta[i] = static_cast<double>(x.theta[i]);
+  e.d = static_cast<double>(x.d);
+  return e;
+}
+
+template <class D, class P, class T>
+double KalmanFront<D, P, T>::covariance(int i, int j) const noexcept {
+  const auto a = static_cast<std::size_t>(i), b = static_cast<std::size_t>(j);
+  return static_cast<double>(this->x_.p[a][b]) * static_cast<double>(scale_[a]) * static_cast<double>(scale_[b]);
+}
+
+template <class D, class P, class T>
+bool KalmanFront<D, P, T>::covariance_positive_definite() const noexcept {
+  std::array<std::array<double, kMaxKalmanStates>, kMaxKalmanStates> a{}, l{};
+  for (int i = 0; i < n_; ++i) {
+    for (int j = 0; j < n_; ++j) {
+      const auto ai = static_cast<std::size_t>(i), bj = static_cast<std::size_t>(j);
+      if (this->x_.p[ai][bj] != this->x_.p[bj][ai]) return false;
+      a[ai][bj] = static_cast<double>(this->x_.p[ai][bj]);
+    }
+  }
+  return cholesky(a, n_, l);
+}
+
+template <class D, class P, class T>
+double KalmanFront<D, P, T>::nees(const KalmanVector<double>& error) const noexcept {
+  std::array<std::array<double, kMaxKalmanStates>, kMaxKalmanStates> a{}, l{};
+  for (int i = 0; i < n_; ++i) {
+    for (int j = 0; j < n_; ++j) a[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] = static_cast<double>(this->x_.p[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)]);
+  }
+  if (!cholesky(a, n_, l)) return std::nan("");
+  // solve L w = e (scaled); NEES = |w|^2
+  KalmanVector<double> w{};
+  double sum = 0.0;
+  for (int i = 0; i < n_; ++i) {
+    const auto ai = static_cast<std::size_t>(i);
+    double s = error[ai] / static_cast<double>(scale_[ai]);
+    for (int k = 0; k < i; ++k) s -= l[ai][static_cast<std::size_t>(k)] * w[static_cast<std::size_t>(k)];
+    w[ai] = s / l[ai][ai];
+    sum += w[ai] * w[ai];
+  }
+  return sum;
+}
+
+template <class D, class P, class T>
+int KalmanFront<D, P, T>::columns(const char** names) const noexcept {
+  int k = Front::columns(names);
+  names[k++] = "p_a_std_pa";
+  names[k++] = "innovation_m";
+  return k;
+}
+
+template <class D, class P, class T>
+void KalmanFront<D, P, T>::record(double* out) const noexcept {
+  const StateEstimate e = estimate();
+  int k = 0;
+  for (double v : {e.y, e.v, e.p_a, e.p_b, e.z}) out[k++] = v;
+  for (int i = 0; i < n_theta_; ++i) out[k++] = e.theta[static_cast<std::size_t>(i)];
+  out[k++] = e.d;
+  // p_A = R T0 m_A / V_A(y): its std from the covariance of (y, m_A)
+  const auto& c = this->p_.base.model.chamber;
+  const double va = physics::volume_a(c, e.y);
+  const double gy = -e.p_a * c.area_a / va, gm = static_cast<double>(this->rt_) / va;
+  const double var = gy * gy * covariance(0, 0) + 2.0 * gy * gm * covariance(0, 2) + gm * gm * covariance(2, 2);
+  out[k++] = std::sqrt(std::max(var, 0.0));
+  out[k++] = static_cast<double>(this->x_.innovation);
+}
+
+// --- EKF -------------------------------------------------------------------------------------
+
+template <class T>
+void BasicExtendedKalmanFilter<T>::predict() noexcept {
+  const int n = this->n_;
+  const auto& b = this->p_.base;
+  KalmanVector<T> x;
+  this->to_vector(x);
+  // J = product of the Euler steps' Jacobians (physical units); the parameter rows stay identity
+  std::array<T, kMaxKalmanStates * kMaxKalmanStates> j{}, f{};
+  for (int i = 0; i < n; ++i) j[static_cast<std::size_t>(i * n + i)] = T(1);
+  std::array<T, 5 * kMaxKalmanStates> rows{};
+  for (int s = 0; s < this->steps_; ++s) {
+    T os = 0, oe = 0;
+    this->in_.openings(b, s, os, oe);
+    this->model_step(x, os, oe, f.data());
+    for (int r = 0; r < 5; ++r) {
+      T* out = &rows[static_cast<std::size_t>(r * n)];
+      for (int c = 0; c < n; ++c) out[c] = T(0);
+      for (int k = 0; k < n; ++k) {
+        const T a = f[static_cast<std::size_t>(r * n + k)];
+        if (a == T(0)) continue;
+        const T* src = &j[static_cast<std::size_t>(k * n)];
+        for (int c = 0; c < n; ++c) out[c] += a * src[c];
+      }
+    }
+    for (int i = 0; i < 5 * n; ++i) j[static_cast<std::size_t>(i)] = rows[static_cast<std::size_t>(i)];
+  }
+  this->from_vector(x);
+  // P = Js P Js^T, Js = S^-1 J S in the scaled units
+  auto& p = this->x_.p;
+  const auto& sc = this->scale_;
+  std::array<std::array<T, kMaxKalmanStates>, kMaxKalmanStates> js{}, m{};
+  for (int r = 0; r < n; ++r) {
+    for (int c = 0; c < n; ++c) js[static_cast<std::size_t>(r)][static_cast<std::size_t>(c)] = j[static_cast<std::size_t>(r * n + c)] * sc[static_cast<std::size_t>(c)] / sc[static_cast<std::size_t>(r)];
+  }
+  for (int r = 0; r < n; ++r) {
+    for (int c = 0; c < n; ++c) {
+      T s = 0;
+      for (int k = 0; k < n; ++k) s += js[static_cast<std::size_t>(r)][static_cast<std::size_t>(k)] * p[static_cast<std::size_t>(k)][static_cast<std::size_t>(c)];
+      m[static_cast<std::size_t>(r)][static_cast<std::size_t>(c)] = s;
+    }
+  }
+  for (int r = 0; r < n; ++r) {
+    for (int c = 0; c <= r; ++c) {
+      T s = 0;
+      for (int k = 0; k < n; ++k) s += m[static_cast<std::size_t>(r)][static_cast<std::size_t>(k)] * js[static_cast<std::size_t>(c)][static_cast<std::size_t>(k)];
+      p[static_cast<std::size_t>(r)][static_cast<std::size_t>(c)] = s;
+      p[static_cast<std::size_t>(c)][static_cast<std::size_t>(r)] = s;
+    }
+  }
+}
+
+// --- UKF -------------------------------------------------------------------------------------
+
+template <class T>
+void BasicUnscentedKalmanFilter<T>::predict() noexcept {
+  using std::sqrt;
+  const int n = this->n_;
+  const auto& b = this->p_.base;
+  const auto& sc = this->scale_;
+  auto& p = this->x_.p;
+  std::array<std::array<T, kMaxKalmanStates>, kMaxKalmanStates> l{};
+  if (!cholesky(p, n, l)) {
+    // not positive definite: make the status report it (a NaN variance)
+    p[0][0] = T(NAN);
+    return;
+  }
+  KalmanVector<T> mean;
+  this->to_vector(mean);
+  // sigma points mean +- sqrt(n) L e_k, physical units; masses kept positive
+  std::array<KalmanVector<T>, 2 * kMaxKalmanStates> pts{};
+  const T spread = sqrt(T(n));
+  const auto& c = b.model.chamber;
+  const T m_min = T(1e-3 * physics::mass_from_pressure(c, c.ambient_pressure, c.volume_a0));
+  for (int k = 0; k < n; ++k) {
+    for (int sgn = 0; sgn < 2; ++sgn) {
+      auto& q = pts[static_cast<std::size_t>(2 * k + sgn)];
+      for (int i = 0; i < n; ++i) {
+        const auto ai = static_cast<std::size_t>(i);
+        const T dx = spread * l[ai][static_cast<std::size_t>(k)] * sc[ai];
+        q[ai] = mean[ai] + (sgn == 0 ? dx : -dx);
+      }
+      q[2] = std::max(q[2], m_min);
+      q[3] = std::max(q[3], m_min);
+      q[4] = std::clamp(q[4], T(-1), T(1));
+      q[0] = std::clamp(q[0], T(0), T(b.model.stroke));
+    }
+  }
+  const int np = 2 * n;
+  for (int s = 0; s < this->steps_; ++s) {
+    T os = 0, oe = 0;
+    this->in_.openings(b, s, os, oe);
+    for (int k = 0; k < np; ++k) this->model_step(pts[static_cast<std::size_t>(k)], os, oe, nullptr);
+  }
+  const T w = T(1) / T(np);
+  KalmanVector<T> avg{};
+  for (int k = 0; k < np; ++k) {
+    for (int i = 0; i < n; ++i) avg[static_cast<std::size_t>(i)] += w * pts[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)];
+  }
+  for (int r = 0; r < n; ++r) {
+    for (int cc = 0; cc <= r; ++cc) {
+      T s = 0;
+      for (int k = 0; k < np; ++k) {
+        const auto& q = pts[static_cast<std::size_t>(k)];
+        s += (q[static_cast<std::size_t>(r)] - avg[static_cast<std::size_t>(r)]) * (q[static_cast<std::size_t>(cc)] - avg[static_cast<std::size_t>(cc)]);
+      }
+      s = w * s / (sc[static_cast<std::size_t>(r)] * sc[static_cast<std::size_t>(cc)]);
+      p[static_cast<std::size_t>(r)][static_cast<std::size_t>(cc)] = s;
+      p[static_cast<std::size_t>(cc)][static_cast<std::size_t>(r)] = s;
+    }
+  }
+  this->from_vector(avg);
+}
+
+template class KalmanFront<BasicExtendedKalmanFilter<double>, ExtendedKalmanFilterParams, double>;
+template class KalmanFront<BasicExtendedKalmanFilter<float>, ExtendedKalmanFilterParams, float>;
+template class KalmanFront<BasicUnscentedKalmanFilter<double>, UnscentedKalmanFilterParams, double>;
+template class KalmanFront<BasicUnscentedKalmanFilter<float>, UnscentedKalmanFilterParams, float>;
+template class BasicExtendedKalmanFilter<double>;
+template class BasicExtendedKalmanFilter<float>;
+template class BasicUnscentedKalmanFilter<double>;
+template class BasicUnscentedKalmanFilter<float>;
+
+}  // namespace epclutch::estimation

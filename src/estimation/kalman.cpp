@@ -247,13 +247,13 @@ void KalmanFront<D, P, T>::correct(T y) noexcept {
   } else {
     x.gated_in_a_row = 0;
   }
-  // the gain; while the freeze rule holds the parameters (5.3.3), their rows are zero: at rest the
-  // readings say nothing about the load, and an end stop would bias them (Schmidt's consider
-  // filter). The Joseph form below is the covariance of any gain.
-  // Within three noise stds of an end stop a reading corrects the position alone: there it says
-  // only that the force may push into the stop, readings beyond the stop cannot be followed and
-  // those inside it can, and that difference would drive the force states (p_A down, z into the
-  // stop) ever further at rest (tests/estimation/test_kalman.cpp). The flows keep p_A meanwhile.
+  // The gain. While the freeze rule of 5.3.3 says the piston stands, a reading corrects y and v
+  // alone: at rest the position cannot tell how the force balance splits between the load, F z
+  // and A_A p_A, nor anything of theta and D, and correcting them from the noise there makes p_A
+  // and the parameters wander (a held reference for 10 minutes: tests/estimation/test_kalman.cpp);
+  // the flows keep m_A, m_B meanwhile (Schmidt's consider filter for those states). Within three
+  // noise stds of an end stop a reading corrects the position alone, moving or not: there it says
+  // only that the force may push into the stop. The Joseph form below is the covariance of any gain.
   const bool adapt = this->in_.adapting();
   const T near = T(3.0 * nz.measurement_std);
   const bool at_stop = x.y_hat <= near || x.y_hat >= T(this->p_.base.model.stroke) - near;
@@ -261,7 +261,7 @@ void KalmanFront<D, P, T>::correct(T y) noexcept {
   for (int i = 0; i < n_; ++i) {
     const auto a = static_cast<std::size_t>(i);
     p0[a] = p[a][0];
-    k[a] = (i == 0 || (!at_stop && (i < 5 || adapt))) ? p0[a] / s : T(0);
+    k[a] = (i < 2 && !(at_stop && i == 1)) || (!at_stop && adapt) ? p0[a] / s : T(0);
   }
   KalmanVector<T> v;
   to_vector(v);
@@ -295,8 +295,11 @@ void KalmanFront<D, P, T>::add_process_noise(T dma, T dmb) noexcept {
   const double ra = nz.flow_relative_std * static_cast<double>(dma), rb = nz.flow_relative_std * static_cast<double>(dmb);
   add(2, std::sqrt(ra * ra + nz.flow_std * ts * nz.flow_std * ts));
   add(3, std::sqrt(rb * rb + nz.flow_std * ts * nz.flow_std * ts));
-  add(4, nz.deflection_std);
+  // z and the parameters change only with motion (5.1): at rest (the freeze rule of 5.3.3) their
+  // noise would random-walk the split of the force balance between F z and A_A p_A, which the
+  // position cannot see there, and so p_A with it
   if (this->in_.adapting()) {
+    add(4, nz.deflection_std);
     for (int i = 0; i < n_theta_; ++i) add(5 + i, nz.theta_rate_std * std::sqrt(ts));
     add(n_ - 1, nz.d_rate_std * std::sqrt(ts));
   }

@@ -138,6 +138,61 @@ Status BasicFullOrderObserver<T>::update(const Measurement& meas, const ValveCom
   return sample_status<T>(p_.base, rt_, x_, std::isfinite(x_.y_hat) && std::isfinite(x_.d) && std::isfinite(x_.theta[0]));
 }
 
+// --- full-order with the changes of 7.2 -------------------------------------------------------
+
+template <class T>
+BasicFilteredFullOrderObserver<T>::BasicFilteredFullOrderObserver(const FilteredFullOrderObserverParams& p) noexcept
+    : Front(p, p.freeze) {
+  x_.y_hat = x_.y_meas;
+  for (std::size_t i = 0; i < 4; ++i) x_.theta[i] = T(p_.theta0[i]);
+  x_.d = T(p_.d0);
+}
+
+template <class T>
+void BasicFilteredFullOrderObserver<T>::euler_step(T y, T, T os, T oe, bool adapt) noexcept {
+  using std::abs;
+  const auto& m = p_.base.model;
+  const int n = m.load.basis.size();
+  const T h = T(p_.base.step);
+  T phi[physics::kMaxBasisFunctions];
+  const T fl = load_force_into(m.load.basis, x_.y_hat, x_.theta, phi);
+  const T ey = y - x_.y_hat;
+  // y_hat dot = v_hat + l_y (y - y_hat) (5.23a) stands in for ydot: the increment h y_hat dot
+  const T dyh = h * (x_.v_hat + T(p_.l_y) * ey);
+  auto inc = chamber_increments<T>(p_.base, rt_, x_, x_.y_hat, dyh, os, oe, fl, x_.d, T(m.friction.coulomb));
+  const T band = T(p_.robust.stop_band), stroke = T(m.stroke);
+  const bool near_stop = x_.y_hat <= band || x_.y_hat >= stroke - band;
+  if (near_stop) inc.dma -= T(p_.base.l_m) / physics::volume_a(m.chamber, x_.y_hat) * (dyh - h * x_.v_hat);  // no mass injection
+  AdaptedLoad<T> next = x_;
+  if (adapt && !near_stop && abs(ey) > T(p_.robust.dead_zone)) adapt_load(p_.adaptation, h, x_.v_hat, dyh, x_.y_hat, phi, n, next);
+  if (p_.robust.leakage > 0.0) {
+    const T sigma = T(p_.robust.leakage) * h;
+    for (int i = 0; i < n; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      next.theta[k] -= sigma * (x_.theta[k] - T(p_.theta0[k]));
+    }
+    next.d -= sigma * (x_.d - T(p_.d0));
+  }
+  apply_chamber_increments<T>(p_.base, inc, x_);
+  x_.y_hat += dyh;
+  // the inelastic end stops of the plant: no velocity into a stop
+  if (x_.y_hat <= T(0)) {
+    x_.y_hat = T(0);
+    x_.v_hat = std::max(x_.v_hat, T(0));
+  } else if (x_.y_hat >= stroke) {
+    x_.y_hat = stroke;
+    x_.v_hat = std::min(x_.v_hat, T(0));
+  }
+  static_cast<AdaptedLoad<T>&>(x_) = next;
+  project_load(p_.adaptation, n, static_cast<AdaptedLoad<T>&>(x_));
+}
+
+template <class T>
+Status BasicFilteredFullOrderObserver<T>::update(const Measurement& meas, const ValveCommand& u) noexcept {
+  if (!run_sample<T>(p_.base, in_, x_, *this, meas, u, [this](T y) { x_.y_hat = y; })) return Status::QueueOverflow;
+  return sample_status<T>(p_.base, rt_, x_, std::isfinite(x_.y_hat) && std::isfinite(x_.d) && std::isfinite(x_.theta[0]));
+}
+
 // --- gradient method (5.19)-(5.22) -----------------------------------------------------------
 
 template <class T>
@@ -206,6 +261,8 @@ template class BasicAdaptiveReducedOrderObserver<double>;
 template class BasicAdaptiveReducedOrderObserver<float>;
 template class BasicFullOrderObserver<double>;
 template class BasicFullOrderObserver<float>;
+template class BasicFilteredFullOrderObserver<double>;
+template class BasicFilteredFullOrderObserver<float>;
 template class BasicGradientObserver<double>;
 template class BasicGradientObserver<float>;
 

@@ -95,7 +95,8 @@ estimation::ObserverParams observer_params(const ObserverSettings& o) {
             q.f0 = o.f0;
           } else {
             q.adaptation = adaptation;
-            if constexpr (std::is_same_v<P, estimation::FullOrderObserverParams>) q.l_y = g.l_y;
+            if constexpr (requires { q.l_y; }) q.l_y = g.l_y;
+            if constexpr (requires { q.robust; }) q.robust = o.robust;
           }
         }
       },

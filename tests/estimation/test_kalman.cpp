@@ -8,6 +8,7 @@
 #include <cmath>
 #include <random>
 
+#include "epclutch/app/commands.hpp"
 #include "epclutch/estimation/estimators.hpp"
 #include "epclutch/io/scenario.hpp"
 #include "epclutch/physics/chamber.hpp"
@@ -225,8 +226,8 @@ TEST(Kalman, NeesIsConsistentWithTheCovariance) {
           const double dma = x[2] - ma, dmb = x[3] - mb, fr = p.noise.flow_relative_std, fa = p.noise.flow_std * ts;
           x[2] += std::sqrt(fr * fr * dma * dma + fa * fa) * N(g);
           x[3] += std::sqrt(fr * fr * dmb * dmb + fa * fa) * N(g);
-          x[4] = std::clamp(x[4] + p.noise.deflection_std * N(g), -1.0, 1.0);
           if (f.adapting()) {
+            x[4] = std::clamp(x[4] + p.noise.deflection_std * N(g), -1.0, 1.0);
             for (int i = 5; i < n - 1; ++i) x[static_cast<std::size_t>(i)] += p.noise.theta_rate_std * std::sqrt(ts) * N(g);
             x[static_cast<std::size_t>(n - 1)] += p.noise.d_rate_std * std::sqrt(ts) * N(g);
           }
@@ -387,4 +388,53 @@ TEST(Kalman, GatesOutliersAndResynchronises) {
   // the model holds 5 mm against the load only once p_A has risen, slowly with closed valves
   EXPECT_NEAR(f.estimate().y, 5e-3, 0.5e-3);
   EXPECT_EQ(f.gated(), ExtendedKalmanFilter::kMaxGated) << "back inside the gate";
+}
+
+// The main job's loop (dual-mode controller, position sensor only) holding 10 mm for 10 minutes
+// after one step, with each of the new estimators. At rest inside the stroke the pressure is
+// observable only up to the friction band F / A_A (the force balance cannot tell F z from A_A p_A),
+// and the load only as f_l at the held position: over the last five minutes the estimates stand
+// still (p_A_hat within 1 kPa, f_l(y) within 1 %, D_hat within 1 %), and the pressure error stays
+// inside the friction band.
+TEST(Kalman, NothingDriftsUnderAHeldReference) {
+  for (const char* kind : {"ekf", "ukf", "full-order-filtered"}) {
+    SCOPED_TRACE(kind);
+    const auto sc = app::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml",
+                                       {std::string("observer.kind=\"") + kind + "\"", "controller.epsilon=1.2e-6", "reference.kind=\"steps\"",
+                                        "reference.steps=[[0.0, 0.0], [0.5, 0.01]]", "reference.length_s=600.0", "reference.repeat=1"});
+    const auto r = sim::simulate(sc.config);
+    ASSERT_EQ(r.status, Status::Ok);
+    const auto& t = *r.trace.column("t_s");
+    const auto& y = *r.trace.column("y_m");
+    const auto& d = *r.trace.column("d_hat");
+    const auto& pa = *r.trace.column("p_a_pa");
+    const auto& pah = *r.trace.column("p_a_hat_pa");
+    const auto& m = sc.config.plant;
+    auto load = [&](std::size_t k) {
+      const std::array<double, 4> th{(*r.trace.column("theta_hat_1"))[k], (*r.trace.column("theta_hat_2"))[k], 0, 0};
+      return m.load.force_with(y[k], th.data());
+    };
+    // means over 30 s at 5 and at 10 minutes (the filtered observer's p_A_hat carries the noise)
+    auto mean = [&](auto&& f, double t0) {
+      double sum = 0;
+      long n = 0;
+      for (std::size_t k = 0; k < t.size(); ++k) {
+        if (t[k] >= t0 && t[k] < t0 + 30.0) {
+          sum += f(k);
+          ++n;
+        }
+      }
+      return sum / static_cast<double>(n);
+    };
+    auto p_hat = [&](std::size_t k) { return pah[k]; };
+    auto d_hat = [&](std::size_t k) { return d[k]; };
+    EXPECT_NEAR(mean(p_hat, 570.0), mean(p_hat, 300.0), 1e3);
+    EXPECT_NEAR(mean(load, 570.0), mean(load, 300.0), 0.01 * mean(load, 300.0));
+    EXPECT_NEAR(mean(d_hat, 570.0), mean(d_hat, 300.0), 0.01 * mean(d_hat, 300.0));
+    double worst = 0;
+    for (std::size_t k = 0; k < t.size(); ++k) {
+      if (t[k] >= 300.0) worst = std::max(worst, std::abs(pah[k] - pa[k]));
+    }
+    EXPECT_LT(worst, m.friction.coulomb / m.chamber.area_a);
+  }
 }

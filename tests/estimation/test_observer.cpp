@@ -392,3 +392,90 @@ TEST(Observer, PressureEstimateAboveTheBoundIsReported) {
   o.reset(x);
   EXPECT_EQ(o.update(m, {0.0, 0.0}), Status::PressureOutOfRange);
 }
+
+namespace {
+sim::SimulationResult noisy_truck_log(double duration) {
+  sim::SimulationConfig c;
+  c.plant = *plant::plant_preset("thesis-ch5");
+  control::PdPwmParams pd;
+  pd.duty_start = c.plant.flow.duty_start_supply;
+  pd.duty_full = c.plant.flow.duty_full_supply;
+  c.controller = pd;
+  c.reference = sim::ReferenceProfile::clutch_sequence(static_cast<int>(std::ceil(duration / 2.5)));
+  c.duration = duration;
+  return sim::simulate(c);  // the white position noise of 2.2.4 by default
+}
+template <class O>
+double mean_pressure_error(O& obs, const sim::Trace& tr, double t0) {
+  double sum = 0;
+  long n = 0;
+  for (std::size_t k = 0; k + 1 < tr.rows(); ++k) {
+    Measurement m;
+    m.y = (*tr.column("y_meas_m"))[k];
+    EXPECT_EQ(obs.update(m, command(tr, k)), Status::Ok);
+    if ((*tr.column("t_s"))[k + 1] >= t0) {
+      sum += std::abs(obs.estimate().p_a - (*tr.column("p_a_pa"))[k + 1]);
+      ++n;
+    }
+  }
+  return sum / static_cast<double>(n);
+}
+}  // namespace
+
+// 7.2: with y_hat dot in place of the differentiated measurement, the full-order observer keeps
+// its accuracy under the white production noise, where the thesis's law loses it (one algorithm
+// against the other on the same log, from theta0 = [10, 10], D0 = 50): the pressure error at most
+// a third of the thesis law's, and D_hat near the truth instead of drifting upwards.
+TEST(Observer, FilteredFullOrderSurvivesWhiteNoise) {
+  const auto run = noisy_truck_log(60.0);
+  ASSERT_EQ(run.status, Status::Ok);
+  auto p = params("full-order", 1e-3);
+  p.theta0 = {10, 10, 0, 0};
+  p.d0 = 50;
+  auto thesis = make<FullOrderObserverParams>(p);
+  p.kind = "full-order-filtered";
+  auto filtered = make<FilteredFullOrderObserverParams>(p);
+  const double e_thesis = mean_pressure_error(thesis, run.trace, 50.0);
+  const double e_filtered = mean_pressure_error(filtered, run.trace, 50.0);
+  EXPECT_LT(e_filtered, e_thesis / 3) << "thesis " << e_thesis << " Pa";
+  EXPECT_LT(e_filtered, 5e3);
+  EXPECT_NEAR(filtered.state().d, 2500.0, 0.3 * 2500.0);
+  EXPECT_GT(thesis.state().d, 1.3 * 2500.0) << "the thesis law's D_hat drifts with white noise (docs)";
+}
+
+// The dead zone holds the adaptation while the position error is noise alone, and the freeze rule
+// holds it at rest: 10 minutes at rest under the production noise move nothing.
+TEST(Observer, FilteredFullOrderDoesNotDriftAtRest) {
+  auto p = params("full-order-filtered", 1e-3);
+  p.theta0 = {4, 5, 0, 0};
+  p.robust.leakage = 0.0;
+  auto obs = make<FilteredFullOrderObserverParams>(p);
+  std::mt19937 g(29);
+  std::normal_distribution<double> noise(-0.0183e-3, 0.0986e-3);
+  double worst = 0;
+  for (int k = 0; k < 600000; ++k) {
+    Measurement m;
+    m.y = noise(g);
+    ASSERT_EQ(obs.update(m, {}), Status::Ok);
+    worst = std::max(worst, std::abs(obs.estimate().p_a - 1e5));
+  }
+  EXPECT_NEAR(obs.state().theta[0], 4.0, 0.05);
+  EXPECT_NEAR(obs.state().theta[1], 5.0, 0.05);
+  EXPECT_NEAR(obs.state().d, 2500.0, 100.0);
+  EXPECT_LT(worst, 5e3);
+}
+
+// The leakage pulls theta_hat and D_hat back to the prior at the rate it names, and only there.
+TEST(Observer, FilteredFullOrderLeakageDecaysToThePrior) {
+  auto p = params("full-order-filtered", 1e-3);
+  p.theta0 = {4, 5, 0, 0};
+  p.robust.leakage = 2.0;  // 1/s
+  auto obs = make<FilteredFullOrderObserverParams>(p);
+  auto x = obs.state();
+  x.theta = {6, 5, 0, 0};
+  obs.reset(x);
+  Measurement m;
+  for (int k = 0; k < 500; ++k) ASSERT_EQ(obs.update(m, {}), Status::Ok);  // 0.5 s at rest: no adaptation
+  EXPECT_NEAR(obs.state().theta[0], 4.0 + 2.0 * std::exp(-2.0 * 0.5), 0.01);
+  EXPECT_NEAR(obs.state().theta[1], 5.0, 1e-12);
+}

@@ -29,10 +29,11 @@ concept Estimator = requires(E e, const E& ce, const Measurement& m, const Valve
 
 using EstimatorParams = std::variant<SensorFeedbackParams, TrueStateParams, ReducedOrderObserverParams,
                                      AdaptiveReducedOrderObserverParams, FullOrderObserverParams, GradientObserverParams,
-                                     ExtendedKalmanFilterParams, UnscentedKalmanFilterParams>;
+                                     FilteredFullOrderObserverParams, ExtendedKalmanFilterParams, UnscentedKalmanFilterParams>;
 //! The observers of Chapter 5 and the Kalman filters: what runs on a log alone (epclutch observe).
 using ObserverParams = std::variant<ReducedOrderObserverParams, AdaptiveReducedOrderObserverParams, FullOrderObserverParams,
-                                    GradientObserverParams, ExtendedKalmanFilterParams, UnscentedKalmanFilterParams>;
+                                    GradientObserverParams, FilteredFullOrderObserverParams, ExtendedKalmanFilterParams,
+                                    UnscentedKalmanFilterParams>;
 
 //! An observer's parameters as an estimator's.
 inline EstimatorParams as_estimator(const ObserverParams& p) {

@@ -48,7 +48,7 @@ struct KalmanNoise {
   double force_std = 20.0;              //!< unmodelled force on the piston, std per sample [N]
   double flow_std = 1e-6;               //!< unmodelled mass flow into each chamber (a leak), std per sample [kg/s]
   double flow_relative_std = 0.05;      //!< error of the modelled flow, relative, std per sample [-]
-  double deflection_std = 0.01;         //!< unmodelled change of z per sample [-]
+  double deflection_std = 0.01;         //!< unmodelled change of z per sample, while the position moves [-]
   double theta_rate_std = 0.05;         //!< random walk of each theta_i [1/sqrt(s)] while adapting
   double d_rate_std = 100.0;            //!< random walk of D [N s/m / sqrt(s)] while adapting
   double theta0_std = 5.0;              //!< initial std of each theta_i; also the cap of its std [-]

@@ -5,7 +5,9 @@
 //!   AdaptiveReducedOrderObserver  (5.6) with the adaptation of the load weights theta (5.14) and
 //!                                 of the viscous friction D (5.17, corrected);
 //!   FullOrderObserver             (5.23): the position filter l_y, with (5.14) and (5.17);
-//!   GradientObserver              (5.6) with theta, D, F from the gradient method (5.19)-(5.22).
+//!   GradientObserver              (5.6) with theta, D, F from the gradient method (5.19)-(5.22);
+//!   FilteredFullOrderObserver     (5.23) with the future work of 7.2: y_hat dot instead of ydot,
+//!                                 adaptation with a noise dead zone and leakage (beyond the thesis).
 //! They share the free functions below: the measurement intake (held samples, rejection, the
 //! freeze rule of 5.3.3, the observer's copy of the valve delays) and the increments of (5.6).
 //!
@@ -463,6 +465,64 @@ class BasicFullOrderObserver : public ObserverFront<BasicFullOrderObserver<T>, F
 // ---------------------------------------------------------------------------------------------
 
 template <class T>
+class BasicFilteredFullOrderObserver;
+
+//! What the filtered variant adds to the adaptation of (5.14), (5.17).
+struct NoiseRobustAdaptation {
+  //! No adaptation while |y - y_hat| is below this: one std of the position noise of 2.2.4 by
+  //! default (measured: it changes the Table 5.3 figures by at most 0.4 kPa either way) [m].
+  double dead_zone = 0.0986e-3;
+  //! Within this of an end stop the position error drives neither the mass injection nor the
+  //! adaptation: the readings beyond the stop cannot be followed, those inside it can, and that
+  //! bias would drain chamber A at rest (three noise stds of 2.2.4) [m].
+  double stop_band = 3.0 * 0.0986e-3;
+  double leakage = 0.0;  //!< sigma of the leakage -sigma (theta_hat - theta0), likewise D_hat [1/s]
+};
+
+struct FilteredFullOrderObserverParams {
+  template <class T>
+  using Kind = BasicFilteredFullOrderObserver<T>;
+  static constexpr std::string_view kName = "full-order-filtered";
+  ObserverModel base{};
+  double l_y = 10.0;               //!< position filter gain of (5.23a) [1/s]
+  LoadAdaptation adaptation{};
+  NoiseRobustAdaptation robust{};
+  FreezeRule freeze{};
+  std::array<double, 4> theta0{};  //!< initial theta_hat, and the prior the leakage pulls to [-]
+  double d0 = 2500.0;              //!< initial D_hat, and its prior [N s/m]
+};
+
+//! The full-order observer with the future work of 7.2: every place (5.23) uses the
+//! differentiated measurement ydot (the injections l_v, l_m, the |ydot| of (5.6c) and the
+//! adaptation error ydot - v_hat) takes the observer's own y_hat dot = v_hat + l_y (y - y_hat)
+//! instead, so ydot - v_hat becomes l_y (y - y_hat): the noise enters once, not differentiated.
+//! The adaptation (5.14), (5.17) then integrates it only outside a dead zone scaled to the noise,
+//! with an optional leakage towards the prior. The thesis's observer stays `full-order`.
+template <class T>
+class BasicFilteredFullOrderObserver
+    : public ObserverFront<BasicFilteredFullOrderObserver<T>, FilteredFullOrderObserverParams, FullOrderState<T>, T> {
+  using Front = ObserverFront<BasicFilteredFullOrderObserver<T>, FilteredFullOrderObserverParams, FullOrderState<T>, T>;
+  using Front::in_;
+  using Front::p_;
+  using Front::rt_;
+  using Front::x_;
+
+ public:
+  explicit BasicFilteredFullOrderObserver(const FilteredFullOrderObserverParams& p) noexcept;
+  using Front::estimate;
+  Status update(const Measurement& m, const ValveCommand& u) noexcept;
+  //! dy is not used: the step takes h y_hat dot in its place.
+  void euler_step(T y, T dy, T opening_supply, T opening_exhaust, bool adapt) noexcept;
+  StateEstimate estimate() const noexcept {
+    StateEstimate e = this->chamber_and_load();
+    e.y = static_cast<double>(this->x_.y_hat);
+    return e;
+  }
+};
+
+// ---------------------------------------------------------------------------------------------
+
+template <class T>
 class BasicGradientObserver;
 
 struct GradientObserverParams {
@@ -508,6 +568,8 @@ extern template class BasicAdaptiveReducedOrderObserver<double>;
 extern template class BasicAdaptiveReducedOrderObserver<float>;
 extern template class BasicFullOrderObserver<double>;
 extern template class BasicFullOrderObserver<float>;
+extern template class BasicFilteredFullOrderObserver<double>;
+extern template class BasicFilteredFullOrderObserver<float>;
 extern template class BasicGradientObserver<double>;
 extern template class BasicGradientObserver<float>;
 
@@ -515,6 +577,7 @@ using ReducedOrderObserver = BasicReducedOrderObserver<double>;
 using AdaptiveReducedOrderObserver = BasicAdaptiveReducedOrderObserver<double>;
 using FullOrderObserver = BasicFullOrderObserver<double>;
 using GradientObserver = BasicGradientObserver<double>;
+using FilteredFullOrderObserver = BasicFilteredFullOrderObserver<double>;
 using FullOrderObserverF = BasicFullOrderObserver<float>;
 
 }  // namespace epclutch::estimation

@@ -57,6 +57,7 @@ struct ObserverSettings {
   double f0 = 400.0;                   //!< initial F_hat [N] (gradient method)
   double y_reject = 1e-3;              //!< rejection margin outside [0, stroke] [m]
   estimation::KalmanNoise kalman{};    //!< the noise the Kalman filters assume (ekf, ukf)
+  estimation::NoiseRobustAdaptation robust{};  //!< dead zone and leakage (full-order-filtered)
 };
 
 //! The parameters of the observer kind the settings name (InputError for an unknown kind).

@@ -19,7 +19,7 @@ GOLDEN = ROOT / "tests" / "golden" / "scenario-hashes.txt"
 WALL_CLOCK = ("wall_time_s", "realtime_factor")
 
 
-OBSERVERS = ("reduced-order", "adaptive-reduced-order", "full-order", "gradient")
+OBSERVERS = ("reduced-order", "adaptive-reduced-order", "full-order", "gradient", "full-order-filtered", "ekf", "ukf")
 TRUCK_LOG = "scenarios/thesis-ch5-truck-log.toml"
 
 

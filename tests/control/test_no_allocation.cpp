@@ -135,7 +135,7 @@ void no_allocation_in_the_loop(const sim::SimulationConfig& c, const EP& ep, con
 TEST(NoAllocation, ObserverUpdatesOfEveryKind) {
   const auto c = main_with("full-order");
   double sum = 0.0;
-  for (const char* kind : {"reduced-order", "adaptive-reduced-order", "full-order", "gradient", "ekf", "ukf"}) {
+  for (const char* kind : {"reduced-order", "adaptive-reduced-order", "full-order", "gradient", "full-order-filtered", "ekf", "ukf"}) {
     const auto ep = main_with(kind).estimator;
     std::visit(
         [&](const auto& p) {
@@ -179,5 +179,5 @@ TEST(NoAllocation, TheLoopWithEveryControllerAndEveryEstimator) {
       ++runs;
     }
   }
-  EXPECT_EQ(runs, 56);
+  EXPECT_EQ(runs, 63);
 }

@@ -1,7 +1,9 @@
 // Observer benchmarks (issue: adaptive observers).
 //  - BM_ObserverUpdate/<kind>: one 1 ms observer update (10 internal Euler steps of 0.1 ms,
-//    the valve delay copy, the freeze test) of each kind, on a moving measurement.
-//  - BM_Observe150s: `epclutch observe` over the 150 s truck-log stand-in without file I/O;
+//    the valve delay copy, the freeze test) of each kind, on a moving measurement; the Kalman
+//    filters (prediction over the Euler steps with the covariance, the correction) in double and
+//    float.
+//  - BM_Observe150s/<kind>: `epclutch observe` over the 150 s truck-log stand-in without file I/O;
 //    counter realtime_factor.
 
 #include <benchmark/benchmark.h>
@@ -46,10 +48,15 @@ void BM_ObserverUpdate(benchmark::State& state) {
     case 0: updates<estimation::ReducedOrderObserver>(state); break;
     case 1: updates<estimation::AdaptiveReducedOrderObserver>(state); break;
     case 2: updates<estimation::FullOrderObserver>(state); break;
-    default: updates<estimation::GradientObserver>(state); break;
+    case 3: updates<estimation::GradientObserver>(state); break;
+    case 4: updates<estimation::FilteredFullOrderObserver>(state); break;
+    case 5: updates<estimation::ExtendedKalmanFilter>(state); break;
+    case 6: updates<estimation::UnscentedKalmanFilter>(state); break;
+    case 7: updates<estimation::ExtendedKalmanFilterF>(state); break;
+    default: updates<estimation::UnscentedKalmanFilterF>(state); break;
   }
 }
-BENCHMARK(BM_ObserverUpdate)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->ArgName("kind(0=reduced,1=adaptive,2=full,3=gradient)");
+BENCHMARK(BM_ObserverUpdate)->DenseRange(0, 8)->ArgName("kind(0=reduced,1=adaptive,2=full,3=gradient,4=filtered,5=ekf,6=ukf,7=ekf-float,8=ukf-float)");
 
 void BM_Observe150s(benchmark::State& state) {
   // the log: the truck-log scenario's plant and PD-PWM driver, simulated once
@@ -63,13 +70,14 @@ void BM_Observe150s(benchmark::State& state) {
   const auto& us = *run.trace.column("u_supply");
   const auto& ue = *run.trace.column("u_exhaust");
   for (std::size_t i = 0; i < us.size(); ++i) log.u.push_back({us[i], ue[i]});
-  const auto p = io::observer_settings("full-order", {"observer.theta0=[10,10]", "observer.d0=50"}, log.period);
+  static const char* kinds[] = {"full-order", "full-order-filtered", "ekf", "ukf"};
+  const auto p = io::observer_settings(kinds[state.range(0)], {"observer.theta0=[10,10]", "observer.d0=50"}, log.period);
   for (auto _ : state) {
     const auto r = sim::observe(p, log);
     benchmark::DoNotOptimize(r.trace.rows());
     state.counters["realtime_factor"] = (log.t.back() - log.t.front()) / r.wall_time;
   }
 }
-BENCHMARK(BM_Observe150s)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_Observe150s)->DenseRange(0, 3)->ArgName("kind(0=full,1=filtered,2=ekf,3=ukf)")->Unit(benchmark::kMillisecond)->Iterations(3);
 
 }  // namespace

@@ -1,7 +1,10 @@
 // A tiny ECU step loop for the cross build (Cortex-M4F): the full-order adaptive observer and
 // the dual-mode controller of Chapter 6 (or, with EPCLUTCH_ECU_PREDICTIVE, the predictive on/off
-// controller), built once from the presets, then one step per 1 ms tick. The I/O is volatile memory standing in for the ADC and the valve drivers.
+// controller; with EPCLUTCH_ECU_EKF, the extended Kalman filter for the observer), built once
+// from the presets, then one step per 1 ms tick. The I/O is volatile memory standing in for the ADC and the valve drivers.
 #include "epclutch/control/presets.hpp"
+#include "epclutch/estimation/kalman.hpp"
+#include "epclutch/kinds.hpp"
 #include "epclutch/plant/presets.hpp"
 #include "epclutch/sim/ecu.hpp"
 
@@ -14,15 +17,20 @@ volatile unsigned g_tick = 0;         // incremented by the 1 kHz timer interrup
 
 #ifndef EPCLUTCH_ECU_EMPTY
 using namespace epclutch;
+#ifdef EPCLUTCH_ECU_EKF
+using ObserverParams = estimation::ExtendedKalmanFilterParams;
+#else
+using ObserverParams = estimation::FullOrderObserverParams;
+#endif
 #ifdef EPCLUTCH_ECU_FLOAT
-using Observer = estimation::FullOrderObserverF;  // single precision: the FPU of the Cortex-M4F
+using Observer = KindOf<ObserverParams, float>;  // single precision: the FPU of the Cortex-M4F
 #ifdef EPCLUTCH_ECU_PREDICTIVE
 using Controller = control::PredictiveControllerF;
 #else
 using Controller = control::DualModeControllerF;
 #endif
 #else
-using Observer = estimation::FullOrderObserver;
+using Observer = KindOf<ObserverParams>;
 #ifdef EPCLUTCH_ECU_PREDICTIVE
 using Controller = control::PredictiveController;
 #else
@@ -31,7 +39,7 @@ using Controller = control::DualModeController;
 #endif
 
 int main() {
-  estimation::FullOrderObserverParams op;
+  ObserverParams op;
   op.base.model = *plant::plant_preset("thesis-ch6");
   op.theta0 = {3.0, 6.0, 0.0, 0.0};
   op.d0 = 2500.0;

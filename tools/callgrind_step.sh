@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Instructions per ECU step (full-order observer update + dual-mode decision; with the argument
-# `predictive`, + the predictive decision), machine independent: callgrind totals of 1000 and
-# 11000 steps, difference / 10000.
-#   bash tools/callgrind_step.sh [predictive]
+# `predictive`, + the predictive decision; `ekf` or `ukf`, that filter + the dual-mode decision),
+# machine independent: callgrind totals of 1000 and 11000 steps, difference / 10000.
+#   bash tools/callgrind_step.sh [predictive|ekf|ukf]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 exe=build/release/bench/ecu_step_count

@@ -2,7 +2,7 @@
 # Cross-builds epclutch::core and the ECU step loop for a Cortex-M4F (preset cortex-m4; needs
 # Debian's gcc-arm-none-eabi, libstdc++-arm-none-eabi-newlib, libnewlib-arm-none-eabi) and
 # reports the flash the full-order observer with the dual-mode controller (and with the predictive
-# one) takes: .text/.data of the step loop minus those of the same loop without them. Fails above
+# one; and the extended Kalman filter with each) takes: .text/.data of the step loop minus those of the same loop without them. Fails above
 # 64 KiB.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -14,7 +14,9 @@ read -r btext bdata _ < <(arm-none-eabi-size "$base" | awk 'NR == 2 {print $1, $
 status=0
 # controller, scalar, elf, limit: every ECU step within 64 KiB of flash
 for row in "dual-mode double ecu_step_loop 65536" "dual-mode float ecu_step_loop_float 65536" \
-           "predictive double ecu_step_loop_predictive 65536" "predictive float ecu_step_loop_predictive_float 65536"; do
+           "predictive double ecu_step_loop_predictive 65536" "predictive float ecu_step_loop_predictive_float 65536" \
+           "dual-mode+ekf double ecu_step_loop_ekf 65536" "dual-mode+ekf float ecu_step_loop_ekf_float 65536" \
+           "predictive+ekf float ecu_step_loop_predictive_ekf_float 65536"; do
   read -r ctrl scalar name limit <<<"$row"
   elf=build/cortex-m4/ecu/$name.elf
   read -r text data bss _ < <(arm-none-eabi-size "$elf" | awk 'NR == 2 {print $1, $2, $3}')

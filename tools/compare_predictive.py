@@ -58,6 +58,11 @@ def main(argv):
         ("predictive, adaptation off (true theta, D)", "epclutch-predictive-observer.toml", ("observer.gamma=0", "observer.gamma_d=0")),
         ("predictive, pressure sensor + velocity filter", "epclutch-predictive-pressure-sensor.toml", ()),
         ("predictive, true state", "epclutch-predictive-true-state.toml", ()),
+        ("thesis dual-mode, extended Kalman filter", "epclutch-ekf-dual-mode.toml", ()),
+        ("predictive, extended Kalman filter", "epclutch-predictive-ekf.toml", ()),
+        ("predictive, unscented Kalman filter", "epclutch-predictive-ekf.toml", ("observer.kind=ukf",)),
+        ("predictive, full-order-filtered observer (7.2)", "epclutch-predictive-observer.toml",
+         ("observer.kind=full-order-filtered", "controller.position=estimate")),
     ]
     futures = {name: [pool.submit(run, cli, s, o, seed) for seed in SEEDS] for name, s, o in main_rows}
     print("Main job, 150 s, seeds 1-5: mean (min-max)\n")
@@ -79,7 +84,10 @@ def main(argv):
     estimators = [("true state", "epclutch-predictive-true-state.toml", ()),
                   ("gradient observer", "epclutch-predictive-gradient.toml", ("observer.model=thesis-ch6",
                                                                                "observer.supply_delay_s=0.002",
-                                                                               "observer.exhaust_delay_s=0.0035"))]
+                                                                               "observer.exhaust_delay_s=0.0035")),
+                  ("extended Kalman filter", "epclutch-predictive-ekf.toml", ("observer.model=thesis-ch6",
+                                                                              "observer.supply_delay_s=0.002",
+                                                                              "observer.exhaust_delay_s=0.0035"))]
     futures = {(v, e): pool.submit(run, cli, s, model + eo + vo, 1) for v, vo in variants for e, s, eo in estimators}
     print("\nThe same law under model errors (its model: Table 6.1, 2 / 3.5 ms delays), 150 s, seed 1\n")
     print("| change | estimator | floor ratio | openings per step | input switches | 2.2.1 met | mean abs error |")

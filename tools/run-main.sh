@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Sets up, builds and runs the main job: the observer-based dual-mode control of thesis
 # Chapter 6 with a position sensor only (scenarios/thesis-ch6-observer-dual-mode.toml, 150 s),
-# and the same job with the predictive on/off controller (epclutch-predictive-observer.toml, the
-# full-order observer; epclutch-predictive-gradient.toml, the gradient observer), then prints
-# them side by side with the physical floor and the thesis's Table 6.2.
+# and the same job with the predictive on/off controller (epclutch-predictive-ekf.toml, fed by the
+# extended Kalman filter; epclutch-predictive-observer.toml, by the thesis's full-order observer),
+# then prints them side by side with the physical floor and the thesis's Table 6.2.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/setup-debian.sh
@@ -12,11 +12,11 @@ cmake --build --preset release -j "$(nproc)"
 out=${1:-out/main}
 # the thesis's design and the predictive one on the same 150 s, the same plant, noise and seed
 build/release/bin/epclutch simulate scenarios/thesis-ch6-observer-dual-mode.toml --out "$out" --force
-build/release/bin/epclutch simulate scenarios/epclutch-predictive-observer.toml --out "$out-predictive" --force
-build/release/bin/epclutch simulate scenarios/epclutch-predictive-gradient.toml --out "$out-predictive-gradient" --force
-/usr/bin/python3 - "$out" "$out-predictive" "$out-predictive-gradient" <<'PY'
+build/release/bin/epclutch simulate scenarios/epclutch-predictive-ekf.toml --out "$out-predictive" --force
+build/release/bin/epclutch simulate scenarios/epclutch-predictive-observer.toml --out "$out-predictive-full-order" --force
+/usr/bin/python3 - "$out" "$out-predictive" "$out-predictive-full-order" <<'PY'
 import json, sys
-thesis, pred, grad = (json.load(open(d + "/metrics.json")) for d in sys.argv[1:4])
+thesis, pred, full = (json.load(open(d + "/metrics.json")) for d in sys.argv[1:4])
 mm = lambda v: "%.3f mm" % (1e3 * v)
 def per_step(m):
     return "%d (%.1f/step)" % (m["valve_openings"], m["valve_openings"] / m["steps"])
@@ -33,10 +33,10 @@ rows = [
 ]
 print("\nthe main job, %.0f s, seed 1 (%s)" % (thesis["duration_s"], ", ".join(sys.argv[1:4])))
 head = ("", "thesis dual-mode", "predictive", "predictive", "physical", "thesis")
-sub = ("", "full-order obs.", "full-order obs.", "gradient obs.", "floor", "Table 6.2")
+sub = ("", "full-order obs.", "Kalman filter", "full-order obs.", "floor", "Table 6.2")
 fmt = "  %-32s %-18s %-18s %-18s %-15s %s"
 print(fmt % head)
 print(fmt % sub)
 for name, f, floor, table in rows:
-    print(fmt % (name, f(thesis), f(pred), f(grad), floor, table))
+    print(fmt % (name, f(thesis), f(pred), f(full), floor, table))
 PY

@@ -147,3 +147,22 @@ def test_the_predictive_controller_from_python(src, tmp_path):
     assert run.metrics["valve_openings"] <= run.metrics["steps"]
     assert run.metrics["floor_ratio"] < 1.15
     assert epclutch.load_scenario(scenario).controller_kind == "predictive"
+
+
+@pytest.mark.parametrize("kind", ["ekf", "ukf", "full-order-filtered"])
+def test_the_new_estimators_from_python(src, tmp_path, kind):
+    """The Kalman filters and the filtered observer through the same API: observe equals the CLI,
+    the closed loop runs with them, and they beat the thesis's full-order observer under noise."""
+    cli("simulate", src / "scenarios/thesis-ch5-truck-log.toml", "--set", "reference.repeat=4", "--out", tmp_path / "log", "--quiet")
+    log = tmp_path / "log" / "trace.csv"
+    sets = ["observer.theta0=[10,10]", "observer.d0=50"]
+    new = epclutch.observe(log, kind, sets, window=(5.0, 10.0))
+    thesis = epclutch.observe(log, "full-order", sets, window=(5.0, 10.0))
+    assert new.metrics["mean_abs_pressure_error_pa"] < thesis.metrics["mean_abs_pressure_error_pa"]
+    cli("observe", log, "--observer", kind, "--set", sets[0], "--set", sets[1], "--window", "5,10", "--out", tmp_path / "o")
+    assert json.loads((tmp_path / "o" / "metrics.json").read_text())["mean_abs_pressure_error_pa"] == new.metrics["mean_abs_pressure_error_pa"]
+    if kind != "full-order-filtered":
+        assert np.all(new.trace["p_a_std_pa"] > 0)
+    run = epclutch.simulate(src / MAIN, ["reference.repeat=2", f'observer.kind="{kind}"'])
+    assert run.metrics["mean_abs_pressure_error_pa"] < 5e3
+    assert epclutch.load_scenario(src / MAIN, [f'observer.kind="{kind}"']).observer_kind == kind

@@ -1,5 +1,5 @@
 // epclutch observe LOG.csv --observer KIND [--set observer.KEY=VALUE]... [--window T0,T1] --out DIR
-// Runs an observer of Chapter 5 over a log; writes trace.csv (estimates), metrics.json and the
+// Runs an observer of Chapter 5 or a Kalman filter over a log; writes trace.csv (estimates), metrics.json and the
 // fully resolved observer settings observer.toml.
 
 #include <fmt/core.h>
@@ -27,9 +27,9 @@ std::function<int()> register_observe(CLI::App& app) {
     bool force = false, quiet = false;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* c = app.add_subcommand("observe", "Run an observer of Chapter 5 over a log (LOG.csv or a simulate trace.csv)");
+  CLI::App* c = app.add_subcommand("observe", "Run an observer of Chapter 5 or a Kalman filter over a log (LOG.csv or a simulate trace.csv)");
   c->add_option("log", a->log, "LOG.csv: t_s, y_m (or y_meas_m), u_supply,u_exhaust (or u); p_a_pa, v_m_s validate")->required();
-  c->add_option("--observer", a->kind, "reduced-order, adaptive-reduced-order, full-order or gradient")->required();
+  c->add_option("--observer", a->kind, "reduced-order, adaptive-reduced-order, full-order, gradient (Chapter 5), full-order-filtered (7.2), ekf or ukf")->required();
   c->add_option("--set", a->sets, "observer.KEY=VALUE (e.g. observer.theta0=[10,10], observer.d0=50)");
   c->add_option("--window", a->window, "T0,T1: the interval of the error metrics (Table 5.3 uses 140,150)");
   c->add_option("--out", a->out, "Output folder")->required();

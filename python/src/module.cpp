@@ -227,7 +227,7 @@ PYBIND11_MODULE(_core, m) {
       },
       py::arg("log"), py::arg("observer"), py::arg("overrides") = std::vector<std::string>{}, py::arg("t0") = -1e300,
       py::arg("t1") = 1e300, py::arg("out") = py::none(), py::arg("force") = false,
-      "Runs an observer of Chapter 5 over a log (a path or a dict of arrays)");
+      "Runs an observer of Chapter 5 or a Kalman filter over a log (a path or a dict of arrays)");
 
   m.def(
       "identify",

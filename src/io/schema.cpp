@@ -264,7 +264,7 @@ const std::vector<Table>& tables() {
        {{"pressure", "true or false", "a chamber-A pressure sensor is present"},
         {"velocity_filter_pole_rad_s", "number", "pole a of the velocity filter of 4.1.1 [rad/s], > 0"}}},
       {"observer",
-       {{"kind", "name", "the estimator: the sensors (`none`), the true state, or an observer of Chapter 5"},
+       {{"kind", "name", "the estimator: the sensors (`none`), the true state, an observer of Chapter 5, the filtered observer of 7.2 or a Kalman filter"},
         {"model", "name", "plant preset of the observer-design model (default: the plant's)"},
         {"theta0", "array of numbers", "initial theta_hat (reduced-order: the fixed theta)"},
         {"boost_zone_m", "[low, high]", "where Gamma is boosted (6.1.1)"},

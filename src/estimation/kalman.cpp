@@ -233,7 +233,7 @@ void KalmanFront<D, P, T>::correct(T y) noexcept {
   const T sy = scale_[0];
   const T r = T(nz.measurement_std * nz.measurement_std) / (sy * sy);
   const T nu = (y - T(nz.measurement_bias) - x.y_hat) / sy;  // innovation, scaled
-  const T s = p[0][0] + r;
+  T s = p[0][0] + r;
   x.innovation = nu * sy;
   x.innovation_var = s * sy * sy;
   if (nz.innovation_gate > 0.0 && nu * nu > T(nz.innovation_gate * nz.innovation_gate) * s) {
@@ -244,11 +244,19 @@ void KalmanFront<D, P, T>::correct(T y) noexcept {
       ++x.gated;
       return;
     }
+    // re-synchronising: the covariance is too confident for what the readings show (a fault, a
+    // model far off): scale it so that the innovation sits on the gate (fading memory), or the
+    // filter would follow its model away from the readings
+    const T f = nu * nu / (T(nz.innovation_gate * nz.innovation_gate) * s);
+    for (int i = 0; i < n_; ++i) {
+      for (int j = 0; j < n_; ++j) p[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] *= f;
+    }
+    cap_parameter_variance();
+    s = p[0][0] + r;
   } else {
     x.gated_in_a_row = 0;
   }
-  // The gain. While the freeze rule of 5.3.3 says the piston stands, a reading corrects y and v
-  // alone: at rest the position cannot tell how the force balance splits between the load, F z
+  // The gain. While the piston stands (below), a reading corrects y and v alone: at rest the position cannot tell how the force balance splits between the load, F z
   // and A_A p_A, nor anything of theta and D, and correcting them from the noise there makes p_A
   // and the parameters wander (a held reference for 10 minutes: tests/estimation/test_kalman.cpp);
   // the flows keep m_A, m_B meanwhile (Schmidt's consider filter for those states). Within three
@@ -257,11 +265,18 @@ void KalmanFront<D, P, T>::correct(T y) noexcept {
   const bool adapt = this->in_.adapting();
   const T near = T(3.0 * nz.measurement_std);
   const bool at_stop = x.y_hat <= near || x.y_hat >= T(this->p_.base.model.stroke) - near;
+  // the piston stands when the readings say so (the freeze rule) and the estimate agrees (its
+  // speed below the freeze rule's); a model that moves while the readings do not (a stuck valve,
+  // a wrong pressure) is corrected in full
+  using std::abs;
+  const auto& fr = this->p_.freeze;
+  const bool stands = !adapt && abs(x.v_hat) * T(fr.window) < T(fr.threshold);
   KalmanVector<T> k{}, p0{};
   for (int i = 0; i < n_; ++i) {
     const auto a = static_cast<std::size_t>(i);
     p0[a] = p[a][0];
-    k[a] = (i < 2 && !(at_stop && i == 1)) || (!at_stop && adapt) ? p0[a] / s : T(0);
+    const bool on = i == 0 || (!at_stop && (i < 5 ? (i == 1 || !stands) : adapt));
+    k[a] = on ? p0[a] / s : T(0);
   }
   KalmanVector<T> v;
   to_vector(v);
@@ -289,6 +304,9 @@ void KalmanFront<D, P, T>::add_process_noise(T dma, T dmb) noexcept {
     const double s = static_cast<double>(scale_[k]);
     x.p[k][k] += T(std_physical * std_physical / (s * s));
   };
+  // a floor on every variance (scaled units): a clamped state (|z| = 1, an end stop) has no
+  // variance of its own after the step, and P must stay positive definite
+  for (int i = 0; i < n_; ++i) x.p[static_cast<std::size_t>(i)][static_cast<std::size_t>(i)] += T(1e-12);
   add(0, nz.position_std);
   add(1, nz.force_std * ts / b.model.mass);
   // the flows: an absolute part (a leak) and a part relative to the modelled flow over the sample
@@ -514,9 +532,14 @@ void BasicUnscentedKalmanFilter<T>::predict() noexcept {
   auto& p = this->x_.p;
   std::array<std::array<T, kMaxKalmanStates>, kMaxKalmanStates> l{};
   if (!cholesky(p, n, l)) {
-    // not positive definite: make the status report it (a NaN variance)
-    p[0][0] = T(NAN);
-    return;
+    // lost to rounding (float): once more with a jitter of 1e-6 of the mean variance
+    T tr = 0;
+    for (int i = 0; i < n; ++i) tr += p[static_cast<std::size_t>(i)][static_cast<std::size_t>(i)];
+    for (int i = 0; i < n; ++i) p[static_cast<std::size_t>(i)][static_cast<std::size_t>(i)] += T(1e-6) * tr / T(n);
+    if (!cholesky(p, n, l)) {
+      p[0][0] = T(NAN);  // not positive definite: the status reports it
+      return;
+    }
   }
   KalmanVector<T> mean;
   this->to_vector(mean);

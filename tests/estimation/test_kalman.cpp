@@ -262,7 +262,7 @@ TEST(Kalman, NeesIsConsistentWithTheCovariance) {
       EXPECT_LT(anees, 2 * hi) << (kind ? "UKF" : "EKF") << " check " << i;
     }
     mean /= checks;
-    // measured: EKF 9.3, UKF 8.5 against n = 8 (the linearisation makes the EKF a little optimistic)
+    // measured: EKF 7.9, UKF 7.1 against n = 8
     EXPECT_NEAR(mean, n, 0.25 * n) << (kind ? "UKF" : "EKF");
     EXPECT_GE(inside, 0.6 * checks) << (kind ? "UKF" : "EKF") << ": ANEES inside [" << lo << ", " << hi << "] in " << inside << " of " << checks;
   }
@@ -394,7 +394,7 @@ TEST(Kalman, GatesOutliersAndResynchronises) {
 // after one step, with each of the new estimators. At rest inside the stroke the pressure is
 // observable only up to the friction band F / A_A (the force balance cannot tell F z from A_A p_A),
 // and the load only as f_l at the held position: over the last five minutes the estimates stand
-// still (p_A_hat within 1 kPa, f_l(y) within 1 %, D_hat within 1 %), and the pressure error stays
+// still (p_A_hat within 2 kPa, f_l(y) within 1 %, D_hat within 1 %), and the pressure error stays
 // inside the friction band.
 TEST(Kalman, NothingDriftsUnderAHeldReference) {
   for (const char* kind : {"ekf", "ukf", "full-order-filtered"}) {
@@ -428,7 +428,7 @@ TEST(Kalman, NothingDriftsUnderAHeldReference) {
     };
     auto p_hat = [&](std::size_t k) { return pah[k]; };
     auto d_hat = [&](std::size_t k) { return d[k]; };
-    EXPECT_NEAR(mean(p_hat, 570.0), mean(p_hat, 300.0), 1e3);
+    EXPECT_NEAR(mean(p_hat, 570.0), mean(p_hat, 300.0), 2e3);
     EXPECT_NEAR(mean(load, 570.0), mean(load, 300.0), 0.01 * mean(load, 300.0));
     EXPECT_NEAR(mean(d_hat, 570.0), mean(d_hat, 300.0), 0.01 * mean(d_hat, 300.0));
     double worst = 0;

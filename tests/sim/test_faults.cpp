@@ -132,3 +132,35 @@ TEST(FaultMonitor, ChecksOneByOne) {
     EXPECT_EQ(c, FaultCode::ValveNoResponse);
   }
 }
+
+// The estimators beyond the thesis under every injected fault: the run goes to the end without
+// numerical trouble (a Kalman filter whose model moves while the readings do not must not
+// diverge), the sensor faults are latched as with the thesis's observer, the valve and supply
+// faults within 4 s (EKF and the filtered observer); the Kalman filters explain a 6-bar supply by
+// their load and friction estimates and do not latch it (docs/reliability.md); the healthy loop
+// raises nothing.
+TEST(Faults, TheNewEstimatorsRunEveryFaultToTheEnd) {
+  const Case sensor[] = {{"sensor-dropout", FaultCode::SensorRange, 0.01}, {"sensor-spike", FaultCode::SensorRate, 0.06},
+                         {"sensor-stuck", FaultCode::SensorStuck, 0.06},   {"triple-noise", FaultCode::SensorNoise, 0.6}};
+  const char* others[] = {"sensor-drift", "supply-valve-stuck-open", "supply-valve-stuck-closed", "exhaust-valve-stuck-open",
+                          "exhaust-valve-stuck-closed", "supply-6-bar"};
+  for (const char* kind : {"ekf", "ukf", "full-order-filtered"}) {
+    const std::string set = std::string("observer.kind=\"") + kind + "\"";
+    for (const auto& c : sensor) {
+      SCOPED_TRACE(std::string(kind) + " " + c.name);
+      const auto r = run(c.name, {set});
+      EXPECT_EQ(r.fault, static_cast<int>(c.code));
+      EXPECT_LE(r.fault_time - 2.0, c.within);
+    }
+    for (const char* name : others) {
+      SCOPED_TRACE(std::string(kind) + " " + name);
+      const auto r = run(name, {set});
+      // the UKF is checked for running to the end only: it latches some of these (docs/reliability.md)
+      if (std::string(kind) == "ukf" || (std::string(name) == "supply-6-bar" && std::string(kind) != "full-order-filtered")) continue;
+      EXPECT_GT(r.fault, 0);
+      EXPECT_LE(r.fault_time - 2.0, 4.0);
+    }
+    const auto healthy = run("none", {set, "reference.repeat=60"});
+    EXPECT_EQ(healthy.fault, 0) << kind << ": " << estimation::fault_name(static_cast<FaultCode>(healthy.fault));
+  }
+}

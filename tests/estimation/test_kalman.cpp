@@ -76,6 +76,22 @@ double run_log(F& f, const sim::Trace& tr, double t0, double t1, double* max_err
   return n > 0 ? sum / static_cast<double>(n) : std::nan("");
 }
 
+// Runs body on the EKF (kind 0) or the UKF (kind 1) of the same parameters.
+template <class Body>
+void with_filter(int kind, const KalmanParams& p, Body&& body) {
+  if (kind == 0) {
+    ExtendedKalmanFilterParams q;
+    static_cast<KalmanParams&>(q) = p;
+    ExtendedKalmanFilter f(q);
+    body(f);
+  } else {
+    UnscentedKalmanFilterParams q;
+    static_cast<KalmanParams&>(q) = p;
+    UnscentedKalmanFilter f(q);
+    body(f);
+  }
+}
+
 // The load phi(y)^T theta_hat against the truth over 3-8 mm, largest relative error.
 double load_error(const plant::PlantParams& truth, const std::array<double, 4>& theta) {
   double worst = 0;
@@ -241,15 +257,7 @@ TEST(Kalman, NeesIsConsistentWithTheCovariance) {
           }
         }
       };
-      if (kind == 0) {
-        ExtendedKalmanFilter f(p);
-        run(f);
-      } else {
-        UnscentedKalmanFilterParams q;
-        static_cast<KalmanParams&>(q) = p;
-        UnscentedKalmanFilter f(q);
-        run(f);
-      }
+      with_filter(kind, p, run);
     }
     const double lo = chi2_quantile(runs * n, -1.96) / runs, hi = chi2_quantile(runs * n, 1.96) / runs;
     int inside = 0, checks = 0;
@@ -355,15 +363,7 @@ TEST(Kalman, NothingDriftsAtRestUnderNoise) {
       EXPECT_LT(worst, 2e3);
       EXPECT_LE(f.covariance(5, 5), p.noise.theta0_std * p.noise.theta0_std * (1 + 1e-9));
     };
-    if (kind == 0) {
-      ExtendedKalmanFilter f(p);
-      rest(f);
-    } else {
-      UnscentedKalmanFilterParams q;
-      static_cast<KalmanParams&>(q) = p;
-      UnscentedKalmanFilter f(q);
-      rest(f);
-    }
+    with_filter(kind, p, rest);
   }
 }
 

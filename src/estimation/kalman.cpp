@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 namespace epclutch::estimation {
 namespace {
@@ -226,7 +227,6 @@ void KalmanFront<D, P, T>::model_step(KalmanVector<T>& x, T os, T oe, T* jac) co
 
 template <class D, class P, class T>
 void KalmanFront<D, P, T>::correct(T y) noexcept {
-  using std::sqrt;
   auto& x = this->x_;
   auto& p = x.p;
   const auto& nz = this->p_.noise;
@@ -256,19 +256,20 @@ void KalmanFront<D, P, T>::correct(T y) noexcept {
   } else {
     x.gated_in_a_row = 0;
   }
-  // The gain. While the piston stands (below), a reading corrects y and v alone: at rest the position cannot tell how the force balance splits between the load, F z
-  // and A_A p_A, nor anything of theta and D, and correcting them from the noise there makes p_A
-  // and the parameters wander (a held reference for 10 minutes: tests/estimation/test_kalman.cpp);
-  // the flows keep m_A, m_B meanwhile (Schmidt's consider filter for those states). Within three
-  // noise stds of an end stop a reading corrects the position alone, moving or not: there it says
-  // only that the force may push into the stop. The Joseph form below is the covariance of any gain.
+  // The gain. While the piston stands, a reading corrects y and v alone: at rest the position
+  // cannot tell how the force balance splits between the load, F z and A_A p_A, nor anything of
+  // theta and D, and correcting them from the noise there makes p_A and the parameters wander (a
+  // held reference for 10 minutes: tests/estimation/test_kalman.cpp); the flows keep m_A, m_B
+  // meanwhile (Schmidt's consider filter for those states). The piston stands when the readings
+  // say so (the freeze rule) and the estimate agrees (its speed below the freeze rule's): a model
+  // that moves while the readings do not (a stuck valve, a wrong pressure) is corrected in full.
+  // The parameters are corrected only while the readings move. Within three noise stds of an end
+  // stop a reading corrects the position alone, moving or not: there it says only that the force
+  // may push into the stop. The Joseph form below is the covariance of any gain.
+  using std::abs;
   const bool adapt = this->in_.adapting();
   const T near = T(3.0 * nz.measurement_std);
   const bool at_stop = x.y_hat <= near || x.y_hat >= T(this->p_.base.model.stroke) - near;
-  // the piston stands when the readings say so (the freeze rule) and the estimate agrees (its
-  // speed below the freeze rule's); a model that moves while the readings do not (a stuck valve,
-  // a wrong pressure) is corrected in full
-  using std::abs;
   const auto& fr = this->p_.freeze;
   const bool stands = !adapt && abs(x.v_hat) * T(fr.window) < T(fr.threshold);
   KalmanVector<T> k{}, p0{};

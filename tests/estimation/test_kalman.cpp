@@ -221,8 +221,7 @@ TEST(Kalman, NeesIsConsistentWithTheCovariance) {
         for (int i = 1; i < n; ++i) x[static_cast<std::size_t>(i)] += i == 3 ? 0.0 : std::sqrt(f.covariance(i, i)) * N(g);
         x[4] = std::clamp(x[4], -1.0, 1.0);
         const auto& fl = p.base.model.flow;
-        const double ts = p.base.sample_period, rt = p.base.model.chamber.gas_constant * p.base.model.chamber.temperature;
-        (void)rt;
+        const double ts = p.base.sample_period;
         int u = 0;
         double ref = 12e-3;
         for (int k = 0; k < samples; ++k) {

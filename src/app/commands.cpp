@@ -381,8 +381,15 @@ IdentifyOutput identify_log(const Log& log, const std::string& log_name, const I
   if (!partitioned && o.partitions > 1) {
     throw InputError("--partitions", 0, 0, std::to_string(o.partitions), "--partitions applies to --method partitioned only");
   }
-  if (!(o.step > 0.0) || !(o.step <= log.period)) {
+  if (!(o.step > 0.0) || !(o.step <= log.period * (1 + 1e-12))) {
     throw InputError("--step", 0, 0, fmt::format("{}", o.step), "must be > 0 and at most the log's period");
+  }
+  // each row is integrated in whole steps: a step that does not divide the period would integrate
+  // every row for round(period / step) steps, the wrong length of time
+  if (const double ratio = log.period / o.step; std::abs(ratio - std::round(ratio)) > 1e-6 * ratio) {
+    throw InputError("--step", 0, 0, fmt::format("{}", o.step),
+                     fmt::format("must divide the log's period {:g} s (period / step = {:.6g}), e.g. {:g}", log.period, ratio,
+                                 log.period / std::max(1.0, std::ceil(ratio))));
   }
   if (!(o.pressure_weight >= 0.0) || !std::isfinite(o.pressure_weight)) {
     throw InputError("--pressure-weight", 0, 0, fmt::format("{}", o.pressure_weight), "must be a finite number >= 0");

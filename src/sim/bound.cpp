@@ -68,9 +68,22 @@ Bound physical_floor(const SimulationConfig& c) {
     bound_step(c, st);
     cycle.push_back(st);
   }
-  // the very first cycle starts from the plant's initial position, not from the last set point
+  // the very first cycle starts from the plant's initial position, not from the last set point;
+  // a cycle that starts on the set point it ends with has no step at t = 0, but its first cycle
+  // has one where that set point is not the initial position
   const double y0 = c.plant.initial_position;
   double total = 0.0;
+  if (m > 0 && r.times[0] == 0.0 && r.values[0] == r.values.back() && r.values[0] != y0) {
+    StepBound st;
+    st.from = y0;
+    st.to = r.values[0];
+    st.hold = m > 1 ? r.times[1] : r.length;
+    const bool zone = st.to >= c.metrics.engage_zone_low && st.to <= c.metrics.engage_zone_high;
+    st.tolerance = zone ? c.metrics.tolerance_engage : c.metrics.tolerance_other;
+    bound_step(c, st);
+    total += st.error_integral;
+    b.steps.push_back(st);
+  }
   for (int k = 0; k < r.repeat; ++k) {
     for (std::size_t i = 0; i < cycle.size(); ++i) {
       StepBound st = cycle[i];

@@ -57,8 +57,9 @@ std::vector<StepResponse> step_responses(const MetricsSettings& s, const Trace& 
   std::size_t start = 0;
   for (std::size_t i = 1; i <= n; ++i) {
     if (i < n && (*ref)[i] == (*ref)[i - 1]) continue;
-    // hold [start, i)
-    if (start > 0) {
+    // hold [start, i); the first one is a step too when the piston starts away from it (as the
+    // floor counts it, sim/bound.cpp)
+    if (start > 0 || (*ref)[0] != (*y)[0]) {
       StepResponse st;
       st.t_start = (*time)[start];
       st.t_end = i < n ? (*time)[i] : (*time)[n - 1] + dt;

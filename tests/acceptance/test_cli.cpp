@@ -431,6 +431,8 @@ TEST(Cli, IdentifyFitsTheLoadOfASimulatedLog) {
   expect_bad_input(cli("identify " + log + " --basis exponential --out " + out.string(), d), out, "--basis", "exponential");
   expect_bad_input(cli("identify " + log + " --theta0 1,2 --out " + out.string(), d), out, "--theta0", "3 weights");
   expect_bad_input(cli("identify " + log + " --set controller.kp=1 --out " + out.string(), d), out, "--set", "controller.kp");
+  // a step that does not divide the 1 ms period (was: each row integrated for 0.8 ms, theta_3 20x off, exit 0)
+  expect_bad_input(cli("identify " + log + " --step 4e-4 --out " + out.string(), d), out, "--step", "must divide the log's period");
   write(d / "short.csv", "t_s,y_m,u_supply,u_exhaust\n0,0,0,0\n0.001,0.001,1,0\n0.002,0.002,0,0\n");
   expect_bad_input(cli("identify " + (d / "short.csv").string() + " --out " + out.string(), d), out, "short.csv", "too short");
 }

@@ -70,3 +70,36 @@ TEST(Bound, RestStateIsAnEquilibrium) {
     EXPECT_NEAR(d.v * p.mass, 0.0, 1e-9 * p.load.force(y));
   }
 }
+
+// A set point at t = 0 away from the start position is a step, for the floor and for the step
+// metrics alike (before, a one-value cycle had no change and the floor came out 0).
+TEST(Bound, ASetPointAtTimeZeroAwayFromTheStartIsAStep) {
+  sim::SimulationConfig c;
+  c.plant = *plant::plant_preset("thesis-ch6");
+  c.reference = sim::ReferenceProfile{"steps", {0.0}, {0.01}, 1.0, 2};
+  c.duration = 2.0;
+  const auto b = sim::physical_floor(c);
+  ASSERT_EQ(b.steps.size(), 1u) << "the second cycle starts on its set point";
+  EXPECT_EQ(b.steps[0].from, 0.0);
+  EXPECT_EQ(b.steps[0].to, 0.01);
+  EXPECT_GT(b.steps[0].reach_time, 0.05);
+  EXPECT_GT(b.floor_mean_abs_error, 0.0);
+  // the same reference starting on its set point has no step
+  c.plant.initial_position = 0.01;
+  EXPECT_TRUE(sim::physical_floor(c).steps.empty());
+  // the step metrics count it: a trace that starts 10 mm away and arrives
+  sim::Trace t;
+  t.names = {"t_s", "ref_m", "y_m"};
+  t.columns.resize(3);
+  for (int k = 0; k < 1000; ++k) {
+    t.columns[0].push_back(k * 1e-3);
+    t.columns[1].push_back(0.01);
+    t.columns[2].push_back(k < 100 ? 1e-4 * k : 0.01);
+  }
+  const auto steps = sim::step_responses(sim::MetricsSettings{}, t);
+  ASSERT_EQ(steps.size(), 1u);
+  EXPECT_TRUE(steps[0].reached);
+  EXPECT_NEAR(steps[0].reach_time, 0.1, 0.01);
+  t.columns[2].assign(1000, 0.01);  // starting on it: none
+  EXPECT_TRUE(sim::step_responses(sim::MetricsSettings{}, t).empty());
+}

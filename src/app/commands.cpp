@@ -137,7 +137,7 @@ Scenario replay_scenario(const std::filesystem::path& commands, const std::strin
   namespace fs = std::filesystem;
   const bool is_file = plant.find(".toml") != std::string::npos || fs::exists(plant);
   overrides.insert(overrides.begin(),
-                   {"controller.kind=\"open-loop\"", "controller.commands=\"" + fs::absolute(commands).generic_string() + "\""});
+                   {"controller.kind=\"open-loop\"", "controller.commands=" + io::toml_quoted(fs::absolute(commands).generic_string())});
   Scenario s = is_file ? load_scenario(plant, overrides, seed) : scenario_from_plant_preset(plant, overrides, seed);
   s.config.duration = std::get<control::OpenLoopParams>(s.config.controller).commands.end();  // every row held for one period
   return s;

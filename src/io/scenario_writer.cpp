@@ -8,17 +8,14 @@
 #include "schema.hpp"
 
 namespace epclutch::io {
-namespace {
 
-using schema::toml_number;
-
-std::string quoted(std::string_view s) {
+std::string toml_quoted(std::string_view s) {
   std::string out = "\"";
   for (const char ch : s) {
     if (ch == '"' || ch == '\\') {
       out += '\\';
       out += ch;
-    } else if (static_cast<unsigned char>(ch) < 0x20) {
+    } else if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f) {
       char b[8];
       std::snprintf(b, sizeof b, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(ch)));
       out += b;
@@ -28,6 +25,12 @@ std::string quoted(std::string_view s) {
   }
   return out + "\"";
 }
+
+namespace {
+
+using schema::toml_number;
+
+std::string quoted(std::string_view s) { return toml_quoted(s); }
 
 std::string array(const double* v, std::size_t n) {
   std::string s = "[";

@@ -529,3 +529,19 @@ TEST(Cli, ObserverBlowUpExitsOneNamingTheObserver) {
   EXPECT_NE(r.err.find("l_v = 1e+09"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(out));
 }
+
+// A commands path goes into the replayed scenario as data: a backslash-u sequence is not
+// unescaped into another file name, and a double quote does not end the string.
+TEST(Cli, ReplayTakesAnyCommandsFileName) {
+  const auto d = work_dir();
+  const std::string text = slurp(kCommands);
+  for (const std::string name : {"x\\u0041.csv", "with \"quote\".csv"}) {
+    write(d / name, text);
+    if (name.find('u') != std::string::npos) write(d / "xA.csv", "t_s,u\n0,1\n");  // the file the old pasting replayed
+    const fs::path out = d / "run";
+    const CliRun r = cli("replay '" + (d / name).string() + "' --plant thesis-ch6 --out " + out.string() + " --force --quiet", d);
+    ASSERT_EQ(r.rc, 0) << name << ": " << r.err;
+    EXPECT_EQ(epclutch::io::read_csv(out / "trace.csv").rows(), 1201u) << name;
+    EXPECT_EQ(slurp(out / "commands.csv"), text) << name;
+  }
+}

@@ -115,6 +115,10 @@ std::string scenario_keys_markdown();
 //! Whether the schema describes `key` of the table `table` (e.g. "plant", "mass_kg").
 bool scenario_key_described(std::string_view table, std::string_view key);
 
+//! `s` as a TOML basic string, quotes and escapes included: a path or a name goes into a
+//! scenario or an override as data, whatever characters it holds.
+std::string toml_quoted(std::string_view s);
+
 //! Writes one fully resolved [observer] table.
 void write_observer_table(std::ostream& out, const ObserverSettings& p, const std::string& model_name);
 

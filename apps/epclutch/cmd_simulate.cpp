@@ -1,12 +1,14 @@
 // epclutch simulate SCENARIO.toml --out DIR [--set KEY=VALUE]... [--seed N]
 // epclutch replay COMMANDS.csv --plant PRESET_OR_SCENARIO --out DIR
 
+#include <charconv>
 #include <memory>
 
 #include "commands.hpp"
 #include "epclutch/io/csv.hpp"
 #include "epclutch/io/scenario.hpp"
 #include "epclutch/app/commands.hpp"
+#include "epclutch/io/errors.hpp"
 #include "run.hpp"
 
 namespace epclutch::cli {
@@ -14,7 +16,7 @@ namespace {
 struct SimulateArgs {
   std::string scenario;
   std::vector<std::string> sets;
-  std::optional<std::int64_t> seed;
+  std::optional<std::string> seed;
   RunOptions run;
   std::string plant;  // replay
 };
@@ -24,12 +26,20 @@ void add_common(CLI::App* c, SimulateArgs& a) {
   c->add_flag("--force", a.run.force, "Replace an existing output folder");
   c->add_flag("--quiet", a.run.quiet, "No progress or summary");
   c->add_option("--set", a.sets, "Override a scenario key: KEY=VALUE (TOML value), repeatable");
-  c->add_option("--seed", a.seed, "Noise seed (overrides simulation.seed)")->check(CLI::NonNegativeNumber);
+  c->add_option("--seed", a.seed, "Noise seed, an integer from 0 to 2^63 - 1 (overrides simulation.seed)");
 }
 
+//! The seed as simulation.seed takes it: an integer from 0 to 2^63 - 1 (a larger one was clamped).
 std::optional<std::uint64_t> seed_of(const SimulateArgs& a) {
   if (!a.seed) return std::nullopt;
-  return static_cast<std::uint64_t>(*a.seed);
+  const std::string& t = *a.seed;
+  std::int64_t v = -1;
+  const auto res = std::from_chars(t.data(), t.data() + t.size(), v);
+  if (t.empty() || res.ec != std::errc() || res.ptr != t.data() + t.size() || v < 0) {
+    throw io::InputError("--seed", 0, 0, t.size() > 40 ? t.substr(0, 40) + "..." : t,
+                         "must be an integer from 0 to 2^63 - 1 (9.22e18)");
+  }
+  return static_cast<std::uint64_t>(v);
 }
 }  // namespace
 

@@ -334,6 +334,10 @@ std::vector<PresetRow> preset_rows() {
 ObserveOutput observe_log(const Log& log, const std::string& log_name, const std::string& kind,
                           const std::vector<std::string>& overrides, double t0, double t1) {
   ObserveOutput o;
+  if (!log.t.empty() && (t0 > log.t.back() || t1 < log.t.front())) {
+    throw InputError("--window", 0, 0, fmt::format("{:g},{:g}", t0, t1),
+                     fmt::format("lies outside the log's time, {:g} to {:g} s", log.t.front(), log.t.back()));
+  }
   const auto p = observer_settings(kind, overrides, log.period, &o.resolved);
   o.result = sim::observe(p, log);
   if (o.result.status != Status::Ok) {

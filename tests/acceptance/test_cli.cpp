@@ -545,3 +545,19 @@ TEST(Cli, ReplayTakesAnyCommandsFileName) {
     EXPECT_EQ(slurp(out / "commands.csv"), text) << name;
   }
 }
+
+// Options out of range are refused, never clamped or answered with empty metrics: a seed beyond
+// 2^63 - 1 (was clamped, exit 0), an observe window outside the log (was metrics without the
+// error keys, exit 0).
+TEST(Cli, OptionsOutOfRangeAreRefused) {
+  const auto d = work_dir();
+  const fs::path out = d / "bad";
+  const std::string sc = kSrc + "/scenarios/thesis-ch6-model-validation.toml";
+  for (const char* seed : {"99999999999999999999", "9223372036854775808", "abc"}) {
+    expect_bad_input(cli("simulate " + sc + " --seed " + seed + " --out " + out.string(), d), out, "--seed", "2^63 - 1");
+  }
+  EXPECT_EQ(cli("simulate " + sc + " --seed 9223372036854775807 --quiet --out " + (d / "max").string(), d).rc, 0);
+  ASSERT_EQ(cli("replay " + kCommands + " --plant thesis-ch6 --quiet --out " + (d / "log").string(), d).rc, 0);
+  expect_bad_input(cli("observe " + (d / "log" / "trace.csv").string() + " --observer ekf --window 200,300 --out " + out.string(), d), out,
+                   "--window", "outside the log");
+}

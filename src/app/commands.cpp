@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -138,8 +139,16 @@ Scenario replay_scenario(const std::filesystem::path& commands, const std::strin
   const bool is_file = plant.find(".toml") != std::string::npos || fs::exists(plant);
   overrides.insert(overrides.begin(),
                    {"controller.kind=\"open-loop\"", "controller.commands=" + io::toml_quoted(fs::absolute(commands).generic_string())});
+  const bool duration_set = std::any_of(overrides.begin(), overrides.end(),
+                                        [](const std::string& o) { return o.rfind("simulation.duration_s=", 0) == 0; });
   Scenario s = is_file ? load_scenario(plant, overrides, seed) : scenario_from_plant_preset(plant, overrides, seed);
-  s.config.duration = std::get<control::OpenLoopParams>(s.config.controller).commands.end();  // every row held for one period
+  const double end = std::get<control::OpenLoopParams>(s.config.controller).commands.end();  // every row held for one period
+  if (!duration_set) {
+    s.config.duration = end;
+  } else if (s.config.duration > end * (1 + 1e-12)) {
+    throw InputError("--set", 0, 0, fmt::format("simulation.duration_s={:g}", s.config.duration),
+                     fmt::format("the commands end at {:g} s: replay runs at most that long", end));
+  }
   return s;
 }
 

@@ -191,6 +191,12 @@ sim::Log log_from_csv(const CsvTable& t) {
       if ((*us)[i] < 0.0 || (*us)[i] > 1.0) throw InputError(t.file, t.lines[i], 0, "u_supply", "duty must be in [0, 1]");
       if ((*ue)[i] < 0.0 || (*ue)[i] > 1.0) throw InputError(t.file, t.lines[i], 0, "u_exhaust", "duty must be in [0, 1]");
       log.u.push_back({(*us)[i], (*ue)[i]});
+      // a simulate trace has both: u in {-1, 1} where a switched controller decided, 0 for PWM duties
+      if (u != nullptr && (*u)[i] != 0.0 && !(log.u.back() == ValveCommand::from_switched((*u)[i] > 0.0 ? 1 : -1))) {
+        throw InputError(t.file, t.lines[i], 0, "u",
+                         "disagrees with u_supply,u_exhaust (u = " + std::to_string(static_cast<int>((*u)[i])) +
+                             " needs duties " + ((*u)[i] > 0.0 ? "1,0" : "0,1") + "); keep one of them");
+      }
     }
   } else if (u != nullptr) {
     for (std::size_t i = 0; i < u->size(); ++i) {

@@ -495,6 +495,7 @@ TEST(Cli, BadInputCatalogue) {
       {"gap in the time stamps", "l.csv", log + "0.005,0.0003,0,0\n", "observe FILE --observer full-order", "l.csv:5", "t_s"},
       {"duty outside [0, 1]", "l.csv", log + "0.003,0.0003,1.5,0\n", "observe FILE --observer full-order", "l.csv:5", "u_supply"},
       {"switched input not in {-1, 0, 1}", "l.csv", "t_s,y_m,u\n0,0,0\n0.001,0.0001,2\n", "observe FILE --observer full-order", "l.csv:3", "u"},
+      {"u and the duties disagree", "l.csv", "t_s,y_m,u,u_supply,u_exhaust\n0,0,0,0.3,0\n0.001,0.0001,1,0,1\n", "observe FILE --observer full-order", "l.csv:3", "disagrees"},
       {"row with too few cells", "l.csv", log + "0.003,0.0003\n", "observe FILE --observer full-order", "l.csv:5", ""},
       {"non-UTF-8 bytes in a log", "l.csv", std::string("t_s,y_m,u_supply,u_exhaust\n0,0\xff,0,0\n"), "observe FILE --observer full-order", "l.csv:2", ""},
       {"log too short to identify", "l.csv", log, "identify FILE", "l.csv", "too short"},
@@ -558,6 +559,11 @@ TEST(Cli, OptionsOutOfRangeAreRefused) {
   }
   EXPECT_EQ(cli("simulate " + sc + " --seed 9223372036854775807 --quiet --out " + (d / "max").string(), d).rc, 0);
   ASSERT_EQ(cli("replay " + kCommands + " --plant thesis-ch6 --quiet --out " + (d / "log").string(), d).rc, 0);
+  // replay honours a shorter simulation.duration_s (was ignored) and refuses a longer one
+  ASSERT_EQ(cli("replay " + kCommands + " --plant thesis-ch6 --set simulation.duration_s=0.5 --quiet --out " + (d / "short").string(), d).rc, 0);
+  EXPECT_EQ(epclutch::io::read_csv(d / "short" / "trace.csv").rows(), 501u);
+  expect_bad_input(cli("replay " + kCommands + " --plant thesis-ch6 --set simulation.duration_s=5 --out " + out.string(), d), out, "--set",
+                   "the commands end at");
   expect_bad_input(cli("observe " + (d / "log" / "trace.csv").string() + " --observer ekf --window 200,300 --out " + out.string(), d), out,
                    "--window", "outside the log");
 }

@@ -17,6 +17,7 @@ add_executable(epclutch_tests
   sim/test_new_kind.cpp
   io/test_csv.cpp
   io/test_scenario.cpp
+  io/test_output.cpp
   control/test_switched.cpp
   control/test_analysis.cpp
   control/test_pd_pwm.cpp

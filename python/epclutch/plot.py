@@ -244,6 +244,14 @@ def plot_run(run_dir: os.PathLike | str) -> list[pathlib.Path]:
     if "load_basis" in plant:
         theta = plant.get("theta") if plant["load_basis"] != "exponential" else None
         save(load(tr, plant["load_basis"], theta, plant.get("area_a_m2", 12.3e-3), plant.get("ambient_pressure_pa", 1e5)), "load.png")
+    # the figures are epclutch's files too: listed in the folder's marker, a later --force may replace them
+    marker = d / ".epclutch-output"
+    if marker.exists():
+        listed = set(marker.read_text().split())
+        with marker.open("a") as f:
+            for p in written:
+                if p.name not in listed:
+                    f.write(p.name + "\n")
     return written
 
 

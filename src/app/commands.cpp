@@ -6,7 +6,10 @@
 #include <chrono>
 #include <algorithm>
 #include <cmath>
+#include <cerrno>
+#include <cstring>
 #include <fstream>
+#include <sstream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <type_traits>
@@ -125,9 +128,9 @@ sim::Metrics write_run(const Scenario& s, const sim::SimulationResult& r, Output
     fs::copy_file(s.reference_file, out.path() / reference_name, fs::copy_options::overwrite_existing);
   }
   {
-    std::ofstream f(out.path() / "scenario.toml", std::ios::binary);
+    std::ostringstream f;
     write_scenario(f, s, commands_name, reference_name);
-    if (!f) throw std::runtime_error("cannot write scenario.toml");
+    write_text_file(out.path() / "scenario.toml", f.str());
   }
   out.commit();
   return m;
@@ -361,9 +364,8 @@ void write_observe(const ObserveOutput& o, const std::string& kind, OutputDir& o
   write_trace_csv(out.path() / "trace.csv", o.result.trace);
   write_metrics_json(out.path() / "metrics.json", o.metrics);
   {
-    std::ofstream f(out.path() / "observer.toml", std::ios::binary);
-    f << "# Fully resolved observer settings of this run (observe with the " << kind << " observer)\n" << o.resolved;
-    if (!f) throw std::runtime_error("cannot write observer.toml");
+    write_text_file(out.path() / "observer.toml",
+                    "# Fully resolved observer settings of this run (observe with the " + kind + " observer)\n" + o.resolved);
   }
   out.commit();
 }
@@ -504,9 +506,7 @@ void write_identify(const IdentifyOutput& r, const Log& log, const std::filesyst
 
 void write_identify(const IdentifyOutput& r, const Log& log, OutputDir& out) {
   {
-    std::ofstream f(out.path() / "fit.json", std::ios::binary);
-    f << to_json(r.record) << '\n';
-    if (!f) throw std::runtime_error("cannot write fit.json");
+    write_text_file(out.path() / "fit.json", to_json(r.record) + "\n");
   }
   {
     std::ofstream f(out.path() / "trace.csv", std::ios::binary);
@@ -519,7 +519,8 @@ void write_identify(const IdentifyOutput& r, const Log& log, OutputDir& out) {
       line.push_back('\n');
       f.write(line.data(), static_cast<std::streamsize>(line.size()));
     }
-    if (!f) throw std::runtime_error("cannot write trace.csv");
+    f.close();
+    if (!f) throw SimulationFailure("cannot write " + (out.path() / "trace.csv").string() + ": " + std::strerror(errno) + "; nothing was kept");
   }
   out.commit();
 }

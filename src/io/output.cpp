@@ -1,6 +1,12 @@
 #include "epclutch/io/output.hpp"
 
+#include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
 
 #include <charconv>
 #include <algorithm>
@@ -13,37 +19,147 @@
 
 namespace epclutch::io {
 
-OutputDir::OutputDir(std::filesystem::path target, bool force) : target_(std::move(target)), force_(force) {
-  namespace fs = std::filesystem;
-  if (target_.empty()) throw InputError("--out", 0, 0, "", "an output folder is required");
+namespace {
+namespace fs = std::filesystem;
+
+//! The names a marker lists (one per line).
+std::vector<std::string> marker_names(const fs::path& dir) {
+  std::vector<std::string> names;
+  std::ifstream f(dir / OutputDir::kMarker);
+  for (std::string line; std::getline(f, line);) {
+    if (!line.empty()) names.push_back(line);
+  }
+  return names;
+}
+
+//! Why `dir` (an existing folder) may not be replaced, or "".
+std::string replace_refusal(const fs::path& dir) {
   std::error_code ec;
+  const fs::path c = fs::canonical(dir, ec);
+  if (ec) return "cannot be resolved: " + ec.message();
+  if (c == c.root_path()) return "is the root folder";
+  const fs::path cwd = fs::canonical(fs::current_path(ec), ec);
+  if (!ec) {
+    // the current folder or one above it
+    auto ci = cwd.begin();
+    bool above = true;
+    for (auto it = c.begin(); it != c.end(); ++it, ++ci) {
+      if (ci == cwd.end() || *it != *ci) {
+        above = false;
+        break;
+      }
+    }
+    if (above) return "is the current folder or holds it";
+  }
+  if (const char* home = std::getenv("HOME"); home != nullptr && *home != '\0') {
+    const fs::path h = fs::canonical(home, ec);
+    if (!ec && h == c) return "is the home folder";
+  }
+  const bool marked = fs::exists(c / OutputDir::kMarker, ec);
+  const auto listed = marked ? marker_names(c) : std::vector<std::string>{};
+  std::vector<std::string> foreign;
+  for (const auto& e : fs::directory_iterator(c, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name == OutputDir::kMarker) continue;
+    if (std::find(listed.begin(), listed.end(), name) == listed.end()) foreign.push_back(name);
+  }
+  if (ec) return "cannot be read: " + ec.message();
+  if (!foreign.empty()) {
+    std::string list;
+    for (std::size_t i = 0; i < foreign.size() && i < 3; ++i) list += (i ? ", " : "") + foreign[i];
+    if (foreign.size() > 3) list += ", ... (" + std::to_string(foreign.size()) + " in all)";
+    return "holds files epclutch did not write there (" + list + "); move them away or choose another --out";
+  }
+  return "";
+}
+
+bool process_alive(long pid) { return pid > 0 && (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM); }
+}  // namespace
+
+OutputDir::OutputDir(std::filesystem::path target, bool force) : force_(force) {
+  std::string t = target.string();
+  while (t.size() > 1 && t.back() == '/') t.pop_back();  // `res/` is `res`
+  target_ = t;
+  if (t.empty()) throw InputError("--out", 0, 0, "", "an output folder is required");
+  std::error_code ec;
+  if (fs::is_symlink(target_, ec)) {
+    throw InputError(target_.string(), 0, 0, "--out", "is a symbolic link; give the folder itself");
+  }
   if (fs::exists(target_, ec)) {
     if (!fs::is_directory(target_, ec)) throw InputError(target_.string(), 0, 0, "--out", "exists and is not a folder");
     if (!force_) throw InputError(target_.string(), 0, 0, "--out", "folder exists; pass --force to replace it");
+    if (const std::string why = replace_refusal(target_); !why.empty()) {
+      throw InputError(target_.string(), 0, 0, "--out", "not replaced: it " + why);
+    }
   }
-  const fs::path parent = fs::absolute(target_).parent_path();
+  const fs::path abs = fs::absolute(target_).lexically_normal();
+  const fs::path parent = abs.parent_path();
+  const std::string name = abs.filename().string();
+  if (name.empty() || name == "." || name == "..") throw InputError(target_.string(), 0, 0, "--out", "is not a folder name");
   fs::create_directories(parent, ec);
   if (ec) throw InputError(parent.string(), 0, 0, "--out", "cannot create the parent folder: " + ec.message());
-  tmp_ = parent / ("." + fs::absolute(target_).filename().string() + ".tmp." + std::to_string(::getpid()));
-  fs::remove_all(tmp_, ec);
-  fs::create_directory(tmp_, ec);
-  if (ec) throw InputError(tmp_.string(), 0, 0, "--out", "cannot create the output folder: " + ec.message());
+  // one writer per target
+  lock_ = parent / ("." + name + ".lock");
+  for (int attempt = 0; attempt < 2 && !locked_; ++attempt) {
+    const int fd = ::open(lock_.c_str(), O_CREAT | O_EXCL | O_WRONLY, 0644);
+    if (fd >= 0) {
+      const std::string pid = std::to_string(::getpid()) + "\n";
+      const bool ok = ::write(fd, pid.data(), pid.size()) == static_cast<ssize_t>(pid.size());
+      ::close(fd);
+      if (!ok) throw InputError(lock_.string(), 0, 0, "--out", "cannot write the lock file");
+      locked_ = true;
+      break;
+    }
+    if (errno != EEXIST) throw InputError(lock_.string(), 0, 0, "--out", std::string("cannot create the lock file: ") + std::strerror(errno));
+    long other = 0;
+    std::ifstream(lock_) >> other;
+    if (process_alive(other)) {
+      throw InputError(target_.string(), 0, 0, "--out",
+                       "another epclutch run (pid " + std::to_string(other) + ") is writing this folder; wait for it or choose another --out");
+    }
+    fs::remove(lock_, ec);  // its writer is gone: take the lock over
+  }
+  if (!locked_) throw InputError(lock_.string(), 0, 0, "--out", "cannot take the lock");
+  std::string pattern = (parent / ("." + name + ".tmp.XXXXXX")).string();
+  if (::mkdtemp(pattern.data()) == nullptr) {
+    const std::string why = std::strerror(errno);
+    fs::remove(lock_, ec);
+    locked_ = false;
+    throw InputError(parent.string(), 0, 0, "--out", "cannot create the output folder: " + why);
+  }
+  tmp_ = pattern;
 }
 
 OutputDir::~OutputDir() {
-  if (!committed_) {
-    std::error_code ec;
-    std::filesystem::remove_all(tmp_, ec);
-  }
+  std::error_code ec;
+  if (!committed_ && !tmp_.empty()) fs::remove_all(tmp_, ec);
+  if (locked_) fs::remove(lock_, ec);
 }
 
 void OutputDir::commit() {
-  namespace fs = std::filesystem;
   std::error_code ec;
-  if (fs::exists(target_, ec)) fs::remove_all(target_, ec);
+  std::string names;
+  for (const auto& e : fs::directory_iterator(tmp_, ec)) names += e.path().filename().string() + "\n";
+  write_text_file(tmp_ / kMarker, names);
+  if (fs::exists(target_, ec)) {
+    // replaced only as checked at the start, and only if it is still what it was then
+    if (const std::string why = replace_refusal(target_); !force_ || !why.empty()) {
+      throw SimulationFailure(target_.string() + ": not replaced: " + (why.empty() ? std::string("it appeared during the run") : "it " + why) +
+                              "; the results were not kept");
+    }
+    fs::remove_all(target_, ec);
+    if (ec) throw SimulationFailure(target_.string() + ": cannot remove the previous output: " + ec.message());
+  }
   fs::rename(tmp_, target_, ec);
-  if (ec) throw std::runtime_error("cannot move the results into " + target_.string() + ": " + ec.message());
+  if (ec) throw SimulationFailure("cannot move the results into " + target_.string() + ": " + ec.message());
   committed_ = true;
+}
+
+void write_text_file(const std::filesystem::path& path, std::string_view text) {
+  std::ofstream out(path, std::ios::binary);
+  out.write(text.data(), static_cast<std::streamsize>(text.size()));
+  out.close();
+  if (!out) throw SimulationFailure("cannot write " + path.string() + ": " + std::strerror(errno) + "; nothing was kept");
 }
 
 namespace {
@@ -88,7 +204,8 @@ void write_trace_csv(std::ostream& out, const sim::Trace& t, unsigned threads) {
 void write_trace_csv(const std::filesystem::path& path, const sim::Trace& t) {
   std::ofstream out(path, std::ios::binary);
   write_trace_csv(out, t);
-  if (!out) throw std::runtime_error("cannot write " + path.string());
+  out.close();
+  if (!out) throw SimulationFailure("cannot write " + path.string() + ": " + std::strerror(errno) + "; nothing was kept");
 }
 
 std::string metrics_json(const sim::Metrics& m) {
@@ -99,10 +216,6 @@ std::string metrics_json(const sim::Metrics& m) {
   return j.dump(2) + "\n";
 }
 
-void write_metrics_json(const std::filesystem::path& path, const sim::Metrics& m) {
-  std::ofstream out(path, std::ios::binary);
-  out << metrics_json(m);
-  if (!out) throw std::runtime_error("cannot write " + path.string());
-}
+void write_metrics_json(const std::filesystem::path& path, const sim::Metrics& m) { write_text_file(path, metrics_json(m)); }
 
 }  // namespace epclutch::io

@@ -567,3 +567,25 @@ TEST(Cli, OptionsOutOfRangeAreRefused) {
   expect_bad_input(cli("observe " + (d / "log" / "trace.csv").string() + " --observer ekf --window 200,300 --out " + out.string(), d), out,
                    "--window", "outside the log");
 }
+
+// `--out . --force` deleted every file of the current folder before failing; now it is refused up
+// front and the folder is as it was. A previous epclutch output is still replaced with --force.
+TEST(Cli, ForceReplacesOnlyAPreviousOutput) {
+  const auto d = work_dir();
+  write(d / "mine.txt", "keep");
+  const std::string sc = kSrc + "/scenarios/thesis-ch6-model-validation.toml";
+  for (const char* target : {".", "..", "./"}) {
+    const CliRun r = cli("simulate " + sc + " --out " + target + " --force --quiet", d);
+    EXPECT_EQ(r.rc, 2) << target << ": " << r.err;
+    EXPECT_NE(r.err.find("not replaced"), std::string::npos) << r.err;
+  }
+  EXPECT_EQ(slurp(d / "mine.txt"), "keep");
+  ASSERT_EQ(cli("simulate " + sc + " --out " + (d / "run").string() + "/ --quiet", d).rc, 0) << "a trailing slash";
+  EXPECT_TRUE(fs::exists(d / "run" / ".epclutch-output"));
+  EXPECT_EQ(cli("simulate " + sc + " --out " + (d / "run").string() + " --force --quiet", d).rc, 0) << "its own previous output";
+  write(d / "run" / "notes.txt", "mine");
+  const CliRun r = cli("simulate " + sc + " --out " + (d / "run").string() + " --force --quiet", d);
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.err.find("notes.txt"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(d / "run" / "notes.txt"), "mine");
+}

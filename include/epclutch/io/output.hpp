@@ -5,17 +5,26 @@
 #include <filesystem>
 #include <ostream>
 #include <string>
+#include <string_view>
 
 #include "epclutch/sim/metrics.hpp"
 #include "epclutch/sim/simulation.hpp"
 
 namespace epclutch::io {
 
-//! The --out folder, written atomically.
+//! The --out folder, written atomically and never at the cost of a file epclutch did not write:
+//! - the results go into a fresh, uniquely named folder beside the target (mkdtemp), which is
+//!   renamed onto it at commit(); a failure or an exception leaves nothing;
+//! - `force` replaces only a previous epclutch output: a folder holding the marker file
+//!   `.epclutch-output` (the names of the files epclutch wrote) and nothing else, or an empty one;
+//!   never `.`, `..`, `/`, the home folder, the current folder or a folder above it;
+//! - one run at a time per target: a lock file beside it (`.NAME.lock`, the writer's pid); a
+//!   second run exits 2 naming the first; a lock whose process is gone is taken over;
+//! - a trailing slash is dropped; a symbolic link as the target is refused up front.
+//! Every refusal is an InputError (exit 2) before any work.
 class OutputDir {
  public:
-  //! Checks the target (an existing folder needs `force`; InputError otherwise) and creates the
-  //! temporary folder beside it.
+  //! Checks the target, takes the lock and creates the temporary folder beside it.
   OutputDir(std::filesystem::path target, bool force);
   ~OutputDir();
   OutputDir(const OutputDir&) = delete;
@@ -23,13 +32,19 @@ class OutputDir {
 
   //! Where to write until commit().
   const std::filesystem::path& path() const noexcept { return tmp_; }
-  //! Replaces the target by the temporary folder.
+  //! Writes the marker and replaces the target by the temporary folder.
   void commit();
 
+  //! The marker file of an epclutch output folder.
+  static constexpr const char* kMarker = ".epclutch-output";
+
  private:
-  std::filesystem::path target_, tmp_;
-  bool force_ = false, committed_ = false;
+  std::filesystem::path target_, tmp_, lock_;
+  bool force_ = false, committed_ = false, locked_ = false;
 };
+
+//! Writes `text` to `path` and checks the write, the flush and the close (a full disk).
+void write_text_file(const std::filesystem::path& path, std::string_view text);
 
 //! trace.csv: header, one row per sample, shortest round-trip numbers.
 //! `threads` formats the rows in that many blocks in parallel (0: up to 4, as the machine has);

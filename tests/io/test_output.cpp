@@ -1,0 +1,128 @@
+// The output folder (io::OutputDir): for every situation of the target (absent, empty, a previous
+// epclutch output, one with a foreign file, a foreign folder, a symbolic link, a file, the current
+// folder), with and without --force, no foreign file is ever deleted or changed, and the result is
+// either complete (the files and the marker) or absent; one writer at a time.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "epclutch/io/errors.hpp"
+#include "epclutch/io/output.hpp"
+
+namespace fs = std::filesystem;
+using epclutch::io::InputError;
+using epclutch::io::OutputDir;
+
+namespace {
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("epclutch-output-test-" + std::to_string(::getpid())) / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::ostringstream o;
+  o << f.rdbuf();
+  return o.str();
+}
+void write(const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; }
+// One run writing result.txt into `target`; returns whether it committed.
+bool run(const fs::path& target, bool force) {
+  try {
+    OutputDir out(target, force);
+    write(out.path() / "result.txt", "new");
+    out.commit();
+    return true;
+  } catch (const InputError&) {
+    return false;
+  }
+}
+}  // namespace
+
+TEST(OutputDir, NoForeignFileIsEverTouchedAndResultsAreWholeOrAbsent) {
+  enum Situation { Absent, Empty, Previous, PreviousWithForeign, Foreign, Symlink, File, Count };
+  for (int s = 0; s < Count; ++s) {
+    for (bool force : {false, true}) {
+      SCOPED_TRACE("situation " + std::to_string(s) + (force ? " --force" : ""));
+      const fs::path d = fresh_dir("s" + std::to_string(s) + (force ? "f" : ""));
+      const fs::path target = d / "out";
+      const fs::path elsewhere = d / "elsewhere";
+      fs::create_directories(elsewhere);
+      write(elsewhere / "precious.txt", "keep");
+      if (s == Empty) fs::create_directories(target);
+      if (s == Previous || s == PreviousWithForeign) {
+        ASSERT_TRUE(run(target, false));
+      }
+      if (s == PreviousWithForeign) write(target / "notes.txt", "mine");
+      if (s == Foreign) {
+        fs::create_directories(target);
+        write(target / "notes.txt", "mine");
+      }
+      if (s == Symlink) fs::create_directory_symlink(elsewhere, target);
+      if (s == File) write(target, "a file");
+      const bool ok = run(target, force);
+      // expected outcome
+      const bool may = s == Absent || (force && (s == Empty || s == Previous));
+      EXPECT_EQ(ok, may);
+      // foreign files untouched
+      EXPECT_EQ(slurp(elsewhere / "precious.txt"), "keep");
+      if (s == PreviousWithForeign || s == Foreign) {
+        EXPECT_EQ(slurp(target / "notes.txt"), "mine");
+      }
+      if (s == File) {
+        EXPECT_EQ(slurp(target), "a file");
+      }
+      if (s == Symlink) {
+        EXPECT_TRUE(fs::is_symlink(target));
+      }
+      // whole or absent
+      if (ok) {
+        EXPECT_EQ(slurp(target / "result.txt"), "new");
+        EXPECT_TRUE(fs::exists(target / OutputDir::kMarker));
+      }
+      // nothing left beside it: no temporary folder, no lock
+      for (const auto& e : fs::directory_iterator(d)) {
+        const std::string n = e.path().filename().string();
+        EXPECT_EQ(n.find(".tmp."), std::string::npos) << n;
+        EXPECT_EQ(n.find(".lock"), std::string::npos) << n;
+      }
+    }
+  }
+}
+
+TEST(OutputDir, RefusesTheCurrentFolderItsParentsAndTheRoot) {
+  const fs::path d = fresh_dir("cwd");
+  write(d / "precious.txt", "keep");
+  const fs::path before = fs::current_path();
+  fs::current_path(d);
+  for (const char* t : {".", "./", "..", "/"}) {
+    EXPECT_THROW(OutputDir(t, true), InputError) << t;
+  }
+  fs::current_path(before);
+  EXPECT_EQ(slurp(d / "precious.txt"), "keep");
+}
+
+TEST(OutputDir, TrailingSlashIsTheFolder) {
+  const fs::path d = fresh_dir("slash");
+  ASSERT_TRUE(run(d.string() + "/res/", false));
+  EXPECT_EQ(slurp(d / "res" / "result.txt"), "new");
+}
+
+TEST(OutputDir, OneWriterAtATime) {
+  const fs::path d = fresh_dir("lock");
+  {
+    OutputDir first(d / "out", false);
+    EXPECT_THROW(OutputDir(d / "out", false), InputError) << "a second writer while the first runs";
+    write(first.path() / "result.txt", "first");
+    first.commit();
+  }
+  // a lock left by a process that is gone is taken over
+  write(d / ".out2.lock", "999999999\n");
+  EXPECT_TRUE(run(d / "out2", false));
+}

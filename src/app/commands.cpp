@@ -113,6 +113,15 @@ sim::Metrics write_run(const Scenario& s, const sim::SimulationResult& r, const 
   return write_run(s, r, out);
 }
 
+namespace {
+//! copy_file with the failure (a full disk) as a SimulationFailure naming the file.
+void copy_checked(const std::filesystem::path& from, const std::filesystem::path& to) {
+  std::error_code ec;
+  std::filesystem::copy_file(from, to, std::filesystem::copy_options::overwrite_existing, ec);
+  if (ec) throw SimulationFailure("cannot write " + to.string() + ": " + ec.message() + "; nothing was kept");
+}
+}  // namespace
+
 sim::Metrics write_run(const Scenario& s, const sim::SimulationResult& r, OutputDir& out) {
   namespace fs = std::filesystem;
   write_trace_csv(out.path() / "trace.csv", r.trace);
@@ -121,11 +130,11 @@ sim::Metrics write_run(const Scenario& s, const sim::SimulationResult& r, Output
   std::string commands_name, reference_name;
   if (!s.commands_file.empty()) {
     commands_name = "commands.csv";
-    fs::copy_file(s.commands_file, out.path() / commands_name, fs::copy_options::overwrite_existing);
+    copy_checked(s.commands_file, out.path() / commands_name);
   }
   if (!s.reference_file.empty()) {
     reference_name = "reference.csv";
-    fs::copy_file(s.reference_file, out.path() / reference_name, fs::copy_options::overwrite_existing);
+    copy_checked(s.reference_file, out.path() / reference_name);
   }
   {
     std::ostringstream f;

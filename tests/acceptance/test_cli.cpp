@@ -589,3 +589,20 @@ TEST(Cli, ForceReplacesOnlyAPreviousOutput) {
   EXPECT_NE(r.err.find("notes.txt"), std::string::npos) << r.err;
   EXPECT_EQ(slurp(d / "run" / "notes.txt"), "mine");
 }
+
+// A full disk (a 200 KB tmpfs; needs root to mount, skipped otherwise): exit 1 naming the file,
+// nothing left, neither the result nor a temporary folder.
+TEST(Cli, AFullDiskExitsOneAndLeavesNothing) {
+  const auto d = work_dir();
+  const fs::path mnt = d / "small";
+  fs::create_directories(mnt);
+  if (::geteuid() != 0 || std::system(("mount -t tmpfs -o size=200k tmpfs '" + mnt.string() + "' 2>/dev/null").c_str()) != 0) {
+    GTEST_SKIP() << "mounting a tmpfs needs root (CI runs this as root)";
+  }
+  const CliRun r = cli("simulate " + kSrc + "/scenarios/thesis-ch6-model-validation.toml --out " + (mnt / "run").string() + " --quiet", d);
+  EXPECT_EQ(r.rc, 1) << r.err;
+  EXPECT_NE(r.err.find("cannot write"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::is_empty(mnt)) << "nothing may be left";
+  EXPECT_EQ(std::system(("umount '" + mnt.string() + "'").c_str()), 0);
+}

@@ -77,14 +77,16 @@ Scenario scenario_from_plant_preset(const std::string& preset, const std::vector
 
 sim::SimulationResult run_checked(const Scenario& s, const sim::ProgressFn& progress) {
   sim::SimulationResult r = sim::simulate(s.config, progress);
-  if (r.status != Status::Ok && r.fail_in_observer && s.observer && (s.observer->kind == "ekf" || s.observer->kind == "ukf")) {
+  const bool kalman = std::holds_alternative<estimation::ExtendedKalmanFilterParams>(s.config.estimator) ||
+                      std::holds_alternative<estimation::UnscentedKalmanFilterParams>(s.config.estimator);
+  if (r.status != Status::Ok && r.fail_in_observer && kalman && s.observer) {
     const auto& k = s.observer->kalman;
     throw SimulationFailure(fmt::format(
         "{}: the run stopped at t = {:.6g} s: the {} filter's estimates became non-finite or left the pressure range ({}); the plant "
         "was fine (y = {:.6g} m, p_A = {:.6g} Pa). Likely cause: its noise figures far from the run's (measurement_std_m = {:.3g}, "
         "process_force_std_n = {:.3g}, process_flow_relative_std = {:.3g}) or an observer model far from the plant. Nothing was "
         "written.",
-        s.file.empty() ? "scenario" : s.file, r.fail_time, s.observer->kind == "ekf" ? "extended Kalman" : "unscented Kalman",
+        s.file.empty() ? "scenario" : s.file, r.fail_time, std::holds_alternative<estimation::ExtendedKalmanFilterParams>(s.config.estimator) ? "extended Kalman" : "unscented Kalman",
         status_name(r.status), r.fail_state.y, r.fail_state.p_a, k.measurement_std, k.force_std, k.flow_relative_std));
   }
   if (r.status != Status::Ok && r.fail_in_observer) {

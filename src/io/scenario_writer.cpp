@@ -30,8 +30,6 @@ namespace {
 
 using schema::toml_number;
 
-std::string quoted(std::string_view s) { return toml_quoted(s); }
-
 std::string array(const double* v, std::size_t n) {
   std::string s = "[";
   for (std::size_t i = 0; i < n; ++i) s += (i ? ", " : "") + toml_number(v[i]);
@@ -47,7 +45,7 @@ struct Lines {
   std::ostream& o;
   void kv(std::string_view k, const std::string& v) const { o << k << " = " << v << "\n"; }
   void kd(std::string_view k, double v) const { kv(k, toml_number(v)); }
-  void ks(std::string_view k, std::string_view v) const { kv(k, quoted(v)); }
+  void ks(std::string_view k, std::string_view v) const { kv(k, toml_quoted(v)); }
 };
 
 void write_load(const Lines& w, const physics::LoadModel& load, bool knots) {

@@ -7,8 +7,10 @@
 
 #include "commands.hpp"
 #include "epclutch/io/errors.hpp"
+#include "epclutch/io/output.hpp"
 
 int main(int argc, char** argv) {
+  epclutch::io::install_interrupt_cleanup();  // Ctrl-C leaves no partial output behind
   CLI::App app{"epclutch: electropneumatic clutch actuator model, switched control, adaptive observers, load fit"};
   app.require_subcommand(1);
   std::vector<std::function<int()>> actions = {

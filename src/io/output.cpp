@@ -8,8 +8,12 @@
 #include <cstdlib>
 #include <cstring>
 
-#include <charconv>
+#include <sys/syscall.h>
+
 #include <algorithm>
+#include <atomic>
+#include <charconv>
+#include <mutex>
 #include <fstream>
 #include <thread>
 #include <vector>
@@ -74,7 +78,111 @@ std::string replace_refusal(const fs::path& dir) {
 }
 
 bool process_alive(long pid) { return pid > 0 && (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM); }
+
+// What an interrupted process removes: the temporary folder and the lock of every OutputDir alive.
+// Fixed slots of plain characters, so that the signal handler reads them without allocating.
+struct CleanupSlot {
+  std::atomic<bool> used{false};
+  char tmp[4096] = {};
+  char lock[4096] = {};
+};
+constexpr int kCleanupSlots = 32;
+CleanupSlot g_cleanup[kCleanupSlots];
+std::mutex g_cleanup_mutex;
+
+int register_cleanup(const fs::path& lock) {
+  const std::lock_guard<std::mutex> guard(g_cleanup_mutex);
+  const std::string l = lock.string();
+  if (l.size() >= sizeof CleanupSlot::lock) return -1;
+  for (int i = 0; i < kCleanupSlots; ++i) {
+    auto& s = g_cleanup[i];
+    if (s.used.load()) continue;
+    std::memcpy(s.lock, l.c_str(), l.size() + 1);
+    s.tmp[0] = '\0';
+    s.used.store(true);
+    return i;
+  }
+  return -1;  // more than 32 at once in one process: those are left to their destructors
+}
+void set_cleanup_tmp(int slot, const fs::path& tmp) {
+  if (slot < 0) return;
+  const std::string t = tmp.string();
+  if (t.size() >= sizeof CleanupSlot::tmp) return;
+  auto& s = g_cleanup[slot];
+  s.used.store(false);
+  std::memcpy(s.tmp, t.c_str(), t.size() + 1);
+  s.used.store(true);
+}
+void release_cleanup(int slot) {
+  if (slot >= 0) g_cleanup[slot].used.store(false);
+}
+
+//! Removes a folder epclutch created and the files in it (one level below too) with system calls
+//! only: async-signal-safe.
+void remove_tree_signal_safe(const char* dir) {
+  if (dir[0] == '\0') return;
+  const int fd = ::open(dir, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+  if (fd < 0) return;
+  alignas(8) char buf[8192];
+  for (int pass = 0; pass < 64; ++pass) {
+    const long n = ::syscall(SYS_getdents64, fd, buf, sizeof buf);
+    if (n <= 0) break;
+    for (long off = 0; off < n;) {
+      // struct linux_dirent64: d_ino (8), d_off (8), d_reclen (2), d_type (1), d_name
+      unsigned short reclen = 0;
+      std::memcpy(&reclen, buf + off + 16, sizeof reclen);
+      const char* name = buf + off + 19;
+      if (!(name[0] == '.' && (name[1] == '\0' || (name[1] == '.' && name[2] == '\0')))) {
+        if (::unlinkat(fd, name, 0) != 0 && errno == EISDIR) {
+          const int sub = ::openat(fd, name, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+          if (sub >= 0) {
+            alignas(8) char b2[4096];
+            for (long m; (m = ::syscall(SYS_getdents64, sub, b2, sizeof b2)) > 0;) {
+              for (long o = 0; o < m;) {
+                unsigned short r2 = 0;
+                std::memcpy(&r2, b2 + o + 16, sizeof r2);
+                const char* nm = b2 + o + 19;
+                if (nm[0] != '.' || (nm[1] != '\0' && (nm[1] != '.' || nm[2] != '\0'))) ::unlinkat(sub, nm, 0);
+                o += r2;
+              }
+            }
+            ::close(sub);
+          }
+          ::unlinkat(fd, name, AT_REMOVEDIR);
+        }
+      }
+      off += reclen;
+    }
+    ::lseek(fd, 0, SEEK_SET);
+  }
+  ::close(fd);
+  ::rmdir(dir);
+}
+
+extern "C" void epclutch_interrupted(int sig) {
+  for (auto& s : g_cleanup) {
+    if (!s.used.load()) continue;
+    remove_tree_signal_safe(s.tmp);
+    ::unlink(s.lock);
+  }
+  const char* msg = sig == SIGINT ? "\nepclutch: interrupted (SIGINT); nothing was written\n"
+                                  : sig == SIGTERM ? "\nepclutch: terminated (SIGTERM); nothing was written\n"
+                                                   : "\nepclutch: stopped by a signal; nothing was written\n";
+  [[maybe_unused]] const auto w = ::write(STDERR_FILENO, msg, std::strlen(msg));
+  ::_exit(128 + sig);
+}
 }  // namespace
+
+void install_interrupt_cleanup() {
+  struct sigaction sa {};
+  sa.sa_handler = epclutch_interrupted;
+  sigemptyset(&sa.sa_mask);
+  sigaddset(&sa.sa_mask, SIGINT);
+  sigaddset(&sa.sa_mask, SIGTERM);
+  sigaddset(&sa.sa_mask, SIGHUP);
+  sa.sa_flags = 0;
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP}) ::sigaction(sig, &sa, nullptr);
+}
 
 OutputDir::OutputDir(std::filesystem::path target, bool force) : force_(force) {
   std::string t = target.string();
@@ -108,6 +216,7 @@ OutputDir::OutputDir(std::filesystem::path target, bool force) : force_(force) {
       ::close(fd);
       if (!ok) throw InputError(lock_.string(), 0, 0, "--out", "cannot write the lock file");
       locked_ = true;
+      cleanup_slot_ = register_cleanup(lock_);
       break;
     }
     if (errno != EEXIST) throw InputError(lock_.string(), 0, 0, "--out", std::string("cannot create the lock file: ") + std::strerror(errno));
@@ -123,14 +232,18 @@ OutputDir::OutputDir(std::filesystem::path target, bool force) : force_(force) {
   std::string pattern = (parent / ("." + name + ".tmp.XXXXXX")).string();
   if (::mkdtemp(pattern.data()) == nullptr) {
     const std::string why = std::strerror(errno);
+    release_cleanup(cleanup_slot_);
+    cleanup_slot_ = -1;
     fs::remove(lock_, ec);
     locked_ = false;
     throw InputError(parent.string(), 0, 0, "--out", "cannot create the output folder: " + why);
   }
   tmp_ = pattern;
+  set_cleanup_tmp(cleanup_slot_, tmp_);
 }
 
 OutputDir::~OutputDir() {
+  release_cleanup(cleanup_slot_);
   std::error_code ec;
   if (!committed_ && !tmp_.empty()) fs::remove_all(tmp_, ec);
   if (locked_) fs::remove(lock_, ec);

@@ -1,5 +1,6 @@
 // Acceptance tests: run the epclutch CLI as a user would, on scenario files and logs.
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -605,4 +606,42 @@ TEST(Cli, AFullDiskExitsOneAndLeavesNothing) {
   EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
   EXPECT_TRUE(fs::is_empty(mnt)) << "nothing may be left";
   EXPECT_EQ(std::system(("umount '" + mnt.string() + "'").c_str()), 0);
+}
+
+// Ctrl-C or SIGTERM during a run removes the temporary folder and the lock (a hidden
+// `.run.tmp.*` with a partial trace was left behind) and exits 130 / 143.
+TEST(Cli, AnInterruptedRunLeavesNothingAndExits128PlusTheSignal) {
+  const auto d = work_dir();
+  for (const int sig : {SIGINT, SIGTERM}) {
+    SCOPED_TRACE(sig);
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      const std::string sc = kSrc + "/scenarios/thesis-ch6-observer-dual-mode.toml";
+      const std::string out = (d / "run").string();
+      const std::string err = (d / "stderr.txt").string();
+      std::freopen(err.c_str(), "w", stderr);
+      ::execl(EPCLUTCH_CLI, EPCLUTCH_CLI, "simulate", sc.c_str(), "--set", "simulation.duration_s=600", "--out", out.c_str(),
+              "--quiet", static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    // wait until the run has created its temporary folder, then interrupt it
+    bool started = false;
+    for (int i = 0; i < 600 && !started; ++i) {
+      ::usleep(10000);
+      for (const auto& e : fs::directory_iterator(d)) started = started || e.path().filename().string().find(".run.tmp.") == 0;
+    }
+    EXPECT_TRUE(started);
+    ::usleep(200000);
+    ::kill(pid, sig);
+    int status = 0;
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 128 + sig) << slurp(d / "stderr.txt");
+    EXPECT_NE(slurp(d / "stderr.txt").find("nothing was written"), std::string::npos);
+    for (const auto& e : fs::directory_iterator(d)) {
+      const std::string name = e.path().filename().string();
+      EXPECT_TRUE(name == "stderr.txt") << "left behind: " << name;
+    }
+  }
 }

@@ -20,6 +20,7 @@ namespace epclutch::io {
 //!   never `.`, `..`, `/`, the home folder, the current folder or a folder above it;
 //! - one run at a time per target: a lock file beside it (`.NAME.lock`, the writer's pid); a
 //!   second run exits 2 naming the first; a lock whose process is gone is taken over;
+//! - an interrupted command line (install_interrupt_cleanup) removes both and exits 130/143;
 //! - a trailing slash is dropped; a symbolic link as the target is refused up front.
 //! Every refusal is an InputError (exit 2) before any work.
 class OutputDir {
@@ -41,7 +42,13 @@ class OutputDir {
  private:
   std::filesystem::path target_, tmp_, lock_;
   bool force_ = false, committed_ = false, locked_ = false;
+  int cleanup_slot_ = -1;
 };
+
+//! For a command-line process: SIGINT, SIGTERM and SIGHUP remove the temporary folder and the
+//! lock of every OutputDir alive, then exit with 128 + the signal (130, 143, 129). Not for a
+//! library host (Python keeps its own handlers).
+void install_interrupt_cleanup();
 
 //! Writes `text` to `path` and checks the write, the flush and the close (a full disk).
 void write_text_file(const std::filesystem::path& path, std::string_view text);

@@ -3,6 +3,8 @@
 
 #include <fmt/core.h>
 
+#include <filesystem>
+#include <new>
 #include <vector>
 
 #include "commands.hpp"
@@ -45,8 +47,16 @@ int main(int argc, char** argv) {
   } catch (const epclutch::io::SimulationFailure& e) {
     fmt::print(stderr, "epclutch: {}\n", e.what());
     return 1;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // a path the system refused (permissions, a vanished folder): the path and the reason
+    fmt::print(stderr, "epclutch: {}: {}\n", e.path1().empty() ? std::string("file system") : e.path1().string(), e.code().message());
+    return 1;
+  } catch (const std::bad_alloc&) {
+    fmt::print(stderr, "epclutch: out of memory: the run or the log is too large for this machine's free memory; use a shorter "
+                       "simulation.duration_s, --no-trace, or a shorter log\n");
+    return 1;
   } catch (const std::exception& e) {
-    fmt::print(stderr, "epclutch: internal error: {}\n", e.what());
+    fmt::print(stderr, "epclutch: internal error (please report it with the command): {}\n", e.what());
     return 1;
   }
   return 1;

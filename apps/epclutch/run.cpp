@@ -3,6 +3,7 @@
 #include <fmt/core.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <charconv>
 #include <cmath>
 #include <string_view>
@@ -35,13 +36,27 @@ std::vector<double> parse_numbers(const std::string& option, const std::string& 
 int run_scenario(const io::Scenario& s, const RunOptions& o) {
   io::OutputDir out(o.out, o.force);  // a bad --out fails before the run
   const bool show_progress = !o.quiet && ::isatty(STDERR_FILENO) != 0;
+  const auto start = std::chrono::steady_clock::now();
+  double shown_at = -1.0;
+  bool shown = false;
   sim::ProgressFn progress;
   if (show_progress) {
-    progress = [&](double f) { fmt::print(stderr, "\r{}: {:5.1f} %", o.command, 100.0 * f); };
+    // from 2 s on, at most 5 times a second: a bar, the share done and the time left
+    progress = [&](double f) {
+      const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      if (t < 2.0 || t - shown_at < 0.2) return;
+      shown_at = t;
+      shown = true;
+      const int width = 30, full = static_cast<int>(f * width);
+      const double left = f > 1e-6 ? t * (1.0 - f) / f : 0.0;
+      const std::string eta = f > 1e-6 ? (left >= 3600 ? fmt::format("{:.1f} h", left / 3600) : left >= 60 ? fmt::format("{:.0f} min {:02.0f} s", std::floor(left / 60), std::fmod(left, 60.0)) : fmt::format("{:.0f} s", left)) : "?";
+      fmt::print(stderr, "\r{}: [{}{}] {:5.1f} %, {} left  ", o.command, std::string(static_cast<std::size_t>(full), '#'),
+                 std::string(static_cast<std::size_t>(width - full), '.'), 100.0 * f, eta);
+    };
   }
-  const sim::SimulationResult r = app::run_checked(s, progress);
-  if (show_progress) fmt::print(stderr, "\r{}: 100.0 %\n", o.command);
-  const sim::Metrics m = app::write_run(s, r, out);
+  const sim::SimulationResult r = app::run_checked(s, progress, o.no_trace ? sim::Recording::MetricsOnly : sim::Recording::Trace);
+  if (shown) fmt::print(stderr, "\r{}: [{}] 100.0 %{:12}\n", o.command, std::string(30, '#'), "");
+  const sim::Metrics m = app::write_run(s, r, out, !o.no_trace);
   if (!o.quiet) {
     fmt::print("{}: {} samples, {:.3g} s simulated in {:.3g} s (real-time factor {:.0f}) -> {}\n", o.command,
                r.trace.rows(), m.number("duration_s"), r.wall_time, m.number("realtime_factor"), o.out.string());

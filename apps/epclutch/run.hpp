@@ -13,6 +13,7 @@ struct RunOptions {
   std::filesystem::path out;
   bool force = false;
   bool quiet = false;
+  bool no_trace = false;  //!< metrics only: no trace.csv, a fraction of the memory
   const char* command = "simulate";
 };
 

@@ -50,6 +50,15 @@ class Run:
         return self.trace[column]
 
 
+def _integer(name: str, value: Any) -> int:
+    """An integer argument: 8 and 8.0 are taken, 8.5, True and "8" are refused (int() truncated 8.5 to 8)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer, float, np.floating)):
+        raise InputError(f"{name}: {value!r}: must be an integer")
+    if isinstance(value, (float, np.floating)) and not float(value).is_integer():
+        raise InputError(f"{name}: {value!r}: must be an integer")
+    return int(value)
+
+
 def _overrides(overrides: Iterable[str]) -> list[str]:
     if isinstance(overrides, str):
         raise TypeError("overrides: a list of 'KEY=VALUE' strings, not one string")
@@ -111,7 +120,7 @@ def identify(log: LogLike, method: str = "ballistic", partitions: int = 0, basis
     Returns fit.json as a dict, plus the fitted simulation as arrays under ``"trace"``
     (t_s, y_meas_m, y_sim_m, p_a_sim_pa, p_a_est_pa, p_a_meas_pa where the log has it).
     """
-    r = _core.identify(_log(log), method, int(partitions), basis, plant, _overrides(sets), [float(x) for x in theta0],
+    r = _core.identify(_log(log), method, _integer("partitions", partitions), basis, plant, _overrides(sets), [float(x) for x in theta0],
                        [float(x) for x in lower], [float(x) for x in upper], float(pressure_weight), float(step),
                        bool(single_stage), bool(fit_offset), None if out is None else os.fspath(out), force)
     fit = r.pop("fit")

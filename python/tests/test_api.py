@@ -85,6 +85,12 @@ def test_observe_from_a_path_and_from_arrays_agree(src, tmp_path):
     bad["y_m"][10] = np.nan
     with pytest.raises(epclutch.InputError, match="y_m"):
         epclutch.observe(bad, "full-order")
+    # implausible units are named with their likely cause, all at once, before any work
+    units = dict(arrays)
+    units["t_s"] = arrays["t_s"] * 1e3
+    units["y_m"] = arrays["y_m"] * 1e3
+    with pytest.raises(epclutch.InputError, match="milliseconds.*and y_m: .*millimetres"):
+        epclutch.observe(units, "full-order")
 
 
 def test_identify_matches_the_cli(appendix_a_log, tmp_path):
@@ -97,6 +103,9 @@ def test_identify_matches_the_cli(appendix_a_log, tmp_path):
     assert len(fit["trace"]["y_sim_m"]) == len(fit["trace"]["t_s"]) == 10001
     with pytest.raises(epclutch.InputError, match="N >= 2"):
         epclutch.identify(appendix_a_log, method="partitioned")
+    for bad in (4.5, "4", True):  # int() truncated 4.5 to 4
+        with pytest.raises(epclutch.InputError, match="partitions: .*integer"):
+            epclutch.identify(appendix_a_log, method="partitioned", partitions=bad)
 
 
 def test_analyze_bound_load_curve_presets(src):
@@ -166,3 +175,26 @@ def test_the_new_estimators_from_python(src, tmp_path, kind):
     run = epclutch.simulate(src / MAIN, ["reference.repeat=2", f'observer.kind="{kind}"'])
     assert run.metrics["mean_abs_pressure_error_pa"] < 5e3
     assert epclutch.load_scenario(src / MAIN, [f'observer.kind="{kind}"']).observer_kind == kind
+
+
+def test_threads_writing_one_out_folder(src, tmp_path):
+    """Two threads with the same out=: one wins, the other raises InputError; the folder is the winner's, complete."""
+    s = epclutch.load_scenario(src / PD, ["reference.repeat=1"])
+    results, errors = [], []
+
+    def run():
+        try:
+            results.append(epclutch.simulate(s, out=tmp_path / "same"))
+        except epclutch.InputError as e:
+            errors.append(str(e))
+
+    threads = [threading.Thread(target=run) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert len(results) == 1 and len(errors) == 1, (results, errors)
+    assert "another epclutch run" in errors[0] or "exists" in errors[0]
+    written = json.loads((tmp_path / "same" / "metrics.json").read_text())
+    assert written["samples"] == results[0].metrics["samples"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["same"], "no temporary folder or lock left"

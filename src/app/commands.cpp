@@ -28,7 +28,32 @@ namespace epclutch::app {
 
 using namespace io;
 
+namespace {
+std::string bytes(double b) {
+  if (b >= 1e9) return fmt::format("{:.3g} GB", b / 1e9);
+  if (b >= 1e6) return fmt::format("{:.3g} MB", b / 1e6);
+  return fmt::format("{:.3g} kB", b / 1e3);
+}
+}  // namespace
+
+namespace {
+//! The steps budget, before anything integrates (the plant probe included).
+void check_steps(const Scenario& s) {
+  const std::string where = s.file.empty() ? "scenario" : s.file;
+  // the run's steps, or the 0.1 s probe's where the run is shorter
+  const double steps = std::max(0.1, s.config.duration) / s.config.integrator.step;
+  if (steps > kMaxPlantSteps) {
+    throw InputError(where, 0, 0, "plant.step_s",
+                     fmt::format("the run needs {} plant steps ({} s in steps of {} s), more than {} (about an hour): use a larger "
+                                 "plant.step_s or a shorter simulation.duration_s",
+                                 engineering(steps), engineering(s.config.duration), engineering(s.config.integrator.step),
+                                 engineering(kMaxPlantSteps)));
+  }
+}
+}  // namespace
+
 void complete_scenario(Scenario& s) {
+  check_steps(s);
   const auto& c = s.config;
   // a step that makes the integration unstable for this plant is bad input, found before the
   // run: a 0.1 s probe (supply open, hold, exhaust open, hold; 26 us at 0.1 ms Euler) must stay
@@ -75,8 +100,37 @@ Scenario scenario_from_plant_preset(const std::string& preset, const std::vector
   return s;
 }
 
-sim::SimulationResult run_checked(const Scenario& s, const sim::ProgressFn& progress) {
-  sim::SimulationResult r = sim::simulate(s.config, progress);
+double available_memory() {
+  std::ifstream f("/proc/meminfo");
+  for (std::string key; f >> key;) {
+    double kb = 0.0;
+    f >> kb;
+    if (key == "MemAvailable:") return 1024.0 * kb;
+    f.ignore(1 << 10, '\n');
+  }
+  return 1e300;  // unknown: no memory budget
+}
+
+
+void check_budget(const Scenario& s, sim::Recording recording, double memory) {
+  const sim::RunCost c = sim::estimate_cost(s.config);
+  const std::string where = s.file.empty() ? "scenario" : s.file;
+  // the trace in memory, and its text while trace.csv is written (about 12 bytes a number)
+  const double need = c.memory_bytes(recording) + (recording == sim::Recording::Trace ? 12.0 * static_cast<double>(c.samples) * c.columns : 0.0);
+  if (need > 0.8 * memory) {
+    const double lean = c.memory_bytes(sim::Recording::MetricsOnly);
+    throw InputError(where, 0, 0, "simulation.duration_s",
+                     fmt::format("the run needs {} of memory for its trace ({} samples x {} columns; {} with metrics only), {} is "
+                                 "available: use a shorter simulation.duration_s or fewer reference cycles{}",
+                                 bytes(need), engineering(static_cast<double>(c.samples)), c.columns, bytes(lean), bytes(memory),
+                                 recording == sim::Recording::Trace && lean < 0.8 * memory ? ", or drop the trace (--no-trace)" : ""));
+  }
+  check_steps(s);
+}
+
+sim::SimulationResult run_checked(const Scenario& s, const sim::ProgressFn& progress, sim::Recording recording) {
+  check_budget(s, recording, available_memory());
+  sim::SimulationResult r = sim::simulate(s.config, progress, recording);
   const bool kalman = std::holds_alternative<estimation::ExtendedKalmanFilterParams>(s.config.estimator) ||
                       std::holds_alternative<estimation::UnscentedKalmanFilterParams>(s.config.estimator);
   if (r.status != Status::Ok && r.fail_in_observer && kalman && s.observer) {
@@ -124,9 +178,9 @@ void copy_checked(const std::filesystem::path& from, const std::filesystem::path
 }
 }  // namespace
 
-sim::Metrics write_run(const Scenario& s, const sim::SimulationResult& r, OutputDir& out) {
+sim::Metrics write_run(const Scenario& s, const sim::SimulationResult& r, OutputDir& out, bool with_trace) {
   namespace fs = std::filesystem;
-  write_trace_csv(out.path() / "trace.csv", r.trace);
+  if (with_trace) write_trace_csv(out.path() / "trace.csv", r.trace);
   sim::Metrics m = sim::run_metrics(s.config, r);
   write_metrics_json(out.path() / "metrics.json", m);
   std::string commands_name, reference_name;
@@ -361,7 +415,17 @@ ObserveOutput observe_log(const Log& log, const std::string& log_name, const std
     throw InputError("--window", 0, 0, fmt::format("{:g},{:g}", t0, t1),
                      fmt::format("lies outside the log's time, {:g} to {:g} s", log.t.front(), log.t.back()));
   }
-  const auto p = observer_settings(kind, overrides, log.period, &o.resolved);
+  // the period first: a log in milliseconds is named as such, not blamed on observer.step_s; the
+  // settings then give the observer's model, against which the positions and pressures are checked
+  const bool period_ok = log_problems(log, nullptr).empty();
+  const auto p = observer_settings(kind, overrides, period_ok ? log.period : 1e-3, &o.resolved);
+  const plant::PlantParams model = std::visit([](const auto& q) { return q.base.model; }, p);
+  check_log_plausible(log, log_name, &model);
+  // the estimates' trace (at most 32 columns) beside the log, and its text while it is written
+  if (const double need = 20.0 * 32.0 * static_cast<double>(log.t.size()), have = available_memory(); need > 0.8 * have) {
+    throw InputError(log_name, 0, 0, "", fmt::format("observing {} rows needs about {} of memory, {} is available: split the log",
+                                                      log.t.size(), bytes(need), bytes(have)));
+  }
   o.result = sim::observe(p, log);
   if (o.result.status != Status::Ok) {
     throw SimulationFailure(fmt::format("{}: the observer's estimates became non-finite at t = {:.6g} s ({}); nothing was written",
@@ -407,16 +471,6 @@ IdentifyOutput identify_log(const Log& log, const std::string& log_name, const I
   if (!partitioned && o.partitions > 1) {
     throw InputError("--partitions", 0, 0, std::to_string(o.partitions), "--partitions applies to --method partitioned only");
   }
-  if (!(o.step > 0.0) || !(o.step <= log.period * (1 + 1e-12))) {
-    throw InputError("--step", 0, 0, fmt::format("{}", o.step), "must be > 0 and at most the log's period");
-  }
-  // each row is integrated in whole steps: a step that does not divide the period would integrate
-  // every row for round(period / step) steps, the wrong length of time
-  if (const double ratio = log.period / o.step; std::abs(ratio - std::round(ratio)) > 1e-6 * ratio) {
-    throw InputError("--step", 0, 0, fmt::format("{}", o.step),
-                     fmt::format("must divide the log's period {:g} s (period / step = {:.6g}), e.g. {:g}", log.period, ratio,
-                                 log.period / std::max(1.0, std::ceil(ratio))));
-  }
   if (!(o.pressure_weight >= 0.0) || !std::isfinite(o.pressure_weight)) {
     throw InputError("--pressure-weight", 0, 0, fmt::format("{}", o.pressure_weight), "must be a finite number >= 0");
   }
@@ -431,6 +485,21 @@ IdentifyOutput identify_log(const Log& log, const std::string& log_name, const I
   sets.emplace_back("simulation.duration_s=1");
   const Scenario sc = scenario_from_plant_preset(o.plant, sets);
   plant::PlantParams model = sc.config.plant;
+  check_log_plausible(log, log_name, &model);  // the period before the step is compared with it
+  if (partitioned && static_cast<std::size_t>(o.partitions) * 10 > log.t.size()) {
+    throw InputError("--partitions", 0, 0, std::to_string(o.partitions),
+                     fmt::format("{} partitions of a {}-row log leave fewer than 10 rows each", o.partitions, log.t.size()));
+  }
+  if (!(o.step > 0.0) || !(o.step <= log.period * (1 + 1e-12))) {
+    throw InputError("--step", 0, 0, fmt::format("{}", o.step), "must be > 0 and at most the log's period");
+  }
+  // each row is integrated in whole steps: a step that does not divide the period would integrate
+  // every row for round(period / step) steps, the wrong length of time
+  if (const double ratio = log.period / o.step; std::abs(ratio - std::round(ratio)) > 1e-6 * ratio) {
+    throw InputError("--step", 0, 0, fmt::format("{}", o.step),
+                     fmt::format("must divide the log's period {:g} s (period / step = {:.6g}), e.g. {:g}", log.period, ratio,
+                                 log.period / std::max(1.0, std::ceil(ratio))));
+  }
   if (!o.basis.empty()) {
     const auto kind = physics::LoadBasis::kind_of(o.basis);
     if (!kind || *kind == physics::LoadBasisKind::Exponential) {

@@ -1,6 +1,46 @@
 #include "epclutch/io/errors.hpp"
 
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
 namespace epclutch::io {
+
+std::string engineering(double v) {
+  if (!std::isfinite(v)) return v > 0 ? "inf" : v < 0 ? "-inf" : "nan";
+  if (v == 0.0) return "0";
+  const double a = std::abs(v);
+  int e3 = static_cast<int>(std::floor(std::log10(a) / 3.0)) * 3;
+  if (a >= 0.01 && a < 1e4) e3 = 0;  // 0.025 and 2500 as they are
+  double m = v / std::pow(10.0, e3);
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.4g", m);
+  if (e3 != 0 && std::abs(std::strtod(buf, nullptr)) >= 1000.0) {  // 999.99 rounded up
+    e3 += 3;
+    m = v / std::pow(10.0, e3);
+    std::snprintf(buf, sizeof buf, "%.4g", m);
+  }
+  std::string s = buf;
+  if (e3 != 0) s += "e" + std::to_string(e3);
+  return s;
+}
+
+std::string echo(std::string_view text, std::size_t max) {
+  std::string out;
+  for (const char ch : text.substr(0, max)) {
+    const auto u = static_cast<unsigned char>(ch);
+    if (u >= 0x20 && u != 0x7f) {
+      out += ch;
+    } else {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", u);
+      out += buf;
+    }
+  }
+  if (text.size() > max) out += "... (" + std::to_string(text.size()) + " bytes)";
+  return out;
+}
+
 namespace {
 std::string format(const std::string& file, long line, long column, const std::string& key, const std::string& message) {
   std::string s = file;
@@ -9,7 +49,7 @@ std::string format(const std::string& file, long line, long column, const std::s
     if (column > 0) s += ":" + std::to_string(column);
   }
   s += ": ";
-  if (!key.empty()) s += key + ": ";
+  if (!key.empty()) s += echo(key, 80) + ": ";  // a key may be the user's text (--set, an option's value)
   s += message;
   return s;
 }

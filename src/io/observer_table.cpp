@@ -32,6 +32,7 @@ ObserverSettings read_observer_keys(Reader& r, const std::string& kind, plant::P
   p.theta0 = model.load.theta;
   p.d0 = model.friction.viscous;
   p.f0 = model.friction.coulomb;
+  const bool step_given = r.has("step_s");
   if (auto th = r.numbers("theta0", n, n)) {
     p.theta0 = {};
     std::copy(th->begin(), th->end(), p.theta0.begin());
@@ -54,9 +55,14 @@ ObserverSettings read_observer_keys(Reader& r, const std::string& kind, plant::P
   bounds("theta_bounds", p.bounds.theta_min, p.bounds.theta_max);
   bounds("d_bounds", p.bounds.d_min, p.bounds.d_max);
   bounds("f_bounds", p.bounds.f_min, p.bounds.f_max);
+  if (const double ratio = sample_period / p.step; !step_given && std::abs(ratio - std::round(ratio)) > 1e-6 * ratio) {
+    // not set: the largest step up to the default that divides the sample period (0.15 ms: 75 us)
+    p.step = sample_period / std::max(1.0, std::ceil(ratio - 1e-9));
+  }
   const double ratio = sample_period / p.step;
   if (p.step > sample_period * (1 + 1e-12) || std::abs(ratio - std::round(ratio)) > 1e-6 * ratio) {
-    r.fail("step_s", "must divide the sample period " + show(sample_period) + " s");
+    r.fail("step_s", "= " + show(p.step) + " s must divide the sample period " + show(sample_period) + " s, e.g. " +
+                         show(sample_period / std::max(1.0, std::ceil(ratio - 1e-9))) + " s");
   }
   if (std::lround(p.gains.freeze_window / sample_period) > estimation::FreezeRule::kMaxWindow) {
     r.fail("freeze_window_s", "spans more than " + std::to_string(estimation::FreezeRule::kMaxWindow) + " samples");

@@ -318,6 +318,12 @@ void read_reference(Reader r, Scenario& s) {
   for (double v : ref.values) {
     if (v > s.config.plant.stroke) r.fail(*kind == "csv" ? "file" : "steps", "set point " + show(v) + " m beyond the stroke");
   }
+  // the reference sets the duration where simulation.duration_s does not: the same cap applies
+  if (ref.duration() > kMaxDuration) {
+    r.fail(r.has("repeat") ? "repeat" : "length_s", "the reference lasts " + engineering(ref.duration()) + " s (" + std::to_string(repeat) +
+                                                       " cycles of " + engineering(ref.length) + " s), more than the " +
+                                                       engineering(kMaxDuration) + " s a run may last");
+  }
   s.config.reference = ref;
 }
 
@@ -334,7 +340,7 @@ void read_metrics(Reader r, Scenario& s) {
 
 void read_simulation(Reader r, Scenario& s, std::optional<std::uint64_t> seed) {
   auto& c = s.config;
-  const auto duration = r.number("duration_s", Range{0.0, 1e6, true, false});
+  const auto duration = r.number("duration_s", Range{0.0, kMaxDuration, true, false});
   if (auto sd = r.integer("seed", 0, std::numeric_limits<std::int64_t>::max())) c.seed = static_cast<std::uint64_t>(*sd);
   if (seed) c.seed = *seed;
   r.finish();
@@ -453,11 +459,18 @@ Scenario read_scenario_text(const std::string& text, const std::string& file, co
 
 Scenario read_scenario(const std::filesystem::path& path, const std::vector<std::string>& overrides,
                        std::optional<std::uint64_t> seed) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path.string(), 0, 0, "", "is a folder, not a scenario file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string(), 0, 0, "", "cannot open scenario file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return read_scenario_text(ss.str(), path.string(), overrides, seed);
+  // bounded: a scenario is a few KiB; an endless input (/dev/zero) is refused after the bound
+  std::string text(kMaxScenarioBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > kMaxScenarioBytes) {
+    throw InputError(path.string(), 0, 0, "", "larger than " + std::to_string(kMaxScenarioBytes >> 20) + " MiB: not a scenario file");
+  }
+  return read_scenario_text(text, path.string(), overrides, seed);
 }
 
 Scenario read_plant_preset_scenario(const std::string& preset, const std::vector<std::string>& overrides,

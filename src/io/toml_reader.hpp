@@ -27,16 +27,12 @@ struct Range {
   bool lo_open = false;  //!< lo itself is excluded
   bool hi_open = false;
   std::string describe() const {
-    std::ostringstream s;
-    s.precision(6);
+    // engineering notation: "in (0, 1e-3]", ">= 1e6"
     if (lo > -kInf && hi < kInf) {
-      s << "in " << (lo_open ? "(" : "[") << lo << ", " << hi << (hi_open ? ")" : "]");
-    } else if (lo > -kInf) {
-      s << (lo_open ? "> " : ">= ") << lo;
-    } else {
-      s << (hi_open ? "< " : "<= ") << hi;
+      return std::string("in ") + (lo_open ? "(" : "[") + engineering(lo) + ", " + engineering(hi) + (hi_open ? ")" : "]");
     }
-    return s.str();
+    if (lo > -kInf) return (lo_open ? "> " : ">= ") + engineering(lo);
+    return (hi_open ? "< " : "<= ") + engineering(hi);
   }
   bool contains(double v) const {
     if (lo_open ? !(v > lo) : !(v >= lo)) return false;
@@ -74,6 +70,12 @@ class Reader {
   [[noreturn]] void fail_at(const toml::source_region& src, std::string_view key, const std::string& msg) const {
     const std::string fk = full(key);
     if (ctx_.overridden.count(fk) > 0) throw InputError("--set", 0, 0, fk, msg);
+    // a table that only --set made (--set a.b=1): the override, not the file, is to blame
+    if (src.begin.line == 0) {
+      for (const auto& o : ctx_.overridden) {
+        if (o.rfind(fk + ".", 0) == 0) throw InputError("--set", 0, 0, o, msg);
+      }
+    }
     throw InputError(ctx_.file, static_cast<long>(src.begin.line), static_cast<long>(src.begin.column), fk, msg);
   }
   [[noreturn]] void fail(std::string_view key, const std::string& msg) { fail(t_.get(key), key, msg); }
@@ -132,7 +134,7 @@ class Reader {
         ok = ok || a == v;
         list += (list.empty() ? "" : ", ") + std::string("\"") + std::string(a) + "\"";
       }
-      if (!ok) fail(n, key, "unknown value \"" + v + "\"; expected one of " + list);
+      if (!ok) fail(n, key, "unknown value \"" + echo(v) + "\"; expected one of " + list);
     }
     return v;
   }

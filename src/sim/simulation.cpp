@@ -1,7 +1,9 @@
 #include "epclutch/sim/simulation.hpp"
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
+#include <memory>
 #include <type_traits>
 
 #include "epclutch/sim/loop.hpp"
@@ -39,9 +41,10 @@ SimulationResult run(const SimulationConfig& c, const typename Estimator::Params
   TraceRecorder rec(r.trace, recording == Recording::MetricsOnly);
   Loop<Estimator, Controller, TraceRecorder> loop(c, ep, cp, rec);
   const auto t0 = std::chrono::steady_clock::now();
+  const long every = std::max(1L, 50000L / std::max(1, steps_per_sample(c)));  // about 50 000 plant steps apart
   while (loop.step()) {
     const long k = loop.sample() - 1;
-    if (progress && (k % 5000) == 0) progress(static_cast<double>(k) / static_cast<double>(loop.samples()));
+    if (progress && (k % every) == 0) progress(static_cast<double>(k) / static_cast<double>(loop.samples()));
   }
   r.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const LoopFailure& f = loop.failure();
@@ -57,6 +60,33 @@ SimulationResult run(const SimulationConfig& c, const typename Estimator::Params
 }
 
 }  // namespace
+
+RunCost estimate_cost(const SimulationConfig& c) {
+  RunCost r;
+  r.samples = std::lround(c.duration / c.sensors.sample_period) + 1;
+  r.plant_steps = static_cast<double>(r.samples - 1) * steps_per_sample(c);
+  // the columns as the loop names them: the fixed ones and the estimator's
+  const char* names[64] = {};
+  int n = 0;
+  names[n++] = "t_s";
+  if (c.reference) names[n++] = "ref_m";
+  for (const char* x : {"y_m", "v_m_s", "p_a_pa", "p_b_pa", "z", "y_meas_m", "u_supply", "u_exhaust", "mode"}) names[n++] = x;
+  if (c.sensors.pressure) names[n++] = "p_a_meas_pa";
+  if (c.faults.enabled) names[n++] = "fault";
+  n += std::visit(
+      [&](const auto& ep, const auto& cp) {
+        using E = KindOf<std::decay_t<decltype(ep)>>;
+        using C = KindOf<std::decay_t<decltype(cp)>>;
+        const auto ecu = std::make_unique<Ecu<E, C>>(ep, cp, supervision_of(c), c.plant.initial_position);
+        int k = ecu->estimator().columns(names + n);
+        if (ecu->controller().switched_input()) names[n + k++] = "u";
+        return k;
+      },
+      c.estimator, c.controller);
+  r.columns = n;
+  for (int i = 0; i < n; ++i) r.metrics_columns += TraceRecorder::read_by_metrics(names[i]) ? 1 : 0;
+  return r;
+}
 
 SimulationResult simulate(const SimulationConfig& c, const ProgressFn& progress, Recording recording) {
   // the configuration's kinds, visited once: the loop inside is static

@@ -501,6 +501,20 @@ TEST(Cli, BadInputCatalogue) {
       {"non-UTF-8 bytes in a log", "l.csv", std::string("t_s,y_m,u_supply,u_exhaust\n0,0\xff,0,0\n"), "observe FILE --observer full-order", "l.csv:2", ""},
       {"log too short to identify", "l.csv", log, "identify FILE", "l.csv", "too short"},
       {"commands going back in time", "c.csv", "t_s,u\n0,1\n0.002,0\n0.001,1\n", "replay FILE --plant thesis-ch6", "c.csv:4", "t_s"},
+      // the second reliability round: implausible logs, unbounded inputs, budgets, blame
+      {"log time in milliseconds", "l.csv", "t_s,y_m,u_supply,u_exhaust\n0,0,0,0\n1,0.0001,1,0\n2,0.0002,1,0\n", "observe FILE --observer reduced-order", "l.csv", "milliseconds"},
+      {"log time in milliseconds, identify", "l.csv", "t_s,y_m,u_supply,u_exhaust\n0,0,0,0\n1,0.0001,1,0\n2,0.0002,1,0\n", "identify FILE", "l.csv", "milliseconds"},
+      {"log position in millimetres", "l.csv", "t_s,y_m,u_supply,u_exhaust\n0,0,0,0\n0.001,1.5,1,0\n0.002,2.5,1,0\n", "observe FILE --observer reduced-order", "l.csv", "millimetres"},
+      {"log pressure in bar", "l.csv", "t_s,y_m,u_supply,u_exhaust,p_a_pa\n0,0,0,0,1\n0.001,0.0001,1,0,1.2\n", "observe FILE --observer ekf", "l.csv", "bar"},
+      {"endless log (/dev/zero)", "", "", "observe /dev/zero --observer ekf", "/dev/zero", "longer than"},
+      {"endless scenario (/dev/zero)", "", "", "simulate /dev/zero", "/dev/zero", "16 MiB"},
+      {"a folder as the scenario", "", "", "simulate " + d.string(), "is a folder", ""},
+      {"--set of a table the scenario lacks", "s.toml", sc, "simulate FILE --set a.b=1", "--set", "a.b"},
+      {"reference longer than a run may last", "s.toml", sc + "repeat = 1000000\n", "simulate FILE", "s.toml:7", "repeat"},
+      {"plant steps beyond the budget", "s.toml", sc + "[valves]\npreset = \"ideal\"\n", "simulate FILE --set plant.step_s=1e-12", "s.toml", "plant steps"},
+      {"observer step not dividing the log's period", "l.csv", "t_s,y_m,u_supply,u_exhaust\n0,0,0,0\n0.00015,0.0001,1,0\n0.0003,0.0002,1,0\n", "observe FILE --observer full-order --set observer.step_s=1e-4", "--set", "observer.step_s"},
+      {"identify step not dividing the log's period", "l.csv", log, "identify FILE --step 4e-4", "--step", "must divide"},
+      {"more partitions than the log has rows for", "l.csv", log, "identify FILE --method partitioned --partitions 8", "--partitions", "fewer than 10 rows"},
   };
   EXPECT_GE(cases.size(), 30u);
   int i = 0;

@@ -1,5 +1,11 @@
 // Strict CSV: each kind of bad log gives an InputError naming file, line and column.
+#include <fmt/core.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
 
 #include "epclutch/io/csv.hpp"
 #include "epclutch/io/errors.hpp"
@@ -77,4 +83,122 @@ TEST(Csv, OutOfRangeCommands) {
   const auto e = commands_error("t_s,u_supply,u_exhaust\n0,1.5,0\n0.001,0,0\n");
   EXPECT_EQ(e.key(), "u_supply");
   EXPECT_EQ(e.line(), 2);
+}
+
+// Epoch time stamps (~1.8e9 s) carry ~2e-7 s of rounding each: a regular 1 ms log must be taken
+// ("interval 0.001000 s, expected 0.001000 s" was the refusal), with its period from the span.
+TEST(Csv, EpochTimeStampsAreRegular) {
+  std::string text = "t_s,u\n";
+  for (int i = 0; i < 2000; ++i) text += fmt::format("{:.6f},0\n", 1765000000.0 + 1e-3 * i);
+  const auto c = io::commands_from_csv(io::parse_csv(text, "epoch.csv"));
+  EXPECT_NEAR(c.period, 1e-3, 1e-9);
+  // a missing row is still found, and named as one
+  text = "t_s,u\n";
+  for (int i = 0; i < 10; ++i) text += fmt::format("{:.6f},0\n", 1765000000.0 + 1e-3 * (i < 5 ? i : i + 1));
+  const auto e = commands_error(text);
+  EXPECT_EQ(e.line(), 7);
+  EXPECT_NE(e.message().find("1 rows missing"), std::string::npos) << e.message();
+}
+
+namespace {
+Log log_of(double t_scale, double y_scale, double p_scale, double p_shift = 0.0) {
+  Log l;
+  for (int i = 0; i < 1000; ++i) {
+    const double t = 1e-3 * i;
+    l.t.push_back(t * t_scale);
+    l.y.push_back(0.01 * (1.0 - std::cos(t * 6.0)) * y_scale);
+    l.u.push_back({i % 2 == 0 ? 1.0 : 0.0, 0.0});
+    l.p_a.push_back((1e5 + 3e5 * t) * p_scale + p_shift);
+  }
+  l.period = 1e-3 * t_scale;
+  return l;
+}
+std::string problems(const Log& l) {
+  const auto model = plant::PlantParams{};
+  std::string s;
+  for (const auto& p : io::log_problems(l, &model)) s += p.column + ": " + p.why + "\n";
+  return s;
+}
+}  // namespace
+
+// The plausibility of a log names each likely unit mistake, all at once, and passes a sound log.
+TEST(Csv, ImplausibleLogsNameTheLikelyUnitMistake) {
+  EXPECT_EQ(problems(log_of(1, 1, 1)), "");
+  EXPECT_NE(problems(log_of(1e3, 1, 1)).find("t_s looks like milliseconds"), std::string::npos);
+  EXPECT_NE(problems(log_of(1e6, 1, 1)).find("t_s looks like microseconds"), std::string::npos);
+  EXPECT_NE(problems(log_of(1e-2, 1, 1)).find("outside the 100e-6 to 0.01 s"), std::string::npos) << problems(log_of(1e-2, 1, 1));
+  EXPECT_NE(problems(log_of(1, 1e3, 1)).find("y_m: "), std::string::npos);
+  EXPECT_NE(problems(log_of(1, 1e3, 1)).find("looks like millimetres"), std::string::npos);
+  EXPECT_NE(problems(log_of(1, 1, 1e-5)).find("p_a_pa looks like bar"), std::string::npos);
+  EXPECT_NE(problems(log_of(1, 1, 1e-3)).find("p_a_pa looks like kPa"), std::string::npos);
+  EXPECT_NE(problems(log_of(1, 1, 1, -1e5)).find("gauge pressure"), std::string::npos);
+  Log fast = log_of(1, 1, 1);
+  fast.v.assign(fast.t.size(), 300.0);
+  EXPECT_NE(problems(fast).find("v_m_s looks like mm/s"), std::string::npos);
+  // a few glitches are the observer's to reject (at most 1 %), more are not
+  Log glitch = log_of(1, 1, 1);
+  for (int i = 0; i < 10; ++i) glitch.y[static_cast<std::size_t>(100 * i)] = 1.0;
+  EXPECT_EQ(problems(glitch), "");
+  glitch.y[1] = 1.0;
+  EXPECT_NE(problems(glitch).find("11 of 1000 positions"), std::string::npos);
+  // all at once, in one message naming the file and the first column
+  try {
+    const auto model = plant::PlantParams{};
+    io::check_log_plausible(log_of(1e3, 1e3, 1e-5), "truck.csv", &model);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "truck.csv");
+    EXPECT_EQ(e.key(), "t_s");
+    EXPECT_NE(e.message().find("3 problems"), std::string::npos) << e.message();
+    EXPECT_NE(e.message().find("and y_m:"), std::string::npos) << e.message();
+    EXPECT_NE(e.message().find("and p_a_pa:"), std::string::npos) << e.message();
+  }
+}
+
+// Reading is bounded: an endless line is refused after kMaxCsvLine bytes, not read whole.
+TEST(Csv, AnEndlessLineIsRefusedAtTheBound) {
+  const auto path = std::filesystem::temp_directory_path() / ("epclutch-long-line-" + std::to_string(::getpid()) + ".csv");
+  {
+    std::ofstream f(path, std::ios::binary);
+    f << "t_s,y_m\n0,";
+    f << std::string(io::kMaxCsvLine + 10, '1');
+  }
+  try {
+    io::read_csv(path);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 2);
+    EXPECT_NE(e.message().find("longer than 1024 KiB"), std::string::npos) << e.message();
+  }
+  std::filesystem::remove(path);
+}
+
+// The streamed reader and the text parser agree, whatever the block boundaries.
+TEST(Csv, StreamedAndParsedReadsAgree) {
+  std::string text = "t_s,y_m,u\n";
+  for (int i = 0; i < 200000; ++i) text += fmt::format("{},{},{}\n", 1e-3 * i, 1e-6 * (i % 977), i % 3 - 1);
+  const auto path = std::filesystem::temp_directory_path() / ("epclutch-stream-" + std::to_string(::getpid()) + ".csv");
+  {
+    std::ofstream f(path, std::ios::binary);
+    f << text;
+  }
+  const auto a = io::read_csv(path), b = io::parse_csv(text, path.string());
+  EXPECT_EQ(a.rows(), 200000u);
+  EXPECT_EQ(a.columns, b.columns);
+  EXPECT_EQ(a.lines, b.lines);
+  std::filesystem::remove(path);
+}
+
+TEST(Errors, EngineeringNotationAndEcho) {
+  EXPECT_EQ(io::engineering(1e6), "1e6");
+  EXPECT_EQ(io::engineering(9223372036854775807.0), "9.223e18");
+  EXPECT_EQ(io::engineering(1.5e-4), "150e-6");
+  EXPECT_EQ(io::engineering(1e-3), "1e-3");
+  EXPECT_EQ(io::engineering(0.025), "0.025");
+  EXPECT_EQ(io::engineering(-2500.0), "-2500");
+  EXPECT_EQ(io::engineering(999999.0), "1e6");
+  EXPECT_EQ(io::engineering(0.0), "0");
+  EXPECT_EQ(io::echo(std::string(1 << 20, 'a')).size(), 60u + std::string("... (1048576 bytes)").size());
+  EXPECT_EQ(io::echo("a\nb"), "a\\x0ab");
+  EXPECT_LT(std::string(InputError("--set", 0, 0, std::string(1 << 20, 'k'), "unknown key").what()).size(), 200u);
 }

@@ -4,6 +4,7 @@
 
 #include "epclutch/app/commands.hpp"
 #include "epclutch/io/csv.hpp"
+#include "epclutch/io/errors.hpp"
 #include "epclutch/io/scenario.hpp"
 #include "epclutch/plant/presets.hpp"
 #include "epclutch/sim/metrics.hpp"
@@ -183,4 +184,33 @@ TEST(Simulation, MetricsOnlyRecordingGivesTheSameMetrics) {
   }
   EXPECT_GT(compared, 15);
   EXPECT_EQ(a.items.size(), b.items.size());
+}
+
+// The work budget is known before the run: the estimated columns and samples are the run's, and a
+// run that cannot fit in the given memory is refused with the numbers, before any work.
+TEST(Budget, TheEstimateIsTheRunAndTooLargeIsRefusedUpFront) {
+  const std::string dir = std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/";
+  for (const char* name : {"thesis-ch4-pd-pwm.toml", "thesis-ch6-observer-dual-mode.toml", "epclutch-predictive-ekf.toml",
+                           "thesis-ch6-pressure-sensor.toml", "faults/sensor-spike.toml"}) {
+    SCOPED_TRACE(name);
+    const io::Scenario s = app::load_scenario(dir + name, {"simulation.duration_s=0.5"});
+    const sim::RunCost c = sim::estimate_cost(s.config);
+    const auto full = sim::simulate(s.config);
+    const auto lean = sim::simulate(s.config, {}, sim::Recording::MetricsOnly);
+    EXPECT_EQ(c.columns, static_cast<int>(full.trace.names.size()));
+    EXPECT_EQ(c.metrics_columns, static_cast<int>(lean.trace.names.size()));
+    EXPECT_EQ(c.samples, static_cast<long>(full.trace.rows()));
+    EXPECT_DOUBLE_EQ(c.plant_steps, static_cast<double>(c.samples - 1) * sim::steps_per_sample(s.config));
+    EXPECT_NO_THROW(app::check_budget(s, sim::Recording::Trace, 1e12));
+    // 0.5 s x 1 kHz x ~20 columns is ~0.2 MB: refused with 100 kB, taken metrics-only with 1 MB
+    try {
+      app::check_budget(s, sim::Recording::Trace, 1e5);
+      ADD_FAILURE() << "no refusal";
+    } catch (const io::InputError& e) {
+      EXPECT_EQ(e.key(), "simulation.duration_s");
+      EXPECT_NE(e.message().find(std::to_string(c.columns) + " columns"), std::string::npos) << e.message();
+      EXPECT_NE(e.message().find("100 kB is available"), std::string::npos) << e.message();
+    }
+    EXPECT_NO_THROW(app::check_budget(s, sim::Recording::MetricsOnly, 1e6));
+  }
 }

@@ -41,13 +41,23 @@ void complete_scenario(Scenario& s);
 
 //! Runs a scenario; SimulationFailure (naming the time, the state and the likely cause) when the
 //! run stops on numerical trouble.
-sim::SimulationResult run_checked(const Scenario& s, const sim::ProgressFn& progress = {});
+sim::SimulationResult run_checked(const Scenario& s, const sim::ProgressFn& progress = {},
+                                  sim::Recording recording = sim::Recording::Trace);
+
+//! The most plant steps of one run (about an hour of computing).
+inline constexpr double kMaxPlantSteps = 1e11;
+//! The memory the system can give now (/proc/meminfo MemAvailable) [bytes].
+double available_memory();
+//! The work budget of a run, before it starts: its memory (trace and reference) within 80 % of
+//! `memory` and at most kMaxPlantSteps plant steps; InputError with the numbers otherwise.
+void check_budget(const Scenario& s, sim::Recording recording, double memory);
 
 //! Writes a run as simulate does: trace.csv, metrics.json, scenario.toml (and copies of the
 //! files it refers to) into `out`, atomically. Returns the metrics.
 sim::Metrics write_run(const Scenario& s, const sim::SimulationResult& r, const std::filesystem::path& out, bool force);
 //! The same into an OutputDir opened before the run (so that a bad --out fails first); commits it.
-sim::Metrics write_run(const Scenario& s, const sim::SimulationResult& r, OutputDir& out);
+//! Without `with_trace` (a run recorded metrics-only) there is no trace.csv.
+sim::Metrics write_run(const Scenario& s, const sim::SimulationResult& r, OutputDir& out, bool with_trace = true);
 
 //! The scenario of `epclutch replay COMMANDS.csv --plant PRESET_OR_SCENARIO`.
 Scenario replay_scenario(const std::filesystem::path& commands, const std::string& plant, std::vector<std::string> overrides,

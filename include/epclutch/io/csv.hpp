@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "epclutch/plant/model.hpp"
 #include "epclutch/sim/observe.hpp"
 #include "epclutch/sim/reference.hpp"
 #include "epclutch/sim/simulation.hpp"
@@ -25,13 +26,19 @@ struct CsvTable {
   int require(const std::string& name) const;
 };
 
-//! Parses a CSV file; InputError on any malformed content.
+//! Bounds of every CSV read: the longest line and the most rows.
+inline constexpr std::size_t kMaxCsvLine = 1 << 20;
+inline constexpr std::size_t kMaxCsvRows = 100'000'000;
+
+//! Parses a CSV file, streamed (memory: the values, not the text); InputError on any malformed
+//! content, on a line longer than kMaxCsvLine or more than kMaxCsvRows rows.
 CsvTable read_csv(const std::filesystem::path& path);
 //! Parses CSV text (the file name is used in messages).
 CsvTable parse_csv(const std::string& text, const std::string& file);
 
-//! Checks the time column: strictly increasing and, if `regular`, at a fixed period (relative
-//! tolerance 1e-6). Returns the period (0 for a single row).
+//! Checks the time column: strictly increasing and, if `regular`, at a fixed period (each interval
+//! within 1e-6 of the period plus the rounding of stamps that large, so that epoch stamps work).
+//! Returns the period (the span over the intervals; 0 for a single row).
 double check_time_column(const CsvTable& t, const std::string& name, bool regular);
 
 //! COMMANDS.csv: t_s,u_supply,u_exhaust (duties in [0, 1]) or t_s,u (u in {-1, 0, 1}), fixed period.
@@ -44,6 +51,26 @@ sim::CommandSchedule commands_from_csv(const CsvTable& t);
 //! but outside the stroke (the observer rejects it).
 sim::Log read_log(const std::filesystem::path& path);
 sim::Log log_from_csv(const CsvTable& t);
+
+//! The range of logs the models are made for.
+inline constexpr double kMinLogPeriod = 1e-4;     //!< [s]
+inline constexpr double kMaxLogPeriod = 1e-2;     //!< [s]
+inline constexpr double kMaxLogDuration = 1e5;    //!< [s], 27 hours
+inline constexpr double kMaxLogSpeed = 10.0;      //!< [m/s]
+
+struct LogProblem {
+  std::string column;  //!< the column it concerns
+  std::string why;     //!< what is wrong and the likely cause
+};
+
+//! Plausibility of a log before any work: the sample period within [kMinLogPeriod, kMaxLogPeriod]
+//! and the span within kMaxLogDuration; with a model, the positions within its stroke (a tenth of
+//! it either side; at most 1 % of the samples outside) and p_a_pa within [P_0 / 2, 1.2 P_S]; the
+//! speed within kMaxLogSpeed. Each problem says its likely cause ("t_s looks like milliseconds",
+//! "y looks like millimetres", bar, kPa, gauge pressure, mm/s).
+std::vector<LogProblem> log_problems(const sim::Log& log, const plant::PlantParams* model);
+//! Every problem of log_problems at once, as one InputError naming `file` and the first column.
+void check_log_plausible(const sim::Log& log, const std::string& file, const plant::PlantParams* model);
 
 //! REFERENCE.csv: t_s,ref_m, each set point held until the next row. `length` <= 0 takes the
 //! last time plus the last interval as the cycle length.

@@ -4,6 +4,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace epclutch::io {
 
@@ -21,6 +22,14 @@ class InputError : public std::runtime_error {
   long line_, column_;
   std::string key_, message_;
 };
+
+//! A number as messages write ranges and limits: 4 significant digits, plain from 0.01 to 1e4,
+//! engineering notation (exponents in steps of 3) beyond ("150e-6", "1e6", "9.223e18", "0.025").
+std::string engineering(double v);
+
+//! A user's text as a message echoes it: at most `max` characters, control bytes escaped, then
+//! "... (N bytes)".
+std::string echo(std::string_view text, std::size_t max = 60);
 
 //! A run that stopped on numerical trouble (exit code 1): time, state and the likely cause.
 class SimulationFailure : public std::runtime_error {

@@ -85,7 +85,13 @@ struct Scenario {
   } plant_location;
 };
 
-//! Reads and validates a scenario. `overrides` are "KEY=VALUE" strings applied before
+//! The longest run [s] (simulation.duration_s, or the reference's cycles times their length).
+inline constexpr double kMaxDuration = 1e6;
+
+//! The largest scenario file read (a scenario is a few KiB).
+inline constexpr std::size_t kMaxScenarioBytes = std::size_t{16} << 20;
+
+//! Reads and validates a scenario (at most kMaxScenarioBytes). `overrides` are "KEY=VALUE" strings applied before
 //! validation (VALUE is a TOML value; a bare word is taken as a string). `seed` overrides
 //! simulation.seed. Throws InputError. The checks that need dynamics are not run here: a
 //! dual-mode epsilon = "auto" is left NaN and the plant step is not probed; app::load_scenario

@@ -66,6 +66,20 @@ int steps_per_sample(const SimulationConfig& c) noexcept;
 //! What a run keeps: every trace column, or only those the metrics read (campaigns).
 enum class Recording { Trace, MetricsOnly };
 
+//! What a run will take, known before it starts (the work budgets of a command).
+struct RunCost {
+  long samples = 0;          //!< rows of the trace
+  double plant_steps = 0.0;  //!< integrator steps in all
+  int columns = 0;           //!< trace columns with Recording::Trace
+  int metrics_columns = 0;   //!< with Recording::MetricsOnly
+  //! Bytes held in memory during the run: the trace's columns and the reference at each sample.
+  double memory_bytes(Recording r) const noexcept {
+    return 8.0 * static_cast<double>(samples + 1) * ((r == Recording::Trace ? columns : metrics_columns) + 1);
+  }
+};
+//! Counts, without allocating per sample, what simulate(c) would do.
+RunCost estimate_cost(const SimulationConfig& c);
+
 //! Runs the configured experiment.
 SimulationResult simulate(const SimulationConfig& c, const ProgressFn& progress = {}, Recording recording = Recording::Trace);
 

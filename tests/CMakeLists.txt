@@ -49,9 +49,13 @@ endif()
 
 # The fuzz targets' seed corpus (and every regression input) replayed with the normal compiler
 # on every run (tests/fuzz/; the libFuzzer campaign itself is tools/fuzz.sh).
-foreach(t scenario log_csv set)
+foreach(t scenario log_csv set options)
   add_executable(fuzz_replay_${t} fuzz/fuzz_${t}.cpp fuzz/replay_main.cpp)
   target_link_libraries(fuzz_replay_${t} PRIVATE epclutch::epclutch)
+  if(t STREQUAL "options")
+    target_sources(fuzz_replay_${t} PRIVATE ${PROJECT_SOURCE_DIR}/apps/epclutch/options.cpp)
+    target_link_libraries(fuzz_replay_${t} PRIVATE CLI11::CLI11)
+  endif()
   add_test(NAME fuzz.replay.${t} COMMAND fuzz_replay_${t} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${t})
   set_tests_properties(fuzz.replay.${t} PROPERTIES LABELS fuzz)
 endforeach()

@@ -37,13 +37,7 @@ std::function<int()> register_observe(CLI::App& app) {
   c->add_flag("--quiet", a->quiet, "No summary");
   return [a, c]() -> int {
     if (!c->parsed()) return -1;
-    double t0 = -1e300, t1 = 1e300;
-    if (!a->window.empty()) {
-      const auto w = parse_numbers("--window", a->window);
-      if (w.size() != 2 || !(w[1] > w[0])) throw io::InputError("--window", 0, 0, a->window, "expected T0,T1 with T0 < T1");
-      t0 = w[0];
-      t1 = w[1];
-    }
+    const auto [t0, t1] = parse_window(a->window);
     const Log log = io::read_log(a->log);
     io::OutputDir out(a->out, a->force);
     const auto o = app::observe_log(log, a->log, a->kind, a->sets, t0, t1);

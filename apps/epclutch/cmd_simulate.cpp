@@ -30,18 +30,6 @@ void add_common(CLI::App* c, SimulateArgs& a) {
   c->add_option("--seed", a.seed, "Noise seed, an integer from 0 to 2^63 - 1 (overrides simulation.seed)");
 }
 
-//! The seed as simulation.seed takes it: an integer from 0 to 2^63 - 1 (a larger one was clamped).
-std::optional<std::uint64_t> seed_of(const SimulateArgs& a) {
-  if (!a.seed) return std::nullopt;
-  const std::string& t = *a.seed;
-  std::int64_t v = -1;
-  const auto res = std::from_chars(t.data(), t.data() + t.size(), v);
-  if (t.empty() || res.ec != std::errc() || res.ptr != t.data() + t.size() || v < 0) {
-    throw io::InputError("--seed", 0, 0, t.size() > 40 ? t.substr(0, 40) + "..." : t,
-                         "must be an integer from 0 to 2^63 - 1 (9.22e18)");
-  }
-  return static_cast<std::uint64_t>(v);
-}
 }  // namespace
 
 std::function<int()> register_simulate(CLI::App& app) {
@@ -52,7 +40,7 @@ std::function<int()> register_simulate(CLI::App& app) {
   return [a, c]() -> int {
     if (!c->parsed()) return -1;
     a->run.command = "simulate";
-    const io::Scenario s = app::load_scenario(a->scenario, a->sets, seed_of(*a));
+    const io::Scenario s = app::load_scenario(a->scenario, a->sets, parse_seed(a->seed));
     return run_scenario(s, a->run);
   };
 }
@@ -66,7 +54,7 @@ std::function<int()> register_replay(CLI::App& app) {
   return [a, c]() -> int {
     if (!c->parsed()) return -1;
     a->run.command = "replay";
-    const io::Scenario s = app::replay_scenario(a->scenario, a->plant, a->sets, seed_of(*a));
+    const io::Scenario s = app::replay_scenario(a->scenario, a->plant, a->sets, parse_seed(a->seed));
     return run_scenario(s, a->run);
   };
 }

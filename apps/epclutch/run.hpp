@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "epclutch/io/scenario.hpp"
+#include "options.hpp"
 
 namespace epclutch::cli {
 
@@ -17,8 +18,6 @@ struct RunOptions {
   const char* command = "simulate";
 };
 
-//! "a,b,c" (or "[a,b,c]") into finite doubles, "" into none; InputError naming the option otherwise.
-std::vector<double> parse_numbers(const std::string& option, const std::string& text);
 
 //! Runs the scenario; throws io::InputError / io::SimulationFailure. Returns 0.
 int run_scenario(const io::Scenario& s, const RunOptions& o);

@@ -1,4 +1,4 @@
-// libFuzzer target: the CSV reader and the LOG.csv validation (observe, identify).
+// libFuzzer target: the CSV reader, the LOG.csv validation and its plausibility (observe, identify).
 #include <cstdint>
 #include <string>
 
@@ -11,7 +11,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     const auto t = epclutch::io::parse_csv(text, "fuzz.csv");
     const auto log = epclutch::io::log_from_csv(t);
-    (void)log;
+    const epclutch::plant::PlantParams model{};
+    epclutch::io::check_log_plausible(log, "fuzz.csv", &model);
   } catch (const epclutch::io::InputError&) {
   }
   return 0;

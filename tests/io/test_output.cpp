@@ -3,6 +3,7 @@
 // folder), with and without --force, no foreign file is ever deleted or changed, and the result is
 // either complete (the files and the marker) or absent; one writer at a time.
 #include <gtest/gtest.h>
+#include <rapidcheck/gtest.h>
 
 #include <unistd.h>
 
@@ -125,4 +126,87 @@ TEST(OutputDir, OneWriterAtATime) {
   // a lock left by a process that is gone is taken over
   write(d / ".out2.lock", "999999999\n");
   EXPECT_TRUE(run(d / "out2", false));
+}
+
+// A property over random output-folder histories: each step sets up a situation of the target
+// (absent, empty, a previous output, one with a foreign file, a foreign folder, a symbolic link, a
+// file, a lock left by a dead process), then a writer runs with or without --force, alone or with
+// a second writer starting while it writes, and either commits or stops half-way (an exception,
+// as an interrupted run unwinds). Foreign files are never deleted or changed, the target is
+// either the last committed result, whole, or what it was, and nothing is left beside it.
+RC_GTEST_PROP(OutputDir, RandomHistoriesKeepForeignFilesAndLeaveWholeResults, ()) {
+  static int round = 0;
+  const fs::path d = fresh_dir("prop" + std::to_string(round++));
+  const fs::path target = d / "out";
+  const fs::path elsewhere = d / "elsewhere";
+  fs::create_directories(elsewhere);
+  write(elsewhere / "precious.txt", "keep");
+  const int steps = *rc::gen::inRange(1, 6);
+  std::string committed;  // the content of the target's result.txt, "" if none
+  for (int step = 0; step < steps; ++step) {
+    const int situation = *rc::gen::inRange(0, 8);
+    const bool force = *rc::gen::arbitrary<bool>();
+    const bool rival = *rc::gen::arbitrary<bool>();
+    const bool finish = *rc::gen::arbitrary<bool>();
+    const std::string content = "run " + std::to_string(step);
+    // the situation, on top of what the history left (only where it does not clash)
+    bool foreign_inside = false;
+    if (situation == 1 && !fs::exists(target)) fs::create_directories(target);
+    if (situation == 3 && fs::is_directory(target) && !fs::is_symlink(target)) {
+      write(target / "notes.txt", "mine");
+      foreign_inside = true;
+    }
+    if (situation == 4 && !fs::exists(target)) {
+      fs::create_directories(target);
+      write(target / "notes.txt", "mine");
+      foreign_inside = true;
+    }
+    if (situation == 5 && !fs::exists(target)) fs::create_directory_symlink(elsewhere, target);
+    if (situation == 6 && !fs::exists(target)) write(target, "a file");
+    if (situation == 7) write(d / ".out.lock", "999999999\n");  // its writer is gone
+    foreign_inside = foreign_inside || (fs::is_directory(target) && fs::exists(target / "notes.txt"));
+    const bool existed = fs::exists(fs::symlink_status(target));
+    const bool was_symlink = fs::is_symlink(target);
+    const bool was_file = fs::exists(target) && !fs::is_directory(target);
+    const bool was_empty = fs::is_directory(target) && !was_symlink && fs::is_empty(target);
+    const bool was_ours = fs::is_directory(target) && !was_symlink && fs::exists(target / OutputDir::kMarker) && !foreign_inside;
+    bool ok = false;
+    try {
+      OutputDir out(target, force);
+      write(out.path() / "result.txt", content.substr(0, 3));  // half of it
+      if (rival) {
+        // a second writer to the same target while the first is alive: refused
+        bool refused = false;
+        try {
+          OutputDir second(target, true);
+        } catch (const InputError& e) {
+          refused = std::string(e.what()).find("another epclutch run") != std::string::npos;
+        }
+        RC_ASSERT(refused);
+      }
+      if (!finish) throw std::runtime_error("stopped half-way");
+      write(out.path() / "result.txt", content);
+      out.commit();
+      ok = true;
+    } catch (const InputError&) {
+    } catch (const std::runtime_error&) {
+    }
+    const bool may = !existed || (!was_symlink && !was_file && force && (was_empty || was_ours));
+    RC_ASSERT(!ok || may);
+    if (ok) committed = content;
+    RC_ASSERT(slurp(elsewhere / "precious.txt") == "keep");
+    if (foreign_inside) RC_ASSERT(slurp(target / "notes.txt") == "mine");
+    if (was_file) RC_ASSERT(slurp(target) == "a file");
+    if (was_symlink) RC_ASSERT(fs::is_symlink(target));
+    if (fs::is_directory(target) && !fs::is_symlink(target) && fs::exists(target / OutputDir::kMarker)) {
+      RC_ASSERT(slurp(target / "result.txt") == committed);  // whole: the last committed run
+    }
+    for (const auto& e : fs::directory_iterator(d)) {
+      const std::string n = e.path().filename().string();
+      RC_ASSERT(n.find(".tmp.") == std::string::npos);
+      // no lock of ours is left; the dead writer's stays until a run gets as far as taking it over
+      if (n.find(".lock") != std::string::npos) RC_ASSERT(slurp(e.path()) == "999999999\n");
+    }
+  }
+  fs::remove_all(d);
 }

@@ -53,7 +53,7 @@ std::function<int()> register_identify(CLI::App& app) {
     a->o.lower = parse_numbers("--lower", a->lower);
     a->o.upper = parse_numbers("--upper", a->upper);
     const Log log = io::read_log(a->log);
-    io::OutputDir out(a->out, a->force);
+    io::OutputDir out(a->out, a->force, {a->log, a->o.plant});
     const auto r = app::identify_log(log, a->log, a->o);
     app::write_identify(r, log, out);
     const auto& f = r.fit;

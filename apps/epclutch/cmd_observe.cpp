@@ -39,7 +39,7 @@ std::function<int()> register_observe(CLI::App& app) {
     if (!c->parsed()) return -1;
     const auto [t0, t1] = parse_window(a->window);
     const Log log = io::read_log(a->log);
-    io::OutputDir out(a->out, a->force);
+    io::OutputDir out(a->out, a->force, {a->log});
     const auto o = app::observe_log(log, a->log, a->kind, a->sets, t0, t1);
     const auto& r = o.result;
     const auto& m = o.metrics;

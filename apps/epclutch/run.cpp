@@ -14,7 +14,7 @@
 namespace epclutch::cli {
 
 int run_scenario(const io::Scenario& s, const RunOptions& o) {
-  io::OutputDir out(o.out, o.force);  // a bad --out fails before the run
+  io::OutputDir out(o.out, o.force, s.inputs());  // a bad --out fails before the run
   const bool show_progress = !o.quiet && ::isatty(STDERR_FILENO) != 0;
   const auto start = std::chrono::steady_clock::now();
   double shown_at = -1.0;

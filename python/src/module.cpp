@@ -121,7 +121,7 @@ struct Run {
 Run simulate_scenario(const io::Scenario& s, const std::optional<std::filesystem::path>& out, bool force) {
   Run r;
   std::optional<io::OutputDir> dir;
-  if (out) dir.emplace(*out, force);  // a bad out fails before the run
+  if (out) dir.emplace(*out, force, s.inputs());  // a bad out fails before the run
   r.result = app::run_checked(s);
   r.metrics = dir ? app::write_run(s, r.result, *dir) : sim::run_metrics(s.config, r.result);
   return r;
@@ -215,7 +215,7 @@ PYBIND11_MODULE(_core, m) {
         {
           py::gil_scoped_release release;
           std::optional<io::OutputDir> dir;
-          if (out) dir.emplace(*out, force);
+          if (out) dir.emplace(*out, force, std::vector<std::filesystem::path>{name});
           o = app::observe_log(l, name, kind, overrides, t0, t1);
           if (dir) app::write_observe(o, kind, *dir);
         }
@@ -254,7 +254,7 @@ PYBIND11_MODULE(_core, m) {
         {
           py::gil_scoped_release release;
           std::optional<io::OutputDir> dir;
-          if (out) dir.emplace(*out, force);
+          if (out) dir.emplace(*out, force, std::vector<std::filesystem::path>{name, plant});
           r = app::identify_log(l, name, o);
           if (dir) app::write_identify(r, l, *dir);
         }

@@ -36,12 +36,26 @@ std::vector<std::string> marker_names(const fs::path& dir) {
   return names;
 }
 
+//! Whether `inner` (canonical) lies in `outer` (canonical) or is it.
+bool lies_in(const fs::path& inner, const fs::path& outer) {
+  auto o = outer.begin();
+  for (auto i = inner.begin(); o != outer.end(); ++i, ++o) {
+    if (i == inner.end() || *i != *o) return false;
+  }
+  return true;
+}
+
 //! Why `dir` (an existing folder) may not be replaced, or "".
-std::string replace_refusal(const fs::path& dir) {
+std::string replace_refusal(const fs::path& dir, const std::vector<fs::path>& inputs) {
   std::error_code ec;
   const fs::path c = fs::canonical(dir, ec);
   if (ec) return "cannot be resolved: " + ec.message();
   if (c == c.root_path()) return "is the root folder";
+  for (const auto& in : inputs) {
+    std::error_code e2;
+    const fs::path ci = fs::canonical(in, e2);
+    if (!e2 && lies_in(ci, c)) return "holds an input of this run (" + in.string() + "); choose another --out";
+  }
   const fs::path cwd = fs::canonical(fs::current_path(ec), ec);
   if (!ec) {
     // the current folder or one above it
@@ -184,7 +198,8 @@ void install_interrupt_cleanup() {
   for (const int sig : {SIGINT, SIGTERM, SIGHUP}) ::sigaction(sig, &sa, nullptr);
 }
 
-OutputDir::OutputDir(std::filesystem::path target, bool force) : force_(force) {
+OutputDir::OutputDir(std::filesystem::path target, bool force, const std::vector<std::filesystem::path>& inputs)
+    : inputs_(inputs), force_(force) {
   std::string t = target.string();
   while (t.size() > 1 && t.back() == '/') t.pop_back();  // `res/` is `res`
   target_ = t;
@@ -196,7 +211,7 @@ OutputDir::OutputDir(std::filesystem::path target, bool force) : force_(force) {
   if (fs::exists(target_, ec)) {
     if (!fs::is_directory(target_, ec)) throw InputError(target_.string(), 0, 0, "--out", "exists and is not a folder");
     if (!force_) throw InputError(target_.string(), 0, 0, "--out", "folder exists; pass --force to replace it");
-    if (const std::string why = replace_refusal(target_); !why.empty()) {
+    if (const std::string why = replace_refusal(target_, inputs_); !why.empty()) {
       throw InputError(target_.string(), 0, 0, "--out", "not replaced: it " + why);
     }
   }
@@ -256,7 +271,7 @@ void OutputDir::commit() {
   write_text_file(tmp_ / kMarker, names);
   if (fs::exists(target_, ec)) {
     // replaced only as checked at the start, and only if it is still what it was then
-    if (const std::string why = replace_refusal(target_); !force_ || !why.empty()) {
+    if (const std::string why = replace_refusal(target_, inputs_); !force_ || !why.empty()) {
       throw SimulationFailure(target_.string() + ": not replaced: " + (why.empty() ? std::string("it appeared during the run") : "it " + why) +
                               "; the results were not kept");
     }

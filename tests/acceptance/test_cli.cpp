@@ -598,6 +598,11 @@ TEST(Cli, ForceReplacesOnlyAPreviousOutput) {
   ASSERT_EQ(cli("simulate " + sc + " --out " + (d / "run").string() + "/ --quiet", d).rc, 0) << "a trailing slash";
   EXPECT_TRUE(fs::exists(d / "run" / ".epclutch-output"));
   EXPECT_EQ(cli("simulate " + sc + " --out " + (d / "run").string() + " --force --quiet", d).rc, 0) << "its own previous output";
+  // a folder holding the run's own input is never replaced (the reproduction of a run onto itself)
+  const CliRun self = cli("simulate " + (d / "run" / "scenario.toml").string() + " --out " + (d / "run").string() + " --force --quiet", d);
+  EXPECT_EQ(self.rc, 2) << self.err;
+  EXPECT_NE(self.err.find("holds an input of this run"), std::string::npos) << self.err;
+  EXPECT_TRUE(fs::exists(d / "run" / "scenario.toml"));
   write(d / "run" / "notes.txt", "mine");
   const CliRun r = cli("simulate " + sc + " --out " + (d / "run").string() + " --force --quiet", d);
   EXPECT_EQ(r.rc, 2);

@@ -6,6 +6,7 @@
 #include <ostream>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "epclutch/sim/metrics.hpp"
 #include "epclutch/sim/simulation.hpp"
@@ -17,7 +18,8 @@ namespace epclutch::io {
 //!   renamed onto it at commit(); a failure or an exception leaves nothing;
 //! - `force` replaces only a previous epclutch output: a folder holding the marker file
 //!   `.epclutch-output` (the names of the files epclutch wrote) and nothing else, or an empty one;
-//!   never `.`, `..`, `/`, the home folder, the current folder or a folder above it;
+//!   never `.`, `..`, `/`, the home folder, the current folder or a folder above it, nor one
+//!   holding an input of the run;
 //! - one run at a time per target: a lock file beside it (`.NAME.lock`, the writer's pid); a
 //!   second run exits 2 naming the first; a lock whose process is gone is taken over;
 //! - an interrupted command line (install_interrupt_cleanup) removes both and exits 130/143;
@@ -25,8 +27,9 @@ namespace epclutch::io {
 //! Every refusal is an InputError (exit 2) before any work.
 class OutputDir {
  public:
-  //! Checks the target, takes the lock and creates the temporary folder beside it.
-  OutputDir(std::filesystem::path target, bool force);
+  //! Checks the target, takes the lock and creates the temporary folder beside it. `inputs` are
+  //! the run's input files: a folder holding one of them is never replaced.
+  OutputDir(std::filesystem::path target, bool force, const std::vector<std::filesystem::path>& inputs = {});
   ~OutputDir();
   OutputDir(const OutputDir&) = delete;
   OutputDir& operator=(const OutputDir&) = delete;
@@ -41,6 +44,7 @@ class OutputDir {
 
  private:
   std::filesystem::path target_, tmp_, lock_;
+  std::vector<std::filesystem::path> inputs_;
   bool force_ = false, committed_ = false, locked_ = false;
   int cleanup_slot_ = -1;
 };

@@ -83,6 +83,14 @@ struct Scenario {
     std::string file;
     long line = 0, column = 0;
   } plant_location;
+  //! The files this scenario was read from (the scenario, its commands and reference).
+  std::vector<std::filesystem::path> inputs() const {
+    std::vector<std::filesystem::path> v;
+    for (const auto& p : {std::filesystem::path(file), commands_file, reference_file}) {
+      if (!p.empty()) v.push_back(p);
+    }
+    return v;
+  }
 };
 
 //! The longest run [s] (simulation.duration_s, or the reference's cycles times their length).

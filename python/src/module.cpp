@@ -10,7 +10,10 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
+#include <chrono>
 #include <fstream>
+#include <memory>
+#include <thread>
 #include <optional>
 #include <sstream>
 
@@ -118,11 +121,28 @@ struct Run {
   sim::Metrics metrics;
 };
 
+//! Ctrl-C during a run from the main thread: the run stops, its output folder is removed on the
+//! way out, and Python raises KeyboardInterrupt (the error PyErr_CheckSignals set).
+struct Interrupted {};
+std::thread::id g_main_thread;
+
+sim::ProgressFn interrupt_check() {
+  if (std::this_thread::get_id() != g_main_thread) return {};  // signals reach the main thread only
+  auto last = std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
+  return [last](double) {
+    const auto now = std::chrono::steady_clock::now();
+    if (now - *last < std::chrono::milliseconds(50)) return;
+    *last = now;
+    py::gil_scoped_acquire gil;
+    if (PyErr_CheckSignals() != 0) throw Interrupted{};
+  };
+}
+
 Run simulate_scenario(const io::Scenario& s, const std::optional<std::filesystem::path>& out, bool force) {
   Run r;
   std::optional<io::OutputDir> dir;
   if (out) dir.emplace(*out, force, s.inputs());  // a bad out fails before the run
-  r.result = app::run_checked(s);
+  r.result = app::run_checked(s, interrupt_check());
   r.metrics = dir ? app::write_run(s, r.result, *dir) : sim::run_metrics(s.config, r.result);
   return r;
 }
@@ -144,6 +164,7 @@ std::optional<std::uint64_t> seed_of(const std::optional<std::int64_t>& seed) {
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
+  g_main_thread = std::this_thread::get_id();  // the importing thread: Python's main thread
   m.doc() = "epclutch: the C++ core (model, controllers, observers, load fit) behind the Python package";
   // the CLI's messages, as exceptions: bad input (exit 2 there) and numerical trouble (exit 1)
   py::register_exception<io::InputError>(m, "InputError", PyExc_ValueError);
@@ -196,9 +217,11 @@ PYBIND11_MODULE(_core, m) {
       "simulate",
       [](const io::Scenario& s, std::optional<std::filesystem::path> out, bool force) {
         Run r;
-        {
+        try {
           py::gil_scoped_release release;
           r = simulate_scenario(s, out, force);
+        } catch (const Interrupted&) {
+          throw py::error_already_set();  // the KeyboardInterrupt, with the GIL held again
         }
         return run_dict(r);
       },

@@ -198,3 +198,17 @@ def test_threads_writing_one_out_folder(src, tmp_path):
     written = json.loads((tmp_path / "same" / "metrics.json").read_text())
     assert written["samples"] == results[0].metrics["samples"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["same"], "no temporary folder or lock left"
+
+
+def test_ctrl_c_stops_a_run_and_leaves_no_folder(src, tmp_path):
+    """KeyboardInterrupt during a long run from the main thread: raised within the run, not after it; nothing written."""
+    import _thread
+    import time
+    s = epclutch.load_scenario(src / PD, ["simulation.duration_s=60", "plant.step_s=1e-6"])  # about 2 s of C++
+    timer = threading.Timer(0.3, _thread.interrupt_main)
+    start = time.monotonic()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        epclutch.simulate(s, out=tmp_path / "run")
+    assert time.monotonic() - start < 1.5, "the run went on after the interrupt"
+    assert list(tmp_path.iterdir()) == [], "no result, temporary folder or lock left"

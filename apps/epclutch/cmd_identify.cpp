@@ -6,7 +6,10 @@
 #include <fmt/core.h>
 #include <fmt/format.h>
 
+#include <unistd.h>
+
 #include <charconv>
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <memory>
@@ -54,7 +57,18 @@ std::function<int()> register_identify(CLI::App& app) {
     a->o.upper = parse_numbers("--upper", a->upper);
     const Log log = io::read_log(a->log);
     io::OutputDir out(a->out, a->force, {a->log, a->o.plant});
+    // on a terminal, from 2 s on: the solver's iteration and cost
+    const auto start = std::chrono::steady_clock::now();
+    bool shown = false;
+    if (!a->quiet && ::isatty(STDERR_FILENO) != 0) {
+      a->o.progress = [&](int it, double cost) {
+        if (std::chrono::steady_clock::now() - start < std::chrono::seconds(2)) return;
+        shown = true;
+        fmt::print(stderr, "\ridentify: iteration {} of at most {}, cost {:.6g}   ", it, identification::FitSettings{}.max_iterations, cost);
+      };
+    }
     const auto r = app::identify_log(log, a->log, a->o);
+    if (shown) fmt::print(stderr, "\n");
     app::write_identify(r, log, out);
     const auto& f = r.fit;
     if (!a->quiet) {

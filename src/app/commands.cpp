@@ -529,6 +529,7 @@ IdentifyOutput identify_log(const Log& log, const std::string& log_name, const I
   s.step = o.step;
   s.two_stage = !o.single_stage;
   s.fit_offset = o.fit_offset;
+  s.progress = o.progress;
   if (const std::string why = identification::check_log(log, model); !why.empty()) throw InputError(log_name, 0, 0, "", why);
   if (s.pressure_weight > 0.0 && log.p_a.empty()) {
     throw InputError("--pressure-weight", 0, 0, fmt::format("{}", s.pressure_weight), log_name + " has no p_a_pa column to fit pressures to");

@@ -157,6 +157,15 @@ int solve(const plant::PlantParams& p, const Openings& o, const Log& log, const 
   opt.line_search_interpolation_type = ceres::QUADRATIC;
   opt.max_num_line_search_step_size_iterations = 1;
   opt.logging_type = ceres::SILENT;
+  struct Progress : ceres::IterationCallback {
+    const FitSettings* s = nullptr;
+    ceres::CallbackReturnType operator()(const ceres::IterationSummary& it) override {
+      if (it.iteration == 0 || it.step_is_successful) s->progress(it.iteration, it.cost);  // the accepted iterates
+      return ceres::SOLVER_CONTINUE;
+    }
+  } progress;
+  progress.s = &s;
+  if (s.progress) opt.callbacks.push_back(&progress);
   ceres::Solver::Summary sum;
   ceres::Solve(opt, &problem, &sum);
   report = sum.BriefReport();

@@ -245,3 +245,24 @@ TEST(LoadFit, TwoSplineBasisIsFittedToo) {
   EXPECT_NEAR(r.theta[0], 6.0, 6e-3);
   EXPECT_NEAR(r.theta[1], 3.0, 3e-3);
 }
+
+// The progress hook sees the solver's accepted iterates, in order, with a cost that does not
+// increase (a trust-region method accepts only decreasing steps) and ends at the final cost.
+TEST(LoadFit, ProgressSeesTheAcceptedIteratesWithANonIncreasingCost) {
+  const auto f = make_log(10.0, kNoiseFree);
+  auto s = settings_from(f, 1.5, false);
+  std::vector<std::pair<int, double>> seen;
+  s.progress = [&](int it, double cost) { seen.emplace_back(it, cost); };
+  const auto r = identification::fit_load(f.s.config.plant, f.s.config.valves, f.log, s);
+  ASSERT_GE(seen.size(), 2u);
+  ASSERT_LE(static_cast<int>(seen.size()), r.iterations);
+  for (std::size_t i = 0; i < seen.size(); ++i) {
+    if (i > 0) {
+      EXPECT_GT(seen[i].first, seen[i - 1].first);
+    }
+    if (i > 0) {
+      EXPECT_LE(seen[i].second, seen[i - 1].second * (1 + 1e-12));
+    }
+  }
+  EXPECT_DOUBLE_EQ(seen.back().second, r.cost);
+}

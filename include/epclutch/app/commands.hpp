@@ -8,6 +8,7 @@
 #include <utility>
 #include <variant>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -150,6 +151,7 @@ struct IdentifyOptions {
   double step = 1e-4;
   bool single_stage = false;
   bool fit_offset = false;
+  std::function<void(int iterations, double cost)> progress;  //!< after every accepted solver iterate
 };
 struct IdentifyOutput {
   identification::FitResult fit;

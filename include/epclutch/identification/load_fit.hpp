@@ -6,6 +6,7 @@
 //! stages (coarse, then fine), with parameter bounds; the pressure estimate (A.26) from the fit.
 
 #include <array>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,9 @@ struct FitSettings {
   //! changes the cost by sigma^2 / 2 against a cost of rows sigma^2 / 2, i.e. by 1/rows
   //! relative (7e-6 for 150 s at 1 ms): 1e-6 stops within a fraction of a sigma.
   double function_tolerance = 1e-6;
+  //! Called at the start and after every accepted iterate of the solver (the fine stage) with the
+  //! iteration number and the cost (a progress display); empty: none.
+  std::function<void(int iterations, double cost)> progress;
 };
 
 struct FitResult {

@@ -81,6 +81,7 @@ add_library(epclutch
   src/sim/metrics.cpp
   src/sim/observe.cpp
   src/sim/bound.cpp
+  src/sim/sampler.cpp
   src/identification/load_fit.cpp
   src/io/errors.cpp
   src/io/csv.cpp

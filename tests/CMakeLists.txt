@@ -11,6 +11,7 @@ add_executable(epclutch_tests
   plant/test_valves_sensors.cpp
   sim/test_simulation.cpp
   sim/test_bound.cpp
+  sim/test_sampler.cpp
   sim/test_float_core.cpp
   sim/test_robust_adaptation.cpp
   sim/test_faults.cpp

@@ -4,14 +4,22 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <charconv>
 #include <cmath>
-#include <string_view>
+#include <string>
 
 #include "epclutch/app/commands.hpp"
 #include "epclutch/io/errors.hpp"
 
 namespace epclutch::cli {
+
+namespace {
+//! "45 s", "3 min 20 s", "1.5 h".
+std::string duration_text(double s) {
+  if (s >= 3600.0) return fmt::format("{:.1f} h", s / 3600.0);
+  if (s >= 60.0) return fmt::format("{:.0f} min {:02.0f} s", std::floor(s / 60.0), std::fmod(s, 60.0));
+  return fmt::format("{:.0f} s", s);
+}
+}  // namespace
 
 int run_scenario(const io::Scenario& s, const RunOptions& o) {
   io::OutputDir out(o.out, o.force, s.inputs());  // a bad --out fails before the run
@@ -28,8 +36,7 @@ int run_scenario(const io::Scenario& s, const RunOptions& o) {
       shown_at = t;
       shown = true;
       const int width = 30, full = static_cast<int>(f * width);
-      const double left = f > 1e-6 ? t * (1.0 - f) / f : 0.0;
-      const std::string eta = f > 1e-6 ? (left >= 3600 ? fmt::format("{:.1f} h", left / 3600) : left >= 60 ? fmt::format("{:.0f} min {:02.0f} s", std::floor(left / 60), std::fmod(left, 60.0)) : fmt::format("{:.0f} s", left)) : "?";
+      const std::string eta = f > 1e-6 ? duration_text(t * (1.0 - f) / f) : "?";
       fmt::print(stderr, "\r{}: [{}{}] {:5.1f} %, {} left  ", o.command, std::string(static_cast<std::size_t>(full), '#'),
                  std::string(static_cast<std::size_t>(width - full), '.'), 100.0 * f, eta);
     };

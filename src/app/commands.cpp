@@ -34,9 +34,7 @@ std::string bytes(double b) {
   if (b >= 1e6) return fmt::format("{:.3g} MB", b / 1e6);
   return fmt::format("{:.3g} kB", b / 1e3);
 }
-}  // namespace
 
-namespace {
 //! The steps budget, before anything integrates (the plant probe included).
 void check_steps(const Scenario& s) {
   const std::string where = s.file.empty() ? "scenario" : s.file;
@@ -110,7 +108,6 @@ double available_memory() {
   }
   return 1e300;  // unknown: no memory budget
 }
-
 
 void check_budget(const Scenario& s, sim::Recording recording, double memory) {
   const sim::RunCost c = sim::estimate_cost(s.config);

@@ -636,12 +636,13 @@ TEST(Cli, AnInterruptedRunLeavesNothingAndExits128PlusTheSignal) {
     const pid_t pid = ::fork();
     ASSERT_GE(pid, 0);
     if (pid == 0) {
-      const std::string sc = kSrc + "/scenarios/thesis-ch6-observer-dual-mode.toml";
+      // about 20 s uninterrupted (a 1 us plant step): it cannot end before the signal on a loaded machine
+      const std::string sc = kSrc + "/scenarios/thesis-ch4-pd-pwm.toml";
       const std::string out = (d / "run").string();
       const std::string err = (d / "stderr.txt").string();
       std::freopen(err.c_str(), "w", stderr);
-      ::execl(EPCLUTCH_CLI, EPCLUTCH_CLI, "simulate", sc.c_str(), "--set", "simulation.duration_s=600", "--out", out.c_str(),
-              "--quiet", static_cast<char*>(nullptr));
+      ::execl(EPCLUTCH_CLI, EPCLUTCH_CLI, "simulate", sc.c_str(), "--set", "simulation.duration_s=600", "--set", "plant.step_s=1e-6",
+              "--out", out.c_str(), "--quiet", static_cast<char*>(nullptr));
       ::_exit(127);
     }
     // wait until the run has created its temporary folder, then interrupt it

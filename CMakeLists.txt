@@ -90,6 +90,8 @@ add_library(epclutch
   src/io/observer_table.cpp
   src/io/scenario.cpp
   src/io/scenario_writer.cpp
+  src/io/campaign.cpp
+  src/app/campaign.cpp
   src/app/commands.cpp
   src/io/output.cpp)
 add_library(epclutch::epclutch ALIAS epclutch)

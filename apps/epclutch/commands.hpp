@@ -16,5 +16,6 @@ std::function<int()> register_analyze(CLI::App& app);
 std::function<int()> register_observe(CLI::App& app);
 std::function<int()> register_bound(CLI::App& app);
 std::function<int()> register_identify(CLI::App& app);
+std::function<int()> register_campaign(CLI::App& app);
 
 }  // namespace epclutch::cli

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
       epclutch::cli::register_observe(app),
       epclutch::cli::register_bound(app),
       epclutch::cli::register_identify(app),
+      epclutch::cli::register_campaign(app),
   };
   try {
     app.parse(argc, argv);

@@ -3,6 +3,7 @@
 #include <fmt/core.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <string>
@@ -12,14 +13,18 @@
 
 namespace epclutch::cli {
 
-namespace {
-//! "45 s", "3 min 20 s", "1.5 h".
 std::string duration_text(double s) {
   if (s >= 3600.0) return fmt::format("{:.1f} h", s / 3600.0);
   if (s >= 60.0) return fmt::format("{:.0f} min {:02.0f} s", std::floor(s / 60.0), std::fmod(s, 60.0));
   return fmt::format("{:.0f} s", s);
 }
-}  // namespace
+
+std::string progress_bar(double f, double elapsed) {
+  const int width = 30, full = static_cast<int>(std::clamp(f, 0.0, 1.0) * width);
+  const std::string eta = f > 1e-6 ? duration_text(elapsed * (1.0 - f) / f) : "?";
+  return fmt::format("[{}{}] {:5.1f} %, {} left", std::string(static_cast<std::size_t>(full), '#'),
+                     std::string(static_cast<std::size_t>(width - full), '.'), 100.0 * f, eta);
+}
 
 int run_scenario(const io::Scenario& s, const RunOptions& o) {
   io::OutputDir out(o.out, o.force, s.inputs());  // a bad --out fails before the run
@@ -35,10 +40,7 @@ int run_scenario(const io::Scenario& s, const RunOptions& o) {
       if (t < 2.0 || t - shown_at < 0.2) return;
       shown_at = t;
       shown = true;
-      const int width = 30, full = static_cast<int>(f * width);
-      const std::string eta = f > 1e-6 ? duration_text(t * (1.0 - f) / f) : "?";
-      fmt::print(stderr, "\r{}: [{}{}] {:5.1f} %, {} left  ", o.command, std::string(static_cast<std::size_t>(full), '#'),
-                 std::string(static_cast<std::size_t>(width - full), '.'), 100.0 * f, eta);
+      fmt::print(stderr, "\r{}: {}  ", o.command, progress_bar(f, t));
     };
   }
   const sim::SimulationResult r = app::run_checked(s, progress, o.no_trace ? sim::Recording::MetricsOnly : sim::Recording::Trace);

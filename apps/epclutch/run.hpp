@@ -19,6 +19,11 @@ struct RunOptions {
 };
 
 
+//! "45 s", "3 min 20 s", "1.5 h".
+std::string duration_text(double seconds);
+//! "[#####.....]  45.0 %, 1 min 20 s left" for the share `fraction` done after `elapsed` seconds.
+std::string progress_bar(double fraction, double elapsed);
+
 //! Runs the scenario; throws io::InputError / io::SimulationFailure. Returns 0.
 int run_scenario(const io::Scenario& s, const RunOptions& o);
 

@@ -50,7 +50,7 @@ void check_steps(const Scenario& s) {
 }
 }  // namespace
 
-void complete_scenario(Scenario& s) {
+void complete_scenario(Scenario& s, bool epsilon) {
   check_steps(s);
   const auto& c = s.config;
   // a step that makes the integration unstable for this plant is bad input, found before the
@@ -73,7 +73,7 @@ void complete_scenario(Scenario& s) {
     }
   }
   // epsilon = "auto" after every other check: the analysis takes about a second
-  if (auto* dm = std::get_if<control::DualModeControllerParams>(&s.config.controller); dm && s.epsilon_auto) {
+  if (auto* dm = std::get_if<control::DualModeControllerParams>(&s.config.controller); dm && s.epsilon_auto && epsilon) {
     dm->epsilon = control::attraction_level(*dm).epsilon;
   }
 }
@@ -176,25 +176,29 @@ void copy_checked(const std::filesystem::path& from, const std::filesystem::path
 }  // namespace
 
 sim::Metrics write_run(const Scenario& s, const sim::SimulationResult& r, OutputDir& out, bool with_trace) {
-  namespace fs = std::filesystem;
-  if (with_trace) write_trace_csv(out.path() / "trace.csv", r.trace);
+  sim::Metrics m = write_run_files(s, r, out.path(), with_trace);
+  out.commit();
+  return m;
+}
+
+sim::Metrics write_run_files(const Scenario& s, const sim::SimulationResult& r, const std::filesystem::path& dir, bool with_trace) {
+  if (with_trace) write_trace_csv(dir / "trace.csv", r.trace);
   sim::Metrics m = sim::run_metrics(s.config, r);
-  write_metrics_json(out.path() / "metrics.json", m);
+  write_metrics_json(dir / "metrics.json", m);
   std::string commands_name, reference_name;
   if (!s.commands_file.empty()) {
     commands_name = "commands.csv";
-    copy_checked(s.commands_file, out.path() / commands_name);
+    copy_checked(s.commands_file, dir / commands_name);
   }
   if (!s.reference_file.empty()) {
     reference_name = "reference.csv";
-    copy_checked(s.reference_file, out.path() / reference_name);
+    copy_checked(s.reference_file, dir / reference_name);
   }
   {
     std::ostringstream f;
     write_scenario(f, s, commands_name, reference_name);
-    write_text_file(out.path() / "scenario.toml", f.str());
+    write_text_file(dir / "scenario.toml", f.str());
   }
-  out.commit();
   return m;
 }
 

@@ -173,7 +173,15 @@ void remove_tree_signal_safe(const char* dir) {
   ::rmdir(dir);
 }
 
+std::atomic<std::atomic<int>*> g_deferred{nullptr};
+
 extern "C" void epclutch_interrupted(int sig) {
+  if (std::atomic<int>* flag = g_deferred.load(); flag != nullptr && flag->load() == 0) {
+    flag->store(sig);
+    const char* m = "\nepclutch: stopping after the runs in progress; what is done is written (again to abandon it)\n";
+    [[maybe_unused]] const auto w0 = ::write(STDERR_FILENO, m, std::strlen(m));
+    return;
+  }
   for (auto& s : g_cleanup) {
     if (!s.used.load()) continue;
     remove_tree_signal_safe(s.tmp);
@@ -186,6 +194,8 @@ extern "C" void epclutch_interrupted(int sig) {
   ::_exit(128 + sig);
 }
 }  // namespace
+
+void defer_interrupts(std::atomic<int>* flag) noexcept { g_deferred.store(flag); }
 
 void install_interrupt_cleanup() {
   struct sigaction sa {};

@@ -457,6 +457,31 @@ Scenario read_scenario_text(const std::string& text, const std::string& file, co
   return parse_document(std::move(doc), std::move(ctx), overrides, seed);
 }
 
+struct ScenarioTemplate::Document {
+  toml::table doc;
+};
+
+ScenarioTemplate::ScenarioTemplate(const std::string& text, const std::string& file, std::vector<std::string> base)
+    : file_(file), base_(std::move(base)) {
+  auto d = std::make_shared<Document>();
+  try {
+    d->doc = toml::parse(std::string_view(text), std::string_view(file));
+  } catch (const toml::parse_error& e) {
+    throw InputError(file, static_cast<long>(e.source().begin.line), static_cast<long>(e.source().begin.column), "",
+                     std::string(e.description()));
+  }
+  doc_ = std::move(d);
+}
+
+Scenario ScenarioTemplate::read(const std::vector<std::string>& overrides, std::optional<std::uint64_t> seed) const {
+  Context ctx;
+  ctx.file = file_;
+  ctx.dir = std::filesystem::path(file_).parent_path();
+  std::vector<std::string> all = base_;
+  all.insert(all.end(), overrides.begin(), overrides.end());
+  return parse_document(doc_->doc, std::move(ctx), all, seed);
+}
+
 Scenario read_scenario(const std::filesystem::path& path, const std::vector<std::string>& overrides,
                        std::optional<std::uint64_t> seed) {
   std::error_code ec;

@@ -1,5 +1,6 @@
 // The fully resolved scenario: every table, every key, defaults included, written from the
 // schema (schema.hpp) so that reading it back gives the same configuration bit for bit.
+#include <sstream>
 #include <string>
 #include <type_traits>
 #include <variant>
@@ -106,6 +107,31 @@ void write_observer_table(std::ostream& o, const ObserverSettings& p, const std:
   w.kv("theta_bounds", pair(p.bounds.theta_min, p.bounds.theta_max));
   w.kv("d_bounds", pair(p.bounds.d_min, p.bounds.d_max));
   w.kv("f_bounds", pair(p.bounds.f_min, p.bounds.f_max));
+}
+
+std::string controller_key(const Scenario& s) {
+  std::ostringstream o;
+  const Lines w{o};
+  w.ks("kind", s.controller_kind);
+  Scenario copy_free = s;  // the epsilon line is left out: it is what the key finds
+  if (auto* dm = std::get_if<control::DualModeControllerParams>(&copy_free.config.controller)) dm->epsilon = 0.0;
+  write_controller(w, copy_free, "");
+  return o.str();
+}
+
+std::string floor_key(const Scenario& s) {
+  std::ostringstream o;
+  Scenario t = s;
+  // what the floor does not read is set to one value, so that the texts differ only where it reads
+  t.config.sensors = {};
+  t.observer.reset();
+  t.observer_kind = "none";
+  t.controller_kind = "none";
+  t.config.controller = control::NoControllerParams{};
+  t.config.faults = {};
+  t.config.seed = 0;
+  write_scenario(o, t, "", s.reference_file.string());
+  return o.str();
 }
 
 void write_scenario(std::ostream& o, const Scenario& s, const std::string& commands_name, const std::string& reference_name) {

@@ -174,9 +174,12 @@ Metrics compute_metrics(const MetricsSettings& s, const SimulationResult& r) {
 }
 
 Metrics run_metrics(const SimulationConfig& c, const SimulationResult& r) {
+  return run_metrics(c, r, c.reference ? physical_floor(c).floor_mean_abs_error : 0.0);
+}
+
+Metrics run_metrics(const SimulationConfig& c, const SimulationResult& r, double floor) {
   Metrics m = compute_metrics(c.metrics, r);
   if (c.reference && m.find("mean_abs_position_error_m") != nullptr) {
-    const double floor = physical_floor(c).floor_mean_abs_error;
     m.set("floor_mean_abs_position_error_m", floor);
     if (floor > 0.0) m.set("floor_ratio", m.number("mean_abs_position_error_m") / floor);
   }

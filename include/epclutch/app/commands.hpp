@@ -37,8 +37,9 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
 //! The same for a plant preset with every other table at its default (replay --plant NAME).
 Scenario scenario_from_plant_preset(const std::string& preset, const std::vector<std::string>& overrides = {},
                                     std::optional<std::uint64_t> seed = std::nullopt);
-//! The checks that need dynamics, on a scenario read by io (what the three above add).
-void complete_scenario(Scenario& s);
+//! The checks that need dynamics, on a scenario read by io (what the three above add). Without
+//! `epsilon` an automatic epsilon stays NaN (a campaign computes it once per controller).
+void complete_scenario(Scenario& s, bool epsilon = true);
 
 //! Runs a scenario; SimulationFailure (naming the time, the state and the likely cause) when the
 //! run stops on numerical trouble.
@@ -53,6 +54,9 @@ double available_memory();
 //! `memory` and at most kMaxPlantSteps plant steps; InputError with the numbers otherwise.
 void check_budget(const Scenario& s, sim::Recording recording, double memory);
 
+//! Writes trace.csv (with `with_trace`), metrics.json and scenario.toml (and copies of the files
+//! it refers to) of a run into the folder `dir`, which exists. Returns the metrics.
+sim::Metrics write_run_files(const Scenario& s, const sim::SimulationResult& r, const std::filesystem::path& dir, bool with_trace);
 //! Writes a run as simulate does: trace.csv, metrics.json, scenario.toml (and copies of the
 //! files it refers to) into `out`, atomically. Returns the metrics.
 sim::Metrics write_run(const Scenario& s, const sim::SimulationResult& r, const std::filesystem::path& out, bool force);

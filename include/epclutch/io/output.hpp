@@ -2,6 +2,7 @@
 //! Result files (CONTRACT.md): trace.csv, metrics.json, written into a temporary folder beside
 //! --out and renamed at the end, so that a failure leaves nothing partial behind.
 
+#include <atomic>
 #include <filesystem>
 #include <ostream>
 #include <string>
@@ -53,6 +54,11 @@ class OutputDir {
 //! lock of every OutputDir alive, then exit with 128 + the signal (130, 143, 129). Not for a
 //! library host (Python keeps its own handlers).
 void install_interrupt_cleanup();
+
+//! With `flag` (a campaign, after install_interrupt_cleanup): the first of those signals only
+//! stores its number in *flag, so that the command stops taking work and writes what is done; a
+//! second one cleans up and exits at once. nullptr: every signal exits at once again.
+void defer_interrupts(std::atomic<int>* flag) noexcept;
 
 //! Writes `text` to `path` and checks the write, the flush and the close (a full disk).
 void write_text_file(const std::filesystem::path& path, std::string_view text);

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <array>
 #include <optional>
 #include <ostream>
@@ -110,6 +111,27 @@ Scenario read_scenario(const std::filesystem::path& path, const std::vector<std:
 //! Reads scenario text; `file` names it in messages and anchors relative paths at its directory.
 Scenario read_scenario_text(const std::string& text, const std::string& file, const std::vector<std::string>& overrides = {},
                         std::optional<std::uint64_t> seed = std::nullopt);
+
+//! A scenario's text parsed once and read many times with different overrides (the runs of a
+//! campaign): read(o) is read_scenario_text(text, file, base + o), without parsing the text again.
+class ScenarioTemplate {
+ public:
+  //! Parses `text` (InputError on a TOML error) and keeps `base` overrides, applied first.
+  ScenarioTemplate(const std::string& text, const std::string& file, std::vector<std::string> base = {});
+  Scenario read(const std::vector<std::string>& overrides = {}, std::optional<std::uint64_t> seed = std::nullopt) const;
+
+ private:
+  struct Document;
+  std::shared_ptr<const Document> doc_;
+  std::string file_;
+  std::vector<std::string> base_;
+};
+
+//! The text of everything the physical floor of a run depends on (plant, integrator, valves,
+//! reference, metrics settings, duration): equal texts, equal floors.
+std::string floor_key(const Scenario& s);
+//! The text of the resolved [controller] table (epsilon excluded): equal texts, equal attraction levels.
+std::string controller_key(const Scenario& s);
 
 //! A scenario with the plant preset and every other table at its default (replay --plant NAME),
 //! then the overrides. InputError naming --plant for an unknown preset.

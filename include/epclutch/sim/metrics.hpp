@@ -48,5 +48,7 @@ Metrics compute_metrics(const MetricsSettings& s, const SimulationResult& r);
 //! compute_metrics plus, with a reference, the physical floor of the same scenario
 //! (floor_mean_abs_position_error_m) and floor_ratio = achieved / floor.
 Metrics run_metrics(const SimulationConfig& c, const SimulationResult& r);
+//! The same with the floor given (a campaign computes it once per distinct plant and reference).
+Metrics run_metrics(const SimulationConfig& c, const SimulationResult& r, double floor_mean_abs_error);
 
 }  // namespace epclutch::sim

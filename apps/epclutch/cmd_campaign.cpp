@@ -1,0 +1,134 @@
+// epclutch campaign CAMPAIGN.toml --out DIR [--jobs N] [--set KEY=VALUE]... [--resume] [--keep-traces N]
+
+#include <fmt/core.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "commands.hpp"
+#include "epclutch/app/campaign.hpp"
+#include "epclutch/io/errors.hpp"
+#include "epclutch/io/output.hpp"
+#include "run.hpp"
+
+namespace epclutch::cli {
+namespace {
+
+struct CampaignArgs {
+  std::string campaign;
+  std::filesystem::path out;
+  std::vector<std::string> sets;
+  int jobs = 0;
+  int keep_traces = 0;
+  bool force = false, resume = false, quiet = false;
+};
+
+std::string read_text(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+//! The rows a stopped campaign left in `out` (--resume), checked to be this campaign's.
+std::vector<app::CampaignRow> resumed_rows(const io::Campaign& c, const std::filesystem::path& out) {
+  std::error_code ec;
+  const auto summary = out / "summary.json";
+  const auto runs = out / "runs.csv";
+  if (!std::filesystem::exists(summary, ec) || !std::filesystem::exists(runs, ec)) {
+    throw io::InputError("--resume", 0, 0, out.string(), "holds no campaign to resume (no summary.json and runs.csv)");
+  }
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(read_text(summary));
+  } catch (const nlohmann::json::exception&) {
+    throw io::InputError(summary.string(), 0, 0, "", "is not a campaign summary (not JSON)");
+  }
+  if (!j.contains("fingerprint") || !j["fingerprint"].is_string() || j["fingerprint"].get<std::string>() != c.fingerprint()) {
+    throw io::InputError("--resume", 0, 0, out.string(),
+                         "holds another campaign (its campaign file, base scenario, runs, seed or --set differ): resume it with "
+                         "what started it, or start this one in a new folder");
+  }
+  return app::parse_runs_csv(c, read_text(runs), runs.string());
+}
+
+}  // namespace
+
+std::function<int()> register_campaign(CLI::App& app) {
+  auto a = std::make_shared<CampaignArgs>();
+  CLI::App* c = app.add_subcommand("campaign", "Run a population of clutches (Monte Carlo, sweeps), comparing configurations on the same runs");
+  c->add_option("campaign", a->campaign, "Campaign TOML file (docs/campaigns.md)")->required();
+  c->add_option("--out", a->out, "Output folder: runs.csv, summary.json (created; replaced only with --force)")->required();
+  c->add_option("--jobs", a->jobs, "Threads (default: the machine's cores)")->check(CLI::Range(1, 1024));
+  c->add_option("--set", a->sets, "runs=N, seed=N, or a scenario key of every configuration: KEY=VALUE (TOML value), repeatable");
+  c->add_option("--keep-traces", a->keep_traces, "Run the N worst runs of each configuration again with their trace (worst/)")
+      ->check(CLI::Range(0, 1000));
+  c->add_flag("--resume", a->resume, "Continue the stopped campaign in --out without repeating its runs");
+  c->add_flag("--force", a->force, "Replace an existing output folder");
+  c->add_flag("--quiet", a->quiet, "No progress or summary");
+  return [a, c]() -> int {
+    if (!c->parsed()) return -1;
+    const auto start = std::chrono::steady_clock::now();
+    io::Campaign campaign = io::read_campaign(a->campaign, a->sets);
+    std::vector<app::CampaignRow> done;
+    if (a->resume) done = resumed_rows(campaign, a->out);
+    std::vector<std::filesystem::path> inputs = {a->campaign};
+    for (const auto& conf : campaign.configurations) inputs.push_back(conf.base);
+    io::OutputDir out(a->out, a->force || a->resume, inputs);  // a bad --out fails before the runs
+    const bool tty = !a->quiet && ::isatty(STDERR_FILENO) != 0;
+    const long tasks = campaign.runs * static_cast<long>(campaign.configurations.size());
+    auto check_progress = [&](long k, long n) {
+      if (tty && n > 200) fmt::print(stderr, "\rcampaign: checking the runs' scenarios {}/{}  ", k, n);
+    };
+    const app::CampaignRunner runner(std::move(campaign), true, check_progress);
+    if (tty && tasks > 200) fmt::print(stderr, "\r{:60}\r", "");
+    std::atomic<int> stop{0};
+    io::defer_interrupts(&stop);
+    app::CampaignRunOptions o;
+    o.jobs = a->jobs > 0 ? a->jobs : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+    o.stop = &stop;
+    const long before = static_cast<long>(done.size());
+    bool shown = false;
+    if (tty) {
+      o.progress = [&](long k, long n, long failed) {
+        const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        const double f = n > before ? static_cast<double>(k - before) / static_cast<double>(n - before) : 1.0;
+        shown = true;
+        fmt::print(stderr, "\rcampaign: {} ({}/{} runs, {} failed)  ", progress_bar(f, t), k, n, failed);
+      };
+    }
+    std::vector<app::CampaignRow> rows = app::run_campaign(runner, std::move(done), o);
+    if (shown) fmt::print(stderr, "\n");
+    const bool complete = static_cast<long>(rows.size()) == runner.tasks();
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    io::defer_interrupts(nullptr);  // writing: a signal now removes the unfinished folder
+    app::write_campaign(runner, rows, complete, complete ? a->keep_traces : 0, wall, out);
+    const io::Campaign& cp = runner.campaign();
+    if (!a->quiet) {
+      fmt::print("campaign: {} of {} runs x {} configurations done in {} -> {}\n", rows.size() / cp.configurations.size(), cp.runs,
+                 cp.configurations.size(), duration_text(wall), a->out.string());
+      fmt::print("{}", app::summary_text(cp, rows));
+      for (std::size_t k = 0; k < cp.configurations.size(); ++k) {
+        const auto worst = app::worst_rows(rows, static_cast<int>(k), 1);
+        if (worst.empty()) continue;
+        fmt::print("  worst run of {}: {}\n", cp.configurations[k].name,
+                   cp.reproduce_command(static_cast<int>(k), worst[0]->run, worst[0]->values,
+                                        fmt::format("run-{}-{}", cp.configurations[k].name, worst[0]->run)));
+      }
+    }
+    if (!complete) {
+      fmt::print(stderr, "epclutch: campaign stopped after {} of {} tasks; the rows done are in {}; continue with --resume\n", rows.size(),
+                 runner.tasks(), a->out.string());
+      return 128 + stop.load();
+    }
+    return 0;
+  };
+}
+
+}  // namespace epclutch::cli

@@ -1,0 +1,96 @@
+#pragma once
+//! `epclutch campaign`: a population of clutches (io/campaign.hpp) run configuration by
+//! configuration on the same sampled values and noise, metrics only, on threads here or task by
+//! task on any executor (Python: concurrent.futures, Dask). A task is one (run, configuration);
+//! its row depends only on the campaign and the task, so every executor gives the same runs.csv.
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "epclutch/io/campaign.hpp"
+#include "epclutch/io/output.hpp"
+
+namespace epclutch::app {
+
+//! One run of one configuration: a row of runs.csv.
+struct CampaignRow {
+  int config = 0;
+  long run = 0;
+  std::uint64_t seed = 0;
+  std::vector<std::vector<double>> values;              //!< the sampled values, one vector per [vary] key
+  std::vector<std::pair<std::string, double>> metrics;  //!< metrics.json's numbers (arrays as NAME_1..), wall-clock ones left out
+  std::string status = "ok";                            //!< ok | failed
+  std::string reason;                                   //!< why a failed run stopped
+};
+
+//! The metrics of metrics.json that a campaign leaves out of runs.csv: they measure the machine.
+bool wall_clock_metric(const std::string& name) noexcept;
+
+class CampaignRunner {
+ public:
+  //! With `check`, reads and probes every run's scenario first (each configuration, the sampled
+  //! values applied): an invalid sampled value is an InputError naming the campaign file, the
+  //! [vary] keys and the run, before any run. `progress(done, total)` reports the check.
+  explicit CampaignRunner(io::Campaign c, bool check = true, const std::function<void(long, long)>& progress = {});
+  const io::Campaign& campaign() const noexcept { return c_; }
+  //! Runs x configurations; task t is run t / configurations of configuration t % configurations.
+  long tasks() const noexcept { return c_.runs * static_cast<long>(c_.configurations.size()); }
+  //! One task, metrics only: a run stopped by numerical trouble is a row with status "failed".
+  //! Thread-safe; the attraction level (epsilon = "auto") and the physical floor are computed
+  //! once per distinct controller and per distinct plant and reference.
+  CampaignRow run(long task) const;
+  //! The scenario of a task, completed (what `reproduce_command` runs).
+  io::Scenario scenario(long task) const;
+  //! Floors computed, attraction levels computed (for the benchmarks and tests).
+  std::pair<long, long> cache_misses() const;
+
+ private:
+  io::Campaign c_;
+  mutable std::mutex m_;
+  mutable std::map<std::string, double> epsilon_, floor_;
+  mutable long floor_misses_ = 0, epsilon_misses_ = 0;
+};
+
+//! How run_campaign runs.
+struct CampaignRunOptions {
+  int jobs = 1;                                         //!< threads
+  std::function<void(long done, long total, long failed)> progress;  //!< from the calling thread, about 10 times a second
+  const std::atomic<int>* stop = nullptr;               //!< non-zero: take no new task (what is done is returned)
+};
+
+//! Runs every task not already in `done` (a resumed campaign's rows); returns all rows, sorted
+//! by run then configuration. Interrupted by `stop`, the rows of the tasks that finished.
+std::vector<CampaignRow> run_campaign(const CampaignRunner& r, std::vector<CampaignRow> done, const CampaignRunOptions& o);
+
+//! runs.csv: run, configuration, seed, the sampled columns, status, reason, then every metric
+//! any row has (first seen in run order). Shortest round-trip numbers; rows sorted.
+std::string runs_csv(const io::Campaign& c, std::vector<CampaignRow> rows);
+//! The rows of a runs.csv written for this campaign (--resume); InputError naming the file and
+//! line where it does not fit.
+std::vector<CampaignRow> parse_runs_csv(const io::Campaign& c, const std::string& text, const std::string& file);
+
+//! summary.json: per configuration, the count of runs and failures by reason, the share of runs
+//! meeting 2.2.1 on every engagement step, mean, min, P5, P50, P95 and max of every metric over
+//! the runs that finished, and the `worst` runs by floor ratio with the command reproducing each.
+std::string summary_json(const io::Campaign& c, const std::vector<CampaignRow>& rows, bool complete, int worst, double wall_time);
+
+//! What the command prints per configuration: runs, failures, the 2.2.1 share, floor ratio and
+//! openings per step (P50, P95).
+std::string summary_text(const io::Campaign& c, const std::vector<CampaignRow>& rows);
+
+//! Writes runs.csv, summary.json and campaign.toml (the campaign's text) into `out`; with
+//! `keep_traces` > 0 (and a complete campaign) the worst runs of each configuration again with
+//! their trace, in worst/CONFIGURATION-run-N/ as `simulate` writes them. Commits `out`.
+void write_campaign(const CampaignRunner& r, const std::vector<CampaignRow>& rows, bool complete, int keep_traces, double wall_time,
+                    io::OutputDir& out);
+
+//! The worst rows of a configuration: finished runs by floor ratio (or mean position error), largest first.
+std::vector<const CampaignRow*> worst_rows(const std::vector<CampaignRow>& rows, int config, int n);
+
+}  // namespace epclutch::app

@@ -1,0 +1,493 @@
+#include "epclutch/io/campaign.hpp"
+
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <toml++/toml.h>
+
+#include "epclutch/io/errors.hpp"
+#include "schema.hpp"
+#include "toml_reader.hpp"
+
+namespace epclutch::io {
+
+using namespace detail;
+
+namespace {
+
+constexpr double kMinBoundedMass = 1e-3;  //!< bounds must keep at least 0.1 % of a distribution
+
+std::string read_bounded(const std::filesystem::path& path, const std::string& what, const std::string& blame_file, long line,
+                         const std::string& key) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(blame_file, line, 0, key, what + " " + path.string() + " is a folder");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(blame_file, line, 0, key, what + " not found: " + path.string());
+  std::string text(kMaxScenarioBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > kMaxScenarioBytes) throw InputError(blame_file, line, 0, key, what + " " + path.string() + " is larger than 16 MiB");
+  return text;
+}
+
+long line_of(const toml::node& n) { return static_cast<long>(n.source().begin.line); }
+long column_of(const toml::node& n) { return static_cast<long>(n.source().begin.column); }
+
+//! A number or an array of numbers, as a vector; `array` says which it was.
+struct Numbers {
+  std::vector<double> v;
+  bool array = false;
+};
+
+class VaryReader {
+ public:
+  VaryReader(const std::string& file, std::string key, const toml::table& spec) : file_(file), key_(std::move(key)), spec_(spec) {}
+
+  [[noreturn]] void fail(const toml::node* n, const std::string& sub, const std::string& msg) const {
+    const toml::node& at = n != nullptr ? *n : static_cast<const toml::node&>(spec_);
+    throw InputError(file_, line_of(at), column_of(at), "vary." + key_ + (sub.empty() ? "" : "." + sub), msg);
+  }
+
+  std::optional<Numbers> numbers(const std::string& sub) const {
+    const toml::node* n = spec_.get(sub);
+    if (n == nullptr) return std::nullopt;
+    Numbers out;
+    if (const auto* a = n->as_array()) {
+      out.array = true;
+      if (a->empty()) fail(n, sub, "must not be an empty array");
+      for (const auto& e : *a) {
+        if (!e.is_number()) fail(n, sub, std::string("must be a number or an array of numbers, got an array holding ") + Reader::type_name(e));
+        out.v.push_back(*e.value<double>());
+      }
+    } else if (n->is_number()) {
+      out.v.push_back(*n->value<double>());
+    } else {
+      fail(n, sub, std::string("must be a number or an array of numbers, got ") + Reader::type_name(*n));
+    }
+    for (double x : out.v) {
+      if (!std::isfinite(x)) fail(n, sub, "must be finite");
+    }
+    return out;
+  }
+
+  //! `sub` with the shape of `like` (a number is taken for every element); `fill` when absent.
+  std::vector<double> shaped(const std::string& sub, const Numbers& like, double fill) const {
+    const auto v = numbers(sub);
+    if (!v) return std::vector<double>(like.v.size(), fill);
+    if (!v->array) return std::vector<double>(like.v.size(), v->v[0]);
+    if (!like.array || v->v.size() != like.v.size()) {
+      fail(spec_.get(sub), sub,
+           fmt::format("must be a number or an array of {} numbers like the others, got {}", like.v.size(), v->v.size()));
+    }
+    return v->v;
+  }
+
+  const toml::node* get(const std::string& sub) const { return spec_.get(sub); }
+
+ private:
+  const std::string& file_;
+  std::string key_;
+  const toml::table& spec_;
+};
+
+sim::VariedKey read_varied(const std::string& file, const std::string& key, const toml::node& node) {
+  const toml::table* spec = node.as_table();
+  if (spec == nullptr) {
+    throw InputError(file, line_of(node), column_of(node), "vary." + key,
+                     std::string("must be a table such as { dist = \"uniform\", low = 1.0, high = 2.0 } or { values = [1.0, 2.0] }, got ") +
+                         Reader::type_name(node));
+  }
+  VaryReader r(file, key, *spec);
+  for (const auto& [k, v] : *spec) {
+    static const std::set<std::string, std::less<>> known = {"dist", "low", "high", "mean", "std", "values", "grid"};
+    if (known.count(k.str()) == 0) {
+      r.fail(&v, std::string(k.str()), "unknown key; expected dist, low, high, mean, std (distributions) or values, grid (lists)");
+    }
+  }
+  sim::VariedKey out;
+  out.key = key;
+  std::string dist = spec->contains("values") ? "list" : "";
+  if (const toml::node* d = r.get("dist")) {
+    if (!d->is_string()) r.fail(d, "dist", std::string("must be a string, got ") + Reader::type_name(*d));
+    dist = *d->value<std::string>();
+    if (dist != "uniform" && dist != "normal" && dist != "lognormal" && dist != "list") {
+      r.fail(d, "dist", "unknown distribution \"" + echo(dist) + "\"; expected \"uniform\", \"normal\", \"lognormal\" or a list (values = [...])");
+    }
+  }
+  if (dist.empty()) r.fail(nullptr, "dist", "give a distribution (dist = \"uniform\", \"normal\", \"lognormal\") or a list (values = [...])");
+  if (dist == "list") {
+    out.kind = sim::VariedKey::Kind::List;
+    for (const char* k : {"low", "high", "mean", "std"}) {
+      if (r.get(k) != nullptr) r.fail(r.get(k), k, "applies only to a distribution, not to a list of values");
+    }
+    const toml::node* vn = r.get("values");
+    if (vn == nullptr) r.fail(nullptr, "values", "a list needs values = [...]");
+    const toml::array* a = vn->as_array();
+    if (a == nullptr || a->empty()) r.fail(vn, "values", "must be a non-empty array of numbers or of arrays of numbers");
+    for (const auto& e : *a) {
+      std::vector<double> value;
+      if (const auto* ea = e.as_array()) {
+        out.array = true;
+        for (const auto& x : *ea) {
+          if (!x.is_number()) r.fail(vn, "values", std::string("must hold numbers or arrays of numbers, got ") + Reader::type_name(x));
+          value.push_back(*x.value<double>());
+        }
+      } else if (e.is_number()) {
+        value.push_back(*e.value<double>());
+      } else {
+        r.fail(vn, "values", std::string("must hold numbers or arrays of numbers, got ") + Reader::type_name(e) +
+                                 " (vary a choice such as a kind with [[compare]])");
+      }
+      for (double x : value) {
+        if (!std::isfinite(x)) r.fail(vn, "values", "must be finite");
+      }
+      if (!out.values.empty() && (value.size() != out.values.front().size() || out.array != (e.as_array() != nullptr))) {
+        r.fail(vn, "values", "every value must have the same shape as the first");
+      }
+      if (value.empty()) r.fail(vn, "values", "an empty array is not a value");
+      out.values.push_back(std::move(value));
+    }
+    if (const toml::node* g = r.get("grid")) {
+      if (!g->is_boolean()) r.fail(g, "grid", std::string("must be true or false, got ") + Reader::type_name(*g));
+      out.grid = *g->value<bool>();
+    }
+    return out;
+  }
+  if (r.get("values") != nullptr) r.fail(r.get("values"), "values", "applies only to a list, not to dist = \"" + dist + "\"");
+  if (r.get("grid") != nullptr) r.fail(r.get("grid"), "grid", "applies only to a list of values");
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  if (dist == "uniform") {
+    out.kind = sim::VariedKey::Kind::Uniform;
+    for (const char* k : {"mean", "std"}) {
+      if (r.get(k) != nullptr) r.fail(r.get(k), k, "applies to normal and lognormal; a uniform distribution takes low and high");
+    }
+    const auto low = r.numbers("low");
+    if (!low) r.fail(nullptr, "low", "a uniform distribution needs low and high");
+    if (!r.numbers("high")) r.fail(nullptr, "high", "a uniform distribution needs low and high");
+    out.array = low->array;
+    out.low = low->v;
+    out.high = r.shaped("high", *low, 0.0);
+    for (std::size_t e = 0; e < out.low.size(); ++e) {
+      if (!(out.low[e] < out.high[e])) {
+        r.fail(r.get("low"), "low",
+               fmt::format("must be below high{}: low = {}, high = {} (inverted or empty interval)", out.array ? fmt::format(" in element {}", e + 1) : "",
+                           out.low[e], out.high[e]));
+      }
+    }
+    return out;
+  }
+  out.kind = dist == "normal" ? sim::VariedKey::Kind::Normal : sim::VariedKey::Kind::LogNormal;
+  const auto mean = r.numbers("mean");
+  if (!mean) r.fail(nullptr, "mean", "a " + dist + " distribution needs mean and std (of the value itself)");
+  if (!r.numbers("std")) r.fail(nullptr, "std", "a " + dist + " distribution needs mean and std (of the value itself)");
+  out.array = mean->array;
+  out.mean = mean->v;
+  out.std = r.shaped("std", *mean, 0.0);
+  out.low = r.shaped("low", *mean, -inf);
+  out.high = r.shaped("high", *mean, inf);
+  for (std::size_t e = 0; e < out.mean.size(); ++e) {
+    const std::string at = out.array ? fmt::format(" (element {})", e + 1) : "";
+    if (!(out.std[e] > 0.0)) r.fail(r.get("std"), "std", fmt::format("must be > 0{}, got {}", at, out.std[e]));
+    if (out.kind == sim::VariedKey::Kind::LogNormal) {
+      if (!(out.mean[e] > 0.0)) r.fail(r.get("mean"), "mean", fmt::format("a lognormal's mean must be > 0{}, got {}", at, out.mean[e]));
+      if (r.get("low") != nullptr && out.low[e] < 0.0) r.fail(r.get("low"), "low", fmt::format("a lognormal value is positive: low must be >= 0{}", at));
+    }
+    if (!(out.low[e] < out.high[e])) {
+      r.fail(r.get("low"), "low", fmt::format("must be below high{}: low = {}, high = {} (inverted bounds)", at, out.low[e], out.high[e]));
+    }
+    const double mass = out.kind == sim::VariedKey::Kind::Normal ? sim::normal_mass(out.mean[e], out.std[e], out.low[e], out.high[e])
+                                                                 : sim::lognormal_mass(out.mean[e], out.std[e], out.low[e], out.high[e]);
+    if (mass < kMinBoundedMass) {
+      r.fail(r.get("low") != nullptr ? r.get("low") : r.get("high"), r.get("low") != nullptr ? "low" : "high",
+             fmt::format("the bounds [{}, {}] keep {:.2g} % of the {} distribution{} (mean {}, std {}): at least 0.1 % is needed", out.low[e],
+                         out.high[e], 100.0 * mass, dist, at, out.mean[e], out.std[e]));
+    }
+  }
+  return out;
+}
+
+[[noreturn]] void fail_in(const std::string& file, const toml::node* n, const std::string& key, const std::string& msg) {
+  throw InputError(file, n != nullptr ? line_of(*n) : 0, n != nullptr ? column_of(*n) : 0, key, msg);
+}
+
+std::uint64_t fnv1a(std::uint64_t h, std::string_view s) {
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 0x100000001b3ULL;
+  }
+  return h;
+}
+
+std::string shell_quoted(const std::string& s) {
+  if (!s.empty() && s.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_./=:,+-") == std::string::npos) {
+    return s;
+  }
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+//! The key of a KEY=VALUE override ("" when there is no '=').
+std::string key_of(const std::string& kv) {
+  const auto eq = kv.find('=');
+  return eq == std::string::npos ? std::string() : kv.substr(0, eq);
+}
+
+}  // namespace
+
+std::uint64_t Campaign::run_seed(long run) const noexcept {
+  // splitmix64 of (seed, run): unrelated seeds for neighbouring runs and campaigns, < 2^63
+  std::uint64_t z = seed * 0x9E3779B97F4A7C15ULL + static_cast<std::uint64_t>(run) + 0x632BE59BD9B4E019ULL;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return (z ^ (z >> 31)) >> 1;
+}
+
+std::vector<std::string> Campaign::value_overrides(const std::vector<std::vector<double>>& values) const {
+  std::vector<std::string> o;
+  o.reserve(vary.size());
+  for (std::size_t i = 0; i < vary.size() && i < values.size(); ++i) {
+    std::string s = vary[i].key + "=";
+    if (vary[i].array) {
+      s += "[";
+      for (std::size_t e = 0; e < values[i].size(); ++e) s += (e ? ", " : "") + schema::toml_number(values[i][e]);
+      s += "]";
+    } else {
+      s += schema::toml_number(values[i].at(0));
+    }
+    o.push_back(std::move(s));
+  }
+  return o;
+}
+
+Scenario Campaign::scenario(int config, long run, const std::vector<std::vector<double>>& values) const {
+  auto o = value_overrides(values);
+  const auto& r = configurations.at(static_cast<std::size_t>(config)).resolved;
+  o.insert(o.end(), r.begin(), r.end());
+  return templates.at(static_cast<std::size_t>(config)).read(o, run_seed(run));
+}
+
+std::string Campaign::reproduce_command(int config, long run, const std::vector<std::vector<double>>& values, const std::string& out) const {
+  std::string cmd = "epclutch simulate " + shell_quoted(configurations.at(static_cast<std::size_t>(config)).base.string());
+  auto add = [&](const std::string& kv) { cmd += " --set " + shell_quoted(kv); };
+  for (const auto& kv : configurations.at(static_cast<std::size_t>(config)).sets) add(kv);
+  for (const auto& kv : overrides) add(kv);
+  for (const auto& kv : value_overrides(values)) add(kv);
+  for (const auto& kv : configurations.at(static_cast<std::size_t>(config)).resolved) add(kv);
+  cmd += fmt::format(" --seed {} --out {}", run_seed(run), shell_quoted(out));
+  return cmd;
+}
+
+std::vector<std::string> Campaign::value_columns() const {
+  std::vector<std::string> names;
+  for (const auto& k : vary) {
+    if (!k.array) {
+      names.push_back(k.key);
+      continue;
+    }
+    for (std::size_t e = 0; e < k.dimension(); ++e) names.push_back(fmt::format("{}_{}", k.key, e + 1));
+  }
+  return names;
+}
+
+std::string Campaign::fingerprint() const {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  h = fnv1a(h, text);
+  for (const auto& conf : configurations) {
+    h = fnv1a(h, std::string_view("\0", 1));
+    h = fnv1a(h, conf.base.string());
+    h = fnv1a(h, std::string_view("\0", 1));
+    h = fnv1a(h, conf.base_text);
+  }
+  for (const auto& o : overrides) {
+    h = fnv1a(h, std::string_view("\0", 1));
+    h = fnv1a(h, o);
+  }
+  h = fnv1a(h, fmt::format("|{}|{}", runs, seed));
+  return fmt::format("{:016x}", h);
+}
+
+Campaign read_campaign_text(const std::string& text, const std::string& file, const std::vector<std::string>& overrides,
+                            const std::map<std::string, std::string>* base_texts) {
+  Campaign c;
+  c.file = file;
+  c.text = text;
+  toml::table doc;
+  try {
+    doc = toml::parse(std::string_view(text), std::string_view(file));
+  } catch (const toml::parse_error& e) {
+    throw InputError(file, static_cast<long>(e.source().begin.line), static_cast<long>(e.source().begin.column), "",
+                     std::string(e.description()));
+  }
+  for (const auto& [k, v] : doc) {
+    static const std::set<std::string, std::less<>> known = {"base", "runs", "seed", "description", "vary", "compare"};
+    if (known.count(k.str()) == 0) {
+      throw InputError(file, line_of(v), column_of(v), std::string(k.str()),
+                       "unknown campaign key; expected base, runs, seed, description, [vary], [[compare]]");
+    }
+  }
+  // a base scenario (the campaign's, or a [[compare]] entry's own), relative to this file
+  auto read_base = [&](const toml::node* bn, const std::string& key, CampaignConfiguration& conf) {
+    if (!bn->is_string()) fail_in(file, bn, key, std::string("must be a string (a scenario file), got ") + Reader::type_name(*bn));
+    conf.base = std::filesystem::path(file).parent_path() / *bn->value<std::string>();
+    if (base_texts != nullptr) {
+      const auto it = base_texts->find(conf.base.string());
+      if (it == base_texts->end()) fail_in(file, bn, key, "the base scenario " + conf.base.string() + " was not given with the campaign");
+      conf.base_text = it->second;
+    } else {
+      conf.base_text = read_bounded(conf.base, "base scenario", file, line_of(*bn), key);
+    }
+  };
+  CampaignConfiguration base_conf{"base", {}, {}, {}, 0, {}};
+  const toml::node* bn = doc.get("base");
+  if (bn != nullptr) {
+    read_base(bn, "base", base_conf);
+    c.base = base_conf.base;
+  }
+  // runs, seed (and their --set)
+  std::vector<std::string> scenario_sets;
+  std::optional<long> runs_set;
+  std::optional<std::uint64_t> seed_set;
+  for (const auto& kv : overrides) {
+    const std::string key = key_of(kv);
+    if (key.empty()) throw InputError("--set", 0, 0, kv, "expected KEY=VALUE");
+    if (key == "runs" || key == "seed") {
+      const std::string v = kv.substr(key.size() + 1);
+      char* end = nullptr;
+      errno = 0;
+      const long long n = std::strtoll(v.c_str(), &end, 10);
+      const long long hi = key == "runs" ? kMaxCampaignRuns : std::numeric_limits<long long>::max();
+      if (v.empty() || *end != '\0' || errno != 0 || n < (key == "runs" ? 1 : 0) || n > hi) {
+        throw InputError("--set", 0, 0, key, fmt::format("must be an integer in [{}, {}], got \"{}\"", key == "runs" ? 1 : 0, hi, echo(v)));
+      }
+      if (key == "runs") runs_set = static_cast<long>(n);
+      else seed_set = static_cast<std::uint64_t>(n);
+    } else if (key.find('.') == std::string::npos) {
+      throw InputError("--set", 0, 0, key, "unknown campaign key; --set takes runs=N, seed=N or a scenario key TABLE.KEY=VALUE");
+    } else {
+      scenario_sets.push_back(kv);
+    }
+  }
+  c.overrides = scenario_sets;
+  const toml::node* rn = doc.get("runs");
+  if (rn == nullptr && !runs_set) fail_in(file, nullptr, "runs", "required: the number of runs (runs = 500)");
+  if (rn != nullptr) {
+    if (!rn->is_integer()) fail_in(file, rn, "runs", std::string("must be an integer, got ") + Reader::type_name(*rn));
+    const auto n = *rn->value<std::int64_t>();
+    if (n < 1 || n > kMaxCampaignRuns) fail_in(file, rn, "runs", fmt::format("must be in [1, {}], got {}", kMaxCampaignRuns, n));
+    c.runs = static_cast<long>(n);
+  }
+  if (runs_set) c.runs = *runs_set;
+  if (const toml::node* sn = doc.get("seed")) {
+    if (!sn->is_integer()) fail_in(file, sn, "seed", std::string("must be an integer, got ") + Reader::type_name(*sn));
+    const auto n = *sn->value<std::int64_t>();
+    if (n < 0) fail_in(file, sn, "seed", fmt::format("must be >= 0, got {}", n));
+    c.seed = static_cast<std::uint64_t>(n);
+  }
+  if (seed_set) c.seed = *seed_set;
+  if (const toml::node* dn = doc.get("description"); dn != nullptr && !dn->is_string()) {
+    fail_in(file, dn, "description", std::string("must be a string, got ") + Reader::type_name(*dn));
+  }
+  // [vary]
+  if (const toml::node* vn = doc.get("vary")) {
+    const toml::table* vt = vn->as_table();
+    if (vt == nullptr) fail_in(file, vn, "vary", std::string("must be a table [vary], got ") + Reader::type_name(*vn));
+    for (const auto& [k, v] : *vt) {
+      const std::string key(k.str());
+      const auto dot = key.find('.');
+      if (v.is_table() && dot == std::string::npos) {
+        fail_in(file, &v, "vary." + key, "write the scenario key in quotes, \"" + key + ".KEY\" = { ... }: a bare dotted key makes nested tables");
+      }
+      if (dot == std::string::npos || !scenario_key_described(key.substr(0, dot), key.substr(dot + 1))) {
+        fail_in(file, &v, "vary." + key, "unknown scenario key \"" + echo(key) + "\" (epclutch keys lists them; write it as \"table.key\")");
+      }
+      if (key == "simulation.seed") fail_in(file, &v, "vary." + key, "the noise seed of each run comes from the campaign's seed (run_seed in docs/campaigns.md)");
+      for (const auto& kv : scenario_sets) {
+        if (key_of(kv) == key) throw InputError("--set", 0, 0, key, "is varied by the campaign ([vary] at line " + std::to_string(line_of(v)) + "); remove one");
+      }
+      c.vary.push_back(read_varied(file, key, v));
+      c.vary_lines.push_back(line_of(v));
+    }
+  }
+  if (sim::grid_points(c.vary) > kMaxCampaignRuns) fail_in(file, doc.get("vary"), "vary", "the grid has more points than a campaign may have runs");
+  // [[compare]]
+  if (const toml::node* cn = doc.get("compare")) {
+    const toml::array* ca = cn->as_array();
+    if (ca == nullptr || !ca->is_array_of_tables() || ca->empty()) fail_in(file, cn, "compare", "must be [[compare]] tables, each with name and set");
+    std::set<std::string> names;
+    for (const auto& e : *ca) {
+      const toml::table& t = *e.as_table();
+      CampaignConfiguration conf;
+      conf.line = line_of(t);
+      for (const auto& [k, v] : t) {
+        if (k.str() != "name" && k.str() != "set" && k.str() != "description" && k.str() != "base") {
+          fail_in(file, &v, "compare." + std::string(k.str()), "unknown key; a [[compare]] entry takes name, base, set and description");
+        }
+      }
+      if (const toml::node* own = t.get("base")) {
+        read_base(own, "compare.base", conf);
+      } else if (bn == nullptr) {
+        fail_in(file, &t, "base", "required: the base scenario, relative to this file (base = \"../scenario.toml\"), or a base in every [[compare]]");
+      } else {
+        conf.base = base_conf.base;
+        conf.base_text = base_conf.base_text;
+      }
+      const toml::node* nn = t.get("name");
+      if (nn == nullptr || !nn->is_string()) fail_in(file, nn != nullptr ? nn : &t, "compare.name", "every [[compare]] needs name = \"...\"");
+      conf.name = *nn->value<std::string>();
+      if (conf.name.empty() || conf.name.size() > 64 ||
+          conf.name.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_.-") != std::string::npos ||
+          conf.name.front() == '.') {
+        fail_in(file, nn, "compare.name", "\"" + echo(conf.name) + "\" must be 1 to 64 letters, digits, '_', '-' or '.' (it names files), not starting with '.'");
+      }
+      if (!names.insert(conf.name).second) fail_in(file, nn, "compare.name", "\"" + conf.name + "\" is used twice");
+      if (const toml::node* sn = t.get("set")) {
+        const toml::array* sa = sn->as_array();
+        if (sa == nullptr) fail_in(file, sn, "compare.set", "must be an array of \"KEY=VALUE\" strings");
+        for (const auto& s : *sa) {
+          if (!s.is_string()) fail_in(file, sn, "compare.set", std::string("must hold \"KEY=VALUE\" strings, got ") + Reader::type_name(s));
+          const std::string kv = *s.value<std::string>();
+          const std::string key = key_of(kv);
+          if (key.empty() || key.find('.') == std::string::npos) {
+            fail_in(file, sn, "compare.set", "\"" + echo(kv) + "\" must be TABLE.KEY=VALUE");
+          }
+          for (const auto& v : c.vary) {
+            if (v.key == key) fail_in(file, sn, "compare.set", "\"" + key + "\" is varied by [vary]; a configuration cannot also set it");
+          }
+          conf.sets.push_back(kv);
+        }
+      }
+      c.configurations.push_back(std::move(conf));
+    }
+  } else {
+    if (bn == nullptr) fail_in(file, nullptr, "base", "required: the base scenario, relative to this file (base = \"../scenario.toml\")");
+    c.configurations.push_back(base_conf);
+  }
+  // each configuration's scenario, read once here with the base and its sets (no sampled values)
+  for (const auto& conf : c.configurations) {
+    std::vector<std::string> sets = conf.sets;
+    sets.insert(sets.end(), scenario_sets.begin(), scenario_sets.end());
+    try {
+      c.templates.emplace_back(conf.base_text, conf.base.string(), sets);
+      (void)c.templates.back().read();
+    } catch (const InputError& e) {
+      if (e.file() == "--set") {
+        const bool own = std::any_of(conf.sets.begin(), conf.sets.end(), [&](const std::string& kv) { return key_of(kv) == e.key(); });
+        if (own) throw InputError(file, conf.line, 0, "compare." + conf.name + ".set", e.key() + ": " + e.message());
+      }
+      throw;
+    }
+  }
+  return c;
+}
+
+Campaign read_campaign(const std::filesystem::path& path, const std::vector<std::string>& overrides) {
+  const std::string text = read_bounded(path, "campaign file", path.string(), 0, "");
+  return read_campaign_text(text, path.string(), overrides);
+}
+
+}  // namespace epclutch::io

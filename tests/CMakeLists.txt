@@ -19,6 +19,8 @@ add_executable(epclutch_tests
   io/test_csv.cpp
   io/test_scenario.cpp
   io/test_output.cpp
+  io/test_campaign.cpp
+  app/test_campaign.cpp
   control/test_switched.cpp
   control/test_analysis.cpp
   control/test_pd_pwm.cpp
@@ -27,7 +29,7 @@ add_executable(epclutch_tests
   estimation/test_observer.cpp
   estimation/test_kalman.cpp
   identification/test_load_fit.cpp)
-target_link_libraries(epclutch_tests PRIVATE epclutch::epclutch epclutch_warnings GTest::gtest_main rapidcheck_gtest rapidcheck)
+target_link_libraries(epclutch_tests PRIVATE epclutch::epclutch epclutch_warnings GTest::gtest_main rapidcheck_gtest rapidcheck nlohmann_json::nlohmann_json)
 target_compile_definitions(epclutch_tests PRIVATE EPCLUTCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(epclutch_tests DISCOVERY_TIMEOUT 60)
 

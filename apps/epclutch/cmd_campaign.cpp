@@ -83,13 +83,13 @@ std::function<int()> register_campaign(CLI::App& app) {
     io::OutputDir out(a->out, a->force || a->resume, inputs);  // a bad --out fails before the runs
     const bool tty = !a->quiet && ::isatty(STDERR_FILENO) != 0;
     const long tasks = campaign.runs * static_cast<long>(campaign.configurations.size());
+    std::atomic<int> stop{0};
+    io::defer_interrupts(&stop);  // from here a signal stops the campaign and keeps what is done
     auto check_progress = [&](long k, long n) {
       if (tty && n > 200) fmt::print(stderr, "\rcampaign: checking the runs' scenarios {}/{}  ", k, n);
     };
     const app::CampaignRunner runner(std::move(campaign), true, check_progress);
     if (tty && tasks > 200) fmt::print(stderr, "\r{:60}\r", "");
-    std::atomic<int> stop{0};
-    io::defer_interrupts(&stop);
     app::CampaignRunOptions o;
     o.jobs = a->jobs > 0 ? a->jobs : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
     o.stop = &stop;

@@ -77,13 +77,11 @@ CampaignRunner::CampaignRunner(io::Campaign c, bool check, const std::function<v
       // the sampled values made the scenario invalid: name the campaign, the run and its values
       const std::string where = e.file() == "--set" ? "" : fmt::format(" ({}{}{})", e.file(), e.line() > 0 ? fmt::format(":{}", e.line()) : "",
                                                                            e.key().empty() ? "" : ": " + e.key());
-      std::string keys;
-      long line = 0;
+      long line = c_.vary_lines.empty() ? 0 : c_.vary_lines.front();
       for (std::size_t i = 0; i < c_.vary.size(); ++i) {
-        if (c_.vary[i].key == e.key() || keys.empty()) line = c_.vary_lines[i];
+        if (c_.vary[i].key == e.key()) line = c_.vary_lines[i];
       }
-      for (const auto& k : c_.vary) keys += (keys.empty() ? "" : ", ") + k.key;
-      throw InputError(c_.file, c_.vary.empty() ? 0 : line, 0, e.key().empty() ? "vary" : e.key(),
+      throw InputError(c_.file, line, 0, e.key().empty() ? "vary" : e.key(),
                        fmt::format("run {} (configuration \"{}\") samples {}: {}{}; narrow the [vary] range{} so that every run is valid",
                                    run, c_.configurations[static_cast<std::size_t>(config)].name, values_text(c_, values), e.message(), where,
                                    c_.vary.size() > 1 ? "s" : ""));

@@ -396,8 +396,16 @@ Campaign read_campaign_text(const std::string& text, const std::string& file, co
   if (const toml::node* vn = doc.get("vary")) {
     const toml::table* vt = vn->as_table();
     if (vt == nullptr) fail_in(file, vn, "vary", std::string("must be a table [vary], got ") + Reader::type_name(*vn));
-    for (const auto& [k, v] : *vt) {
-      const std::string key(k.str());
+    // in the order of the file (toml++ keeps a table sorted by name)
+    std::vector<std::pair<std::string, const toml::node*>> entries;
+    for (const auto& [k, v] : *vt) entries.emplace_back(std::string(k.str()), &v);
+    std::sort(entries.begin(), entries.end(), [](const auto& a, const auto& b) {
+      const auto& x = a.second->source().begin;
+      const auto& y = b.second->source().begin;
+      return x.line != y.line ? x.line < y.line : x.column < y.column;
+    });
+    for (const auto& [key, vp] : entries) {
+      const toml::node& v = *vp;
       const auto dot = key.find('.');
       if (v.is_table() && dot == std::string::npos) {
         fail_in(file, &v, "vary." + key, "write the scenario key in quotes, \"" + key + ".KEY\" = { ... }: a bare dotted key makes nested tables");

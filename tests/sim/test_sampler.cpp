@@ -124,9 +124,12 @@ TEST(Sampler, GridsAreTheExactCrossProductAndListsCycle) {
 }
 
 TEST(Sampler, ARunIsTheSameDrawnAloneOrInTheCampaign) {
-  const std::vector<VariedKey> keys = {random_key(VariedKey::Kind::Uniform, {0.0}, {1.0}),
-                                       random_key(VariedKey::Kind::Uniform, {0.0}, {1.0}),
-                                       random_key(VariedKey::Kind::Normal, {0.0, 0.0}, {1.0, 1.0})};
+  std::vector<VariedKey> keys = {random_key(VariedKey::Kind::Uniform, {0.0}, {1.0}),
+                                 random_key(VariedKey::Kind::Uniform, {0.0}, {1.0}),
+                                 random_key(VariedKey::Kind::Normal, {0.0, 0.0}, {1.0, 1.0})};
+  keys[0].key = "plant.mass_kg";
+  keys[1].key = "plant.temperature_k";
+  keys[2].key = "plant.theta";
   std::vector<std::vector<std::vector<double>>> in_order;
   for (long r = 0; r < 50; ++r) in_order.push_back(sim::sample_run(keys, 3, r));
   for (long r = 49; r >= 0; --r) EXPECT_EQ(sim::sample_run(keys, 3, r), in_order[static_cast<std::size_t>(r)]);
@@ -134,4 +137,11 @@ TEST(Sampler, ARunIsTheSameDrawnAloneOrInTheCampaign) {
   EXPECT_NE(in_order[0][0], in_order[0][1]);
   EXPECT_NE(sim::sample_run(keys, 4, 0), in_order[0]);
   EXPECT_NE(in_order[0][2][0], in_order[0][2][1]);
+  // a key's values depend on its name, not on its place or on the other keys
+  const std::vector<VariedKey> alone = {keys[1]};
+  const std::vector<VariedKey> reordered = {keys[2], keys[1], keys[0]};
+  for (long r = 0; r < 50; ++r) {
+    EXPECT_EQ(sim::sample_run(alone, 3, r)[0], in_order[static_cast<std::size_t>(r)][1]);
+    EXPECT_EQ(sim::sample_run(reordered, 3, r)[2], in_order[static_cast<std::size_t>(r)][0]);
+  }
 }

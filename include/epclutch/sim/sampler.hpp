@@ -3,7 +3,7 @@
 //! distributions (uniform, normal, lognormal, each with optional bounds), lists cycled over the
 //! runs, and grids (the cross product of the lists marked grid). A key may be an array: each
 //! element has its own parameters and is drawn on its own. Run i's values depend only on the
-//! campaign's seed, i and the key's position, never on the order or the thread the runs take:
+//! campaign's seed, i and the key's name, never on the order or the thread the runs take:
 //! run i drawn alone is run i of the whole campaign.
 
 #include <cstdint>
@@ -30,7 +30,7 @@ long grid_points(const std::vector<VariedKey>& keys) noexcept;
 
 //! The values of run `run` (0-based): one vector per key, in the order of `keys`. Lists cycle
 //! (values[run % n]); grid lists take grid point run % grid_points, the first grid key varying
-//! slowest; random keys draw from the stream (seed, run, key position). Normal and lognormal
+//! slowest; random keys draw from the stream (seed, run, key name). Normal and lognormal
 //! draws outside their bounds are drawn again (the bounds are validated to keep at least 0.1 %
 //! of the distribution; after 10 000 draws the value is clamped, which that makes unreachable).
 std::vector<std::vector<double>> sample_run(const std::vector<VariedKey>& keys, std::uint64_t seed, long run);

@@ -1,0 +1,224 @@
+// The campaign runner: a run is its scenario run alone, bit for bit; threads, order and resuming
+// change nothing in runs.csv; failures are rows; the floor is computed once per plant.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string>
+
+#include "epclutch/app/campaign.hpp"
+#include "epclutch/app/commands.hpp"
+#include "epclutch/io/errors.hpp"
+#include "epclutch/sim/metrics.hpp"
+
+using namespace epclutch;
+
+namespace {
+const std::string kFile = std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/campaigns/test.toml";
+
+// 2 s runs of the main job's two designs on clutches of varied wear, supply and valve delay
+const std::string kCampaign = R"(base = "../thesis-ch6-observer-dual-mode.toml"
+runs = 6
+seed = 3
+[vary]
+"plant.theta" = { dist = "uniform", low = [2.4, 5.0], high = [4.0, 7.5] }
+"plant.supply_pressure_pa" = { dist = "normal", mean = 9.0e5, std = 0.3e5, low = 8.0e5, high = 10.0e5 }
+"valves.supply_delay_s" = { values = [0.002, 0.003] }
+[[compare]]
+name = "thesis"
+set = ["simulation.duration_s=2.0"]
+[[compare]]
+name = "ours"
+base = "../epclutch-predictive-ekf.toml"
+set = ["simulation.duration_s=2.0"]
+)";
+
+app::CampaignRunner runner(const std::string& text = kCampaign, const std::vector<std::string>& sets = {}) {
+  return app::CampaignRunner(io::read_campaign_text(text, kFile, sets));
+}
+
+//! The KEY=VALUE arguments of a reproduce command, and its seed.
+std::pair<std::vector<std::string>, std::uint64_t> parse_command(const std::string& cmd) {
+  std::vector<std::string> sets;
+  std::uint64_t seed = 0;
+  for (std::size_t at = cmd.find("--set "); at != std::string::npos; at = cmd.find("--set ", at + 1)) {
+    std::size_t b = at + 6;
+    std::string v;
+    if (cmd[b] == '\'') {
+      const auto e = cmd.find('\'', b + 1);
+      v = cmd.substr(b + 1, e - b - 1);
+    } else {
+      v = cmd.substr(b, cmd.find(' ', b) - b);
+    }
+    sets.push_back(v);
+  }
+  const auto s = cmd.find("--seed ");
+  seed = std::stoull(cmd.substr(s + 7));
+  return {sets, seed};
+}
+}  // namespace
+
+TEST(CampaignRunner, ARunIsItsReproduceCommandBitForBit) {
+  const auto r = runner();
+  const auto& c = r.campaign();
+  for (long task : {0L, 3L, 11L}) {
+    SCOPED_TRACE(task);
+    const app::CampaignRow row = r.run(task);
+    ASSERT_EQ(row.status, "ok") << row.reason;
+    const std::string cmd = c.reproduce_command(row.config, row.run, row.values, "out");
+    const auto [sets, seed] = parse_command(cmd);
+    EXPECT_EQ(seed, row.seed);
+    // what `epclutch simulate BASE --set ... --seed S` runs
+    const io::Scenario s = app::load_scenario(c.configurations[static_cast<std::size_t>(row.config)].base, sets, seed);
+    const sim::Metrics m = sim::run_metrics(s.config, app::run_checked(s));
+    for (const auto& [name, v] : row.metrics) {
+      if (name.find("_per_step") != std::string::npos || name.rfind("theta_hat_final_", 0) == 0) continue;
+      EXPECT_EQ(m.number(name), v) << name;
+    }
+    const auto& theta = std::get<std::vector<double>>(*m.find("theta_hat_final"));
+    for (const auto& [name, v] : row.metrics) {
+      if (name.rfind("theta_hat_final_", 0) == 0) {
+        EXPECT_EQ(theta.at(std::stoul(name.substr(16)) - 1), v) << name;
+      }
+    }
+  }
+}
+
+TEST(CampaignRunner, ThreadsAndOrderGiveTheSameRunsCsvAndTheFloorIsSharedByConfigurations) {
+  const auto one = runner();
+  app::CampaignRunOptions o;
+  o.jobs = 1;
+  const std::string serial = app::runs_csv(one.campaign(), app::run_campaign(one, {}, o));
+  // the floor depends on the plant and reference: once per run, shared by both configurations
+  EXPECT_EQ(one.cache_misses().first, 6);
+  // the calibration (epsilon = "auto") once, for the dual-mode configuration
+  EXPECT_EQ(one.campaign().configurations[0].resolved.size(), 1U);
+  EXPECT_TRUE(one.campaign().configurations[1].resolved.empty());
+  const auto three = runner();
+  o.jobs = 3;
+  EXPECT_EQ(app::runs_csv(three.campaign(), app::run_campaign(three, {}, o)), serial);
+  // 12 rows + header, every run of every configuration
+  EXPECT_EQ(std::count(serial.begin(), serial.end(), '\n'), 13);
+  // tasks run one by one in reverse order (an executor's order) give the same rows
+  std::vector<app::CampaignRow> rows;
+  for (long t = one.tasks(); t-- > 0;) rows.push_back(one.run(t));
+  EXPECT_EQ(app::runs_csv(one.campaign(), rows), serial);
+}
+
+TEST(CampaignRunner, ResumingFromAPartialRunsCsvGivesTheUninterruptedOne) {
+  const auto r = runner();
+  app::CampaignRunOptions o;
+  o.jobs = 2;
+  const auto all = app::run_campaign(r, {}, o);
+  const std::string full = app::runs_csv(r.campaign(), all);
+  // a campaign stopped with every third task done, in any order
+  std::vector<app::CampaignRow> partial;
+  for (std::size_t i = 0; i < all.size(); i += 3) partial.push_back(all[i]);
+  const std::string stopped = app::runs_csv(r.campaign(), partial);
+  const auto back = app::parse_runs_csv(r.campaign(), stopped, "runs.csv");
+  ASSERT_EQ(back.size(), partial.size());
+  EXPECT_EQ(app::runs_csv(r.campaign(), back), stopped);
+  const auto fresh = runner();
+  EXPECT_EQ(app::runs_csv(fresh.campaign(), app::run_campaign(fresh, back, o)), full);
+  // a stop flag already set runs nothing more
+  std::atomic<int> stop{2};
+  o.stop = &stop;
+  EXPECT_EQ(app::run_campaign(fresh, back, o).size(), back.size());
+  // another campaign's rows are refused
+  const auto other = runner(kCampaign, {"seed=4"});
+  EXPECT_THROW((void)app::parse_runs_csv(other.campaign(), stopped, "runs.csv"), io::InputError);
+}
+
+TEST(CampaignRunner, AFailedRunIsARowWithItsReasonAndTheCampaignGoesOn) {
+  const std::string text = R"(base = "../thesis-ch6-observer-dual-mode.toml"
+runs = 4
+[vary]
+"observer.l_v" = { values = [2000.0, 1e8] }
+[[compare]]
+name = "observer"
+set = ["simulation.duration_s=0.5"]
+)";
+  const auto r = runner(text);
+  app::CampaignRunOptions o;
+  o.jobs = 2;
+  const auto rows = app::run_campaign(r, {}, o);
+  ASSERT_EQ(rows.size(), 4U);
+  for (const auto& row : rows) {
+    EXPECT_EQ(row.status, row.run % 2 == 0 ? "ok" : "failed") << row.run;
+    if (row.status == "failed") {
+      EXPECT_EQ(row.reason, "non-finite state in the observer");
+    }
+  }
+  const auto j = nlohmann::json::parse(app::summary_json(r.campaign(), rows, true, 5, 0.0));
+  const auto& conf = j["configurations"][0];
+  EXPECT_EQ(conf["failed"], 2);
+  EXPECT_EQ(conf["failures_by_reason"]["non-finite state in the observer"], 2);
+  EXPECT_EQ(conf["finished"], 2);
+  EXPECT_EQ(conf["failed_runs"].size(), 2U);
+  EXPECT_NE(conf["failed_runs"][0]["command"].get<std::string>().find("observer.l_v=1e+08"), std::string::npos);
+}
+
+TEST(CampaignRunner, SummaryStatisticsAreThoseOfTheRows) {
+  const auto r = runner();
+  app::CampaignRunOptions o;
+  o.jobs = 2;
+  const auto rows = app::run_campaign(r, {}, o);
+  const auto j = nlohmann::json::parse(app::summary_json(r.campaign(), rows, true, 3, 0.0));
+  for (int k = 0; k < 2; ++k) {
+    std::vector<double> fr;
+    long meeting = 0;
+    for (const auto& row : rows) {
+      if (row.config != k) continue;
+      for (const auto& [n, v] : row.metrics) {
+        if (n == "floor_ratio") fr.push_back(v);
+        if (n == "engagement_steps_meeting_requirement" && v >= 1.0) ++meeting;
+      }
+    }
+    std::sort(fr.begin(), fr.end());
+    const auto& m = j["configurations"][k]["metrics"]["floor_ratio"];
+    double mean = 0.0;
+    for (double x : fr) mean += x / static_cast<double>(fr.size());
+    EXPECT_NEAR(m["mean"].get<double>(), mean, 1e-12);
+    EXPECT_EQ(m["max"].get<double>(), fr.back());
+    EXPECT_EQ(m["min"].get<double>(), fr.front());
+    // 6 values: the median halfway between the 3rd and 4th, P95 at 4.75 of 5 intervals
+    EXPECT_NEAR(m["p50"].get<double>(), 0.5 * (fr[2] + fr[3]), 1e-15);
+    EXPECT_NEAR(m["p95"].get<double>(), fr[4] + 0.75 * (fr[5] - fr[4]), 1e-15);
+    EXPECT_NEAR(j["configurations"][k]["share_meeting_2_2_1_on_every_engagement_step"].get<double>(), static_cast<double>(meeting) / 6.0, 1e-15);
+    // the worst runs, largest floor ratio first
+    const auto& w = j["configurations"][k]["worst"];
+    ASSERT_EQ(w.size(), 3U);
+    EXPECT_EQ(w[0]["floor_ratio"].get<double>(), fr.back());
+    EXPECT_GE(w[1]["floor_ratio"].get<double>(), w[2]["floor_ratio"].get<double>());
+  }
+}
+
+TEST(CampaignRunner, AnInvalidSampledValueIsRefusedBeforeAnyRunNamingTheKey) {
+  // a normal supply pressure that reaches below the ambient one for some runs
+  const std::string text = R"(base = "../thesis-ch6-observer-dual-mode.toml"
+runs = 50
+[vary]
+"plant.mass_kg" = { dist = "uniform", low = 9.0, high = 11.0 }
+"valves.exhaust_delay_s" = { dist = "uniform", low = 0.09, high = 0.2 }
+)";
+  try {
+    (void)runner(text);
+    FAIL() << "accepted";
+  } catch (const io::InputError& e) {
+    EXPECT_EQ(e.file(), kFile);
+    EXPECT_EQ(e.key(), "valves.exhaust_delay_s");
+    EXPECT_EQ(e.line(), 5);
+    EXPECT_NE(e.message().find("run "), std::string::npos) << e.message();
+  }
+  // a distribution on a string key: the scenario's own message, at the [vary] line
+  try {
+    (void)runner("base = \"../thesis-ch6-observer-dual-mode.toml\"\nruns = 2\n[vary]\n\"plant.preset\" = { dist = \"uniform\", low = 1.0, high = 2.0 }\n");
+    FAIL() << "accepted";
+  } catch (const io::InputError& e) {
+    EXPECT_EQ(e.key(), "plant.preset");
+    EXPECT_EQ(e.line(), 4);
+    EXPECT_NE(e.message().find("must be a string"), std::string::npos) << e.message();
+  }
+}

@@ -95,9 +95,10 @@ std::function<int()> register_campaign(CLI::App& app) {
     o.stop = &stop;
     const long before = static_cast<long>(done.size());
     bool shown = false;
+    const auto run_start = std::chrono::steady_clock::now();  // the time left from the runs' own pace
     if (tty) {
       o.progress = [&](long k, long n, long failed) {
-        const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - run_start).count();
         const double f = n > before ? static_cast<double>(k - before) / static_cast<double>(n - before) : 1.0;
         shown = true;
         fmt::print(stderr, "\rcampaign: {} ({}/{} runs, {} failed)  ", progress_bar(f, t), k, n, failed);

@@ -665,3 +665,112 @@ TEST(Cli, AnInterruptedRunLeavesNothingAndExits128PlusTheSignal) {
     }
   }
 }
+
+namespace {
+//! A campaign file in `d` whose base is the main job's scenario (with short runs).
+std::string campaign_text(const std::string& extra, long runs = 6, double duration = 1.0) {
+  return "base = \"" + kSrc + "/scenarios/thesis-ch6-observer-dual-mode.toml\"\nruns = " + std::to_string(runs) +
+         "\nseed = 2\n[vary]\n\"plant.theta\" = { dist = \"uniform\", low = [2.4, 5.0], high = [4.0, 7.5] }\n"
+         "\"valves.supply_delay_s\" = { values = [0.002, 0.003] }\n" + extra +
+         "[[compare]]\nname = \"thesis\"\nset = [\"simulation.duration_s=" + std::to_string(duration) + "\"]\n"
+         "[[compare]]\nname = \"ours\"\nbase = \"" + kSrc + "/scenarios/epclutch-predictive-ekf.toml\"\nset = [\"simulation.duration_s=" +
+         std::to_string(duration) + "\"]\n";
+}
+}  // namespace
+
+TEST(Cli, BadCampaignFilesExitTwoNamingFileLineAndKeyAndWriteNothing) {
+  const auto d = work_dir();
+  const auto out = d / "out";
+  const std::string base = "base = \"" + kSrc + "/scenarios/thesis-ch6-observer-dual-mode.toml\"\n";
+  struct Case {
+    std::string text, where, key;
+  };
+  const std::vector<Case> cases = {
+      {base + "runs = 5\nrun = 3\n", "bad.toml:3", "run"},
+      {base + "runs = 0\n", "bad.toml:2", "runs"},
+      {base + "runs = 5\n[vary]\n\"plant.mass_kg\" = { dist = \"uniform\", low = 12.0, high = 9.0 }\n", "bad.toml:4", "vary.plant.mass_kg.low"},
+      // a distribution on a key of another type: a string, an array
+      {base + "runs = 5\n[vary]\n\"plant.preset\" = { dist = \"uniform\", low = 1.0, high = 2.0 }\n", "bad.toml:4", "plant.preset"},
+      {base + "runs = 5\n[vary]\n\"plant.theta\" = { dist = \"uniform\", low = 1.0, high = 2.0 }\n", "bad.toml:4", "plant.theta"},
+      // a sampled value out of the key's range for some runs
+      {base + "runs = 40\n[vary]\n\"valves.exhaust_delay_s\" = { dist = \"uniform\", low = 0.05, high = 0.2 }\n", "bad.toml:4",
+       "valves.exhaust_delay_s"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.text);
+    write(d / "bad.toml", c.text);
+    expect_bad_input(cli("campaign " + (d / "bad.toml").string() + " --out " + out.string(), d), out, c.where, c.key);
+  }
+  write(d / "ok.toml", campaign_text(""));
+  expect_bad_input(cli("campaign " + (d / "ok.toml").string() + " --set plant.theta=[3.0,6.0] --out " + out.string(), d), out, "--set",
+                   "plant.theta");
+  expect_bad_input(cli("campaign " + (d / "ok.toml").string() + " --resume --out " + out.string(), d), out, "--resume", "no campaign");
+}
+
+TEST(Cli, AnInterruptedCampaignKeepsWhatIsDoneAndResumesToTheUninterruptedRunsCsv) {
+  const auto d = work_dir();
+  // 2 x 300 runs of 1 s: seconds on one thread, so that the signal comes in the middle
+  write(d / "c.toml", campaign_text("", 300, 1.0));
+  const auto whole = cli("campaign " + (d / "c.toml").string() + " --jobs 2 --quiet --out " + (d / "whole").string(), d);
+  ASSERT_EQ(whole.rc, 0) << whole.err;
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  const std::string part = (d / "part").string();
+  if (pid == 0) {
+    const std::string c = (d / "c.toml").string(), err = (d / "stderr.txt").string();
+    std::freopen(err.c_str(), "w", stderr);
+    ::execl(EPCLUTCH_CLI, EPCLUTCH_CLI, "campaign", c.c_str(), "--jobs", "1", "--quiet", "--out", part.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  ::usleep(700000);
+  ::kill(pid, SIGINT);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  ASSERT_EQ(WEXITSTATUS(status), 130) << slurp(d / "stderr.txt");
+  EXPECT_NE(slurp(d / "stderr.txt").find("--resume"), std::string::npos) << slurp(d / "stderr.txt");
+  const std::string partial = slurp(d / "part" / "runs.csv");
+  const auto rows = std::count(partial.begin(), partial.end(), '\n') - 1;
+  EXPECT_LT(rows, 600) << "the signal came after the end";
+  EXPECT_NE(slurp(d / "part" / "summary.json").find("\"complete\": false"), std::string::npos);
+  const auto resumed = cli("campaign " + (d / "c.toml").string() + " --jobs 2 --quiet --resume --out " + part, d);
+  ASSERT_EQ(resumed.rc, 0) << resumed.err;
+  EXPECT_EQ(slurp(d / "part" / "runs.csv"), slurp(d / "whole" / "runs.csv"));
+  EXPECT_NE(slurp(d / "part" / "summary.json").find("\"complete\": true"), std::string::npos);
+  // resuming another campaign into it is refused
+  write(d / "other.toml", campaign_text("", 301, 1.0));
+  const auto other = cli("campaign " + (d / "other.toml").string() + " --resume --out " + part, d);
+  EXPECT_EQ(other.rc, 2);
+  EXPECT_NE(other.err.find("another campaign"), std::string::npos) << other.err;
+}
+
+TEST(Cli, ACampaignsWorstRunsKeepTheirTraceAndTheirCommandReproducesThem) {
+  const auto d = work_dir();
+  write(d / "c.toml", campaign_text(""));
+  const auto r = cli("campaign " + (d / "c.toml").string() + " --keep-traces 1 --out " + (d / "out").string(), d);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.out.find("worst run of thesis: epclutch simulate"), std::string::npos) << r.out;
+  // the printed command, run from the test's folder, gives the kept run's metrics exactly
+  const auto at = r.out.find("worst run of thesis: ") + 21;
+  std::string cmd = r.out.substr(at, r.out.find('\n', at) - at);
+  cmd = cmd.substr(std::string("epclutch ").size());
+  cmd = cmd.substr(0, cmd.rfind(" --out ")) + " --out " + (d / "alone").string();
+  const auto alone = cli(cmd, d);
+  ASSERT_EQ(alone.rc, 0) << alone.err;
+  fs::path kept;
+  for (const auto& e : fs::directory_iterator(d / "out" / "worst")) {
+    if (e.path().filename().string().rfind("thesis-run-", 0) == 0) kept = e.path();
+  }
+  ASSERT_FALSE(kept.empty());
+  EXPECT_TRUE(fs::exists(kept / "trace.csv"));
+  EXPECT_EQ(slurp(kept / "trace.csv"), slurp(d / "alone" / "trace.csv"));
+  auto without_clock = [](std::string m) {
+    std::string out;
+    std::istringstream in(m);
+    for (std::string line; std::getline(in, line);) {
+      if (line.find("wall_time_s") == std::string::npos && line.find("realtime_factor") == std::string::npos) out += line + "\n";
+    }
+    return out;
+  };
+  EXPECT_EQ(without_clock(slurp(kept / "metrics.json")), without_clock(slurp(d / "alone" / "metrics.json")));
+}

@@ -8,6 +8,7 @@ The same library as the ``epclutch`` command line, one function per command (CON
     obs = epclutch.observe("out/truck/trace.csv", "full-order", overrides=["observer.theta0=[10,10]"])
     fit = epclutch.identify("out/alog/trace.csv", method="partitioned", partitions=8)
     epclutch.analyze("pre-prototype")["attraction_level"]
+    res = epclutch.campaign("scenarios/campaigns/worn-cold-low-supply.toml", overrides=["runs=20"])
 
 Traces are dicts of numpy arrays by column name (the columns of trace.csv), metrics and fits
 are dicts (the keys of metrics.json and fit.json). Bad input raises ``InputError`` (a
@@ -25,11 +26,12 @@ import numpy as np
 
 from . import _core
 from ._core import InputError, Scenario, SimulationFailure
+from .campaigns import CampaignResult, campaign
 
 __all__ = [
     "InputError", "SimulationFailure", "Scenario", "Run", "load_scenario", "parse_scenario", "simulate", "replay",
     "observe", "identify", "analyze", "bound", "load_curve", "flow_curves", "alpha_ratio_curve", "presets", "read_log",
-    "read_csv",
+    "read_csv", "campaign", "CampaignResult",
 ]
 
 PathLike = Union[str, "os.PathLike[str]"]

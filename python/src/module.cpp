@@ -11,12 +11,17 @@
 #include <pybind11/stl/filesystem.h>
 
 #include <chrono>
+#include <map>
+#include <tuple>
+#include <atomic>
+#include <exception>
 #include <fstream>
 #include <memory>
 #include <thread>
 #include <optional>
 #include <sstream>
 
+#include "epclutch/app/campaign.hpp"
 #include "epclutch/app/commands.hpp"
 #include "epclutch/io/csv.hpp"
 #include "epclutch/io/errors.hpp"
@@ -161,6 +166,54 @@ std::optional<std::uint64_t> seed_of(const std::optional<std::int64_t>& seed) {
   return static_cast<std::uint64_t>(*seed);
 }
 
+//! A campaign row as a plain tuple (picklable, what an executor's task returns):
+//! (config, run, seed, values, metrics as (name, value) pairs, status, reason).
+using RowTuple = std::tuple<int, long, std::uint64_t, std::vector<std::vector<double>>, std::vector<std::pair<std::string, double>>,
+                            std::string, std::string>;
+RowTuple row_tuple(app::CampaignRow r) {
+  return {r.config, r.run, r.seed, std::move(r.values), std::move(r.metrics), std::move(r.status), std::move(r.reason)};
+}
+app::CampaignRow row_of(RowTuple t) {
+  app::CampaignRow r;
+  std::tie(r.config, r.run, r.seed, r.values, r.metrics, r.status, r.reason) = std::move(t);
+  return r;
+}
+std::vector<app::CampaignRow> rows_of(std::vector<RowTuple> v) {
+  std::vector<app::CampaignRow> rows;
+  rows.reserve(v.size());
+  for (auto& t : v) rows.push_back(row_of(std::move(t)));
+  return rows;
+}
+
+//! A campaign, read and checked, that runs its tasks: shared by copies (pickled to the workers
+//! as its texts and the calibration made here, so that a worker repeats neither).
+struct PyCampaign {
+  std::shared_ptr<const app::CampaignRunner> runner;
+};
+
+py::tuple campaign_state(const PyCampaign& c) {
+  const io::Campaign& k = c.runner->campaign();
+  std::map<std::string, std::string> bases;
+  std::vector<std::vector<std::string>> resolved;
+  for (const auto& conf : k.configurations) {
+    bases[conf.base.string()] = conf.base_text;
+    resolved.push_back(conf.resolved);
+  }
+  return py::make_tuple(k.text, k.file, k.overrides, bases, resolved, k.runs, k.seed);
+}
+
+PyCampaign campaign_from_state(const py::tuple& t) {
+  const auto bases = t[3].cast<std::map<std::string, std::string>>();
+  auto overrides = t[2].cast<std::vector<std::string>>();
+  overrides.push_back("runs=" + std::to_string(t[5].cast<long>()));
+  overrides.push_back("seed=" + std::to_string(t[6].cast<std::uint64_t>()));
+  io::Campaign c = io::read_campaign_text(t[0].cast<std::string>(), t[1].cast<std::string>(), overrides, &bases);
+  c.overrides = t[2].cast<std::vector<std::string>>();
+  const auto resolved = t[4].cast<std::vector<std::vector<std::string>>>();
+  for (std::size_t k = 0; k < c.configurations.size() && k < resolved.size(); ++k) c.configurations[k].resolved = resolved[k];
+  return {std::make_shared<const app::CampaignRunner>(std::move(c), false)};
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
@@ -211,7 +264,121 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("plant_preset", [](const io::Scenario& s) { return s.plant_preset; })
       .def_property_readonly("controller_kind", [](const io::Scenario& s) { return s.controller_kind; })
       .def_property_readonly("observer_kind", [](const io::Scenario& s) { return s.observer_kind; })
-      .def_property_readonly("sample_period_s", [](const io::Scenario& s) { return s.config.sensors.sample_period; });
+      .def_property_readonly("sample_period_s", [](const io::Scenario& s) { return s.config.sensors.sample_period; })
+      .def(py::pickle(
+          // the fully resolved text (files by absolute path): it reproduces the run bit for bit
+          [](const io::Scenario& s) {
+            std::ostringstream out;
+            io::write_scenario(out, s, s.commands_file.empty() ? "" : std::filesystem::absolute(s.commands_file).string(),
+                               s.reference_file.empty() ? "" : std::filesystem::absolute(s.reference_file).string());
+            return py::make_tuple(out.str(), s.file, s.epsilon_auto);
+          },
+          [](const py::tuple& t) {
+            io::Scenario s = app::parse_scenario(t[0].cast<std::string>(), t[1].cast<std::string>());
+            s.epsilon_auto = t[2].cast<bool>();  // the computed epsilon is in the text; where it came from is kept
+            return s;
+          }));
+
+  py::class_<PyCampaign>(m, "Campaign", "A campaign file read and checked: its tasks (run x configuration) run anywhere")
+      .def_static(
+          "load",
+          [](const std::filesystem::path& path, const std::vector<std::string>& overrides) {
+            py::gil_scoped_release release;
+            return PyCampaign{std::make_shared<const app::CampaignRunner>(io::read_campaign(path, overrides))};
+          },
+          py::arg("path"), py::arg("overrides") = std::vector<std::string>{})
+      .def_static(
+          "parse",
+          [](const std::string& text, const std::string& file, const std::vector<std::string>& overrides) {
+            py::gil_scoped_release release;
+            return PyCampaign{std::make_shared<const app::CampaignRunner>(io::read_campaign_text(text, file, overrides))};
+          },
+          py::arg("text"), py::arg("file") = "<dict>", py::arg("overrides") = std::vector<std::string>{})
+      .def_property_readonly("tasks", [](const PyCampaign& c) { return c.runner->tasks(); })
+      .def_property_readonly("runs", [](const PyCampaign& c) { return c.runner->campaign().runs; })
+      .def_property_readonly("file", [](const PyCampaign& c) { return c.runner->campaign().file; })
+      .def_property_readonly("configurations",
+                             [](const PyCampaign& c) {
+                               std::vector<std::string> n;
+                               for (const auto& conf : c.runner->campaign().configurations) n.push_back(conf.name);
+                               return n;
+                             })
+      .def(
+          "run",
+          [](const PyCampaign& c, const std::vector<long>& tasks) {
+            std::vector<RowTuple> out;
+            py::gil_scoped_release release;
+            for (long t : tasks) {
+              if (t < 0 || t >= c.runner->tasks()) throw py::index_error("task " + std::to_string(t) + " is not a task of this campaign");
+              out.push_back(row_tuple(c.runner->run(t)));
+            }
+            return out;
+          },
+          py::arg("tasks"), "Runs the tasks (run * configurations + configuration), metrics only: their rows")
+      .def(
+          "run_all",
+          [](const PyCampaign& c, int jobs, const std::vector<RowTuple>& done, const py::object& progress) {
+            std::atomic<int> stop{0};
+            app::CampaignRunOptions o;
+            o.jobs = std::max(1, jobs);
+            o.stop = &stop;
+            const bool main = std::this_thread::get_id() == g_main_thread;
+            bool interrupted = false;
+            std::exception_ptr callback_error;
+            o.progress = [&](long k, long n, long) {
+              py::gil_scoped_acquire gil;
+              if (main && PyErr_CheckSignals() != 0) {
+                interrupted = true;
+                stop.store(2);
+                return;
+              }
+              if (!progress.is_none() && !callback_error) {
+                try {
+                  progress(k, n);
+                } catch (...) {
+                  callback_error = std::current_exception();
+                  stop.store(1);
+                }
+              }
+            };
+            std::vector<app::CampaignRow> rows;
+            {
+              py::gil_scoped_release release;
+              rows = app::run_campaign(*c.runner, rows_of(done), o);
+            }
+            if (interrupted) throw py::error_already_set();
+            if (callback_error) std::rethrow_exception(callback_error);
+            std::vector<RowTuple> out;
+            for (auto& r : rows) out.push_back(row_tuple(std::move(r)));
+            return out;
+          },
+          py::arg("jobs"), py::arg("done") = std::vector<RowTuple>{}, py::arg("progress") = py::none(),
+          "Runs every task not in `done` on `jobs` threads; Ctrl-C raises KeyboardInterrupt")
+      .def(
+          "runs_csv", [](const PyCampaign& c, const std::vector<RowTuple>& rows) { return app::runs_csv(c.runner->campaign(), rows_of(rows)); },
+          py::arg("rows"))
+      .def(
+          "summary_json",
+          [](const PyCampaign& c, const std::vector<RowTuple>& rows, bool complete, int worst, double wall) {
+            return app::summary_json(c.runner->campaign(), rows_of(rows), complete, worst, wall);
+          },
+          py::arg("rows"), py::arg("complete") = true, py::arg("worst") = 5, py::arg("wall_time_s") = 0.0)
+      .def(
+          "write",
+          [](const PyCampaign& c, const std::vector<RowTuple>& rows, const std::filesystem::path& out, bool force, int keep_traces,
+             double wall) {
+            const auto r = rows_of(rows);
+            py::gil_scoped_release release;
+            std::vector<std::filesystem::path> inputs;
+            if (c.runner->campaign().file != "<dict>") inputs.emplace_back(c.runner->campaign().file);
+            for (const auto& conf : c.runner->campaign().configurations) inputs.push_back(conf.base);
+            io::OutputDir dir(out, force, inputs);
+            const bool complete = static_cast<long>(r.size()) == c.runner->tasks();
+            app::write_campaign(*c.runner, r, complete, complete ? keep_traces : 0, wall, dir);
+          },
+          py::arg("rows"), py::arg("out"), py::arg("force") = false, py::arg("keep_traces") = 0, py::arg("wall_time_s") = 0.0,
+          "Writes runs.csv, summary.json, campaign.toml (and worst/ with keep_traces) as `epclutch campaign` does")
+      .def(py::pickle([](const PyCampaign& c) { return campaign_state(c); }, [](const py::tuple& t) { return campaign_from_state(t); }));
 
   m.def(
       "simulate",

@@ -10,6 +10,7 @@ or ``epclutch.read_csv("DIR/trace.csv")``) and returns a matplotlib Figure.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import pathlib
 import sys
@@ -244,7 +245,12 @@ def plot_run(run_dir: os.PathLike | str) -> list[pathlib.Path]:
     if "load_basis" in plant:
         theta = plant.get("theta") if plant["load_basis"] != "exponential" else None
         save(load(tr, plant["load_basis"], theta, plant.get("area_a_m2", 12.3e-3), plant.get("ambient_pressure_pa", 1e5)), "load.png")
-    # the figures are epclutch's files too: listed in the folder's marker, a later --force may replace them
+    register(d, written)
+    return written
+
+
+def register(d: pathlib.Path, written: Sequence[pathlib.Path]) -> None:
+    """The figures are epclutch's files too: listed in the folder's marker, a later --force may replace them."""
     marker = d / ".epclutch-output"
     if marker.exists():
         listed = set(marker.read_text().split())
@@ -252,14 +258,72 @@ def plot_run(run_dir: os.PathLike | str) -> list[pathlib.Path]:
             for p in written:
                 if p.name not in listed:
                     f.write(p.name + "\n")
-    return written
+
+
+#: The distributions a campaign figure draws: runs.csv column, axis label.
+CAMPAIGN_PANELS = (
+    ("floor_ratio", "floor ratio (mean |y - ref| / the physical floor)"),
+    ("valve_openings_per_step", "valve openings per reference step"),
+    ("mean_abs_pressure_error_pa", "mean |p_A - p_A_hat| [Pa]"),
+    ("engagement_steps_meeting_requirement", "share of engagement steps meeting 2.2.1"),
+)
+
+
+def campaign(campaign_dir: os.PathLike | str, ax=None) -> plt.Figure:
+    """The distributions of a campaign folder (runs.csv, summary.json), one histogram per configuration."""
+    from .campaigns import _columns
+
+    d = pathlib.Path(campaign_dir)
+    runs = _columns((d / "runs.csv").read_text())
+    summary = json.loads((d / "summary.json").read_text())
+    names = [c["name"] for c in summary["configurations"]]
+    panels = [(k, label) for k, label in CAMPAIGN_PANELS if k in runs]
+    fig, axes = plt.subplots(len(panels), 1, figsize=(8, 2.6 * len(panels)), squeeze=False)
+    title = f"{summary['campaign']}: {summary['runs']} runs" + ("" if summary["complete"] else " (stopped)")
+    fig.suptitle(title, fontsize=10)
+    for (key, label), a in zip(panels, axes[:, 0]):
+        values = [runs[key][(runs["configuration"] == n) & (runs["status"] == "ok")] for n in names]
+        values = [v[np.isfinite(v)] for v in values]
+        every = np.concatenate(values) if values else np.array([])
+        if every.size == 0:
+            a.set_visible(False)
+            continue
+        # the axis ends at the 99.5th percentile: a few outliers do not flatten the rest
+        top = float(np.percentile(every, 99.5))
+        bins = np.linspace(every.min(), top, 41) if top > every.min() else 10
+        for n, v in zip(names, values):
+            conf = next(c for c in summary["configurations"] if c["name"] == n)
+            beyond = int(np.sum(v > top))
+            note = f", {beyond} beyond the axis" if beyond else ""
+            a.hist(np.minimum(v, top), bins=bins, histtype="step", linewidth=1.4,
+                   label=f"{n} (P50 {np.median(v):.3g}, {conf['failed']} failed{note})" if v.size else n)
+        a.set_xlabel(label)
+        a.set_ylabel("runs")
+        a.legend(fontsize=8, loc="best", framealpha=0.8)
+    fig.tight_layout()
+    return fig
+
+
+def plot_campaign(campaign_dir: os.PathLike | str) -> list[pathlib.Path]:
+    """Writes campaign.png (the distributions per configuration) into a campaign folder."""
+    d = pathlib.Path(campaign_dir)
+    fig = campaign(d)
+    path = d / "campaign.png"
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    register(d, [path])
+    return [path]
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     ap = argparse.ArgumentParser(prog="python3 -m epclutch.plot", description="Write the figures of a run folder as PNG into it")
-    ap.add_argument("run_dir", help="a folder written by epclutch simulate/observe (trace.csv, scenario.toml)")
+    ap.add_argument("run_dir", help="a folder written by epclutch simulate/observe (trace.csv, scenario.toml) or campaign (runs.csv)")
     a = ap.parse_args(argv)
     d = pathlib.Path(a.run_dir)
+    if (d / "runs.csv").exists() and (d / "summary.json").exists():
+        for p in plot_campaign(d):
+            print(p)
+        return 0
     if not (d / "trace.csv").exists():
         print(f"epclutch.plot: {d / 'trace.csv'}: no such file", file=sys.stderr)
         return 2

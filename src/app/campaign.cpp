@@ -484,7 +484,7 @@ std::string summary_text(const io::Campaign& c, const std::vector<CampaignRow>& 
     }
     std::sort(fr.begin(), fr.end());
     std::sort(op.begin(), op.end());
-    out += fmt::format("  {:<12} {} runs, {} failed", c.configurations[k].name, done, failed);
+    out += fmt::format("  {:<14} {} runs, {} failed", c.configurations[k].name, done, failed);
     if (with_steps > 0) out += fmt::format("; 2.2.1 on every engagement step: {:.1f} %", 100.0 * static_cast<double>(meeting) / static_cast<double>(with_steps));
     if (!fr.empty()) out += fmt::format("; floor ratio P50 {:.3f}, P95 {:.3f}", percentile(fr, 0.5), percentile(fr, 0.95));
     if (!op.empty()) out += fmt::format("; openings per step P50 {:.2f}, P95 {:.2f}", percentile(op, 0.5), percentile(op, 0.95));

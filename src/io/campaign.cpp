@@ -333,7 +333,7 @@ Campaign read_campaign_text(const std::string& text, const std::string& file, co
   // a base scenario (the campaign's, or a [[compare]] entry's own), relative to this file
   auto read_base = [&](const toml::node* bn, const std::string& key, CampaignConfiguration& conf) {
     if (!bn->is_string()) fail_in(file, bn, key, std::string("must be a string (a scenario file), got ") + Reader::type_name(*bn));
-    conf.base = std::filesystem::path(file).parent_path() / *bn->value<std::string>();
+    conf.base = (std::filesystem::path(file).parent_path() / *bn->value<std::string>()).lexically_normal();
     if (base_texts != nullptr) {
       const auto it = base_texts->find(conf.base.string());
       if (it == base_texts->end()) fail_in(file, bn, key, "the base scenario " + conf.base.string() + " was not given with the campaign");

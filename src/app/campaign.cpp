@@ -112,8 +112,8 @@ CampaignRow CampaignRunner::run(long task) const {
   row.run = task / nc;
   row.seed = c_.run_seed(row.run);
   row.values = sim::sample_run(c_.vary, c_.seed, row.run);
+  // the plant probe and the budgets were the check's (here or where the campaign was read)
   io::Scenario s = c_.scenario(row.config, row.run, row.values);
-  complete_scenario(s, false);
   fill_epsilon(s, m_, epsilon_, epsilon_misses_);
   const sim::SimulationResult r = sim::simulate(s.config, {}, sim::Recording::MetricsOnly);
   if (r.status != Status::Ok) {

@@ -27,10 +27,8 @@ std::string read_bounded(const std::filesystem::path& path, const std::string& w
   if (std::filesystem::is_directory(path, ec)) throw InputError(blame_file, line, 0, key, what + " " + path.string() + " is a folder");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(blame_file, line, 0, key, what + " not found: " + path.string());
-  std::string text(kMaxScenarioBytes + 1, '\0');
-  in.read(text.data(), static_cast<std::streamsize>(text.size()));
-  text.resize(static_cast<std::size_t>(in.gcount()));
-  if (text.size() > kMaxScenarioBytes) throw InputError(blame_file, line, 0, key, what + " " + path.string() + " is larger than 16 MiB");
+  std::string text;
+  if (!read_bounded_file(in, kMaxScenarioBytes, text)) throw InputError(blame_file, line, 0, key, what + " " + path.string() + " is larger than 16 MiB");
   return text;
 }
 

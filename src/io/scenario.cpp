@@ -489,10 +489,8 @@ Scenario read_scenario(const std::filesystem::path& path, const std::vector<std:
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string(), 0, 0, "", "cannot open scenario file");
   // bounded: a scenario is a few KiB; an endless input (/dev/zero) is refused after the bound
-  std::string text(kMaxScenarioBytes + 1, '\0');
-  in.read(text.data(), static_cast<std::streamsize>(text.size()));
-  text.resize(static_cast<std::size_t>(in.gcount()));
-  if (text.size() > kMaxScenarioBytes) {
+  std::string text;
+  if (!read_bounded_file(in, kMaxScenarioBytes, text)) {
     throw InputError(path.string(), 0, 0, "", "larger than " + std::to_string(kMaxScenarioBytes >> 20) + " MiB: not a scenario file");
   }
   return read_scenario_text(text, path.string(), overrides, seed);

@@ -109,6 +109,48 @@ void write_observer_table(std::ostream& o, const ObserverSettings& p, const std:
   w.kv("f_bounds", pair(p.bounds.f_min, p.bounds.f_max));
 }
 
+namespace {
+//! [plant] (with its integrator) and [valves].
+void write_plant_tables(std::ostream& o, const Scenario& s) {
+  const auto& c = s.config;
+  const Lines w{o};
+  o << "[plant]\n";
+  w.ks("preset", s.plant_preset);
+  schema::write(o, schema::plant(), c.plant);
+  write_load(w, c.plant.load, true);
+  w.ks("integrator", schema::kIntegrators[static_cast<std::size_t>(c.integrator.kind)]);
+  schema::write(o, schema::integrator(), c.integrator);
+
+  o << "\n[valves]\n";
+  if (!s.valve_preset.empty()) w.ks("preset", s.valve_preset);
+  schema::write(o, schema::valves(), c.valves);
+}
+
+void write_reference_table(std::ostream& o, const Scenario& s, const std::string& reference_name) {
+  if (!s.config.reference) return;
+  const Lines w{o};
+  const auto& r = *s.config.reference;
+  o << "\n[reference]\n";
+  w.ks("kind", r.kind);
+  o << "repeat = " << r.repeat << "\n";
+  if (r.kind == "steps") {
+    std::string steps = "[";
+    for (std::size_t i = 0; i < r.times.size(); ++i) steps += (i ? ", " : "") + pair(r.times[i], r.values[i]);
+    w.kv("steps", steps + "]");
+  } else if (r.kind == "csv") {
+    w.ks("file", reference_name);
+  }
+  if (r.kind != "clutch-sequence") w.kd("length_s", r.length);
+}
+
+void write_metrics_table(std::ostream& o, const Scenario& s) {
+  const auto& c = s.config;
+  o << "\n[metrics]\n";
+  Lines{o}.kv("engage_zone_m", pair(c.metrics.engage_zone_low, c.metrics.engage_zone_high));
+  schema::write(o, schema::metrics(), c.metrics);
+}
+}  // namespace
+
 std::string controller_key(const Scenario& s) {
   std::ostringstream o;
   const Lines w{o};
@@ -120,17 +162,12 @@ std::string controller_key(const Scenario& s) {
 }
 
 std::string floor_key(const Scenario& s) {
+  // what physical_floor reads: the plant, its integrator, the valves, the reference, the metrics' zones, the duration
   std::ostringstream o;
-  Scenario t = s;
-  // what the floor does not read is set to one value, so that the texts differ only where it reads
-  t.config.sensors = {};
-  t.observer.reset();
-  t.observer_kind = "none";
-  t.controller_kind = "none";
-  t.config.controller = control::NoControllerParams{};
-  t.config.faults = {};
-  t.config.seed = 0;
-  write_scenario(o, t, "", s.reference_file.string());
+  write_plant_tables(o, s);
+  write_reference_table(o, s, s.reference_file.string());
+  write_metrics_table(o, s);
+  o << s.config.duration << "\n";
   return o.str();
 }
 
@@ -139,16 +176,7 @@ void write_scenario(std::ostream& o, const Scenario& s, const std::string& comma
   const Lines w{o};
   o << "# Fully resolved scenario written by epclutch: every value in force, defaults included.\n"
        "# `epclutch simulate` of this file reproduces the run bit for bit.\n\n";
-  o << "[plant]\n";
-  w.ks("preset", s.plant_preset);
-  schema::write(o, schema::plant(), c.plant);
-  write_load(w, c.plant.load, true);
-  w.ks("integrator", schema::kIntegrators[static_cast<std::size_t>(c.integrator.kind)]);
-  schema::write(o, schema::integrator(), c.integrator);
-
-  o << "\n[valves]\n";
-  if (!s.valve_preset.empty()) w.ks("preset", s.valve_preset);
-  schema::write(o, schema::valves(), c.valves);
+  write_plant_tables(o, s);
 
   o << "\n[sensors]\n";
   schema::write(o, schema::sensors(), c.sensors);
@@ -167,24 +195,8 @@ void write_scenario(std::ostream& o, const Scenario& s, const std::string& comma
   w.ks("kind", s.controller_kind);
   write_controller(w, s, commands_name);
 
-  if (c.reference) {
-    const auto& r = *c.reference;
-    o << "\n[reference]\n";
-    w.ks("kind", r.kind);
-    o << "repeat = " << r.repeat << "\n";
-    if (r.kind == "steps") {
-      std::string steps = "[";
-      for (std::size_t i = 0; i < r.times.size(); ++i) steps += (i ? ", " : "") + pair(r.times[i], r.values[i]);
-      w.kv("steps", steps + "]");
-    } else if (r.kind == "csv") {
-      w.ks("file", reference_name);
-    }
-    if (r.kind != "clutch-sequence") w.kd("length_s", r.length);
-  }
-
-  o << "\n[metrics]\n";
-  w.kv("engage_zone_m", pair(c.metrics.engage_zone_low, c.metrics.engage_zone_high));
-  schema::write(o, schema::metrics(), c.metrics);
+  write_reference_table(o, s, reference_name);
+  write_metrics_table(o, s);
 
   if (c.faults.enabled) {
     const auto& f = c.faults;

@@ -2,6 +2,16 @@
 
 namespace epclutch::io::detail {
 
+bool read_bounded_file(std::istream& in, std::size_t limit, std::string& text) {
+  text.clear();
+  char block[1 << 16];
+  while (in.read(block, sizeof block) || in.gcount() > 0) {
+    text.append(block, static_cast<std::size_t>(in.gcount()));
+    if (text.size() > limit) return false;
+  }
+  return true;
+}
+
 void apply_override(toml::table& root, const std::string& kv, Context& ctx) {
   const auto eq = kv.find('=');
   if (eq == std::string::npos || eq == 0) throw InputError("--set", 0, 0, kv, "expected KEY=VALUE");

@@ -19,6 +19,10 @@
 
 namespace epclutch::io::detail {
 
+//! The text of a file, read in blocks up to `limit` bytes: false (and the text so far) when the
+//! file holds more (an endless input such as /dev/zero stops at the bound).
+bool read_bounded_file(std::istream& in, std::size_t limit, std::string& text);
+
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 struct Range {

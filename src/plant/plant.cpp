@@ -4,15 +4,6 @@
 
 namespace epclutch::plant {
 
-Status check_state(const PlantParams& p, const PlantState& x) noexcept {
-  if (!std::isfinite(x.y) || !std::isfinite(x.v) || !std::isfinite(x.p_a) || !std::isfinite(x.p_b) || !std::isfinite(x.z)) {
-    return Status::NonFinite;
-  }
-  const double p_max = 1.2 * p.flow.supply_pressure;
-  if (!(x.p_a > 0.0) || !(x.p_b > 0.0) || x.p_a > p_max || x.p_b > p_max) return Status::PressureOutOfRange;
-  return Status::Ok;
-}
-
 Status Plant::step(const ValveCommand& duties) noexcept {
   const auto& f = p_.flow;
   const double os = physics::mean_valve_opening(duties.supply, f.duty_start_supply, f.duty_full_supply);

@@ -1,6 +1,7 @@
 #pragma once
 //! The simulated actuator: model (6.1), integrator, end stops and the numerical guard.
 
+#include <cmath>
 #include "epclutch/plant/integrators.hpp"
 #include "epclutch/plant/model.hpp"
 #include "epclutch/signals.hpp"
@@ -13,8 +14,16 @@ struct IntegratorSettings {
   Dopri5Settings dopri5{};              //!< tolerances of the adaptive method
 };
 
-//! Checks a state for NaN/Inf and pressures outside (0, 1.2 P_S].
-Status check_state(const PlantParams& p, const PlantState& x) noexcept;
+//! Checks a state for NaN/Inf and pressures outside (0, 1.2 P_S]. Inline: the plant runs it after
+//! every step (ten times a sample).
+inline Status check_state(const PlantParams& p, const PlantState& x) noexcept {
+  if (!std::isfinite(x.y) || !std::isfinite(x.v) || !std::isfinite(x.p_a) || !std::isfinite(x.p_b) || !std::isfinite(x.z)) {
+    return Status::NonFinite;
+  }
+  const double p_max = 1.2 * p.flow.supply_pressure;
+  if (!(x.p_a > 0.0) || !(x.p_b > 0.0) || x.p_a > p_max || x.p_b > p_max) return Status::PressureOutOfRange;
+  return Status::Ok;
+}
 
 class Plant {
  public:

@@ -1,0 +1,131 @@
+// What a campaign costs beyond its runs, measured side by side in one benchmark run:
+//  - BM_ThesisClosedLoop/{trace,metrics_only,nothing}: the thesis design (full-order observer,
+//    dual-mode controller, 6.1.1 plant) for 10 s; counter rtf (simulated s per wall s, one core).
+//  - BM_CampaignOverhead/{noise,plant}: one campaign task of that 10 s run (sampling, reading
+//    its scenario, the plant probe, the run metrics only, the metrics and the floor) against the
+//    same run through sim::simulate alone, alternated in the loop (which goes first alternates
+//    too): counter overhead_pct from the medians. "noise"
+//    varies only the sensor noise (the floor found in the cache), "plant" the load weights (a
+//    floor per clutch, shared by the configurations of a run).
+//  - BM_CampaignThreads: 2 x 24 tasks on 1 thread and on 2; counter speedup = t(1) / t(2).
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <vector>
+#include <string>
+
+#include "epclutch/app/campaign.hpp"
+#include "epclutch/app/commands.hpp"
+#include "epclutch/sim/loop.hpp"
+
+using namespace epclutch;
+
+namespace {
+const std::string kSrc = EPCLUTCH_SOURCE_DIR;
+const std::string kFile = kSrc + "/scenarios/campaigns/bench.toml";
+
+std::string campaign_text(const std::string& vary, long runs) {
+  return "base = \"../thesis-ch6-observer-dual-mode.toml\"\nruns = " + std::to_string(runs) + "\n[vary]\n" + vary +
+         "[[compare]]\nname = \"thesis\"\nset = [\"simulation.duration_s=10.0\", \"controller.epsilon=1.2250641504019348e-06\"]\n";
+}
+const char* kNoise = "\"sensors.position_noise_std_m\" = { dist = \"uniform\", low = 0.9e-4, high = 1.1e-4 }\n";
+const char* kPlant = "\"plant.theta\" = { dist = \"uniform\", low = [2.4, 5.0], high = [4.0, 7.5] }\n";
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void BM_ThesisClosedLoop(benchmark::State& state) {
+  const auto s = app::load_scenario(kSrc + "/scenarios/thesis-ch6-observer-dual-mode.toml", {"simulation.duration_s=10.0"});
+  const auto mode = state.range(0);
+  double wall = 0.0;
+  for (auto _ : state) {
+    if (mode == 2) {
+      // nothing recorded: the loop alone
+      const auto t0 = std::chrono::steady_clock::now();
+      sim::NoRecorder none;
+      sim::Loop<estimation::FullOrderObserver, control::DualModeController> loop(
+          s.config, std::get<estimation::FullOrderObserverParams>(s.config.estimator),
+          std::get<control::DualModeControllerParams>(s.config.controller), none);
+      while (loop.step()) {
+      }
+      benchmark::DoNotOptimize(loop);
+      wall += seconds_since(t0);
+    } else {
+      const auto t0 = std::chrono::steady_clock::now();
+      auto r = sim::simulate(s.config, {}, mode == 0 ? sim::Recording::Trace : sim::Recording::MetricsOnly);
+      benchmark::DoNotOptimize(r);
+      wall += seconds_since(t0);
+    }
+  }
+  state.counters["rtf"] = 10.0 * static_cast<double>(state.iterations()) / wall;
+}
+BENCHMARK(BM_ThesisClosedLoop)->ArgName("trace_metrics_nothing")->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+void BM_CampaignOverhead(benchmark::State& state) {
+  const app::CampaignRunner r(io::read_campaign_text(campaign_text(state.range(0) == 0 ? kNoise : kPlant, 1000), kFile));
+  std::vector<double> bare, task;
+  long t = 0;
+  for (auto _ : state) {
+    // the same run as the task, already read and completed: only the loop. Which goes first
+    // alternates: the second of two runs in a row is a few % slower here (caches, clock)
+    const io::Scenario s = r.scenario(t);
+    auto loop_only = [&] {
+      const auto t0 = std::chrono::steady_clock::now();
+      auto res = sim::simulate(s.config, {}, sim::Recording::MetricsOnly);
+      benchmark::DoNotOptimize(res);
+      bare.push_back(seconds_since(t0));
+    };
+    auto whole_task = [&] {
+      const auto t0 = std::chrono::steady_clock::now();
+      auto row = r.run(t);
+      benchmark::DoNotOptimize(row);
+      task.push_back(seconds_since(t0));
+    };
+    if (t % 2 == 0) {
+      loop_only();
+      whole_task();
+    } else {
+      whole_task();
+      loop_only();
+    }
+    t = (t + 1) % r.tasks();
+  }
+  // medians: a shared machine's interruptions (a few % of a 10 ms run) would swamp the difference
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  state.counters["overhead_pct"] = 100.0 * (median(task) / median(bare) - 1.0);
+  state.counters["task_ms"] = 1e3 * median(task);
+  state.counters["loop_ms"] = 1e3 * median(bare);
+}
+BENCHMARK(BM_CampaignOverhead)->ArgName("noise0_plant1")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
+void BM_CampaignThreads(benchmark::State& state) {
+  const io::Campaign c = io::read_campaign_text(campaign_text(kPlant, 48), kFile);
+  double one = 0.0, two = 0.0;
+  for (auto _ : state) {
+    // fresh runners: neither finds the other's floors in its cache
+    const app::CampaignRunner r1(c), r2(c);
+    app::CampaignRunOptions o;
+    o.jobs = 1;
+    auto t0 = std::chrono::steady_clock::now();
+    auto a = app::run_campaign(r1, {}, o);
+    one += seconds_since(t0);
+    o.jobs = 2;
+    t0 = std::chrono::steady_clock::now();
+    auto b = app::run_campaign(r2, {}, o);
+    two += seconds_since(t0);
+    benchmark::DoNotOptimize(a);
+    benchmark::DoNotOptimize(b);
+  }
+  state.counters["speedup"] = one / two;
+  state.counters["runs_per_s_1"] = 48.0 * static_cast<double>(state.iterations()) / one;
+  state.counters["runs_per_s_2"] = 48.0 * static_cast<double>(state.iterations()) / two;
+}
+BENCHMARK(BM_CampaignThreads)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
+}  // namespace

@@ -88,10 +88,11 @@ std::function<int()> register_campaign(CLI::App& app) {
     auto check_progress = [&](long k, long n) {
       if (tty && n > 200) fmt::print(stderr, "\rcampaign: checking the runs' scenarios {}/{}  ", k, n);
     };
-    const app::CampaignRunner runner(std::move(campaign), true, check_progress);
+    const int jobs = a->jobs > 0 ? a->jobs : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+    const app::CampaignRunner runner(std::move(campaign), true, check_progress, jobs);
     if (tty && tasks > 200) fmt::print(stderr, "\r{:60}\r", "");
     app::CampaignRunOptions o;
-    o.jobs = a->jobs > 0 ? a->jobs : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+    o.jobs = jobs;
     o.stop = &stop;
     const long before = static_cast<long>(done.size());
     bool shown = false;

@@ -48,7 +48,8 @@ void fill_epsilon(io::Scenario& s, std::mutex& m, std::map<std::string, double>&
 
 }  // namespace
 
-CampaignRunner::CampaignRunner(io::Campaign c, bool check, const std::function<void(long, long)>& progress) : c_(std::move(c)) {
+CampaignRunner::CampaignRunner(io::Campaign c, bool check, const std::function<void(long, long)>& progress, int jobs_wanted)
+    : c_(std::move(c)) {
   // a dual-mode epsilon = "auto" is the calibration of the configuration, made once on its base
   // scenario, unless the campaign varies the controller itself (then per distinct controller)
   const bool varies_controller =
@@ -65,7 +66,12 @@ CampaignRunner::CampaignRunner(io::Campaign c, bool check, const std::function<v
   if (!check) return;
   const long n = tasks();
   const auto nc = static_cast<long>(c_.configurations.size());
-  for (long t = 0; t < n; ++t) {
+  // every task's scenario read and probed, on the machine's cores; the error reported is the
+  // first task's that fails (every task before it is checked), whatever the threads' order
+  std::atomic<long> next{0}, done{0}, first_bad{n};
+  std::mutex m;
+  std::exception_ptr error;
+  auto check_task = [&](long t) {
     const long run = t / nc;
     const int config = static_cast<int>(t % nc);
     const auto values = sim::sample_run(c_.vary, c_.seed, run);
@@ -86,8 +92,38 @@ CampaignRunner::CampaignRunner(io::Campaign c, bool check, const std::function<v
                                    run, c_.configurations[static_cast<std::size_t>(config)].name, values_text(c_, values), e.message(), where,
                                    c_.vary.size() > 1 ? "s" : ""));
     }
-    if (progress && (t % 64 == 0 || t + 1 == n)) progress(t + 1, n);
+  };
+  auto worker = [&] {
+    for (long t; (t = next.fetch_add(1)) < std::min(n, first_bad.load());) {
+      try {
+        check_task(t);
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(m);
+        if (t < first_bad.load()) {
+          first_bad.store(t);
+          error = std::current_exception();
+        }
+      }
+      done.fetch_add(1);
+    }
+  };
+  const long cores = jobs_wanted > 0 ? jobs_wanted : static_cast<long>(std::thread::hardware_concurrency());
+  const int jobs = static_cast<int>(std::clamp<long>(cores, 1, std::max(1L, n / 16)));
+  std::vector<std::thread> threads;
+  for (int j = 1; j < jobs; ++j) threads.emplace_back(worker);
+  if (progress) {
+    std::thread last(worker);
+    while (done.load() < n && next.load() < std::min(n, first_bad.load())) {
+      progress(done.load(), n);
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    last.join();
+  } else {
+    worker();
   }
+  for (auto& t : threads) t.join();
+  if (error) std::rethrow_exception(error);
+  if (progress) progress(n, n);
 }
 
 io::Scenario CampaignRunner::scenario(long task) const {

@@ -36,8 +36,9 @@ class CampaignRunner {
  public:
   //! With `check`, reads and probes every run's scenario first (each configuration, the sampled
   //! values applied): an invalid sampled value is an InputError naming the campaign file, the
-  //! [vary] keys and the run, before any run. `progress(done, total)` reports the check.
-  explicit CampaignRunner(io::Campaign c, bool check = true, const std::function<void(long, long)>& progress = {});
+  //! [vary] keys and the run, before any run, on `jobs` threads (0: the machine's cores).
+  //! `progress(done, total)` reports the check.
+  explicit CampaignRunner(io::Campaign c, bool check = true, const std::function<void(long, long)>& progress = {}, int jobs = 0);
   const io::Campaign& campaign() const noexcept { return c_; }
   //! Runs x configurations; task t is run t / configurations of configuration t % configurations.
   long tasks() const noexcept { return c_.runs * static_cast<long>(c_.configurations.size()); }

@@ -107,25 +107,30 @@ BENCHMARK(BM_CampaignOverhead)->ArgName("noise0_plant1")->Arg(0)->Arg(1)->Unit(b
 void BM_CampaignThreads(benchmark::State& state) {
   const io::Campaign c = io::read_campaign_text(campaign_text(kPlant, 48), kFile);
   double one = 0.0, two = 0.0;
+  long k = 0;
   for (auto _ : state) {
-    // fresh runners: neither finds the other's floors in its cache
+    // fresh runners: neither finds the other's floors in its cache; which goes first alternates
     const app::CampaignRunner r1(c), r2(c);
-    app::CampaignRunOptions o;
-    o.jobs = 1;
-    auto t0 = std::chrono::steady_clock::now();
-    auto a = app::run_campaign(r1, {}, o);
-    one += seconds_since(t0);
-    o.jobs = 2;
-    t0 = std::chrono::steady_clock::now();
-    auto b = app::run_campaign(r2, {}, o);
-    two += seconds_since(t0);
-    benchmark::DoNotOptimize(a);
-    benchmark::DoNotOptimize(b);
+    auto timed = [](const app::CampaignRunner& r, int jobs) {
+      app::CampaignRunOptions o;
+      o.jobs = jobs;
+      const auto t0 = std::chrono::steady_clock::now();
+      auto rows = app::run_campaign(r, {}, o);
+      benchmark::DoNotOptimize(rows);
+      return seconds_since(t0);
+    };
+    if (k++ % 2 == 0) {
+      one += timed(r1, 1);
+      two += timed(r2, 2);
+    } else {
+      two += timed(r2, 2);
+      one += timed(r1, 1);
+    }
   }
   state.counters["speedup"] = one / two;
   state.counters["runs_per_s_1"] = 48.0 * static_cast<double>(state.iterations()) / one;
   state.counters["runs_per_s_2"] = 48.0 * static_cast<double>(state.iterations()) / two;
 }
-BENCHMARK(BM_CampaignThreads)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+BENCHMARK(BM_CampaignThreads)->Unit(benchmark::kMillisecond)->MinTime(5.0);
 
 }  // namespace

@@ -49,3 +49,28 @@ def test_command_line_writes_the_figures_of_a_run_folder(src, tmp_path):
         assert png_size(tmp_path / "run" / f"{name}.png") == (W, H)
     bad = subprocess.run([sys.executable, "-m", "epclutch.plot", str(tmp_path / "nothing")], capture_output=True, text=True)
     assert bad.returncode == 2 and "trace.csv" in bad.stderr
+
+
+def test_a_campaign_folder_gets_its_distributions(src, tmp_path):
+    spec = {
+        "base": str(src / "scenarios/thesis-ch6-observer-dual-mode.toml"),
+        "runs": 6,
+        "vary": {"plant.theta": {"dist": "uniform", "low": [2.4, 5.0], "high": [4.0, 7.5]}},
+        "compare": [{"name": "thesis", "set": ["simulation.duration_s=1.0"]},
+                    {"name": "ours", "base": str(src / "scenarios/epclutch-predictive-ekf.toml"), "set": ["simulation.duration_s=1.0"]}],
+    }
+    epclutch.campaign(spec, out=tmp_path / "c")
+    r = subprocess.run([sys.executable, "-m", "epclutch.plot", str(tmp_path / "c")], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    w, h = png_size(tmp_path / "c" / "campaign.png")
+    assert w > 400 and h > 400
+    # one panel per distribution, one histogram per configuration, labelled with its median
+    fig = plot.campaign(tmp_path / "c")
+    panels = [a for a in fig.axes if a.get_visible()]
+    assert [a.get_xlabel().split(" ")[0] for a in panels] == ["floor", "valve", "mean", "share"]
+    for a in panels:
+        labels = [t.get_text() for t in a.get_legend().get_texts()]
+        assert labels[0].startswith("thesis (P50 ") and labels[1].startswith("ours (P50 ")
+    plt.close(fig)
+    # the figure is listed as an epclutch file: a later --force may replace the folder
+    assert "campaign.png" in (tmp_path / "c" / ".epclutch-output").read_text().split()

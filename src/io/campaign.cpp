@@ -314,13 +314,7 @@ Campaign read_campaign_text(const std::string& text, const std::string& file, co
   Campaign c;
   c.file = file;
   c.text = text;
-  toml::table doc;
-  try {
-    doc = toml::parse(std::string_view(text), std::string_view(file));
-  } catch (const toml::parse_error& e) {
-    throw InputError(file, static_cast<long>(e.source().begin.line), static_cast<long>(e.source().begin.column), "",
-                     std::string(e.description()));
-  }
+  toml::table doc = parse_toml(text, file);
   for (const auto& [k, v] : doc) {
     static const std::set<std::string, std::less<>> known = {"base", "runs", "seed", "description", "vary", "compare"};
     if (known.count(k.str()) == 0) {

@@ -447,13 +447,7 @@ Scenario read_scenario_text(const std::string& text, const std::string& file, co
   Context ctx;
   ctx.file = file;
   ctx.dir = std::filesystem::path(file).parent_path();
-  toml::table doc;
-  try {
-    doc = toml::parse(std::string_view(text), std::string_view(file));
-  } catch (const toml::parse_error& e) {
-    throw InputError(file, static_cast<long>(e.source().begin.line), static_cast<long>(e.source().begin.column), "",
-                     std::string(e.description()));
-  }
+  toml::table doc = parse_toml(text, file);
   return parse_document(std::move(doc), std::move(ctx), overrides, seed);
 }
 
@@ -464,12 +458,7 @@ struct ScenarioTemplate::Document {
 ScenarioTemplate::ScenarioTemplate(const std::string& text, const std::string& file, std::vector<std::string> base)
     : file_(file), base_(std::move(base)) {
   auto d = std::make_shared<Document>();
-  try {
-    d->doc = toml::parse(std::string_view(text), std::string_view(file));
-  } catch (const toml::parse_error& e) {
-    throw InputError(file, static_cast<long>(e.source().begin.line), static_cast<long>(e.source().begin.column), "",
-                     std::string(e.description()));
-  }
+  d->doc = parse_toml(text, file);
   doc_ = std::move(d);
 }
 

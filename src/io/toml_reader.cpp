@@ -2,6 +2,15 @@
 
 namespace epclutch::io::detail {
 
+toml::table parse_toml(const std::string& text, const std::string& file) {
+  try {
+    return toml::parse(std::string_view(text), std::string_view(file));
+  } catch (const toml::parse_error& e) {
+    throw InputError(file, static_cast<long>(e.source().begin.line), static_cast<long>(e.source().begin.column), "",
+                     std::string(e.description()));
+  }
+}
+
 bool read_bounded_file(std::istream& in, std::size_t limit, std::string& text) {
   text.clear();
   char block[1 << 16];

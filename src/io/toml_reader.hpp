@@ -23,6 +23,9 @@ namespace epclutch::io::detail {
 //! file holds more (an endless input such as /dev/zero stops at the bound).
 bool read_bounded_file(std::istream& in, std::size_t limit, std::string& text);
 
+//! TOML text parsed; a syntax error is an InputError naming `file`, the line and the column.
+toml::table parse_toml(const std::string& text, const std::string& file);
+
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 struct Range {

@@ -1,4 +1,4 @@
-// Controller benchmarks (issue: switched controllers).
+// Controller benchmarks.
 //  - BM_Decision/<kind>: one decision of the local, global and dual-mode controllers (dual-mode:
 //    backstepping coordinates, V1, the epsilon test and the switching surface s), and the PD-PWM.
 //  - BM_FullStateFeedback150s: the 150 s clutch-sequence run (60 sequences) with full-state

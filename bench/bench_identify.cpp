@@ -1,9 +1,9 @@
-// Identification benchmarks (issue: off-line load estimation, Appendix A).
+// Identification benchmarks (off-line load estimation, Appendix A).
 //  - BM_FitSimulation/<seconds>: one simulation of the fit's model over a log (the cost evaluation).
 //  - BM_FitSensitivities/<seconds>: the same with the Jacobian dy/dtheta (ceres::Jet), one per
 //    Gauss-Newton iteration; counter jet_over_double in the text of docs/performance.md.
 //  - BM_FitBallistic/<seconds>: the whole two-stage ballistic fit of theta from the Appendix A
-//    ballistic start; the issue's target is 150 s under 5 s. Counter iterations.
+//    ballistic start; the target is 150 s under 5 s. Counter iterations.
 
 #include <benchmark/benchmark.h>
 

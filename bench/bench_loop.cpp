@@ -1,4 +1,4 @@
-// The ECU's 1 ms step and its worst case (issue: real-time core).
+// The ECU's 1 ms step and its worst case.
 //  - BM_EcuStepWorstCase: the main scenario (thesis-ch6-observer-dual-mode, 150 s) in closed loop;
 //    every 1 ms the ECU's work, a full-order observer update and a dual-mode decision, is timed
 //    on its own with steady_clock (about 20 ns of clock overhead included). Counters: mean_ns,

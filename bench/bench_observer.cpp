@@ -1,4 +1,4 @@
-// Observer benchmarks (issue: adaptive observers).
+// Observer benchmarks.
 //  - BM_ObserverUpdate/<kind>: one 1 ms observer update (10 internal Euler steps of 0.1 ms,
 //    the valve delay copy, the freeze test) of each kind, on a moving measurement; the Kalman
 //    filters (prediction over the Euler steps with the covariance, the correction) in double and

@@ -1,4 +1,4 @@
-// Plant benchmarks (issue: foundation).
+// Plant benchmarks.
 //  - BM_PlantEulerStep: one explicit Euler step of the 5-state plant (thesis-ch6: two-spline
 //    load, normalized LuGre) including the valve driver's transport delays.
 //  - BM_BareEulerLoop: the same equations written out by hand in one loop (no structs, no

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The fixed-length libFuzzer campaign (issue: bad input): builds the fuzz preset (clang,
+# The fixed-length libFuzzer campaign: builds the fuzz preset (clang,
 # ASan + UBSan) and runs each parser target for SECONDS (default 60) on a scratch copy of its
 # seed corpus (tests/fuzz/corpus/<target>). A crash, a sanitizer report or an exception other
 # than io::InputError stops the target and fails the script; the input that did it is left in

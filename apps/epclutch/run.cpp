@@ -46,6 +46,7 @@ int run_scenario(const io::Scenario& s, const RunOptions& o) {
   const sim::SimulationResult r = app::run_checked(s, progress, o.no_trace ? sim::Recording::MetricsOnly : sim::Recording::Trace);
   if (shown) fmt::print(stderr, "\r{}: [{}] 100.0 %{:12}\n", o.command, std::string(30, '#'), "");
   const sim::Metrics m = app::write_run(s, r, out, !o.no_trace);
+  for (const auto& w : app::run_warnings(s, r)) fmt::print(stderr, "epclutch: warning: {}\n", w);
   if (!o.quiet) {
     fmt::print("{}: {} samples, {:.3g} s simulated in {:.3g} s (real-time factor {:.0f}) -> {}\n", o.command,
                r.trace.rows(), m.number("duration_s"), r.wall_time, m.number("realtime_factor"), o.out.string());

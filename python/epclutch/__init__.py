@@ -19,6 +19,7 @@ Plots: ``epclutch.plot``; the thesis's figures: ``python3 -m epclutch.figures OU
 from __future__ import annotations
 
 import os
+import warnings
 from dataclasses import dataclass, field
 from typing import Any, Iterable, Mapping, Optional, Sequence, Union
 
@@ -50,6 +51,13 @@ class Run:
 
     def __getitem__(self, column: str) -> np.ndarray:
         return self.trace[column]
+
+    def __repr__(self) -> str:
+        rows = len(next(iter(self.trace.values()))) if self.trace else 0
+        head = ", ".join(f"{k}={self.metrics[k]:.4g}" for k in ("mean_abs_position_error_m", "floor_ratio")
+                         if isinstance(self.metrics.get(k), float))
+        name = self.scenario.file if self.scenario is not None and self.scenario.file else None
+        return f"Run({name or 'run'}: {rows} rows x {len(self.trace)} columns{', ' + head if head else ''}{', out=' + repr(self.out) if self.out else ''})"
 
 
 def _integer(name: str, value: Any) -> int:
@@ -85,8 +93,10 @@ def simulate(scenario: Union[Scenario, PathLike], overrides: Iterable[str] = (),
     elif list(overrides) or seed is not None:
         raise TypeError("overrides and seed apply when the scenario is given as a file; load_scenario(...) takes them")
     r = _core.simulate(scenario, None if out is None else os.fspath(out), force)
+    for w in r["warnings"]:
+        warnings.warn(w, RuntimeWarning, stacklevel=2)
     return Run(trace=r["trace"], metrics=r["metrics"], scenario=scenario,
-               out=None if out is None else os.fspath(out), extra={"wall_time_s": r["wall_time_s"]})
+               out=None if out is None else os.fspath(out), extra={"wall_time_s": r["wall_time_s"], "warnings": r["warnings"]})
 
 
 def replay(commands: PathLike, plant: str, overrides: Iterable[str] = (), seed: Optional[int] = None,

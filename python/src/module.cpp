@@ -124,6 +124,7 @@ py::object record_object(const app::Value& x) {
 struct Run {
   sim::SimulationResult result;
   sim::Metrics metrics;
+  std::vector<std::string> warnings;
 };
 
 //! Ctrl-C during a run from the main thread: the run stops, its output folder is removed on the
@@ -149,6 +150,7 @@ Run simulate_scenario(const io::Scenario& s, const std::optional<std::filesystem
   if (out) dir.emplace(*out, force, s.inputs());  // a bad out fails before the run
   r.result = app::run_checked(s, interrupt_check());
   r.metrics = dir ? app::write_run(s, r.result, *dir) : sim::run_metrics(s.config, r.result);
+  r.warnings = app::run_warnings(s, r.result);
   return r;
 }
 
@@ -157,6 +159,7 @@ py::dict run_dict(const Run& r) {
   d["trace"] = columns_dict(r.result.trace.names, r.result.trace.columns);
   d["metrics"] = metrics_dict(r.metrics);
   d["wall_time_s"] = r.result.wall_time;
+  d["warnings"] = r.warnings;
   return d;
 }
 

@@ -212,3 +212,11 @@ def test_ctrl_c_stops_a_run_and_leaves_no_folder(src, tmp_path):
         epclutch.simulate(s, out=tmp_path / "run")
     assert time.monotonic() - start < 1.5, "the run went on after the interrupt"
     assert list(tmp_path.iterdir()) == [], "no result, temporary folder or lock left"
+
+
+def test_run_repr_is_short_and_warnings_reach_python(src):
+    with pytest.warns(RuntimeWarning, match="never entered its local mode"):
+        run = epclutch.simulate(src / "scenarios/thesis-ch6-observer-dual-mode.toml", ["simulation.duration_s=1.0"])
+    text = repr(run)
+    assert len(text) < 200 and "1001 rows" in text and "floor_ratio=" in text, text
+    assert run.extra["warnings"] and "local gains" in run.extra["warnings"][0]

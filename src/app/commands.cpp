@@ -9,6 +9,7 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -161,6 +162,26 @@ sim::SimulationResult run_checked(const Scenario& s, const sim::ProgressFn& prog
   return r;
 }
 
+std::vector<std::string> run_warnings(const Scenario& s, const sim::SimulationResult& r) {
+  std::vector<std::string> w;
+  const auto* dm = std::get_if<control::DualModeControllerParams>(&s.config.controller);
+  const auto* mode = r.trace.column("mode");
+  if (dm == nullptr || mode == nullptr || mode->empty()) return w;
+  long local = 0, global = 0;
+  for (double m : *mode) {
+    local += m == static_cast<double>(ControlMode::Local) ? 1 : 0;
+    global += m == static_cast<double>(ControlMode::Global) ? 1 : 0;
+  }
+  const std::string eps = fmt::format("controller.epsilon = {:.4g}{}", dm->epsilon, s.epsilon_auto ? ", computed" : "");
+  if (local == 0 && global > 0) {
+    w.push_back("the dual-mode controller never entered its local mode (" + eps +
+                "): the local gains (k, alpha1, beta1, lambda1) had no effect; a larger epsilon lets it switch to local");
+  } else if (global == 0 && local > 0) {
+    w.push_back("the dual-mode controller never used its global mode (" + eps + "): the global gains (alpha2, lambda2) had no effect");
+  }
+  return w;
+}
+
 sim::Metrics write_run(const Scenario& s, const sim::SimulationResult& r, const std::filesystem::path& target, bool force) {
   OutputDir out(target, force);
   return write_run(s, r, out);
@@ -248,35 +269,74 @@ nlohmann::ordered_json json_of(const Record& r) {
 
 std::string to_json(const Record& r) { return json_of(r).dump(2); }
 
-Analysis analyze(const std::string& preset) {
-  const auto p = control::controller_preset(preset);
-  if (!p) throw InputError("--preset", 0, 0, preset, "unknown controller preset (pre-prototype, prototype)");
+namespace {
+//! The analysis of a switched controller's gains and model; the thesis's figures where `preset`
+//! names the controller preset it is (unchanged).
+Analysis analyze_params(const control::SwitchedControllerParams& p, const std::string& name, const std::string& preset) {
   Analysis a;
-  a.preset = preset;
+  a.preset = name;
+  a.attraction_thesis = a.attraction_with_printed_beta1 = a.beta1_printed = std::numeric_limits<double>::quiet_NaN();
   for (const auto& info : control::controller_presets()) {
     if (info.name == preset) a.beta1_printed = info.beta1_printed;
   }
   const auto t0 = std::chrono::steady_clock::now();
-  a.attraction = control::attraction_level(*p);
-  auto printed = *p;
-  printed.local.beta1 = a.beta1_printed;
-  const auto eps_printed = control::attraction_level(printed);
-  a.attraction_with_printed_beta1 = eps_printed.epsilon;
-  a.evaluations = a.attraction.evaluations + eps_printed.evaluations;
-  a.alpha_bound = control::alpha_ratio_bound(p->model);
-  a.ml_bound = control::ml_bound(p->model);
+  a.attraction = control::attraction_level(p);
+  a.evaluations = a.attraction.evaluations;
+  if (!preset.empty()) {
+    auto printed = p;
+    printed.local.beta1 = a.beta1_printed;
+    const auto eps_printed = control::attraction_level(printed);
+    a.attraction_with_printed_beta1 = eps_printed.epsilon;
+    a.evaluations += eps_printed.evaluations;
+    a.attraction_thesis = preset == "pre-prototype" ? 9.7e-7 : 4.5e-7;
+  }
+  a.alpha_bound = control::alpha_ratio_bound(p.model);
+  a.ml_bound = control::ml_bound(p.model);
   a.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  a.attraction_thesis = preset == "pre-prototype" ? 9.7e-7 : 4.5e-7;
-  a.alpha_ratio = p->global.alpha2 / p->global.lambda2;
-  a.ml = p->model.load.basis.exponential_params().m;
-  a.beta1_used = p->local.beta1;
-  a.alpha1_equals_beta1_k2 = std::abs(p->local.alpha1 - a.beta1_printed * p->local.k * p->local.k) <= 1e-9 * p->local.alpha1;
+  a.alpha_ratio = p.global.alpha2 / p.global.lambda2;
+  // M_l of (4.27) is the exponential load's (4.2); a spline load has none (its steepest slope is reported)
+  a.ml = p.model.load.basis.kind() == physics::LoadBasisKind::Exponential ? p.model.load.basis.exponential_params().m
+                                                                           : std::numeric_limits<double>::quiet_NaN();
+  for (int i = 0; i <= 250; ++i) a.load_slope_max = std::max(a.load_slope_max, p.model.load.force_slope(1e-4 * i));
+  a.beta1_used = p.local.beta1;
+  // the design needs alpha_1 = beta_1 k^2: the printed beta_1 of a preset, else the one in force
+  const double beta1 = preset.empty() ? p.local.beta1 : a.beta1_printed;
+  a.alpha1_equals_beta1_k2 = std::abs(p.local.alpha1 - beta1 * p.local.k * p.local.k) <= 1e-9 * p.local.alpha1;
   a.method =
       "epsilon: min of V1 on the boundary |a(xi)| = R T0 Umax over rays from xi = 0 (first crossing by march + "
       "bisection), multistart (400 directions x 26 references) + Nelder-Mead over (direction, x1*); alpha bound: min of "
       "the right-hand side of (4.32) on a 201 x 201 grid of (x1, x1*) in [0, 25 mm]^2 refined by Nelder-Mead, L'Hospital "
       "limit on the diagonal";
   return a;
+}
+}  // namespace
+
+Analysis analyze(const std::string& preset) {
+  const auto p = control::controller_preset(preset);
+  if (!p) throw InputError("--preset", 0, 0, preset, "unknown controller preset (pre-prototype, prototype)");
+  return analyze_params(*p, preset, preset);
+}
+
+Analysis analyze(const Scenario& s) {
+  const control::SwitchedControllerParams* p = nullptr;
+  std::visit(
+      [&](const auto& c) {
+        if constexpr (std::is_base_of_v<control::SwitchedControllerParams, std::decay_t<decltype(c)>>) p = &c;
+      },
+      s.config.controller);
+  const std::string where = s.file.empty() ? "scenario" : s.file;
+  if (p == nullptr) {
+    throw InputError(where, 0, 0, "controller.kind",
+                     "\"" + s.controller_kind + "\" has no Chapter 4 analysis: analyze takes a local, global or dual-mode controller");
+  }
+  // the thesis's figures apply where the gains and model are the preset's own
+  const auto preset = control::controller_preset(s.controller_preset);
+  const bool as_preset = preset && std::memcmp(&preset->local, &p->local, sizeof p->local) == 0 &&
+                         std::memcmp(&preset->global, &p->global, sizeof p->global) == 0 &&
+                         p->model.load.basis.kind() == physics::LoadBasisKind::Exponential &&
+                         preset->model.mass == p->model.mass && preset->model.supply_pressure == p->model.supply_pressure &&
+                         preset->model.conductance == p->model.conductance && preset->model.volume0 == p->model.volume0;
+  return analyze_params(*p, where, as_preset ? s.controller_preset : "");
 }
 
 Record Analysis::record() const {
@@ -295,7 +355,8 @@ Record Analysis::record() const {
           {"ml_bound", {ml_bound.at_x_max}},
           {"ml_bound_worst", {ml_bound.worst}},
           {"ml", {ml}},
-          {"ml_ok", {ml < ml_bound.worst}},
+          {"ml_ok", std::isfinite(ml) ? Value{ml < ml_bound.worst} : Value{}},
+          {"load_slope_max", {load_slope_max}},
           {"beta1_used", {beta1_used}},
           {"beta1_printed", {beta1_printed}},
           {"alpha1_equals_beta1_k2", {alpha1_equals_beta1_k2}},

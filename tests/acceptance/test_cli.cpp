@@ -774,3 +774,59 @@ TEST(Cli, ACampaignsWorstRunsKeepTheirTraceAndTheirCommandReproducesThem) {
   };
   EXPECT_EQ(without_clock(slurp(kept / "metrics.json")), without_clock(slurp(d / "alone" / "metrics.json")));
 }
+
+TEST(Cli, VersionAndAMistypedSubcommandSayWhatTheyShould) {
+  const auto d = work_dir();
+  const auto v = cli("--version", d);
+  EXPECT_EQ(v.rc, 0);
+  EXPECT_EQ(v.out.rfind("epclutch ", 0), 0U) << v.out;
+  const auto typo = cli("simulat scenarios/x.toml --out " + (d / "o").string(), d);
+  EXPECT_EQ(typo.rc, 2);
+  EXPECT_NE(typo.err.find("unknown subcommand 'simulat' (did you mean 'simulate'?)"), std::string::npos) << typo.err;
+  EXPECT_NE(typo.err.find("campaign"), std::string::npos) << "the subcommands are listed: " << typo.err;
+  const auto far = cli("frobnicate", d);
+  EXPECT_EQ(far.rc, 2);
+  EXPECT_EQ(far.err.find("did you mean"), std::string::npos) << far.err;
+  EXPECT_FALSE(fs::exists(d / "o"));
+}
+
+TEST(Cli, AnalyzeTakesAScenarioWithItsOwnGains) {
+  const auto d = work_dir();
+  const std::string sc = kSrc + "/scenarios/thesis-ch4-dual-mode-pre-prototype.toml";
+  auto number = [](const std::string& json, const std::string& key) {
+    const auto at = json.find("\"" + key + "\":");
+    return at == std::string::npos ? std::nan("") : std::strtod(json.c_str() + at + key.size() + 3, nullptr);
+  };
+  const auto preset = cli("analyze --preset pre-prototype --json", d);
+  const auto same = cli("analyze " + sc + " --json", d);
+  ASSERT_EQ(same.rc, 0) << same.err;
+  // the scenario's controller is the preset's: the same epsilon, and the thesis's figure beside it
+  EXPECT_EQ(number(same.out, "attraction_level"), number(preset.out, "attraction_level"));
+  EXPECT_EQ(number(same.out, "attraction_level_thesis"), 9.7e-7);
+  // its own gains: another epsilon, no thesis figure to compare with
+  const auto own = cli("analyze " + sc + " --set controller.k=300.0 --set controller.alpha1=400.0 --json", d);
+  ASSERT_EQ(own.rc, 0) << own.err;
+  EXPECT_NE(number(own.out, "attraction_level"), number(preset.out, "attraction_level"));
+  EXPECT_NE(own.out.find("\"attraction_level_thesis\": null"), std::string::npos) << own.out;
+  const auto text = cli("analyze " + sc + " --set controller.k=300.0", d);
+  EXPECT_NE(text.out.find("the controller of " + sc), std::string::npos) << text.out;
+  // a controller without the analysis is named
+  const auto pd = cli("analyze " + kSrc + "/scenarios/thesis-ch4-pd-pwm.toml", d);
+  EXPECT_EQ(pd.rc, 2);
+  EXPECT_NE(pd.err.find("controller.kind"), std::string::npos) << pd.err;
+  EXPECT_EQ(cli("analyze", d).rc, 2);
+}
+
+TEST(Cli, SimulateWarnsWhenTheLocalGainsCannotAct) {
+  const auto d = work_dir();
+  // the main job's computed epsilon keeps the dual-mode controller global: its local gains do nothing
+  const auto r = cli("simulate " + kSrc + "/scenarios/thesis-ch6-observer-dual-mode.toml --set simulation.duration_s=2.0 --set controller.k=300.0 --quiet --out " +
+                         (d / "o").string(),
+                     d);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: the dual-mode controller never entered its local mode"), std::string::npos) << r.err;
+  // where it does switch, no warning
+  const auto ok = cli("simulate " + kSrc + "/scenarios/thesis-ch4-dual-mode-pre-prototype-relaxed.toml --quiet --out " + (d / "p").string(), d);
+  ASSERT_EQ(ok.rc, 0) << ok.err;
+  EXPECT_EQ(ok.err.find("warning"), std::string::npos) << ok.err;
+}

@@ -46,6 +46,10 @@ void complete_scenario(Scenario& s, bool epsilon = true);
 sim::SimulationResult run_checked(const Scenario& s, const sim::ProgressFn& progress = {},
                                   sim::Recording recording = sim::Recording::Trace);
 
+//! What a finished run says about settings that could not act: e.g. a dual-mode controller that
+//! never entered its local mode (its local gains had no effect). Empty when there is nothing.
+std::vector<std::string> run_warnings(const Scenario& s, const sim::SimulationResult& r);
+
 //! The most plant steps of one run (about an hour of computing).
 inline constexpr double kMaxPlantSteps = 1e11;
 //! The memory the system can give now (/proc/meminfo MemAvailable) [bytes].
@@ -80,7 +84,7 @@ std::string to_json(const Record& r);
 
 //! `epclutch analyze --preset NAME`: the stability analysis of Chapter 4.
 struct Analysis {
-  std::string preset;
+  std::string preset;                             //!< the preset, or the scenario file
   control::AttractionLevel attraction{};          //!< epsilon of Remark 4.2.3 with its worst reference and boundary point
   double attraction_thesis = 0.0;                 //!< the thesis's epsilon
   double attraction_with_printed_beta1 = 0.0;     //!< epsilon with Table 4.3's printed beta_1
@@ -88,7 +92,8 @@ struct Analysis {
   control::AlphaRatioBound alpha_bound{};         //!< the bound of (4.32) and where it is tightest
   double alpha_ratio = 0.0;                       //!< the preset's alpha_2 / lambda_2
   control::MlBound ml_bound{};                    //!< the bound of (4.27)
-  double ml = 0.0;                                //!< the preset's M_l [N/m]
+  double ml = 0.0;                                //!< M_l of the exponential load [N/m] (NaN for a spline load)
+  double load_slope_max = 0.0;                    //!< the steepest slope of the controller's load over the stroke [N/m]
   double beta1_used = 0.0, beta1_printed = 0.0;
   bool alpha1_equals_beta1_k2 = true;             //!< the printed beta_1 meets alpha_1 = beta_1 k^2
   std::string method;                             //!< how the searches work
@@ -96,6 +101,10 @@ struct Analysis {
   Record record() const;                          //!< the fields of `epclutch analyze --json`
 };
 Analysis analyze(const std::string& preset);
+//! `epclutch analyze SCENARIO.toml`: the same for the scenario's switched controller (its gains
+//! and model as resolved, --set included); the thesis's figures only where they are the preset's.
+//! InputError naming controller.kind for another kind.
+Analysis analyze(const Scenario& s);
 
 //! `epclutch bound SCENARIO`: the physical floor of tracking (one cycle's steps).
 struct BoundReport {

@@ -1,5 +1,5 @@
 #pragma once
-//! A fault monitor for the ECU (issue: reliability): plausibility of the position measurement
+//! A fault monitor for the ECU: plausibility of the position measurement
 //! (range, rate, stuck, noise level), command against response of the valves, and the end-stop
 //! plausibility of the position against the estimated pressure. Each check is debounced; the
 //! first fault is latched (the transmission controller clears it). Allocation-free, O(1) per

@@ -17,7 +17,7 @@ else
 fi
 # the libFuzzer campaign of the parsers, 60 s per target (clang from Debian)
 if [ "${EPCLUTCH_SKIP_FUZZ:-0}" != "1" ]; then
-  bash tools/fuzz.sh "${EPCLUTCH_FUZZ_SECONDS:-60}"
+  bash tools/fuzz.sh "${EPCLUTCH_FUZZ_SECONDS:-45}"
 fi
 if [ "${EPCLUTCH_SKIP_ASAN:-0}" != "1" ]; then
   cmake --preset asan

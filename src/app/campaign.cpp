@@ -237,8 +237,7 @@ std::vector<CampaignRow> run_campaign(const CampaignRunner& r, std::vector<Campa
     if (o.progress) {
       // the calling thread reports; the workers run
       std::thread last(worker);
-      while (finished.load() + (abort.load() ? 0 : 0) < static_cast<long>(todo.size()) && !abort.load() &&
-             !(o.stop != nullptr && o.stop->load() != 0)) {
+      while (finished.load() < static_cast<long>(todo.size()) && !abort.load() && !(o.stop != nullptr && o.stop->load() != 0)) {
         o.progress(already + finished.load(), n, failed_before + failed.load());
         std::this_thread::sleep_for(std::chrono::milliseconds(100));
       }
@@ -338,9 +337,16 @@ std::string runs_csv(const io::Campaign& c, std::vector<CampaignRow> rows) {
       for (double x : v) out += "," + number_text(x);
     }
     out += "," + r.status + "," + csv_field(r.reason);
+    // a row's metrics come in the columns' order (the columns are their first-seen union): one
+    // walk, with a search only where a row differs
+    std::size_t j = 0;
     for (const auto& m : metrics) {
       out += ",";
-      if (const double* v = metric(r, m)) out += number_text(*v);
+      if (j < r.metrics.size() && r.metrics[j].first == m) {
+        out += number_text(r.metrics[j++].second);
+      } else if (const double* v = metric(r, m)) {
+        out += number_text(*v);
+      }
     }
     out += "\n";
   }
@@ -466,14 +472,17 @@ std::string summary_json(const io::Campaign& c, const std::vector<CampaignRow>& 
     } else {
       cj["share_meeting_2_2_1_on_every_engagement_step"] = nullptr;
     }
+    // every metric's values over the finished runs, in one pass over the rows
+    std::map<std::string, std::vector<double>> values;
+    for (const auto& r : rows) {
+      if (r.config != static_cast<int>(k) || r.status != "ok") continue;
+      for (const auto& [name, x] : r.metrics) values[name].push_back(x);
+    }
     nlohmann::ordered_json mj = nlohmann::ordered_json::object();
     for (const auto& name : columns) {
-      std::vector<double> v;
-      for (const auto& r : rows) {
-        if (r.config != static_cast<int>(k) || r.status != "ok") continue;
-        if (const double* x = metric(r, name)) v.push_back(*x);
-      }
-      if (v.empty()) continue;
+      const auto it = values.find(name);
+      if (it == values.end()) continue;
+      auto& v = it->second;
       std::sort(v.begin(), v.end());
       double sum = 0.0;
       for (double x : v) sum += x;

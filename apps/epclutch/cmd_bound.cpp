@@ -14,25 +14,26 @@ namespace epclutch::cli {
 
 std::function<int()> register_bound(CLI::App& app) {
   struct Args {
-    std::string scenario;
+    std::string scenario, plant;
     std::vector<std::string> sets;
     bool json = false;
   };
   auto a = std::make_shared<Args>();
   CLI::App* c = app.add_subcommand("bound", "The physical floor of position tracking for a scenario's plant, valves and reference");
   c->add_option("scenario", a->scenario, "Scenario TOML file")->required();
-  c->add_option("--set", a->sets, "Override a scenario key: KEY=VALUE");
+  c->add_option("--plant", a->plant, "The actuator: a plant preset or a scenario file whose [plant] and [valves] replace the scenario's");
+  c->add_option("--set", a->sets, "Override a scenario key: KEY=VALUE (plant.KEY and valves.KEY apply to --plant's actuator)");
   c->add_flag("--json", a->json, "Print JSON");
   return [a, c]() -> int {
     if (!c->parsed()) return -1;
-    const auto s = app::load_scenario(a->scenario, a->sets);
+    const auto s = a->plant.empty() ? app::load_scenario(a->scenario, a->sets) : app::load_scenario_on_actuator(a->scenario, a->plant, a->sets);
     const app::BoundReport r = app::bound(s, a->scenario);
     if (a->json) {
       fmt::print("{}\n", app::to_json(r.record()));
       return 0;
     }
-    fmt::print("physical floor of tracking: {} (plant {}, valve delays {:.3g} / {:.3g} ms)\n", a->scenario, s.plant_preset,
-               1e3 * s.config.valves.supply_delay, 1e3 * s.config.valves.exhaust_delay);
+    fmt::print("physical floor of tracking: {} (plant {}{}, valve delays {:.3g} / {:.3g} ms)\n", a->scenario, a->plant.empty() ? s.plant_preset : a->plant,
+               a->plant.empty() || !app::names_a_file(a->plant) ? "" : " (preset " + s.plant_preset + ")", 1e3 * s.config.valves.supply_delay, 1e3 * s.config.valves.exhaust_delay);
     fmt::print("  {:>8} {:>8} {:>8} {:>10} {:>14} {:>16}\n", "t [s]", "from", "to [mm]", "tol [mm]", "min reach [ms]", "error int [mm s]");
     for (const auto& st : r.bound.steps) {
       if (st.t_start >= r.cycle_length) continue;  // one cycle's steps

@@ -38,7 +38,7 @@ std::function<int()> register_identify(CLI::App& app) {
       ->check(CLI::IsMember({"ballistic", "partitioned"}));
   c->add_option("--partitions", a->o.partitions, "N of the partitioned method (>= 2)");
   c->add_option("--basis", a->o.basis, "load basis: appendix-a (three splines, A.14-A.21) or thesis-ch3 (two splines, 3.5); default: the plant's");
-  c->add_option("--plant", a->o.plant, "plant preset of the model inside the fit (default thesis-appendix-a)");
+  c->add_option("--plant", a->o.plant, "the model inside the fit: a plant preset or a scenario file, its [plant] and [valves] (default thesis-appendix-a)");
   c->add_option("--set", a->o.sets, "plant.KEY=VALUE or valves.KEY=VALUE overrides of the model");
   c->add_option("--theta0", a->theta0, "start weights a,b[,c] (default: Appendix A Table 1 ballistic, or [4,5] for thesis-ch3)");
   c->add_option("--lower", a->lower, "lower bounds of the weights");

@@ -113,41 +113,67 @@ def _log(log: LogLike):
 
 
 def observe(log: LogLike, observer: str, overrides: Iterable[str] = (), window: Optional[tuple[float, float]] = None,
-            out: Optional[PathLike] = None, force: bool = False) -> Run:
-    """``epclutch observe``: an observer of Chapter 5 over a log (a path, or a dict of arrays with the LOG.csv columns)."""
+            out: Optional[PathLike] = None, force: bool = False, plant: Optional[PathLike] = None) -> Run:
+    """``epclutch observe``: an observer of Chapter 5 over a log (a path, or a dict of arrays with the LOG.csv columns).
+
+    ``plant``: the actuator whose plant is the observer's model, a plant preset or a scenario file
+    (``--plant``); ``overrides`` take observer.KEY, plant.KEY and valves.KEY. The resolved model is
+    in ``run.extra["model_toml"]`` (model.toml in ``out``).
+    """
     t0, t1 = (-1e300, 1e300) if window is None else (float(window[0]), float(window[1]))
     if not t0 < t1:
         raise InputError(f"--window: {window}: expected T0,T1 with T0 < T1")
-    r = _core.observe(_log(log), observer, _overrides(overrides), t0, t1, None if out is None else os.fspath(out), force)
+    r = _core.observe(_log(log), observer, _overrides(overrides), t0, t1, None if out is None else os.fspath(out), force,
+                      "" if plant is None else os.fspath(plant))
     return Run(trace=r["trace"], metrics=r["metrics"], out=None if out is None else os.fspath(out),
-               extra={"observer_toml": r["observer_toml"]})
+               extra={"observer_toml": r["observer_toml"], "model_toml": r["model_toml"]})
 
 
-def identify(log: LogLike, method: str = "ballistic", partitions: int = 0, basis: str = "", plant: str = "thesis-appendix-a",
+def identify(log: LogLike, method: str = "ballistic", partitions: int = 0, basis: str = "", plant: PathLike = "thesis-appendix-a",
              sets: Iterable[str] = (), theta0: Sequence[float] = (), lower: Sequence[float] = (), upper: Sequence[float] = (),
              pressure_weight: float = 0.0, step: float = 1e-4, single_stage: bool = False, fit_offset: bool = False,
              out: Optional[PathLike] = None, force: bool = False) -> dict[str, Any]:
     """``epclutch identify``: fits the load weights theta to a log (Appendix A).
 
-    Returns fit.json as a dict, plus the fitted simulation as arrays under ``"trace"``
-    (t_s, y_meas_m, y_sim_m, p_a_sim_pa, p_a_est_pa, p_a_meas_pa where the log has it).
+    ``plant`` is a plant preset or a scenario file (its [plant] and [valves]). Returns fit.json as
+    a dict, plus the fitted simulation as arrays under ``"trace"`` (t_s, y_meas_m, y_sim_m,
+    p_a_sim_pa, p_a_est_pa, p_a_meas_pa where the log has it) and the fit's model (model.toml)
+    under ``"model_toml"``.
     """
-    r = _core.identify(_log(log), method, _integer("partitions", partitions), basis, plant, _overrides(sets), [float(x) for x in theta0],
+    r = _core.identify(_log(log), method, _integer("partitions", partitions), basis, os.fspath(plant), _overrides(sets), [float(x) for x in theta0],
                        [float(x) for x in lower], [float(x) for x in upper], float(pressure_weight), float(step),
                        bool(single_stage), bool(fit_offset), None if out is None else os.fspath(out), force)
     fit = r.pop("fit")
+    fit["model_toml"] = r.pop("model_toml")
     fit["trace"] = r
     return fit
 
 
-def analyze(preset: str) -> dict[str, Any]:
-    """``epclutch analyze --json``: epsilon, the alpha2/lambda2 bound and the M_l bound of Chapter 4."""
-    return _core.analyze(preset)
+def analyze(what: Union[str, Scenario, PathLike], overrides: Iterable[str] = ()) -> dict[str, Any]:
+    """``epclutch analyze --json``: epsilon, the alpha2/lambda2 bound and the M_l bound of Chapter 4.
+
+    ``what``: a controller preset name (``--preset``), or a scenario (a Scenario or a file) whose
+    switched controller is analysed with its own gains and model.
+    """
+    if isinstance(what, Scenario):
+        return _core.analyze_scenario(what)
+    text = os.fspath(what)
+    if text.endswith(".toml") or os.path.exists(text):
+        return _core.analyze_scenario(load_scenario(text, overrides))
+    return _core.analyze(text)
 
 
-def bound(scenario: Union[Scenario, PathLike], overrides: Iterable[str] = ()) -> dict[str, Any]:
-    """``epclutch bound --json``: the physical floor of tracking for a scenario."""
-    if not isinstance(scenario, Scenario):
+def bound(scenario: Union[Scenario, PathLike], overrides: Iterable[str] = (), plant: Optional[PathLike] = None) -> dict[str, Any]:
+    """``epclutch bound --json``: the physical floor of tracking for a scenario.
+
+    ``plant``: another actuator, a plant preset or a scenario file whose [plant] and [valves]
+    replace the scenario's (``--plant``); plant.KEY and valves.KEY overrides apply to it.
+    """
+    if plant is not None:
+        if isinstance(scenario, Scenario):
+            raise InputError("--plant: give the scenario as a file to run it on another actuator")
+        scenario = _core.load_scenario_on_actuator(os.fspath(scenario), os.fspath(plant), _overrides(overrides))
+    elif not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario, overrides)
     return _core.bound(scenario)
 

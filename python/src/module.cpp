@@ -401,25 +401,26 @@ PYBIND11_MODULE(_core, m) {
   m.def(
       "observe",
       [](const py::object& log, const std::string& kind, const std::vector<std::string>& overrides, double t0, double t1,
-         std::optional<std::filesystem::path> out, bool force) {
+         std::optional<std::filesystem::path> out, bool force, const std::string& plant) {
         std::string name;
         const Log l = log_of(log, name);
         app::ObserveOutput o;
         {
           py::gil_scoped_release release;
           std::optional<io::OutputDir> dir;
-          if (out) dir.emplace(*out, force, std::vector<std::filesystem::path>{name});
-          o = app::observe_log(l, name, kind, overrides, t0, t1);
+          if (out) dir.emplace(*out, force, std::vector<std::filesystem::path>{name, plant});
+          o = app::observe_log(l, name, kind, overrides, t0, t1, plant);
           if (dir) app::write_observe(o, kind, *dir);
         }
         py::dict d;
         d["trace"] = columns_dict(o.result.trace.names, o.result.trace.columns);
         d["metrics"] = metrics_dict(o.metrics);
         d["observer_toml"] = o.resolved;
+        d["model_toml"] = o.model;
         return d;
       },
       py::arg("log"), py::arg("observer"), py::arg("overrides") = std::vector<std::string>{}, py::arg("t0") = -1e300,
-      py::arg("t1") = 1e300, py::arg("out") = py::none(), py::arg("force") = false,
+      py::arg("t1") = 1e300, py::arg("out") = py::none(), py::arg("force") = false, py::arg("plant") = "",
       "Runs an observer of Chapter 5 or a Kalman filter over a log (a path or a dict of arrays)");
 
   m.def(
@@ -453,6 +454,7 @@ PYBIND11_MODULE(_core, m) {
         }
         py::dict d;
         d["fit"] = record_dict(r.record);
+        d["model_toml"] = r.model;
         d["t_s"] = to_array(l.t);
         d["y_meas_m"] = to_array(l.y);
         d["y_sim_m"] = to_array(r.fit.y_sim);
@@ -478,6 +480,25 @@ PYBIND11_MODULE(_core, m) {
         return record_dict(a.record());
       },
       py::arg("preset"), "Stability analysis of Chapter 4 for a controller preset (the keys of analyze --json)");
+  m.def(
+      "analyze_scenario",
+      [](const io::Scenario& s) {
+        app::Analysis a;
+        {
+          py::gil_scoped_release release;
+          a = app::analyze(s);
+        }
+        return record_dict(a.record());
+      },
+      py::arg("scenario"), "Stability analysis of Chapter 4 for a scenario's switched controller (analyze SCENARIO.toml --json)");
+  m.def(
+      "load_scenario_on_actuator",
+      [](const std::filesystem::path& path, const std::string& plant, const std::vector<std::string>& overrides) {
+        py::gil_scoped_release release;
+        return app::load_scenario_on_actuator(path, plant, overrides);
+      },
+      py::arg("path"), py::arg("plant"), py::arg("overrides") = std::vector<std::string>{},
+      "A scenario on the actuator of --plant (a preset or a scenario file); plant.KEY and valves.KEY overrides apply to it");
 
   m.def(
       "bound",

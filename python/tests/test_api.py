@@ -220,3 +220,32 @@ def test_run_repr_is_short_and_warnings_reach_python(src):
     text = repr(run)
     assert len(text) < 200 and "1001 rows" in text and "floor_ratio=" in text, text
     assert run.extra["warnings"] and "local gains" in run.extra["warnings"][0]
+
+
+def test_your_own_actuator_from_python_is_the_clis(src, tmp_path):
+    """observe / identify / bound / analyze take the user's actuator and scenario as the CLI does."""
+    mine = tmp_path / "mine.toml"
+    mine.write_text('[plant]\npreset = "thesis-ch5"\ntheta = [3.0, 6.0]\n[valves]\nsupply_delay_s = 0.0025\n')
+    cli("simulate", src / "scenarios/thesis-ch5-truck-log.toml", "--set", "reference.repeat=2", "--set", "plant.theta=[3,6]",
+        "--out", tmp_path / "log", "--quiet")
+    log = tmp_path / "log" / "trace.csv"
+    cli("observe", log, "--observer", "reduced-order", "--plant", mine, "--out", tmp_path / "cli", "--quiet")
+    run = epclutch.observe(log, "reduced-order", plant=mine, out=tmp_path / "py")
+    assert (tmp_path / "py" / "trace.csv").read_bytes() == (tmp_path / "cli" / "trace.csv").read_bytes()
+    assert run.extra["model_toml"] == (tmp_path / "cli" / "model.toml").read_text()
+    assert "supply_delay_s = 0.0025" in run.extra["model_toml"]
+    # the same actuator as a preset with overrides
+    same = epclutch.observe(log, "reduced-order", ["plant.theta=[3,6]", "valves.supply_delay_s=0.0025"], plant="thesis-ch5")
+    assert np.array_equal(same.trace["p_a_hat_pa"], run.trace["p_a_hat_pa"])
+    with pytest.raises(epclutch.InputError, match="--plant"):
+        epclutch.observe(log, "full-order", plant="thesis-ch9")
+    # bound on another actuator, analyze of a scenario file
+    main = src / "scenarios/thesis-ch6-observer-dual-mode.toml"
+    slow = epclutch.bound(main, ["valves.supply_delay_s=0.008"], plant="thesis-ch6")
+    own = epclutch.bound(main)
+    assert slow["floor_mean_abs_position_error_m"] > own["floor_mean_abs_position_error_m"]
+    sc = src / "scenarios/thesis-ch4-dual-mode-prototype.toml"
+    a = epclutch.analyze(sc, ["controller.k=500"])
+    c = json.loads(cli("analyze", sc, "--set", "controller.k=500", "--json").stdout)
+    assert a["attraction_level"] == c["attraction_level"] > 0
+    assert a["attraction_level_thesis"] is None  # not the preset's gains: no thesis figure

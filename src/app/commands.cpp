@@ -223,10 +223,43 @@ sim::Metrics write_run_files(const Scenario& s, const sim::SimulationResult& r, 
   return m;
 }
 
+bool names_a_file(const std::string& plant) {
+  std::error_code ec;
+  return plant.find(".toml") != std::string::npos || std::filesystem::exists(plant, ec);
+}
+
+Scenario actuator_scenario(const std::string& plant, const std::vector<std::string>& overrides) {
+  for (const auto& kv : overrides) {
+    if (kv.rfind("plant.", 0) != 0 && kv.rfind("valves.", 0) != 0) {
+      throw InputError("--set", 0, 0, kv, "the actuator takes plant.KEY=VALUE and valves.KEY=VALUE overrides only");
+    }
+  }
+  if (names_a_file(plant)) return io::read_actuator(plant, overrides);
+  // the simulation table is not used: its duration only satisfies the scenario's own checks
+  std::vector<std::string> sets = overrides;
+  sets.emplace_back("simulation.duration_s=1");
+  return io::read_plant_preset_scenario(plant, sets);
+}
+
+Scenario load_scenario_on_actuator(const std::filesystem::path& path, const std::string& plant, const std::vector<std::string>& overrides) {
+  std::vector<std::string> actuator_sets, rest;
+  for (const auto& kv : overrides) (kv.rfind("plant.", 0) == 0 || kv.rfind("valves.", 0) == 0 ? actuator_sets : rest).push_back(kv);
+  Scenario s = io::read_scenario_with_actuator(path, actuator_scenario(plant, actuator_sets), rest);
+  complete_scenario(s);
+  return s;
+}
+
+std::string actuator_text(const Scenario& s, const std::string& what) {
+  std::ostringstream o;
+  o << "# " << what << "\n# Every parameter in force; `--plant` of this file gives the same actuator.\n\n";
+  io::write_plant_tables(o, s);
+  return o.str();
+}
+
 Scenario replay_scenario(const std::filesystem::path& commands, const std::string& plant, std::vector<std::string> overrides,
                          std::optional<std::uint64_t> seed) {
   namespace fs = std::filesystem;
-  const bool is_file = plant.find(".toml") != std::string::npos || fs::exists(plant);
+  const bool is_file = names_a_file(plant);
   overrides.insert(overrides.begin(),
                    {"controller.kind=\"open-loop\"", "controller.commands=" + io::toml_quoted(fs::absolute(commands).generic_string())});
   const bool duration_set = std::any_of(overrides.begin(), overrides.end(),
@@ -471,8 +504,24 @@ std::vector<PresetRow> preset_rows() {
 }
 
 ObserveOutput observe_log(const Log& log, const std::string& log_name, const std::string& kind,
-                          const std::vector<std::string>& overrides, double t0, double t1) {
+                          const std::vector<std::string>& overrides, double t0, double t1, const std::string& plant) {
   ObserveOutput o;
+  // observer.KEY for the observer; plant.KEY and valves.KEY for the actuator (its plant is the model)
+  std::vector<std::string> observer_sets, actuator_sets;
+  for (const auto& kv : overrides) {
+    if (kv.rfind("observer.", 0) == 0) {
+      observer_sets.push_back(kv);
+    } else if (kv.rfind("plant.", 0) == 0 || kv.rfind("valves.", 0) == 0) {
+      actuator_sets.push_back(kv);
+    } else {
+      throw InputError("--set", 0, 0, kv.substr(0, kv.find('=')), "observe takes observer.KEY=VALUE, plant.KEY=VALUE and valves.KEY=VALUE");
+    }
+  }
+  std::optional<Scenario> actuator;
+  if (!plant.empty() || !actuator_sets.empty()) {
+    actuator = actuator_scenario(plant.empty() ? "thesis-ch5" : plant, actuator_sets);
+    o.model = actuator_text(*actuator, "The actuator of this observe run (--plant " + (plant.empty() ? std::string("thesis-ch5") : plant) + ")");
+  }
   if (!log.t.empty() && (t0 > log.t.back() || t1 < log.t.front())) {
     throw InputError("--window", 0, 0, fmt::format("{:g},{:g}", t0, t1),
                      fmt::format("lies outside the log's time, {:g} to {:g} s", log.t.front(), log.t.back()));
@@ -480,7 +529,7 @@ ObserveOutput observe_log(const Log& log, const std::string& log_name, const std
   // the period first: a log in milliseconds is named as such, not blamed on observer.step_s; the
   // settings then give the observer's model, against which the positions and pressures are checked
   const bool period_ok = log_problems(log, nullptr).empty();
-  const auto p = observer_settings(kind, overrides, period_ok ? log.period : 1e-3, &o.resolved);
+  const auto p = observer_settings(kind, observer_sets, period_ok ? log.period : 1e-3, &o.resolved, actuator ? &*actuator : nullptr);
   const plant::PlantParams model = std::visit([](const auto& q) { return q.base.model; }, p);
   check_log_plausible(log, log_name, &model);
   // the estimates' trace (at most 32 columns) beside the log, and its text while it is written
@@ -504,6 +553,7 @@ void write_observe(const ObserveOutput& o, const std::string& kind, OutputDir& o
     write_text_file(out.path() / "observer.toml",
                     "# Fully resolved observer settings of this run (observe with the " + kind + " observer)\n" + o.resolved);
   }
+  if (!o.model.empty()) write_text_file(out.path() / "model.toml", o.model);
   out.commit();
 }
 
@@ -536,16 +586,8 @@ IdentifyOutput identify_log(const Log& log, const std::string& log_name, const I
   if (!(o.pressure_weight >= 0.0) || !std::isfinite(o.pressure_weight)) {
     throw InputError("--pressure-weight", 0, 0, fmt::format("{}", o.pressure_weight), "must be a finite number >= 0");
   }
-  for (const auto& kv : o.sets) {
-    if (kv.rfind("plant.", 0) != 0 && kv.rfind("valves.", 0) != 0) {
-      throw InputError("--set", 0, 0, kv, "identify takes plant.KEY=VALUE and valves.KEY=VALUE overrides only");
-    }
-  }
-  // the model of the fit: the plant preset and valves with the overrides; the simulation table
-  // is not used (its duration only satisfies the scenario's own checks)
-  std::vector<std::string> sets = o.sets;
-  sets.emplace_back("simulation.duration_s=1");
-  const Scenario sc = scenario_from_plant_preset(o.plant, sets);
+  // the model of the fit: the plant preset or scenario file's actuator with the overrides
+  Scenario sc = actuator_scenario(o.plant, o.sets);
   plant::PlantParams model = sc.config.plant;
   check_log_plausible(log, log_name, &model);  // the period before the step is compared with it
   if (partitioned && static_cast<std::size_t>(o.partitions) * 10 > log.t.size()) {
@@ -639,6 +681,9 @@ IdentifyOutput identify_log(const Log& log, const std::string& log_name, const I
   add("pressure_weight", {s.pressure_weight});
   add("theta0", {first_n(s.theta0)});
   add("solver_report", {f.report});
+  sc.config.plant.load = model.load;  // the fitted basis and weights
+  std::copy(f.theta.begin(), f.theta.begin() + n, sc.config.plant.load.theta.begin());
+  r.model = actuator_text(sc, "The model of this fit (--plant " + o.plant + "), its load weights theta the fitted ones");
   return r;
 }
 
@@ -651,6 +696,7 @@ void write_identify(const IdentifyOutput& r, const Log& log, OutputDir& out) {
   {
     write_text_file(out.path() / "fit.json", to_json(r.record) + "\n");
   }
+  if (!r.model.empty()) write_text_file(out.path() / "model.toml", r.model);
   {
     std::ofstream f(out.path() / "trace.csv", std::ios::binary);
     f << "t_s,y_meas_m,y_sim_m,p_a_sim_pa,p_a_est_pa" << (log.p_a.empty() ? "" : ",p_a_meas_pa") << '\n';

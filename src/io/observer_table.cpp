@@ -2,6 +2,8 @@
 // it names, and the settings of `epclutch observe`.
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <type_traits>
 #include <variant>
@@ -15,23 +17,66 @@
 namespace epclutch::io {
 namespace detail {
 
+plant::PlantParams read_design_model(Reader& r, std::string_view key, const plant::PlantParams& fallback, std::string& name,
+                                     std::string& preset) {
+  const toml::node* n = r.get(key);
+  if (n == nullptr) return fallback;
+  auto from_table = [&](Reader t) {
+    Scenario tmp;
+    read_plant(std::move(t), tmp);
+    name = kModelTable;
+    preset = tmp.plant_preset;
+    return tmp.config.plant;
+  };
+  if (n->is_table()) return from_table(*r.table(key));
+  std::string presets;
+  for (auto p : schema::kPlantPresets) presets += "\"" + std::string(p) + "\", ";
+  const std::string expected = "a plant preset (" + presets + "), \"plant\", a scenario file (.toml) whose [plant] is the model, or a table of [plant] keys";
+  if (!n->is_string()) r.fail(key, "must be " + expected + ", got " + Reader::type_name(*n));
+  const std::string v = *n->value<std::string>();
+  if (auto p = plant::plant_preset(v)) {
+    name = v;
+    preset = v;
+    return *p;
+  }
+  if (v == "plant") {
+    name.clear();
+    return fallback;
+  }
+  std::filesystem::path path(v);
+  if (path.is_relative() && !r.context().dir.empty()) path = r.context().dir / path;
+  std::error_code ec;
+  const bool exists = std::filesystem::exists(path, ec);
+  if (!exists && !v.ends_with(".toml")) r.fail(key, "unknown value \"" + echo(v) + "\"; expected " + expected);
+  if (!exists) r.fail(key, "no such scenario file " + path.string());
+  if (std::filesystem::is_directory(path, ec)) r.fail(key, path.string() + " is a folder, not a scenario file");
+  std::ifstream in(path, std::ios::binary);
+  std::string text;
+  if (!in) r.fail(key, "cannot open " + path.string());
+  if (!read_bounded_file(in, kMaxScenarioBytes, text)) r.fail(key, path.string() + " is larger than a scenario file may be");
+  const toml::table doc = parse_toml(text, path.string());
+  const toml::node* plant_table = doc.get("plant");
+  if (plant_table == nullptr || !plant_table->is_table()) r.fail(key, path.string() + " has no [plant] table to take the model from");
+  Context ctx;
+  ctx.file = path.string();
+  ctx.dir = path.parent_path();
+  return from_table(Reader(*plant_table->as_table(), "plant", ctx));
+}
+
 //! The keys of an [observer] table other than kind; `model` is the default observer-design model.
 ObserverSettings read_observer_keys(Reader& r, const std::string& kind, plant::PlantParams model,
                                    const plant::ValveSetParams& valves, double sample_period, std::string& model_name) {
   ObserverSettings p;
   p.kind = kind;
-  if (auto name = r.string("model", schema::kPlantPresets)) {
-    model_name = *name;
-    model = *plant::plant_preset(*name);
-  }
-  p.model = model;
+  p.model = read_design_model(r, "model", model, model_name, p.model_preset);
   p.model.friction.deflection_damping = 0.0;  // the observer-design model (5.1) has no D_z
   p.valves = valves;
   p.sample_period = sample_period;
-  const auto n = static_cast<std::size_t>(model.load.basis.size());
-  p.theta0 = model.load.theta;
-  p.d0 = model.friction.viscous;
-  p.f0 = model.friction.coulomb;
+  // the initial estimates default to the design model's (not the plant's: an ECU knows its model)
+  const auto n = static_cast<std::size_t>(p.model.load.basis.size());
+  p.theta0 = p.model.load.theta;
+  p.d0 = p.model.friction.viscous;
+  p.f0 = p.model.friction.coulomb;
   const bool step_given = r.has("step_s");
   if (auto th = r.numbers("theta0", n, n)) {
     p.theta0 = {};
@@ -111,7 +156,7 @@ estimation::ObserverParams observer_params(const ObserverSettings& o) {
 }
 
 estimation::ObserverParams observer_settings(const std::string& kind, const std::vector<std::string>& overrides,
-                                             double sample_period, std::string* resolved) {
+                                             double sample_period, std::string* resolved, const Scenario* actuator) {
   if (!kind_by_name<estimation::ObserverParams>(kind)) {
     throw InputError("--observer", 0, 0, kind, "unknown observer (" + kind_list<estimation::ObserverParams>() + ")");
   }
@@ -126,12 +171,17 @@ estimation::ObserverParams observer_settings(const std::string& kind, const std:
   Reader root(doc, "", ctx);
   auto r = *root.table("observer");
   if (r.has("kind")) r.fail("kind", "give the kind with --observer");
-  std::string model_name = "thesis-ch5";
-  const auto p = read_observer_keys(r, kind, *plant::plant_preset("thesis-ch5"), plant::ValveSetParams{}, sample_period, model_name);
+  // the default model: the actuator's plant, else the observer chapter's (Table 5.1)
+  const std::string fallback = actuator ? actuator->plant_preset : "thesis-ch5";
+  std::string model_name = fallback;
+  auto p = read_observer_keys(r, kind, actuator ? actuator->config.plant : *plant::plant_preset("thesis-ch5"),
+                              actuator ? actuator->config.valves : plant::ValveSetParams{}, sample_period, model_name);
   r.finish();
+  if (p.model_preset.empty()) p.model_preset = fallback;  // the fallback ("plant" or unset)
   if (resolved) {
+    // every parameter of the model written out, whatever named it
     std::ostringstream out;
-    write_observer_table(out, p, model_name);
+    write_observer_table(out, p, std::string(kModelTable));
     *resolved = out.str();
   }
   return observer_params(p);

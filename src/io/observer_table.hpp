@@ -8,6 +8,17 @@
 
 namespace epclutch::io::detail {
 
+//! The [plant] table of a scenario (its preset, keys, load and integrator) into s.config.plant,
+//! s.plant_preset and s.config.integrator, with the cross-checks.
+void read_plant(Reader r, Scenario& s);
+
+//! A design model key (observer.model, controller.model): a plant preset; "plant" (`fallback`,
+//! the scenario's plant); a scenario file whose [plant] table is the model (relative to the
+//! scenario's folder); or a table of [plant] keys. `name` receives the preset, "" for the
+//! fallback, or kModelTable (written back as a table); `preset` the preset the model starts from.
+plant::PlantParams read_design_model(Reader& r, std::string_view key, const plant::PlantParams& fallback, std::string& name,
+                                     std::string& preset);
+
 //! The keys of an [observer] table other than kind; `model` is the default observer-design
 //! model, `model_name` receives observer.model where given.
 ObserverSettings read_observer_keys(Reader& r, const std::string& kind, plant::PlantParams model, const plant::ValveSetParams& valves,

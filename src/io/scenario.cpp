@@ -32,7 +32,9 @@ physics::LoadBasisKind basis_kind(const Reader& r, const std::string& key, const
   r.fail(nullptr, key, "unknown load basis \"" + s + "\"");
 }
 
-void read_plant(Reader r, Scenario& s) {
+}  // namespace
+
+void detail::read_plant(Reader r, Scenario& s) {
   auto& c = s.config;
   const auto preset = r.string("preset", schema::kPlantPresets);
   if (!preset) r.fail("preset", "required: one of \"thesis-ch4\", \"thesis-ch5\", \"thesis-ch6\", \"thesis-appendix-a\"");
@@ -99,6 +101,8 @@ void read_plant(Reader r, Scenario& s) {
   if (p.initial_position > p.stroke) r.fail("initial_position_m", "must lie within the stroke [0, " + show(p.stroke) + "] m");
   c.plant = p;
 }
+
+namespace {
 
 void read_valves(Reader r, Scenario& s) {
   auto& v = s.config.valves;
@@ -183,10 +187,7 @@ control::PredictiveControllerParams read_predictive(Reader& r, Scenario& s) {
   control::PredictiveControllerParams p;
   p.prediction_model = s.observer ? s.observer->model : s.config.plant;
   p.prediction_valves = s.observer ? s.observer->valves : s.config.valves;
-  if (auto name = r.string("model", schema::kPlantPresets)) {
-    s.controller_model = *name;
-    p.prediction_model = *plant::plant_preset(*name);
-  }
+  p.prediction_model = read_design_model(r, "model", p.prediction_model, s.controller_model, s.controller_model_preset);
   const auto n = static_cast<std::size_t>(p.prediction_model.load.basis.size());
   if (auto th = r.numbers("theta", n, n)) {
     p.prediction_model.load.theta = {};
@@ -471,8 +472,8 @@ Scenario ScenarioTemplate::read(const std::vector<std::string>& overrides, std::
   return parse_document(doc_->doc, std::move(ctx), all, seed);
 }
 
-Scenario read_scenario(const std::filesystem::path& path, const std::vector<std::string>& overrides,
-                       std::optional<std::uint64_t> seed) {
+namespace {
+std::string scenario_file_text(const std::filesystem::path& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw InputError(path.string(), 0, 0, "", "is a folder, not a scenario file");
   std::ifstream in(path, std::ios::binary);
@@ -482,7 +483,40 @@ Scenario read_scenario(const std::filesystem::path& path, const std::vector<std:
   if (!read_bounded_file(in, kMaxScenarioBytes, text)) {
     throw InputError(path.string(), 0, 0, "", "larger than " + std::to_string(kMaxScenarioBytes >> 20) + " MiB: not a scenario file");
   }
-  return read_scenario_text(text, path.string(), overrides, seed);
+  return text;
+}
+}  // namespace
+
+Scenario read_scenario(const std::filesystem::path& path, const std::vector<std::string>& overrides,
+                       std::optional<std::uint64_t> seed) {
+  return read_scenario_text(scenario_file_text(path), path.string(), overrides, seed);
+}
+
+Scenario read_actuator(const std::filesystem::path& path, const std::vector<std::string>& overrides) {
+  Context ctx;
+  ctx.file = path.string();
+  ctx.dir = path.parent_path();
+  const toml::table file = parse_toml(scenario_file_text(path), path.string());
+  toml::table doc;
+  for (const char* t : {"plant", "valves"}) {
+    if (const toml::node* n = file.get(t)) doc.insert_or_assign(t, *n);
+  }
+  // the run's length only satisfies the scenario's own checks
+  doc.insert_or_assign("simulation", toml::table{{"duration_s", 1.0}});
+  return parse_document(std::move(doc), std::move(ctx), overrides, std::nullopt);
+}
+
+Scenario read_scenario_with_actuator(const std::filesystem::path& path, const Scenario& actuator,
+                                     const std::vector<std::string>& overrides, std::optional<std::uint64_t> seed) {
+  Context ctx;
+  ctx.file = path.string();
+  ctx.dir = path.parent_path();
+  toml::table doc = parse_toml(scenario_file_text(path), path.string());
+  std::ostringstream tables;
+  write_plant_tables(tables, actuator);
+  toml::table replacement = parse_toml(tables.str(), "--plant");
+  for (const char* t : {"plant", "valves"}) doc.insert_or_assign(t, *replacement.get_as<toml::table>(t));
+  return parse_document(std::move(doc), std::move(ctx), overrides, seed);
 }
 
 Scenario read_plant_preset_scenario(const std::string& preset, const std::vector<std::string>& overrides,

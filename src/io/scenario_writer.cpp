@@ -62,6 +62,25 @@ void write_load(const Lines& w, const physics::LoadModel& load, bool knots) {
   w.kv("theta", array(load.theta.data(), static_cast<std::size_t>(load.basis.size())));
 }
 
+//! The keys of a [plant] table (its integrator aside): the preset, every parameter, the load.
+void write_plant_keys(const Lines& w, std::string_view preset, const plant::PlantParams& p) {
+  w.ks("preset", preset);
+  schema::write(w.o, schema::plant(), p);
+  write_load(w, p.load, true);
+}
+
+//! A design model after its table's keys: `model = "PRESET"`, nothing for the plant, or a
+//! [TABLE.model] table of every key (a model read from a file or given as a table).
+void write_model_name(const Lines& w, const std::string& name) {
+  if (!name.empty() && name != kModelTable) w.ks("model", name);
+}
+void write_model_table(const Lines& w, std::string_view table, const std::string& name, std::string_view preset,
+                       const plant::PlantParams& model) {
+  if (name != kModelTable) return;
+  w.o << "\n[" << table << ".model]\n";
+  write_plant_keys(w, preset, model);
+}
+
 void write_controller(const Lines& w, const Scenario& s, const std::string& commands_name) {
   std::visit(
       [&](const auto& p) {
@@ -71,12 +90,13 @@ void write_controller(const Lines& w, const Scenario& s, const std::string& comm
         } else if constexpr (std::is_same_v<P, control::PdPwmParams>) {
           schema::write(w.o, schema::pd_pwm(), p);
         } else if constexpr (std::is_same_v<P, control::PredictiveControllerParams>) {
-          if (!s.controller_model.empty()) w.ks("model", s.controller_model);
+          write_model_name(w, s.controller_model);
           w.ks("position", p.settings.measured_position ? "measured" : "estimate");
           w.ks("corrections", p.settings.corrections_from_rest ? "from-rest" : "any-time");
           w.kv("theta", array(p.prediction_model.load.theta.data(), static_cast<std::size_t>(p.prediction_model.load.basis.size())));
           schema::write(w.o, schema::predictive_valves(), p.prediction_valves);
           schema::write(w.o, schema::predictive(), p.settings);
+          write_model_table(w, "controller", s.controller_model, s.controller_model_preset, p.prediction_model);
         } else if constexpr (requires { p.model; }) {
           w.ks("preset", s.controller_preset);
           w.kd("deadband_m", p.deadband);
@@ -99,7 +119,7 @@ void write_observer_table(std::ostream& o, const ObserverSettings& p, const std:
   const Lines w{o};
   o << "[observer]\n";
   w.ks("kind", p.kind);
-  if (!model_name.empty()) w.ks("model", model_name);
+  write_model_name(w, model_name);
   w.kv("theta0", array(p.theta0.data(), static_cast<std::size_t>(p.model.load.basis.size())));
   schema::write(o, schema::observer(), p);
   w.kv("boost_zone_m", pair(p.gains.boost_low, p.gains.boost_high));
@@ -107,17 +127,15 @@ void write_observer_table(std::ostream& o, const ObserverSettings& p, const std:
   w.kv("theta_bounds", pair(p.bounds.theta_min, p.bounds.theta_max));
   w.kv("d_bounds", pair(p.bounds.d_min, p.bounds.d_max));
   w.kv("f_bounds", pair(p.bounds.f_min, p.bounds.f_max));
+  write_model_table(w, "observer", model_name, p.model_preset, p.model);
 }
 
-namespace {
 //! [plant] (with its integrator) and [valves].
 void write_plant_tables(std::ostream& o, const Scenario& s) {
   const auto& c = s.config;
   const Lines w{o};
   o << "[plant]\n";
-  w.ks("preset", s.plant_preset);
-  schema::write(o, schema::plant(), c.plant);
-  write_load(w, c.plant.load, true);
+  write_plant_keys(w, s.plant_preset, c.plant);
   w.ks("integrator", schema::kIntegrators[static_cast<std::size_t>(c.integrator.kind)]);
   schema::write(o, schema::integrator(), c.integrator);
 
@@ -125,6 +143,8 @@ void write_plant_tables(std::ostream& o, const Scenario& s) {
   if (!s.valve_preset.empty()) w.ks("preset", s.valve_preset);
   schema::write(o, schema::valves(), c.valves);
 }
+
+namespace {
 
 void write_reference_table(std::ostream& o, const Scenario& s, const std::string& reference_name) {
   if (!s.config.reference) return;

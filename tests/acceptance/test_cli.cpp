@@ -317,7 +317,8 @@ TEST(Cli, ObserveRunsOnASimulateTraceAndReportsTheWindowedPressureError) {
   // bad input: unknown observer, a key outside [observer], a bad window, a log without positions
   const fs::path out = d / "bad";
   expect_bad_input(cli("observe " + log + " --observer kalman --out " + out.string(), d), out, "--observer", "kalman");
-  expect_bad_input(cli("observe " + log + " --observer full-order --set plant.mass_kg=1 --out " + out.string(), d), out, "--set", "plant.mass_kg");
+  expect_bad_input(cli("observe " + log + " --observer full-order --set controller.kp=1 --out " + out.string(), d), out, "--set", "controller.kp");
+  expect_bad_input(cli("observe " + log + " --observer full-order --set plant.mass_kg=-1 --out " + out.string(), d), out, "--set", "plant.mass_kg");
   expect_bad_input(cli("observe " + log + " --observer full-order --set observer.l_v=-1 --out " + out.string(), d), out, "--set", "observer.l_v");
   expect_bad_input(cli("observe " + log + " --observer full-order --window 10,5 --out " + out.string(), d), out, "--window", "10,5");
   write(d / "nolog.csv", "t_s,u\n0,1\n0.001,0\n");
@@ -829,4 +830,141 @@ TEST(Cli, SimulateWarnsWhenTheLocalGainsCannotAct) {
   const auto ok = cli("simulate " + kSrc + "/scenarios/thesis-ch4-dual-mode-pre-prototype-relaxed.toml --quiet --out " + (d / "p").string(), d);
   ASSERT_EQ(ok.rc, 0) << ok.err;
   EXPECT_EQ(ok.err.find("warning"), std::string::npos) << ok.err;
+}
+
+namespace {
+// the metric's value in a metrics.json or fit.json (the first number after the key)
+double json_number(const std::string& json, const std::string& key) {
+  const auto at = json.find("\"" + key + "\"");
+  if (at == std::string::npos) return std::nan("");
+  const auto from = json.find_first_of("-0123456789", json.find(':', at));
+  return std::stod(json.substr(from));
+}
+}  // namespace
+
+// how the writers print a number (shortest round trip, as fmt's {})
+std::string fmt_theta(double v) {
+  std::ostringstream o;
+  o.precision(17);
+  o << v;
+  std::string t = o.str();
+  // trim to the shortest text that reads back to v
+  for (int p = 1; p <= 17; ++p) {
+    std::ostringstream q;
+    q.precision(p);
+    q << v;
+    if (std::stod(q.str()) == v) return q.str();
+  }
+  return t;
+}
+
+// The user's own actuator in every command: observe, identify and bound take --plant
+// PRESET|SCENARIO.toml and plant.KEY overrides; observer.model takes a scenario file or a table;
+// the resolved model is written beside the output and reads back to the same results.
+TEST(Cli, YourOwnActuatorInObserveIdentifyAndBound) {
+  const auto d = work_dir();
+  // the user's clutch: a worn load (theta [3, 6] instead of Table 5.1's [4, 5]), more damping and
+  // slower valves; its log without position noise, so that the model's error shows
+  write(d / "my-clutch.toml", "[plant]\npreset = \"thesis-ch5\"\ntheta = [3.0, 6.0]\nviscous_damping = 3200.0\n"
+                              "[valves]\nsupply_delay_s = 0.0025\nexhaust_delay_s = 0.004\n");
+  const std::string mine = (d / "my-clutch.toml").string();
+  const std::string sc = kSrc + "/scenarios/thesis-ch5-truck-log.toml";
+  ASSERT_EQ(cli("simulate " + sc + " --out " + (d / "log").string() +
+                    " --quiet --set reference.repeat=6 --set plant.theta=[3,6] --set plant.viscous_damping=3200"
+                    " --set valves.supply_delay_s=0.0025 --set valves.exhaust_delay_s=0.004"
+                    " --set sensors.position_noise_std_m=0 --set sensors.position_noise_mean_m=0",
+                d).rc, 0);
+  const std::string log = (d / "log" / "trace.csv").string();
+
+  // observe: the reduced-order observer (fixed weights) with the clutch's own model is far closer
+  // than with the thesis's model, and --plant FILE, --plant PRESET --set and observer.model=FILE agree
+  auto observe = [&](const std::string& name, const std::string& extra) {
+    const CliRun r = cli("observe " + log + " --observer reduced-order --window 2,15 --quiet --out " + (d / name).string() + " " + extra, d);
+    EXPECT_EQ(r.rc, 0) << name << ": " << r.err;
+    return json_number(slurp(d / name / "metrics.json"), "mean_abs_pressure_error_pa");
+  };
+  const double thesis = observe("obs-thesis", "");
+  const double own = observe("obs-file", "--plant " + mine);
+  EXPECT_LT(own, 0.3 * thesis) << "own model " << own << " Pa, thesis model " << thesis << " Pa";
+  observe("obs-preset", "--plant thesis-ch5 --set plant.theta=[3,6] --set plant.viscous_damping=3200 "
+                        "--set valves.supply_delay_s=0.0025 --set valves.exhaust_delay_s=0.004");
+  observe("obs-model", "--set observer.model=" + mine + " --set observer.supply_delay_s=0.0025 --set observer.exhaust_delay_s=0.004");
+  EXPECT_TRUE(slurp(d / "obs-file" / "trace.csv") == slurp(d / "obs-preset" / "trace.csv")) << "the traces differ";
+  EXPECT_TRUE(slurp(d / "obs-file" / "trace.csv") == slurp(d / "obs-model" / "trace.csv")) << "the traces differ";
+  // the resolved model beside the output, read back by --plant: the same run
+  const std::string model = slurp(d / "obs-file" / "model.toml");
+  EXPECT_NE(model.find("viscous_damping = 3200"), std::string::npos) << model;
+  EXPECT_NE(slurp(d / "obs-file" / "observer.toml").find("[observer.model]"), std::string::npos);
+  observe("obs-again", "--plant " + (d / "obs-file" / "model.toml").string());
+  EXPECT_TRUE(slurp(d / "obs-file" / "trace.csv") == slurp(d / "obs-again" / "trace.csv")) << "the traces differ";
+
+  // identify: --plant FILE equals the preset with the same overrides; model.toml holds the fit
+  const std::string alog_sc = kSrc + "/scenarios/thesis-appendix-a-log.toml";
+  ASSERT_EQ(cli("simulate " + alog_sc + " --out " + (d / "alog").string() + " --quiet --set reference.repeat=2 --set plant.mass_kg=2.5", d).rc, 0);
+  write(d / "heavy.toml", "[plant]\npreset = \"thesis-appendix-a\"\nmass_kg = 2.5\n");
+  auto identify = [&](const std::string& name, const std::string& extra) {
+    const CliRun r = cli("identify " + (d / "alog" / "trace.csv").string() + " --quiet --out " + (d / name).string() + " " + extra, d);
+    EXPECT_EQ(r.rc, 0) << name << ": " << r.err;
+    return slurp(d / name / "fit.json");
+  };
+  const std::string by_file = identify("fit-file", "--plant " + (d / "heavy.toml").string());
+  const std::string by_set = identify("fit-set", "--set plant.mass_kg=2.5");
+  auto theta = [](const std::string& j) { return j.substr(j.find("\"theta\""), j.find(']', j.find("\"theta\"")) - j.find("\"theta\"")); };
+  EXPECT_EQ(theta(by_file), theta(by_set));
+  EXPECT_NE(by_file.find("heavy.toml"), std::string::npos) << "fit.json names the model";
+  const std::string fit_model = slurp(d / "fit-file" / "model.toml");
+  EXPECT_NE(fit_model.find("mass_kg = 2.5"), std::string::npos) << fit_model;
+  const double t1 = json_number(by_file, "theta");
+  EXPECT_NE(fit_model.find(fmt_theta(t1)), std::string::npos) << "model.toml holds the fitted theta " << t1 << ":\n" << fit_model;
+
+  // bound: slower valves of the user's actuator reach every step later than the scenario's own
+  const std::string main_sc = kSrc + "/scenarios/thesis-ch6-observer-dual-mode.toml";
+  write(d / "slow.toml", "[plant]\npreset = \"thesis-ch6\"\n[valves]\nsupply_delay_s = 0.008\nexhaust_delay_s = 0.009\n");
+  const CliRun own_bound = cli("bound " + main_sc + " --json", d);
+  const CliRun slow_bound = cli("bound " + main_sc + " --plant " + (d / "slow.toml").string() + " --json", d);
+  const CliRun set_bound = cli("bound " + main_sc + " --plant thesis-ch6 --set valves.supply_delay_s=0.008 --set valves.exhaust_delay_s=0.009 --json", d);
+  ASSERT_EQ(own_bound.rc, 0) << own_bound.err;
+  ASSERT_EQ(slow_bound.rc, 0) << slow_bound.err;
+  EXPECT_EQ(slow_bound.out, set_bound.out);
+  EXPECT_GT(json_number(slow_bound.out, "floor_mean_abs_position_error_m"), json_number(own_bound.out, "floor_mean_abs_position_error_m"));
+
+  // bad actuators: exit 2 naming the option or key
+  const fs::path out = d / "bad";
+  expect_bad_input(cli("observe " + log + " --observer full-order --plant thesis-ch9 --out " + out.string(), d), out, "--plant", "thesis-ch9");
+  expect_bad_input(cli("identify " + log + " --plant " + (d / "nosuch.toml").string() + " --out " + out.string(), d), out, "nosuch.toml",
+                   "cannot open");
+  expect_bad_input(cli("observe " + log + " --observer full-order --set observer.model=thesis-ch9 --out " + out.string(), d), out,
+                   "--set", "observer.model");
+  write(d / "noplant.toml", "[valves]\nsupply_delay_s = 0.002\n");
+  expect_bad_input(cli("observe " + log + " --observer full-order --set observer.model=" + (d / "noplant.toml").string() + " --out " +
+                           out.string(), d), out, "observer.model", "no [plant] table");
+  expect_bad_input(cli("identify " + log + " --set observer.l_v=1 --out " + out.string(), d), out, "--set", "observer.l_v");
+}
+
+// A scenario's observer (and predictive controller) may take its model from another scenario
+// file or from a table of [plant] keys; the resolved scenario.toml writes it as a table and
+// reproduces the run bit for bit.
+TEST(Cli, AnObserverModelFromAFileOrATableIsWrittenBackAndReproduces) {
+  const auto d = work_dir();
+  write(d / "ecu-model.toml", "[plant]\npreset = \"thesis-ch6\"\ntheta = [3.5, 5.5]\n");
+  const std::string base = slurp(kSrc + "/scenarios/thesis-ch6-observer-dual-mode.toml");
+  for (const std::string& model : {std::string("\"ecu-model.toml\""), std::string("{ preset = \"thesis-ch6\", theta = [3.5, 5.5] }")}) {
+    SCOPED_TRACE(model);
+    std::string text = base;
+    const auto at = text.find("[observer]");
+    ASSERT_NE(at, std::string::npos);
+    text.insert(text.find('\n', at) + 1, "model = " + model + "\n");
+    write(d / "scenario.toml", text);
+    const fs::path first = d / "first", again = d / "again";
+    fs::remove_all(first);
+    fs::remove_all(again);
+    const CliRun r = cli("simulate " + (d / "scenario.toml").string() + " --quiet --set simulation.duration_s=3 --out " + first.string(), d);
+    ASSERT_EQ(r.rc, 0) << r.err;
+    const std::string resolved = slurp(first / "scenario.toml");
+    EXPECT_NE(resolved.find("[observer.model]"), std::string::npos) << resolved;
+    ASSERT_EQ(cli("simulate " + (first / "scenario.toml").string() + " --quiet --out " + again.string(), d).rc, 0);
+    EXPECT_TRUE(slurp(first / "trace.csv") == slurp(again / "trace.csv")) << "the traces differ";
+    // the same text, but for the note that epsilon was computed (the second run reads it as a number)
+    EXPECT_EQ(replace_all(resolved, "# epsilon computed by the attraction analysis (epsilon = \"auto\")\n", ""), slurp(again / "scenario.toml"));
+  }
 }

@@ -68,6 +68,21 @@ sim::Metrics write_run(const Scenario& s, const sim::SimulationResult& r, const 
 //! Without `with_trace` (a run recorded metrics-only) there is no trace.csv.
 sim::Metrics write_run(const Scenario& s, const sim::SimulationResult& r, OutputDir& out, bool with_trace = true);
 
+//! The actuator named by `--plant` (observe, identify, bound): a plant preset with every other
+//! table at its default, or a scenario file (its [plant] and [valves] are the actuator; the other
+//! tables are not read), then `overrides` (plant.KEY=VALUE, valves.KEY=VALUE). InputError naming --plant
+//! when it is neither a preset nor a file, or naming the key.
+Scenario actuator_scenario(const std::string& plant, const std::vector<std::string>& overrides = {});
+//! A scenario on the actuator named by `plant` (actuator_scenario with the plant.KEY / valves.KEY
+//! overrides; the other overrides go to the scenario), completed as load_scenario does:
+//! `bound SCENARIO --plant ...`.
+Scenario load_scenario_on_actuator(const std::filesystem::path& path, const std::string& plant, const std::vector<std::string>& overrides);
+//! Whether a --plant value names a scenario file rather than a preset.
+bool names_a_file(const std::string& plant);
+//! The resolved [plant] and [valves] of a scenario as a scenario file of its own: what
+//! `--plant FILE` reads back to the same actuator (model.toml beside observe and identify).
+std::string actuator_text(const Scenario& s, const std::string& what);
+
 //! The scenario of `epclutch replay COMMANDS.csv --plant PRESET_OR_SCENARIO`.
 Scenario replay_scenario(const std::filesystem::path& commands, const std::string& plant, std::vector<std::string> overrides,
                          std::optional<std::uint64_t> seed = std::nullopt);
@@ -146,9 +161,12 @@ struct ObserveOutput {
   sim::ObserveResult result;
   sim::Metrics metrics;
   std::string resolved;  //!< the resolved [observer] table
+  std::string model;     //!< model.toml: the actuator's [plant] and [valves] ("" without --plant or plant.* overrides)
 };
+//! `plant` ("" = none: the observer's model is thesis-ch5 unless observer.model names one) and the
+//! plant.KEY / valves.KEY overrides give the actuator whose plant is the observer's model.
 ObserveOutput observe_log(const Log& log, const std::string& log_name, const std::string& kind,
-                          const std::vector<std::string>& overrides, double t0, double t1);
+                          const std::vector<std::string>& overrides, double t0, double t1, const std::string& plant = {});
 //! Writes trace.csv, metrics.json and observer.toml of an observe run into `out` and commits it.
 void write_observe(const ObserveOutput& o, const std::string& kind, OutputDir& out);
 
@@ -157,7 +175,7 @@ struct IdentifyOptions {
   std::string method = "ballistic";  //!< ballistic | partitioned
   int partitions = 0;                //!< N (>= 2 for partitioned)
   std::string basis;                 //!< "" = the plant's; appendix-a | thesis-ch3
-  std::string plant = "thesis-appendix-a";
+  std::string plant = "thesis-appendix-a";  //!< a plant preset or a scenario file (its [plant] and [valves])
   std::vector<std::string> sets;     //!< plant.KEY=VALUE, valves.KEY=VALUE
   std::vector<double> theta0, lower, upper;  //!< empty = defaults
   double pressure_weight = 0.0;
@@ -170,6 +188,7 @@ struct IdentifyOutput {
   identification::FitResult fit;
   Record record;     //!< the fields of fit.json
   int n = 0;         //!< basis size
+  std::string model; //!< model.toml: the fit's model, its [plant] (the fitted theta) and [valves]
 };
 //! Validates the options (InputError naming the option), checks the log (InputError naming it
 //! with the reason it cannot identify the load) and fits.

@@ -44,10 +44,15 @@ struct AdaptationBounds {
   double f_min = 1.0, f_max = 1e4;          //!< F_hat (gradient method) [N]
 };
 
+//! The name a design model (observer.model, controller.model) read from a scenario file or given
+//! as a table of [plant] keys goes by: it is written back as that table, every key resolved.
+inline constexpr std::string_view kModelTable = "(table)";
+
 //! An [observer] table as read, every key resolved; observer_params() makes the kind's parameters.
 struct ObserverSettings {
   std::string kind = "full-order";
   plant::PlantParams model{};          //!< the observer-design model (Table 5.1 / 6.1); D_z is ignored (5.1)
+  std::string model_preset;            //!< the plant preset `model` starts from (written with a model table)
   plant::ValveSetParams valves{};      //!< the observer's copy of the valve delays
   ObserverGains gains{};
   AdaptationBounds bounds{};
@@ -74,9 +79,10 @@ struct Scenario {
   std::string controller_kind = "none";//!< controller.kind as written
   std::string controller_preset;       //!< controller.preset (switched controllers)
   bool epsilon_auto = false;           //!< dual-mode epsilon computed by the analysis
-  std::string controller_model;        //!< predictive: controller.model, the plant preset of its model ("" = the observer's, else the plant)
+  std::string controller_model;        //!< predictive: controller.model, the plant preset of its model ("" = the observer's, else the plant; kModelTable: a file's or a table)
+  std::string controller_model_preset; //!< the preset a controller.model table starts from
   std::string observer_kind = "none";  //!< observer.kind as written
-  std::string observer_model;          //!< observer.model: the plant preset of its model ("" = the plant's)
+  std::string observer_model;          //!< observer.model: the plant preset of its model ("" = the plant's; kModelTable: a file's or a table)
   std::optional<ObserverSettings> observer;  //!< the [observer] table of an observer kind
   double velocity_filter_pole = 40.0;  //!< sensors.velocity_filter_pole_rad_s [rad/s] (4.1.1)
   //! Where [plant] is written, for the messages of the checks that need dynamics.
@@ -107,6 +113,15 @@ inline constexpr std::size_t kMaxScenarioBytes = std::size_t{16} << 20;
 //! (app/commands.hpp) reads and completes a scenario, and is what a run uses.
 Scenario read_scenario(const std::filesystem::path& path, const std::vector<std::string>& overrides = {},
                        std::optional<std::uint64_t> seed = std::nullopt);
+
+//! The actuator of a scenario file: its [plant] and [valves] tables (the others are not read),
+//! then the overrides (plant.KEY, valves.KEY).
+Scenario read_actuator(const std::filesystem::path& path, const std::vector<std::string>& overrides = {});
+
+//! Reads a scenario whose [plant] and [valves] tables are replaced by those of `actuator` (as
+//! resolved): the scenario's reference, metrics and duration on another actuator (`bound --plant`).
+Scenario read_scenario_with_actuator(const std::filesystem::path& path, const Scenario& actuator,
+                                     const std::vector<std::string>& overrides = {}, std::optional<std::uint64_t> seed = std::nullopt);
 
 //! Reads scenario text; `file` names it in messages and anchors relative paths at its directory.
 Scenario read_scenario_text(const std::string& text, const std::string& file, const std::vector<std::string>& overrides = {},
@@ -139,10 +154,12 @@ Scenario read_plant_preset_scenario(const std::string& preset, const std::vector
                                     std::optional<std::uint64_t> seed = std::nullopt);
 
 //! Observer settings for `epclutch observe`: an [observer] table of the given kind with the
-//! "observer.KEY=VALUE" overrides, over the model of `observer.model` (default thesis-ch5), for a
-//! log of the given sample period. `resolved` receives the fully resolved [observer] table.
+//! "observer.KEY=VALUE" overrides, over the model of `observer.model` (by default the plant of
+//! `actuator`, else thesis-ch5), for a log of the given sample period. `resolved` receives the
+//! fully resolved [observer] table, its model written as an [observer.model] table.
 estimation::ObserverParams observer_settings(const std::string& kind, const std::vector<std::string>& overrides,
-                                             double sample_period, std::string* resolved = nullptr);
+                                             double sample_period, std::string* resolved = nullptr,
+                                             const Scenario* actuator = nullptr);
 
 //! Every key of a scenario file, per table, with its type or unit, range and meaning, as
 //! markdown (`epclutch keys`, docs/scenario-keys.md): the schema the reader and writer use.
@@ -157,6 +174,10 @@ std::string toml_quoted(std::string_view s);
 
 //! Writes one fully resolved [observer] table.
 void write_observer_table(std::ostream& out, const ObserverSettings& p, const std::string& model_name);
+
+//! Writes the resolved [plant] (with its integrator) and [valves] tables of a scenario: the
+//! actuator, a scenario file of its own (`--plant FILE`), the model beside an output.
+void write_plant_tables(std::ostream& out, const Scenario& s);
 
 //! Writes the fully resolved scenario: every table, every key, defaults included. Files it
 //! refers to are named by `commands_name` / `reference_name` (copied beside it by the caller).

@@ -72,6 +72,11 @@ find_package(fmt 9 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Ceres 2.1 REQUIRED)
+# .mat logs (MATLAB v5, v7, v7.3) through Debian's libmatio-dev; without it .mat logs are refused
+find_package(PkgConfig)
+if(PkgConfig_FOUND)
+  pkg_check_modules(MATIO IMPORTED_TARGET matio)
+endif()
 
 # The library: the core plus the off-line floors (analysis, identification, sim, io).
 add_library(epclutch
@@ -85,6 +90,7 @@ add_library(epclutch
   src/identification/load_fit.cpp
   src/io/errors.cpp
   src/io/csv.cpp
+  src/io/log_reader.cpp
   src/io/toml_reader.cpp
   src/io/schema.cpp
   src/io/observer_table.cpp
@@ -103,6 +109,13 @@ target_link_libraries(epclutch
   PUBLIC epclutch_core Eigen3::Eigen Boost::headers Threads::Threads
   PRIVATE $<BUILD_INTERFACE:epclutch_warnings> tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt Ceres::ceres)
 set_target_properties(epclutch PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME epclutch)
+if(MATIO_FOUND)
+  target_link_libraries(epclutch PRIVATE PkgConfig::MATIO)
+  target_compile_definitions(epclutch PRIVATE EPCLUTCH_HAVE_MATIO)
+  message(STATUS "epclutch: .mat logs through libmatio ${MATIO_VERSION}")
+else()
+  message(WARNING "epclutch: libmatio not found (apt-get install libmatio-dev): .mat logs will be refused")
+endif()
 
 if(EPCLUTCH_BUILD_APPS)
   add_subdirectory(apps/epclutch)

@@ -42,8 +42,12 @@ target_compile_definitions(epclutch_alloc_tests PRIVATE EPCLUTCH_SOURCE_DIR="${P
 gtest_discover_tests(epclutch_alloc_tests DISCOVERY_TIMEOUT 60)
 
 if(EPCLUTCH_BUILD_APPS)
-  add_executable(epclutch_acceptance acceptance/test_cli.cpp)
+  add_executable(epclutch_acceptance acceptance/test_cli.cpp acceptance/test_logs.cpp)
   target_link_libraries(epclutch_acceptance PRIVATE epclutch::epclutch epclutch_warnings GTest::gtest_main)
+  if(MATIO_FOUND)  # the .mat tests write v7.3 and v5 files with matio itself
+    target_link_libraries(epclutch_acceptance PRIVATE PkgConfig::MATIO)
+    target_compile_definitions(epclutch_acceptance PRIVATE EPCLUTCH_HAVE_MATIO)
+  endif()
   target_compile_definitions(epclutch_acceptance PRIVATE
     EPCLUTCH_CLI="$<TARGET_FILE:epclutch_cli>" EPCLUTCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(epclutch_acceptance epclutch_cli)

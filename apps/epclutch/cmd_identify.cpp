@@ -28,12 +28,13 @@ std::function<int()> register_identify(CLI::App& app) {
   struct Args {
     app::IdentifyOptions o;
     std::string log, theta0, lower, upper;
+    std::vector<std::string> map, scale;
     bool force = false, quiet = false;
     std::filesystem::path out;
   };
   auto a = std::make_shared<Args>();
   CLI::App* c = app.add_subcommand("identify", "Fit the clutch load weights theta to a log (Appendix A)");
-  c->add_option("log", a->log, "LOG.csv: t_s, y_m (or y_meas_m), u_supply,u_exhaust (or u); p_a_pa for the pressure errors")->required();
+  c->add_option("log", a->log, "LOG.csv or LOG.mat: t_s, y_m (or y_meas_m), u_supply,u_exhaust (or u); p_a_pa for the pressure errors")->required();
   c->add_option("--method", a->o.method, "ballistic (one run over the log) or partitioned (re-initialised from the measured position)")
       ->check(CLI::IsMember({"ballistic", "partitioned"}));
   c->add_option("--partitions", a->o.partitions, "N of the partitioned method (>= 2)");
@@ -47,6 +48,7 @@ std::function<int()> register_identify(CLI::App& app) {
   c->add_option("--step", a->o.step, "Euler step of the simulation inside the fit [s] (default 1e-4)");
   c->add_flag("--single-stage", a->o.single_stage, "skip the coarse stage");
   c->add_flag("--fit-offset", a->o.fit_offset, "also fit a constant position-sensor offset (|b| <= 1 mm; not in the thesis)");
+  add_log_options(c, a->map, a->scale);
   c->add_option("--out", a->out, "Output folder")->required();
   c->add_flag("--force", a->force, "Replace an existing output folder");
   c->add_flag("--quiet", a->quiet, "No summary");
@@ -55,7 +57,7 @@ std::function<int()> register_identify(CLI::App& app) {
     a->o.theta0 = parse_numbers("--theta0", a->theta0);
     a->o.lower = parse_numbers("--lower", a->lower);
     a->o.upper = parse_numbers("--upper", a->upper);
-    const Log log = io::read_log(a->log);
+    const Log log = io::read_log(a->log, io::parse_log_options(a->map, a->scale));
     io::OutputDir out(a->out, a->force, {a->log, a->o.plant});
     // on a terminal, from 2 s on: the solver's iteration and cost
     const auto start = std::chrono::steady_clock::now();

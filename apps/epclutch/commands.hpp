@@ -3,6 +3,8 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <string>
+#include <vector>
 
 namespace epclutch::cli {
 
@@ -17,5 +19,11 @@ std::function<int()> register_observe(CLI::App& app);
 std::function<int()> register_bound(CLI::App& app);
 std::function<int()> register_identify(CLI::App& app);
 std::function<int()> register_campaign(CLI::App& app);
+
+//! --map and --scale of the commands that read a log (observe, identify).
+inline void add_log_options(CLI::App* c, std::vector<std::string>& map, std::vector<std::string>& scale) {
+  c->add_option("--map", map, "LOG.csv names of the log's columns: t_s=time,y_m=pos,... (repeatable)");
+  c->add_option("--scale", scale, "factors to SI of the log's columns: y_m=1e-3,t_s=1e-3,... (repeatable; or a units row)");
+}
 
 }  // namespace epclutch::cli

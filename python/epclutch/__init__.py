@@ -113,18 +113,19 @@ def _log(log: LogLike):
 
 
 def observe(log: LogLike, observer: str, overrides: Iterable[str] = (), window: Optional[tuple[float, float]] = None,
-            out: Optional[PathLike] = None, force: bool = False, plant: Optional[PathLike] = None) -> Run:
+            out: Optional[PathLike] = None, force: bool = False, plant: Optional[PathLike] = None, map: Any = None,
+            scale: Any = None) -> Run:
     """``epclutch observe``: an observer of Chapter 5 over a log (a path, or a dict of arrays with the LOG.csv columns).
 
     ``plant``: the actuator whose plant is the observer's model, a plant preset or a scenario file
     (``--plant``); ``overrides`` take observer.KEY, plant.KEY and valves.KEY. The resolved model is
-    in ``run.extra["model_toml"]`` (model.toml in ``out``).
+    in ``run.extra["model_toml"]`` (model.toml in ``out``). ``map`` and ``scale`` as in ``read_log``.
     """
     t0, t1 = (-1e300, 1e300) if window is None else (float(window[0]), float(window[1]))
     if not t0 < t1:
         raise InputError(f"--window: {window}: expected T0,T1 with T0 < T1")
     r = _core.observe(_log(log), observer, _overrides(overrides), t0, t1, None if out is None else os.fspath(out), force,
-                      "" if plant is None else os.fspath(plant))
+                      "" if plant is None else os.fspath(plant), _mapping(map, "map"), _mapping(scale, "scale"))
     return Run(trace=r["trace"], metrics=r["metrics"], out=None if out is None else os.fspath(out),
                extra={"observer_toml": r["observer_toml"], "model_toml": r["model_toml"]})
 
@@ -132,17 +133,18 @@ def observe(log: LogLike, observer: str, overrides: Iterable[str] = (), window: 
 def identify(log: LogLike, method: str = "ballistic", partitions: int = 0, basis: str = "", plant: PathLike = "thesis-appendix-a",
              sets: Iterable[str] = (), theta0: Sequence[float] = (), lower: Sequence[float] = (), upper: Sequence[float] = (),
              pressure_weight: float = 0.0, step: float = 1e-4, single_stage: bool = False, fit_offset: bool = False,
-             out: Optional[PathLike] = None, force: bool = False) -> dict[str, Any]:
+             out: Optional[PathLike] = None, force: bool = False, map: Any = None, scale: Any = None) -> dict[str, Any]:
     """``epclutch identify``: fits the load weights theta to a log (Appendix A).
 
     ``plant`` is a plant preset or a scenario file (its [plant] and [valves]). Returns fit.json as
     a dict, plus the fitted simulation as arrays under ``"trace"`` (t_s, y_meas_m, y_sim_m,
     p_a_sim_pa, p_a_est_pa, p_a_meas_pa where the log has it) and the fit's model (model.toml)
-    under ``"model_toml"``.
+    under ``"model_toml"``. ``map`` and ``scale`` as in ``read_log``.
     """
     r = _core.identify(_log(log), method, _integer("partitions", partitions), basis, os.fspath(plant), _overrides(sets), [float(x) for x in theta0],
                        [float(x) for x in lower], [float(x) for x in upper], float(pressure_weight), float(step),
-                       bool(single_stage), bool(fit_offset), None if out is None else os.fspath(out), force)
+                       bool(single_stage), bool(fit_offset), None if out is None else os.fspath(out), force,
+                       _mapping(map, "map"), _mapping(scale, "scale"))
     fit = r.pop("fit")
     fit["model_toml"] = r.pop("model_toml")
     fit["trace"] = r
@@ -200,9 +202,27 @@ def presets() -> list[dict[str, str]]:
     return _core.presets()
 
 
-def read_log(path: PathLike) -> dict[str, np.ndarray]:
-    """A LOG.csv (or a simulate trace) as arrays, validated as observe and identify read it."""
-    return _core.read_log(os.fspath(path))
+def _mapping(value: Any, what: str) -> list[str]:
+    """--map / --scale values from a dict ({"t_s": "time"}), a "a=b,c=d" string or a list of them."""
+    if value is None:
+        return []
+    if isinstance(value, dict):
+        return [f"{k}={v!r}" if isinstance(v, float) else f"{k}={v}" for k, v in value.items()]
+    if isinstance(value, str):
+        return [value]
+    try:
+        return [str(v) for v in value]
+    except TypeError:
+        raise InputError(f"--{what}: {value!r}: expected a dict, a 'NAME=VALUE,...' string or a list of them") from None
+
+
+def read_log(path: PathLike, map: Any = None, scale: Any = None) -> dict[str, np.ndarray]:
+    """A log (LOG.csv, a simulate trace, or a .mat file) as arrays, validated as observe and identify read it.
+
+    ``map`` names the log's column of each LOG.csv column (``{"t_s": "time", "y_m": "pos"}``, as
+    ``--map``); ``scale`` multiplies columns (``{"y_m": 1e-3}``, as ``--scale``).
+    """
+    return _core.read_log(os.fspath(path), _mapping(map, "map"), _mapping(scale, "scale"))
 
 
 def read_csv(path: PathLike) -> dict[str, np.ndarray]:

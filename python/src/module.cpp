@@ -46,13 +46,14 @@ py::dict columns_dict(const std::vector<std::string>& names, const std::vector<s
 }
 
 //! A log from a path (str or os.PathLike) or a mapping of column name to 1-D array.
-Log log_of(const py::object& log, std::string& name) {
+Log log_of(const py::object& log, std::string& name, const io::LogOptions& options = {}) {
   if (py::isinstance<py::str>(log) || py::hasattr(log, "__fspath__")) {
     const auto path = py::cast<std::filesystem::path>(py::module_::import("os").attr("fspath")(log));
     name = path.string();
     py::gil_scoped_release release;
-    return io::read_log(path);
+    return io::read_log(path, options);
   }
+  if (!options.empty()) throw io::InputError("--map", 0, 0, "", "map and scale apply to a log file; rename and scale arrays in Python");
   if (!py::isinstance<py::dict>(log)) throw py::type_error("log: a path or a dict of column name -> 1-D array");
   std::vector<std::string> names;
   std::vector<std::vector<double>> columns;
@@ -401,9 +402,10 @@ PYBIND11_MODULE(_core, m) {
   m.def(
       "observe",
       [](const py::object& log, const std::string& kind, const std::vector<std::string>& overrides, double t0, double t1,
-         std::optional<std::filesystem::path> out, bool force, const std::string& plant) {
+         std::optional<std::filesystem::path> out, bool force, const std::string& plant, const std::vector<std::string>& map,
+         const std::vector<std::string>& scale) {
         std::string name;
-        const Log l = log_of(log, name);
+        const Log l = log_of(log, name, io::parse_log_options(map, scale));
         app::ObserveOutput o;
         {
           py::gil_scoped_release release;
@@ -421,6 +423,7 @@ PYBIND11_MODULE(_core, m) {
       },
       py::arg("log"), py::arg("observer"), py::arg("overrides") = std::vector<std::string>{}, py::arg("t0") = -1e300,
       py::arg("t1") = 1e300, py::arg("out") = py::none(), py::arg("force") = false, py::arg("plant") = "",
+      py::arg("map") = std::vector<std::string>{}, py::arg("scale") = std::vector<std::string>{},
       "Runs an observer of Chapter 5 or a Kalman filter over a log (a path or a dict of arrays)");
 
   m.def(
@@ -428,9 +431,9 @@ PYBIND11_MODULE(_core, m) {
       [](const py::object& log, const std::string& method, int partitions, const std::string& basis, const std::string& plant,
          const std::vector<std::string>& sets, const std::vector<double>& theta0, const std::vector<double>& lower,
          const std::vector<double>& upper, double pressure_weight, double step, bool single_stage, bool fit_offset,
-         std::optional<std::filesystem::path> out, bool force) {
+         std::optional<std::filesystem::path> out, bool force, const std::vector<std::string>& map, const std::vector<std::string>& scale) {
         std::string name;
-        const Log l = log_of(log, name);
+        const Log l = log_of(log, name, io::parse_log_options(map, scale));
         app::IdentifyOptions o;
         o.method = method;
         o.partitions = partitions;
@@ -467,7 +470,8 @@ PYBIND11_MODULE(_core, m) {
       py::arg("plant") = "thesis-appendix-a", py::arg("sets") = std::vector<std::string>{},
       py::arg("theta0") = std::vector<double>{}, py::arg("lower") = std::vector<double>{}, py::arg("upper") = std::vector<double>{},
       py::arg("pressure_weight") = 0.0, py::arg("step") = 1e-4, py::arg("single_stage") = false, py::arg("fit_offset") = false,
-      py::arg("out") = py::none(), py::arg("force") = false, "Fits the clutch load weights to a log (Appendix A)");
+      py::arg("out") = py::none(), py::arg("force") = false, py::arg("map") = std::vector<std::string>{},
+      py::arg("scale") = std::vector<std::string>{}, "Fits the clutch load weights to a log (Appendix A)");
 
   m.def(
       "analyze",
@@ -552,11 +556,12 @@ PYBIND11_MODULE(_core, m) {
 
   m.def(
       "read_log",
-      [](const std::filesystem::path& path) {
+      [](const std::filesystem::path& path, const std::vector<std::string>& map, const std::vector<std::string>& scale) {
         Log l;
+        const auto options = io::parse_log_options(map, scale);
         {
           py::gil_scoped_release release;
-          l = io::read_log(path);
+          l = io::read_log(path, options);
         }
         py::dict d;
         d["t_s"] = to_array(l.t);
@@ -573,7 +578,8 @@ PYBIND11_MODULE(_core, m) {
         if (!l.ref.empty()) d["ref_m"] = to_array(l.ref);
         return d;
       },
-      py::arg("path"), "Reads a LOG.csv (or a simulate trace) into arrays, validated as observe and identify do");
+      py::arg("path"), py::arg("map") = std::vector<std::string>{}, py::arg("scale") = std::vector<std::string>{},
+      "Reads a log (CSV or .mat) into arrays, mapped, scaled and validated as observe and identify do");
 
   m.def(
       "read_csv",

@@ -99,16 +99,7 @@ Scenario scenario_from_plant_preset(const std::string& preset, const std::vector
   return s;
 }
 
-double available_memory() {
-  std::ifstream f("/proc/meminfo");
-  for (std::string key; f >> key;) {
-    double kb = 0.0;
-    f >> kb;
-    if (key == "MemAvailable:") return 1024.0 * kb;
-    f.ignore(1 << 10, '\n');
-  }
-  return 1e300;  // unknown: no memory budget
-}
+double available_memory() { return io::available_memory(); }
 
 void check_budget(const Scenario& s, sim::Recording recording, double memory) {
   const sim::RunCost c = sim::estimate_cost(s.config);

@@ -47,7 +47,65 @@ std::string printable(std::string_view s) {
   return out;
 }
 
+struct NamedUnit {
+  std::string_view name;
+  Unit unit;
+};
+constexpr NamedUnit kUnits[] = {
+    {"s", {1.0, UnitKind::Time}},        {"ms", {1e-3, UnitKind::Time}},       {"us", {1e-6, UnitKind::Time}},
+    {"m", {1.0, UnitKind::Length}},      {"cm", {1e-2, UnitKind::Length}},     {"mm", {1e-3, UnitKind::Length}},
+    {"um", {1e-6, UnitKind::Length}},    {"m/s", {1.0, UnitKind::Speed}},      {"mm/s", {1e-3, UnitKind::Speed}},
+    {"Pa", {1.0, UnitKind::Pressure}},   {"hPa", {1e2, UnitKind::Pressure}},   {"kPa", {1e3, UnitKind::Pressure}},
+    {"MPa", {1e6, UnitKind::Pressure}},  {"mbar", {1e2, UnitKind::Pressure}},  {"bar", {1e5, UnitKind::Pressure}},
+    {"psi", {6894.757293168361, UnitKind::Pressure}}, {"-", {1.0, UnitKind::Ratio}}, {"1", {1.0, UnitKind::Ratio}},
+    {"%", {1e-2, UnitKind::Ratio}},
+};
+
+const char* kind_name(UnitKind k) {
+  switch (k) {
+    case UnitKind::Time: return "a time";
+    case UnitKind::Length: return "a length";
+    case UnitKind::Speed: return "a speed";
+    case UnitKind::Pressure: return "a pressure";
+    case UnitKind::Ratio: return "a ratio (-, 1 or %)";
+  }
+  return "";
+}
+
+//! The kind a LOG.csv column measures.
+std::optional<UnitKind> column_kind(std::string_view name) {
+  if (name == "t_s") return UnitKind::Time;
+  if (name == "y_m" || name == "y_meas_m" || name == "ref_m") return UnitKind::Length;
+  if (name == "v_m_s") return UnitKind::Speed;
+  if (name == "p_a_pa") return UnitKind::Pressure;
+  if (name == "u_supply" || name == "u_exhaust" || name == "u") return UnitKind::Ratio;
+  return std::nullopt;
+}
+
+constexpr std::string_view kLogColumns[] = {"t_s", "y_m", "y_meas_m", "u_supply", "u_exhaust", "u", "p_a_pa", "v_m_s", "ref_m"};
+
 }  // namespace
+
+std::optional<Unit> parse_unit(std::string_view unit) {
+  unit = trim(unit);
+  // "[mm]" and "(mm)" as spreadsheets write them
+  if (unit.size() >= 2 && ((unit.front() == '[' && unit.back() == ']') || (unit.front() == '(' && unit.back() == ')'))) {
+    unit = trim(unit.substr(1, unit.size() - 2));
+  }
+  if (unit.empty()) return Unit{1.0, UnitKind::Ratio};
+  for (const auto& u : kUnits) {
+    if (u.name == unit) return u.unit;
+  }
+  return std::nullopt;
+}
+
+std::string known_units() {
+  std::string out;
+  for (const auto& u : kUnits) out += (out.empty() ? "" : ", ") + std::string(u.name);
+  return out;
+}
+
+std::span<const std::string_view> log_columns() { return kLogColumns; }
 
 int CsvTable::index(const std::string& name) const noexcept {
   for (std::size_t i = 0; i < header.size(); ++i) {
@@ -84,6 +142,7 @@ class CsvParser {
       throw InputError(t_.file, line_no_, 0, "", "row has " + std::to_string(cells_.size()) + " cells, the header " +
                                                      std::to_string(t_.header.size()));
     }
+    if (t_.rows() == 0 && t_.units.empty() && units_row()) return;
     if (t_.rows() >= kMaxCsvRows) {
       throw InputError(t_.file, line_no_, 0, "", "more than " + std::to_string(kMaxCsvRows) + " rows (27 hours at 1 ms): split the log");
     }
@@ -95,7 +154,7 @@ class CsvParser {
         throw InputError(t_.file, line_no_, 0, t_.header[i], "not a number: '" + printable(c) + "'");
       }
       if (!std::isfinite(v)) throw InputError(t_.file, line_no_, 0, t_.header[i], "value is not finite: '" + printable(c) + "'");
-      t_.columns[i].push_back(v);
+      t_.columns[i].push_back(factors_.empty() ? v : v * factors_[i]);
     }
     t_.lines.push_back(line_no_);
   }
@@ -125,7 +184,34 @@ class CsvParser {
     have_header_ = true;
   }
 
+  //! The row after the header: a units row when no cell is a number and every cell is a unit
+  //! (a row of numbers is data; a row mixing numbers and words is refused as data is).
+  bool units_row() {
+    bool any_word = false;
+    for (const auto c : cells_) {
+      double v = 0.0;
+      const auto res = std::from_chars(c.data(), c.data() + c.size(), v);
+      const bool number = !c.empty() && res.ec == std::errc() && res.ptr == c.data() + c.size();
+      if (number) return false;
+      any_word = true;
+    }
+    if (!any_word) return false;
+    std::vector<double> factors;
+    for (std::size_t i = 0; i < cells_.size(); ++i) {
+      const auto u = parse_unit(cells_[i]);
+      if (!u) {
+        throw InputError(t_.file, line_no_, 0, t_.header[i],
+                         "unknown unit '" + printable(cells_[i]) + "' in the units row (known: " + known_units() + ")");
+      }
+      factors.push_back(u->factor);
+      t_.units.emplace_back(trim(cells_[i]));
+    }
+    factors_ = std::move(factors);
+    return true;
+  }
+
   CsvTable t_;
+  std::vector<double> factors_;  // of the units row
   long line_no_ = 0;
   bool have_header_ = false;
   std::vector<std::string_view> cells_;
@@ -206,9 +292,9 @@ std::vector<LogProblem> log_problems(const sim::Log& log, const plant::PlantPara
     std::string why = fmt::format("the sample period {} s is outside the {} to {} s the model is made for", engineering(period),
                                   engineering(kMinLogPeriod), engineering(kMaxLogPeriod));
     if (period >= 1e3 * kMinLogPeriod && period <= 1e3 * kMaxLogPeriod) {
-      why += "; t_s looks like milliseconds: give seconds (divide by 1000)";
+      why += "; t_s looks like milliseconds: give seconds (--scale t_s=1e-3, or a units row)";
     } else if (period >= 1e6 * kMinLogPeriod && period <= 1e6 * kMaxLogPeriod) {
-      why += "; t_s looks like microseconds: give seconds (divide by 1e6)";
+      why += "; t_s looks like microseconds: give seconds (--scale t_s=1e-6, or a units row)";
     }
     add("t_s", why);
   }
@@ -234,7 +320,7 @@ std::vector<LogProblem> log_problems(const sim::Log& log, const plant::PlantPara
       const auto [ymin, ymax] = range(log.y);
       std::string why = fmt::format("{} of {} positions lie outside the stroke [0, {}] m of the model (the log spans {} to {} m)", outside,
                                     log.y.size(), engineering(s), engineering(ymin), engineering(ymax));
-      if (ymin >= 1e3 * lo && ymax <= 1e3 * hi) why += "; the position looks like millimetres: give metres (divide by 1000)";
+      if (ymin >= 1e3 * lo && ymax <= 1e3 * hi) why += "; the position looks like millimetres: give metres (--scale y_m=1e-3, or a units row)";
       add("y_m", why);
     }
   }
@@ -245,9 +331,9 @@ std::vector<LogProblem> log_problems(const sim::Log& log, const plant::PlantPara
       std::string why = fmt::format("the pressure spans {} to {} Pa; absolute pressures in [{}, {}] Pa (ambient to 1.2 P_S) are expected",
                                     engineering(pmin), engineering(pmax), engineering(0.5 * p0), engineering(1.2 * ps));
       if (pmin >= 0.0 && pmax <= 1.2 * ps / 1e5 && pmax > 0.0) {
-        why += "; p_a_pa looks like bar: give pascals (multiply by 1e5)";
+        why += "; p_a_pa looks like bar: give pascals (--scale p_a_pa=1e5, or a units row)";
       } else if (pmin >= 0.0 && pmax <= 1.2 * ps / 1e3 && pmax > 0.0) {
-        why += "; p_a_pa looks like kPa: give pascals (multiply by 1000)";
+        why += "; p_a_pa looks like kPa: give pascals (--scale p_a_pa=1e3, or a units row)";
       } else if (pmin < 0.5 * p0 && pmax <= 1.2 * ps - p0 * 0.5) {
         why += fmt::format("; p_a_pa looks like gauge pressure: give absolute pressure (add the ambient {} Pa)", engineering(p0));
       }
@@ -259,7 +345,7 @@ std::vector<LogProblem> log_problems(const sim::Log& log, const plant::PlantPara
     if (std::max(-vmin, vmax) > kMaxLogSpeed) {
       std::string why = fmt::format("the velocity reaches {} m/s, more than the {} m/s a clutch piston moves", engineering(std::max(-vmin, vmax)),
                                     engineering(kMaxLogSpeed));
-      if (std::max(-vmin, vmax) <= 1e3 * kMaxLogSpeed) why += "; v_m_s looks like mm/s: give m/s (divide by 1000)";
+      if (std::max(-vmin, vmax) <= 1e3 * kMaxLogSpeed) why += "; v_m_s looks like mm/s: give m/s (--scale v_m_s=1e-3, or a units row)";
       add("v_m_s", why);
     }
   }
@@ -310,7 +396,115 @@ sim::CommandSchedule commands_from_csv(const CsvTable& t) {
 
 sim::CommandSchedule read_commands(const std::filesystem::path& path) { return commands_from_csv(read_csv(path)); }
 
+namespace {
+//! Every missing column of a log at once, with the log's own columns and the --map that would help.
+void check_log_columns(const CsvTable& t) {
+  std::vector<std::string> missing;
+  if (t.index("t_s") < 0) missing.emplace_back("t_s");
+  if (t.index("y_meas_m") < 0 && t.index("y_m") < 0) missing.emplace_back("y_m (or y_meas_m)");
+  const bool duties = t.index("u_supply") >= 0 && t.index("u_exhaust") >= 0;
+  if (!duties && t.index("u") < 0) {
+    missing.emplace_back(t.index("u_supply") >= 0 ? "u_exhaust" : t.index("u_exhaust") >= 0 ? "u_supply" : "u_supply,u_exhaust (or u)");
+  }
+  // a unit that does not measure what the column is (y_m in bar)
+  std::vector<std::string> wrong;
+  for (std::size_t i = 0; i < t.units.size() && i < t.header.size(); ++i) {
+    const auto kind = column_kind(t.header[i]);
+    const auto u = parse_unit(t.units[i]);
+    if (kind && u && !t.units[i].empty() && u->kind != *kind) {
+      wrong.push_back(fmt::format("{} has the unit '{}', not {}", t.header[i], t.units[i], kind_name(*kind)));
+    }
+  }
+  if (missing.empty() && wrong.empty()) return;
+  std::string msg;
+  if (!missing.empty()) {
+    std::string list, have;
+    for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
+    for (const auto& h : t.header) have += (have.empty() ? "" : ", ") + h;
+    msg = fmt::format("{} missing: {}; the log has {} (name its columns with --map, e.g. --map t_s={},y_m=...)",
+                      missing.size() == 1 ? "a required column is" : "required columns are", list, have,
+                      t.header.empty() ? std::string("time") : t.header.front());
+  }
+  for (const auto& w : wrong) msg += (msg.empty() ? "" : "; and ") + w;
+  const std::string first = missing.empty() ? wrong.front().substr(0, wrong.front().find(' ')) : missing.front().substr(0, missing.front().find(' '));
+  throw InputError(t.file, 1, 0, first, msg);
+}
+}  // namespace
+
+LogOptions parse_log_options(const std::vector<std::string>& map, const std::vector<std::string>& scale) {
+  LogOptions o;
+  auto pairs = [](const char* option, const std::vector<std::string>& values, auto&& add) {
+    for (const auto& v : values) {
+      std::size_t start = 0;
+      for (;;) {
+        const std::size_t comma = v.find(',', start);
+        const std::string item(trim(std::string_view(v).substr(start, comma == std::string::npos ? std::string::npos : comma - start)));
+        const std::size_t eq = item.find('=');
+        if (item.empty() || eq == std::string::npos || eq == 0 || eq + 1 == item.size()) {
+          throw InputError(option, 0, 0, echo(item.empty() ? v : item), "expected NAME=VALUE[,NAME=VALUE...]");
+        }
+        const std::string name(trim(std::string_view(item).substr(0, eq)));
+        if (std::find(std::begin(kLogColumns), std::end(kLogColumns), name) == std::end(kLogColumns)) {
+          std::string list;
+          for (const auto c : kLogColumns) list += (list.empty() ? "" : ", ") + std::string(c);
+          throw InputError(option, 0, 0, echo(item), "'" + echo(name) + "' is not a column of LOG.csv (" + list + ")");
+        }
+        add(name, std::string(trim(std::string_view(item).substr(eq + 1))), item);
+        if (comma == std::string::npos) break;
+        start = comma + 1;
+      }
+    }
+  };
+  pairs("--map", map, [&](const std::string& name, const std::string& value, const std::string& item) {
+    for (const auto& [n, v] : o.map) {
+      if (n == name) throw InputError("--map", 0, 0, echo(item), name + " is mapped twice");
+    }
+    o.map.emplace_back(name, value);
+  });
+  pairs("--scale", scale, [&](const std::string& name, const std::string& value, const std::string& item) {
+    double f = 0.0;
+    const auto res = std::from_chars(value.data(), value.data() + value.size(), f);
+    if (res.ec != std::errc() || res.ptr != value.data() + value.size() || !std::isfinite(f) || f == 0.0) {
+      throw InputError("--scale", 0, 0, echo(item), "the factor must be a finite nonzero number (y_m=1e-3 for millimetres)");
+    }
+    for (const auto& [n, v] : o.scale) {
+      if (n == name) throw InputError("--scale", 0, 0, echo(item), name + " is scaled twice");
+    }
+    o.scale.emplace_back(name, f);
+  });
+  return o;
+}
+
+void apply_log_options(CsvTable& t, const LogOptions& o) {
+  // renames first, all checked against the log as read
+  std::vector<std::string> header = t.header;
+  for (const auto& [name, from] : o.map) {
+    const int i = t.index(from);
+    if (i < 0) {
+      std::string have;
+      for (const auto& h : t.header) have += (have.empty() ? "" : ", ") + h;
+      throw InputError("--map", 0, 0, name + "=" + echo(from), fmt::format("{} has no column '{}'; it has {}", t.file, echo(from), have));
+    }
+    if (from != name && t.index(name) >= 0) {
+      throw InputError("--map", 0, 0, name + "=" + echo(from), fmt::format("{} already has a column {}", t.file, name));
+    }
+    header[static_cast<std::size_t>(i)] = name;
+  }
+  t.header = std::move(header);
+  for (const auto& [name, factor] : o.scale) {
+    const int i = t.index(name);
+    if (i < 0) throw InputError("--scale", 0, 0, fmt::format("{}={:g}", name, factor), fmt::format("{} has no column {}", t.file, name));
+    const auto k = static_cast<std::size_t>(i);
+    if (k < t.units.size() && !t.units[k].empty()) {
+      throw InputError("--scale", 0, 0, fmt::format("{}={:g}", name, factor),
+                       fmt::format("{} gives the unit of {} ('{}'): it is converted already", t.file, name, t.units[k]));
+    }
+    for (double& v : t.columns[k]) v *= factor;
+  }
+}
+
 sim::Log log_from_csv(const CsvTable& t) {
+  check_log_columns(t);
   sim::Log log;
   log.period = check_time_column(t, "t_s", true);
   if (t.rows() < 2) throw InputError(t.file, t.lines.front(), 0, "t_s", "a log needs at least two rows");
@@ -351,7 +545,6 @@ sim::Log log_from_csv(const CsvTable& t) {
   return log;
 }
 
-sim::Log read_log(const std::filesystem::path& path) { return log_from_csv(read_csv(path)); }
 
 sim::ReferenceProfile read_reference_csv(const std::filesystem::path& path, double length, int repeat) {
   const CsvTable t = read_csv(path);

@@ -15,6 +15,7 @@
 #include <charconv>
 #include <mutex>
 #include <fstream>
+#include <sys/resource.h>
 #include <thread>
 #include <vector>
 #include <nlohmann/json.hpp>
@@ -22,6 +23,39 @@
 #include "epclutch/io/errors.hpp"
 
 namespace epclutch::io {
+
+double available_memory() {
+  double have = 1e300;
+  {
+    std::ifstream f("/proc/meminfo");
+    for (std::string key; f >> key;) {
+      double kb = 0.0;
+      f >> kb;
+      if (key == "MemAvailable:") {
+        have = 1024.0 * kb;
+        break;
+      }
+      f.ignore(1 << 10, '\n');
+    }
+  }
+  // an address-space limit: what is left of it beyond the address space in use
+  rlimit lim{};
+  if (::getrlimit(RLIMIT_AS, &lim) == 0 && lim.rlim_cur != RLIM_INFINITY) {
+    double used = 0.0;
+    std::ifstream f("/proc/self/status");
+    for (std::string key; f >> key;) {
+      if (key == "VmSize:") {
+        f >> used;
+        used *= 1024.0;
+        break;
+      }
+      f.ignore(1 << 10, '\n');
+    }
+    have = std::min(have, std::max(0.0, static_cast<double>(lim.rlim_cur) - used));
+  }
+  return have;
+}
+
 
 namespace {
 namespace fs = std::filesystem;

@@ -4,6 +4,10 @@
 //! time stamps are InputErrors naming the file, the line and the column.
 
 #include <filesystem>
+#include <optional>
+#include <span>
+#include <string_view>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -18,7 +22,8 @@ struct CsvTable {
   std::string file;                          //!< the file as named by the user
   std::vector<std::string> header;           //!< column names
   std::vector<std::vector<double>> columns;  //!< values by column
-  std::vector<long> lines;                   //!< file line of each row (1-based)
+  std::vector<long> lines;                   //!< file line of each row (1-based; a .mat log: the sample's number)
+  std::vector<std::string> units;            //!< the units row as written, one per column ("" for none); empty without one
   std::size_t rows() const noexcept { return lines.size(); }
   //! Index of a column, -1 if absent.
   int index(const std::string& name) const noexcept;
@@ -30,8 +35,22 @@ struct CsvTable {
 inline constexpr std::size_t kMaxCsvLine = 1 << 20;
 inline constexpr std::size_t kMaxCsvRows = 100'000'000;
 
+//! What a unit measures: the kind a log column must have.
+enum class UnitKind { Time, Length, Speed, Pressure, Ratio };
+struct Unit {
+  double factor = 1.0;  //!< to SI (ms: 1e-3, bar: 1e5, %: 0.01)
+  UnitKind kind = UnitKind::Ratio;
+};
+//! A unit of a units row or of a .mat signal: s, ms, us; m, cm, mm, um; m/s, mm/s; Pa, hPa, kPa,
+//! MPa, mbar, bar, psi; -, 1 or nothing, and % for duties. Case as written (mm, not MM); none if
+//! unknown.
+std::optional<Unit> parse_unit(std::string_view unit);
+//! The units `parse_unit` knows, for messages.
+std::string known_units();
+
 //! Parses a CSV file, streamed (memory: the values, not the text); InputError on any malformed
-//! content, on a line longer than kMaxCsvLine or more than kMaxCsvRows rows.
+//! content, on a line longer than kMaxCsvLine or more than kMaxCsvRows rows. A second row of units
+//! (every cell a unit of parse_unit, at least one not a number) converts its columns to SI.
 CsvTable read_csv(const std::filesystem::path& path);
 //! Parses CSV text (the file name is used in messages).
 CsvTable parse_csv(const std::string& text, const std::string& file);
@@ -45,11 +64,38 @@ double check_time_column(const CsvTable& t, const std::string& name, bool regula
 sim::CommandSchedule read_commands(const std::filesystem::path& path);
 sim::CommandSchedule commands_from_csv(const CsvTable& t);
 
+//! How a log's columns become LOG.csv's: `map` names the log's column of a LOG.csv column
+//! (t_s=time), `scale` multiplies a column by a factor (y_m=1e-3), after any units row.
+struct LogOptions {
+  std::vector<std::pair<std::string, std::string>> map;  //!< LOG.csv name, the log's name
+  std::vector<std::pair<std::string, double>> scale;     //!< LOG.csv name, factor
+  bool empty() const noexcept { return map.empty() && scale.empty(); }
+};
+//! The LOG.csv columns a log may have: t_s, y_m, y_meas_m, u_supply, u_exhaust, u, p_a_pa, v_m_s, ref_m.
+std::span<const std::string_view> log_columns();
+//! `--map` and `--scale` values: each "NAME=VALUE[,NAME=VALUE...]", repeatable. InputError naming
+//! the option: an unknown LOG.csv name, a name given twice, a factor that is not a finite nonzero number.
+LogOptions parse_log_options(const std::vector<std::string>& map, const std::vector<std::string>& scale);
+//! Renames and scales a log's table; InputError naming --map (a column the log lacks, a name the
+//! log already has) or --scale (a column that is not there, or whose unit the log gives).
+void apply_log_options(CsvTable& t, const LogOptions& o);
+
+//! A .mat log (MATLAB v5, v7 and v7.3, through libmatio): numeric vectors of one length as columns
+//! (t_s, y_m, ... by their names), or the dSpace ControlDesk export (a struct with X(1).Data the
+//! time and Y(i).Name, Y(i).Data the signals, Y(i).Unit where given). Sized before its data are
+//! read: more than kMaxCsvRows samples, or values that would not fit in 80 % of the free memory,
+//! are refused before any is read.
+CsvTable read_mat(const std::filesystem::path& path);
+//! Whether this build reads .mat files (built with libmatio).
+bool mat_supported() noexcept;
+
 //! LOG.csv (observe, identify): t_s at a fixed period; the measured position y_meas_m (a simulate
 //! trace) or y_m; the duties u_supply,u_exhaust or u; optional p_a_pa, v_m_s, ref_m for
 //! validation. Values are checked (duties in [0, 1], u in {-1, 0, 1}); a position may be NaN-free
 //! but outside the stroke (the observer rejects it).
-sim::Log read_log(const std::filesystem::path& path);
+//! A log file: .mat by its extension (read_mat), else CSV; then the options, then log_from_csv.
+//! Every missing column is named at once, with the log's columns and the --map that would help.
+sim::Log read_log(const std::filesystem::path& path, const LogOptions& options = {});
 sim::Log log_from_csv(const CsvTable& t);
 
 //! The range of logs the models are made for.

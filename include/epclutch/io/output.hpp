@@ -14,6 +14,10 @@
 
 namespace epclutch::io {
 
+//! The memory this process can have now [bytes]: the system's MemAvailable (/proc/meminfo), or
+//! less where an address-space limit (ulimit -v) leaves less room; 1e300 when neither is known.
+double available_memory();
+
 //! The --out folder, written atomically and never at the cost of a file epclutch did not write:
 //! - the results go into a fresh, uniquely named folder beside the target (mkdtemp), which is
 //!   renamed onto it at commit(); a failure or an exception leaves nothing;

@@ -99,6 +99,8 @@ add_library(epclutch
   src/io/campaign.cpp
   src/app/campaign.cpp
   src/app/commands.cpp
+  src/app/compare.cpp
+  src/app/report.cpp
   src/io/output.cpp)
 add_library(epclutch::epclutch ALIAS epclutch)
 target_compile_features(epclutch PUBLIC cxx_std_20)
@@ -109,6 +111,14 @@ target_link_libraries(epclutch
   PUBLIC epclutch_core Eigen3::Eigen Boost::headers Threads::Threads
   PRIVATE $<BUILD_INTERFACE:epclutch_warnings> tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt Ceres::ceres)
 set_target_properties(epclutch PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME epclutch)
+# compare finds the thesis experiments' scenario files here (or in $EPCLUTCH_SCENARIOS)
+set_source_files_properties(src/app/compare.cpp PROPERTIES COMPILE_DEFINITIONS
+  "EPCLUTCH_SOURCE_SCENARIOS=\"${PROJECT_SOURCE_DIR}/scenarios\";EPCLUTCH_INSTALLED_SCENARIOS=\"${CMAKE_INSTALL_FULL_DATADIR}/epclutch/scenarios\"")
+# report inlines plotly.js: Debian's python3-plotly bundles it (found at run time otherwise)
+find_file(EPCLUTCH_PLOTLY_JS_FILE NAMES plotly.js plotly.min.js PATHS /usr/share/python3-plotly /usr/share/javascript/plotly NO_DEFAULT_PATH)
+if(EPCLUTCH_PLOTLY_JS_FILE)
+  set_property(SOURCE src/app/report.cpp APPEND PROPERTY COMPILE_DEFINITIONS "EPCLUTCH_PLOTLY_JS=\"${EPCLUTCH_PLOTLY_JS_FILE}\"")
+endif()
 if(MATIO_FOUND)
   target_link_libraries(epclutch PRIVATE PkgConfig::MATIO)
   target_compile_definitions(epclutch PRIVATE EPCLUTCH_HAVE_MATIO)

@@ -19,6 +19,8 @@ std::function<int()> register_observe(CLI::App& app);
 std::function<int()> register_bound(CLI::App& app);
 std::function<int()> register_identify(CLI::App& app);
 std::function<int()> register_campaign(CLI::App& app);
+std::function<int()> register_compare(CLI::App& app);
+std::function<int()> register_report(CLI::App& app);
 
 //! --map and --scale of the commands that read a log (observe, identify).
 inline void add_log_options(CLI::App* c, std::vector<std::string>& map, std::vector<std::string>& scale) {

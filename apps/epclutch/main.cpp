@@ -69,6 +69,8 @@ int main(int argc, char** argv) {
       epclutch::cli::register_bound(app),
       epclutch::cli::register_identify(app),
       epclutch::cli::register_campaign(app),
+      epclutch::cli::register_compare(app),
+      epclutch::cli::register_report(app),
   };
   if (const std::string unknown = argc > 1 ? unknown_subcommand(app, argv[1]) : ""; !unknown.empty()) {
     fmt::print(stderr, "epclutch: {}\n", unknown);

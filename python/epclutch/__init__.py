@@ -30,7 +30,7 @@ from ._core import InputError, Scenario, SimulationFailure
 from .campaigns import CampaignResult, campaign
 
 __all__ = [
-    "InputError", "SimulationFailure", "Scenario", "Run", "load_scenario", "parse_scenario", "simulate", "replay",
+    "InputError", "SimulationFailure", "Scenario", "Run", "load_scenario", "parse_scenario", "simulate", "replay", "compare", "report",
     "observe", "identify", "analyze", "bound", "load_curve", "flow_curves", "alpha_ratio_curve", "presets", "read_log",
     "read_csv", "campaign", "CampaignResult",
 ]
@@ -223,6 +223,22 @@ def read_log(path: PathLike, map: Any = None, scale: Any = None) -> dict[str, np
     ``--map``); ``scale`` multiplies columns (``{"y_m": 1e-3}``, as ``--scale``).
     """
     return _core.read_log(os.fspath(path), _mapping(map, "map"), _mapping(scale, "scale"))
+
+
+def compare(*runs: PathLike) -> dict[str, Any]:
+    """``epclutch compare --json`` of run folders: ``runs`` (with the thesis experiment each is,
+    unchanged), ``metrics`` (per metric the values, and the thesis's figures where they exist),
+    ``scenario_differences``; the printed table under ``"text"``."""
+    if len(runs) == 1 and not isinstance(runs[0], (str, os.PathLike)):
+        runs = tuple(runs[0])
+    return _core.compare([os.fspath(r) for r in runs])
+
+
+def report(runs: Iterable[PathLike], out: PathLike, force: bool = False, points: int = 6000) -> str:
+    """``epclutch report``: one self-contained HTML page of the run folders (plots overlaid, metrics,
+    scenario differences). Returns the file's path."""
+    _core.report([os.fspath(r) for r in runs], os.fspath(out), bool(force), _integer("points", points))
+    return os.fspath(out)
 
 
 def read_csv(path: PathLike) -> dict[str, np.ndarray]:

@@ -23,6 +23,8 @@
 
 #include "epclutch/app/campaign.hpp"
 #include "epclutch/app/commands.hpp"
+#include "epclutch/app/compare.hpp"
+#include "epclutch/app/report.hpp"
 #include "epclutch/io/csv.hpp"
 #include "epclutch/io/errors.hpp"
 #include "epclutch/io/output.hpp"
@@ -484,6 +486,27 @@ PYBIND11_MODULE(_core, m) {
         return record_dict(a.record());
       },
       py::arg("preset"), "Stability analysis of Chapter 4 for a controller preset (the keys of analyze --json)");
+  m.def(
+      "compare",
+      [](const std::vector<std::filesystem::path>& runs) {
+        app::Comparison c;
+        {
+          py::gil_scoped_release release;
+          c = app::compare_runs(runs);
+        }
+        py::dict d = record_dict(c.record());
+        d["text"] = c.text();
+        return d;
+      },
+      py::arg("runs"), "Compares run folders: the keys of compare --json, and its text under \"text\"");
+  m.def(
+      "report",
+      [](const std::vector<std::filesystem::path>& runs, const std::filesystem::path& out, bool force, std::size_t points) {
+        py::gil_scoped_release release;
+        app::write_report(runs, out, force, points);
+      },
+      py::arg("runs"), py::arg("out"), py::arg("force") = false, py::arg("points") = 6000,
+      "Writes the self-contained HTML report of run folders (epclutch report)");
   m.def(
       "analyze_scenario",
       [](const io::Scenario& s) {

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <sstream>
 
 #include "epclutch/io/csv.hpp"
@@ -967,4 +968,49 @@ TEST(Cli, AnObserverModelFromAFileOrATableIsWrittenBackAndReproduces) {
     // the same text, but for the note that epsilon was computed (the second run reads it as a number)
     EXPECT_EQ(replace_all(resolved, "# epsilon computed by the attraction analysis (epsilon = \"auto\")\n", ""), slurp(again / "scenario.toml"));
   }
+}
+
+// compare: the metrics of two runs side by side with the ratio, the thesis's own figures only for
+// the thesis experiment unchanged, and every scenario key that differs; report: one HTML file.
+TEST(Cli, CompareShowsTheMetricsTheThesisFiguresAndTheScenarioDiff) {
+  const auto d = work_dir();
+  const std::string sc = kSrc + "/scenarios/thesis-ch4-local-pre-prototype.toml";
+  ASSERT_EQ(cli("simulate " + sc + " --quiet --out " + (d / "thesis").string(), d).rc, 0);
+  ASSERT_EQ(cli("simulate " + sc + " --quiet --set controller.k=300 --out " + (d / "k300").string(), d).rc, 0);
+  const CliRun r = cli("compare " + (d / "thesis").string() + " " + (d / "k300").string(), d);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.out.find("(the thesis experiment thesis-ch4-local-pre-prototype, unchanged)"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("k300 (the thesis"), std::string::npos) << "a changed run is not the thesis's experiment";
+  EXPECT_NE(r.out.find("A: 0.0017 (Table 4.6)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("scenario differences (1 keys):\n  controller.k: A 382.0 | B 300.0"), std::string::npos) << r.out;
+  // the ratio column is B / A of the metrics.json values
+  const std::string ma = slurp(d / "thesis" / "metrics.json"), mb = slurp(d / "k300" / "metrics.json");
+  const double a = json_number(ma, "input_switches"), b = json_number(mb, "input_switches");
+  std::ostringstream ratio;
+  ratio << std::fixed << std::setprecision(3) << b / a;
+  const auto row = r.out.find("\ninput_switches");
+  ASSERT_NE(row, std::string::npos);
+  EXPECT_NE(r.out.substr(row, r.out.find('\n', row + 1) - row).find(ratio.str()), std::string::npos) << r.out;
+  const CliRun j = cli("compare " + (d / "thesis").string() + " " + (d / "k300").string() + " --json", d);
+  ASSERT_EQ(j.rc, 0);
+  EXPECT_NE(j.out.find("\"thesis_experiment\": \"thesis-ch4-local-pre-prototype\""), std::string::npos) << j.out;
+  EXPECT_NE(j.out.find("\"key\": \"controller.k\""), std::string::npos);
+
+  // report: one file, replaced only with --force, never a folder
+  const CliRun rep = cli("report " + (d / "thesis").string() + " " + (d / "k300").string() + " --out " + (d / "r.html").string(), d);
+  if (rep.rc == 2 && rep.err.find("plotly.js") != std::string::npos) {
+    GTEST_SKIP() << "python3-plotly (plotly.js) is not installed: " << rep.err;
+  }
+  ASSERT_EQ(rep.rc, 0) << rep.err;
+  EXPECT_GT(fs::file_size(d / "r.html"), 1'000'000u) << "plotly.js is inlined";
+  EXPECT_EQ(cli("report " + (d / "thesis").string() + " --out " + (d / "r.html").string(), d).rc, 2);
+  EXPECT_EQ(cli("report " + (d / "thesis").string() + " --out " + (d / "r.html").string() + " --force", d).rc, 0);
+  const CliRun folder = cli("report " + (d / "thesis").string() + " --out " + d.string(), d);
+  EXPECT_EQ(folder.rc, 2);
+  EXPECT_NE(folder.err.find("is a folder"), std::string::npos) << folder.err;
+  fs::create_directories(d / "empty");
+  const CliRun none = cli("compare " + (d / "thesis").string() + " " + (d / "empty").string(), d);
+  EXPECT_EQ(none.rc, 2);
+  EXPECT_NE(none.err.find("holds no metrics.json"), std::string::npos) << none.err;
+  EXPECT_EQ(cli("compare " + (d / "thesis").string(), d).rc, 2);
 }

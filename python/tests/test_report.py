@@ -1,0 +1,97 @@
+"""epclutch report in a real browser: Debian's headless Chromium through chromedriver and selenium.
+The page loads from a file with no console errors, every plot has its traces, a zoom through
+Plotly's API changes the x-range, and a screenshot is not blank. Skipped, with a message, where
+Chromium, chromedriver or python3-selenium is absent (tools/setup-debian.sh installs them)."""
+import os
+import re
+import shutil
+
+import numpy as np
+import pytest
+
+from conftest import cli
+
+CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+CHROMEDRIVER = shutil.which("chromedriver") or "/usr/bin/chromedriver"
+
+
+def browser():
+    try:
+        from selenium import webdriver
+        from selenium.webdriver.chrome.options import Options
+        from selenium.webdriver.chrome.service import Service
+    except ImportError:
+        pytest.skip("python3-selenium is not installed (apt-get install python3-selenium): the report's browser test is skipped")
+    if not (os.path.exists(CHROMIUM) and os.path.exists(CHROMEDRIVER)):
+        pytest.skip("chromium / chromium-driver are not installed (apt-get install chromium chromium-driver): the report's browser test is skipped")
+    o = Options()
+    for a in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--window-size=1400,1200"):
+        o.add_argument(a)
+    o.binary_location = CHROMIUM
+    o.set_capability("goog:loggingPrefs", {"browser": "ALL"})
+    return webdriver.Chrome(service=Service(CHROMEDRIVER), options=o)
+
+
+@pytest.fixture(scope="module")
+def report(src, tmp_path_factory):
+    d = tmp_path_factory.mktemp("report")
+    cli("simulate", src / "scenarios/thesis-ch6-observer-dual-mode.toml", "--set", "simulation.duration_s=20", "--out", d / "thesis", "--quiet")
+    cli("simulate", src / "scenarios/epclutch-predictive-ekf.toml", "--set", "simulation.duration_s=20", "--out", d / "ours", "--quiet")
+    r = cli("report", d / "thesis", d / "ours", "--out", d / "report.html", check=False)
+    if r.returncode == 2 and "plotly.js" in r.stderr:
+        pytest.skip("python3-plotly (plotly.js) is not installed: " + r.stderr.strip())
+    assert r.returncode == 0, r.stderr
+    return d / "report.html"
+
+
+def test_the_report_is_one_self_contained_file(report):
+    html = report.read_text()
+    assert "<script src" not in html and "http://" not in html.split("<script>")[0]  # nothing fetched from elsewhere
+    assert "Plotly.newPlot" in html and "plotly.js v" in html
+    for table in ('id="metrics"', 'id="differences"'):
+        assert table in html
+    # the title names both runs and the headline metrics
+    assert re.search(r"<b>thesis</b>.*mean \|e\| [0-9.]+ mm", html) and re.search(r"<b>ours</b>.*floor ratio", html)
+    # 20 s at 1 ms is 20 001 samples a series: drawn as envelopes of at most 6000 points
+    n = [len(m.split(",")) for m in re.findall(r'"x":\[([^\]]*)\]', html)]
+    assert n and max(n) <= 6000 and min(n) > 10
+
+
+def test_the_report_in_headless_chromium(report, tmp_path):
+    d = browser()
+    try:
+        d.get(report.as_uri())
+        plots = d.execute_script("return Array.from(document.querySelectorAll('.js-plotly-plot')).map(e => [e.id, e.data.length])")
+        ids = {i: n for i, n in plots}
+        for i in ("position", "pressure", "valves", "mode", "estimates", "load"):
+            assert ids.get(i, 0) >= 2, f"plot {i} has no traces: {plots}"
+        errors = [e for e in d.get_log("browser") if e["level"] == "SEVERE"]
+        assert not errors, errors
+        before = d.execute_script("return document.getElementById('position').layout.xaxis.range")
+        after = d.execute_script("const el = document.getElementById('position');"
+                                 "return Plotly.relayout(el, {'xaxis.range': [2, 3]}).then(() => el.layout.xaxis.range)")
+        assert after == [2, 3] and before != after
+        shot = tmp_path / "report.png"
+        d.save_screenshot(str(shot))
+    finally:
+        d.quit()
+    import matplotlib.image
+    img = matplotlib.image.imread(str(shot))[..., :3]
+    colours = np.unique((img.reshape(-1, 3) * 255).astype(np.uint8), axis=0)
+    ink = np.mean(img.sum(axis=2) < 2.9)  # not white
+    assert len(colours) > 20 and ink > 0.01, f"blank screenshot: {len(colours)} colours, {ink:.3%} ink"
+
+
+def test_compare_and_report_from_python(report, tmp_path):
+    import epclutch
+    d = report.parent
+    c = epclutch.compare(d / "thesis", d / "ours")
+    assert [r["folder"] for r in c["runs"]] == [str(d / "thesis"), str(d / "ours")]
+    assert any(x["key"] == "controller.kind" for x in c["scenario_differences"])
+    row = next(r for r in c["metrics"] if r["metric"] == "floor_ratio")
+    assert row["values"][0] > 1.0 and row["values"][1] > 1.0
+    assert "scenario differences" in c["text"]
+    out = epclutch.report([d / "ours"], tmp_path / "one.html")
+    assert "Plotly.newPlot" in open(out).read()
+    with pytest.raises(epclutch.InputError, match="exists"):
+        epclutch.report([d / "ours"], tmp_path / "one.html")

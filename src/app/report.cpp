@@ -1,0 +1,431 @@
+// epclutch report RUN... --out report.html: one self-contained HTML file (plotly.js inlined) with
+// zoomable plots of the runs overlaid and their metrics.
+#include "epclutch/app/report.hpp"
+
+#include <fmt/core.h>
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "epclutch/app/compare.hpp"
+#include "epclutch/io/csv.hpp"
+#include "epclutch/io/errors.hpp"
+#include "epclutch/io/scenario.hpp"
+
+#ifndef EPCLUTCH_PLOTLY_JS
+#define EPCLUTCH_PLOTLY_JS ""
+#endif
+
+namespace epclutch::app {
+
+using io::InputError;
+using json = nlohmann::ordered_json;
+
+std::filesystem::path plotly_js() {
+  std::error_code ec;
+  if (const char* env = std::getenv("EPCLUTCH_PLOTLY_JS"); env != nullptr && *env != '\0') return env;
+  for (const char* p : {EPCLUTCH_PLOTLY_JS, "/usr/share/python3-plotly/plotly.js", "/usr/share/javascript/plotly/plotly.min.js"}) {
+    if (*p != '\0' && std::filesystem::exists(p, ec)) return p;
+  }
+  return {};
+}
+
+std::vector<std::size_t> envelope(const std::vector<double>& t, const std::vector<double>& y, std::size_t max_points) {
+  std::vector<std::size_t> keep;
+  const std::size_t n = std::min(t.size(), y.size());
+  if (n <= max_points || max_points < 4) {
+    keep.resize(n);
+    for (std::size_t i = 0; i < n; ++i) keep[i] = i;
+    return keep;
+  }
+  // buckets of equal rows; each keeps its first, its minimum, its maximum and its last sample in
+  // time order, so that the drawn line spans every extreme
+  const std::size_t buckets = max_points / 4;
+  keep.reserve(4 * buckets);
+  for (std::size_t b = 0; b < buckets; ++b) {
+    const std::size_t lo = b * n / buckets, hi = (b + 1) * n / buckets;
+    if (lo >= hi) continue;
+    std::size_t imin = lo, imax = lo;
+    for (std::size_t i = lo; i < hi; ++i) {
+      if (y[i] < y[imin]) imin = i;
+      if (y[i] > y[imax]) imax = i;
+    }
+    std::size_t pick[4] = {lo, std::min(imin, imax), std::max(imin, imax), hi - 1};
+    for (const std::size_t i : pick) {
+      if (keep.empty() || keep.back() < i) keep.push_back(i);
+    }
+  }
+  return keep;
+}
+
+namespace {
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+struct RunData {
+  std::string name;     // the folder's name
+  std::string folder;
+  io::CsvTable trace;
+  std::optional<io::Scenario> scenario;
+  std::string headline; // the title's metrics
+};
+
+const std::vector<double>* col(const io::CsvTable& t, const char* name) {
+  const int i = t.index(name);
+  return i < 0 ? nullptr : &t.columns[static_cast<std::size_t>(i)];
+}
+
+const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf"};
+
+json line(const RunData& r, std::size_t run, const std::vector<double>& t, const std::vector<double>& y, const std::string& what,
+          double scale, const char* dash, std::size_t max_points) {
+  const auto keep = envelope(t, y, max_points);
+  json xs = json::array(), ys = json::array();
+  for (const std::size_t i : keep) {
+    xs.push_back(t[i]);
+    ys.push_back(y[i] * scale);
+  }
+  return {{"type", "scatter"}, {"mode", "lines"}, {"name", r.name + ": " + what}, {"x", std::move(xs)}, {"y", std::move(ys)},
+          {"line", {{"color", kColours[run % 8]}, {"width", 1.2}, {"dash", dash}}}};
+}
+
+json layout(const std::string& title, const std::string& x, const std::string& y) {
+  return {{"title", {{"text", title}, {"font", {{"size", 15}}}}},
+          {"xaxis", {{"title", {{"text", x}}}}},
+          {"yaxis", {{"title", {{"text", y}}}}},
+          {"legend", {{"orientation", "h"}, {"y", -0.25}}},
+          {"margin", {{"l", 70}, {"r", 20}, {"t", 50}, {"b", 90}}},
+          {"height", 380}};
+}
+
+std::string html_escape(std::string_view s) {
+  std::string o;
+  for (const char c : s) {
+    switch (c) {
+      case '<': o += "&lt;"; break;
+      case '>': o += "&gt;"; break;
+      case '&': o += "&amp;"; break;
+      case '"': o += "&quot;"; break;
+      default: o += c;
+    }
+  }
+  return o;
+}
+
+std::string number(double v) {
+  if (std::isnan(v)) return "-";
+  if (v == std::round(v) && std::abs(v) < 1e9) return fmt::format("{:.0f}", v);
+  return fmt::format("{:.5g}", v);
+}
+
+}  // namespace
+
+Report build_report(const std::vector<std::filesystem::path>& folders, std::size_t max_points) {
+  namespace fs = std::filesystem;
+  if (folders.empty()) throw InputError("report", 0, 0, "", "give one or more run folders");
+  std::vector<RunData> runs;
+  for (const auto& f : folders) {
+    std::error_code ec;
+    if (!fs::is_directory(f, ec)) throw InputError(f.string(), 0, 0, "", "is not a run folder (the --out of simulate, replay, observe or identify)");
+    if (!fs::exists(f / "trace.csv", ec)) {
+      throw InputError(f.string(), 0, 0, "", "holds no trace.csv (a run with --no-trace, or not a run folder): nothing to plot");
+    }
+    RunData r;
+    r.folder = f.string();
+    r.name = fs::absolute(f).lexically_normal().filename().string();
+    if (r.name.empty()) r.name = fs::absolute(f).lexically_normal().parent_path().filename().string();
+    r.trace = io::read_csv(f / "trace.csv");
+    if (fs::exists(f / "scenario.toml", ec)) {
+      try {
+        r.scenario = io::read_scenario(f / "scenario.toml");
+      } catch (const InputError&) {
+        // a scenario of another version: the plots still show the trace
+      }
+    }
+    runs.push_back(std::move(r));
+  }
+  // the metrics table (the compare rows, one run or several)
+  std::vector<fs::path> with_metrics;
+  for (const auto& f : folders) {
+    std::error_code ec;
+    if (fs::exists(f / "metrics.json", ec) || fs::exists(f / "fit.json", ec)) with_metrics.push_back(f);
+  }
+  Comparison cmp;
+  if (with_metrics.size() == folders.size()) {
+    auto twice = with_metrics;
+    if (twice.size() == 1) twice.push_back(twice.front());  // compare needs two: the same run twice, one column kept
+    cmp = compare_runs(twice);
+    if (with_metrics.size() == 1) {
+      cmp.runs.resize(1);
+      for (auto& row : cmp.rows) {
+        row.values.resize(1);
+        row.thesis.resize(1);
+      }
+      cmp.differences.clear();
+    }
+  }
+  for (std::size_t i = 0; i < runs.size() && i < cmp.runs.size(); ++i) {
+    std::string h;
+    for (const auto& row : cmp.rows) {
+      const double v = row.values[i];
+      if (row.metric == "mean_abs_position_error_m" && std::isfinite(v)) h += fmt::format("{}mean |e| {:.3f} mm", h.empty() ? "" : ", ", 1e3 * v);
+      if (row.metric == "floor_ratio" && std::isfinite(v)) h += fmt::format("{}floor ratio {:.2f}", h.empty() ? "" : ", ", v);
+      if (row.metric == "mean_abs_pressure_error_pa" && std::isfinite(v)) h += fmt::format("{}mean |p_A error| {:.2f} kPa", h.empty() ? "" : ", ", 1e-3 * v);
+      if (row.metric == "valve_openings" && std::isfinite(v)) h += fmt::format("{}{:.0f} valve openings", h.empty() ? "" : ", ", v);
+    }
+    runs[i].headline = h;
+  }
+  std::string names;
+  for (const auto& r : runs) names += (names.empty() ? "" : " vs ") + r.name;
+
+  Report rep;
+  auto figure = [&](const std::string& id, const std::string& title, const std::string& y, json data) {
+    if (data.empty()) return;
+    rep.figures.push_back({id, title});
+    rep.specs[id] = {{"data", std::move(data)}, {"layout", layout(title + " — " + names, "t [s]", y)}};
+  };
+  // position, reference and the tolerance band of 2.2.1
+  {
+    json data = json::array();
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      const auto& r = runs[k];
+      const auto* t = col(r.trace, "t_s");
+      if (t == nullptr) continue;
+      const auto* ref = col(r.trace, "ref_m");
+      if (ref != nullptr && r.scenario && k == 0) {
+        const auto& m = r.scenario->config.metrics;
+        std::vector<double> lo(ref->size()), hi(ref->size());
+        for (std::size_t i = 0; i < ref->size(); ++i) {
+          const double tol = ((*ref)[i] >= m.engage_zone_low && (*ref)[i] <= m.engage_zone_high) ? m.tolerance_engage : m.tolerance_other;
+          lo[i] = (*ref)[i] - tol;
+          hi[i] = (*ref)[i] + tol;
+        }
+        json a = line(r, k, *t, lo, "tolerance band", 1e3, "solid", max_points);
+        json b = line(r, k, *t, hi, "tolerance band", 1e3, "solid", max_points);
+        a["line"] = {{"width", 0}, {"color", "rgba(120,120,120,0.3)"}};
+        a["showlegend"] = false;
+        b["line"] = {{"width", 0}, {"color", "rgba(120,120,120,0.3)"}};
+        b["fill"] = "tonexty";
+        b["fillcolor"] = "rgba(120,120,120,0.25)";
+        data.push_back(std::move(a));
+        data.push_back(std::move(b));
+      }
+      if (ref != nullptr) data.push_back(line(r, k, *t, *ref, "reference", 1e3, "dot", max_points));
+      if (const auto* y = col(r.trace, "y_m")) data.push_back(line(r, k, *t, *y, "y", 1e3, "solid", max_points));
+      else if (const auto* ym = col(r.trace, "y_meas_m")) data.push_back(line(r, k, *t, *ym, "y measured", 1e3, "solid", max_points));
+      if (const auto* ys = col(r.trace, "y_sim_m")) data.push_back(line(r, k, *t, *ys, "y simulated (fit)", 1e3, "dash", max_points));
+    }
+    figure("position", "Position and reference (tolerance band of 2.2.1)", "y [mm]", std::move(data));
+  }
+  // pressure with its estimate
+  {
+    json data = json::array();
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      const auto& r = runs[k];
+      const auto* t = col(r.trace, "t_s");
+      if (t == nullptr) continue;
+      if (const auto* p = col(r.trace, "p_a_pa")) data.push_back(line(r, k, *t, *p, "p_A", 1e-3, "solid", max_points));
+      if (const auto* p = col(r.trace, "p_a_meas_pa")) data.push_back(line(r, k, *t, *p, "p_A measured", 1e-3, "solid", max_points));
+      if (const auto* p = col(r.trace, "p_a_hat_pa")) data.push_back(line(r, k, *t, *p, "p_A estimate", 1e-3, "dash", max_points));
+      if (const auto* p = col(r.trace, "p_a_sim_pa")) data.push_back(line(r, k, *t, *p, "p_A simulated (fit)", 1e-3, "dash", max_points));
+    }
+    figure("pressure", "Chamber pressure p_A and its estimate", "p_A [kPa]", std::move(data));
+  }
+  // valve commands
+  {
+    json data = json::array();
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      const auto& r = runs[k];
+      const auto* t = col(r.trace, "t_s");
+      if (t == nullptr) continue;
+      if (const auto* u = col(r.trace, "u_supply")) data.push_back(line(r, k, *t, *u, "supply duty", 1.0, "solid", max_points));
+      if (const auto* u = col(r.trace, "u_exhaust")) {
+        std::vector<double> neg(u->size());
+        for (std::size_t i = 0; i < u->size(); ++i) neg[i] = -(*u)[i];
+        data.push_back(line(r, k, *t, neg, "exhaust duty (drawn negative)", 1.0, "dot", max_points));
+      }
+    }
+    figure("valves", "Valve commands", "duty [-]", std::move(data));
+  }
+  // controller mode
+  {
+    json data = json::array();
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      const auto& r = runs[k];
+      const auto* t = col(r.trace, "t_s");
+      const auto* m = col(r.trace, "mode");
+      if (t != nullptr && m != nullptr) data.push_back(line(r, k, *t, *m, "mode", 1.0, "solid", max_points));
+    }
+    figure("mode", "Controller mode (dual-mode: 1 local, 2 global; fault monitor: its state)", "mode", std::move(data));
+  }
+  // parameter estimates
+  {
+    json data = json::array();
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      const auto& r = runs[k];
+      const auto* t = col(r.trace, "t_s");
+      if (t == nullptr) continue;
+      for (int i = 1; i <= 4; ++i) {
+        const std::string name = fmt::format("theta_hat_{}", i);
+        if (const auto* th = col(r.trace, name.c_str())) data.push_back(line(r, k, *t, *th, name, 1.0, i == 1 ? "solid" : "dash", max_points));
+      }
+      if (const auto* d = col(r.trace, "d_hat")) {
+        json l = line(r, k, *t, *d, "D_hat [N s/m] (right axis)", 1.0, "dot", max_points);
+        l["yaxis"] = "y2";
+        data.push_back(std::move(l));
+      }
+    }
+    if (!data.empty()) {
+      figure("estimates", "Parameter estimates theta_hat and D_hat", "theta_hat [-]", std::move(data));
+      rep.specs["estimates"]["layout"]["yaxis2"] = {{"title", {{"text", "D_hat [N s/m]"}}}, {"overlaying", "y"}, {"side", "right"}};
+    }
+  }
+  // the load: the plant's f_l(y) and, with an adaptive estimate, the final estimate's
+  {
+    json data = json::array();
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      const auto& r = runs[k];
+      if (!r.scenario) continue;
+      const auto& p = r.scenario->config.plant;
+      json xs = json::array(), ys = json::array(), ye = json::array();
+      physics::LoadModel est = p.load;
+      bool has_estimate = false;
+      if (p.load.basis.kind() != physics::LoadBasisKind::Exponential) {
+        for (int i = 0; i < p.load.basis.size(); ++i) {
+          const std::string name = fmt::format("theta_hat_{}", i + 1);
+          if (const auto* th = col(r.trace, name.c_str()); th != nullptr && !th->empty()) {
+            est.theta[static_cast<std::size_t>(i)] = th->back();
+            has_estimate = true;
+          }
+        }
+      }
+      for (int i = 0; i <= 250; ++i) {
+        const double y = p.stroke * i / 250.0;
+        xs.push_back(1e3 * y);
+        ys.push_back(p.load.force(y));
+        ye.push_back(est.force(y));
+      }
+      data.push_back({{"type", "scatter"}, {"mode", "lines"}, {"name", r.name + ": f_l of the plant"}, {"x", xs}, {"y", ys},
+                      {"line", {{"color", kColours[k % 8]}}}});
+      if (has_estimate) {
+        data.push_back({{"type", "scatter"}, {"mode", "lines"}, {"name", r.name + ": f_l of the final estimate"}, {"x", xs}, {"y", ye},
+                        {"line", {{"color", kColours[k % 8]}, {"dash", "dash"}}}});
+      }
+    }
+    if (!data.empty()) {
+      rep.figures.push_back({"load", "Clutch load f_l(y)"});
+      rep.specs["load"] = {{"data", std::move(data)}, {"layout", layout("Clutch load f_l(y) — " + names, "y [mm]", "f_l [N]")}};
+    }
+  }
+  // the page's text: runs with their headline metrics, the metrics table, the scenario diff
+  std::string body;
+  body += "<ul class=\"runs\">\n";
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    body += fmt::format("<li><span class=\"swatch\" style=\"background:{}\"></span><b>{}</b> ({}){}{}</li>\n", kColours[k % 8],
+                        html_escape(runs[k].name), html_escape(runs[k].folder), runs[k].headline.empty() ? "" : ": ",
+                        html_escape(runs[k].headline));
+  }
+  body += "</ul>\n";
+  if (!cmp.rows.empty()) {
+    body += "<h2>Metrics</h2>\n<table id=\"metrics\"><tr><th>metric</th>";
+    for (const auto& r : runs) body += "<th>" + html_escape(r.name) + "</th>";
+    const bool thesis = std::any_of(cmp.rows.begin(), cmp.rows.end(), [](const CompareRow& r) { return !r.thesis_source.empty(); });
+    if (thesis) body += "<th>thesis</th>";
+    body += "</tr>\n";
+    for (const auto& row : cmp.rows) {
+      body += "<tr><td>" + html_escape(row.metric) + "</td>";
+      for (const double v : row.values) body += "<td>" + number(v) + "</td>";
+      if (thesis) {
+        std::string t;
+        for (const double v : row.thesis) {
+          if (!std::isnan(v)) t = number(v) + " (" + row.thesis_source + ")";
+        }
+        body += "<td>" + html_escape(t) + "</td>";
+      }
+      body += "</tr>\n";
+    }
+    body += "</table>\n";
+    if (!cmp.differences.empty()) {
+      body += "<h2>Scenario differences</h2>\n<table id=\"differences\"><tr><th>key</th>";
+      for (const auto& r : runs) body += "<th>" + html_escape(r.name) + "</th>";
+      body += "</tr>\n";
+      for (const auto& d : cmp.differences) {
+        body += "<tr><td>" + html_escape(d.key) + "</td>";
+        for (const auto& v : d.values) body += "<td>" + html_escape(v.empty() ? "(none)" : v) + "</td>";
+        body += "</tr>\n";
+      }
+      body += "</table>\n";
+    }
+  }
+  rep.title = "epclutch report: " + names;
+  rep.body = std::move(body);
+  return rep;
+}
+
+std::string report_html(const Report& r, const std::string& plotly) {
+  std::string h;
+  h += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>" + html_escape(r.title) + "</title>\n";
+  h += "<style>body{font-family:sans-serif;margin:1.5em;max-width:1400px}table{border-collapse:collapse;font-size:13px}"
+       "td,th{border:1px solid #ccc;padding:2px 8px;text-align:right}td:first-child,th:first-child{text-align:left}"
+       ".plot{width:100%;min-height:380px;margin-bottom:1em}.swatch{display:inline-block;width:1em;height:1em;margin-right:.4em;"
+       "vertical-align:middle}</style>\n";
+  // the library inlined: the page opens offline
+  h += "<script>\n" + plotly + "\n</script>\n</head>\n<body>\n";
+  h += "<h1>" + html_escape(r.title) + "</h1>\n" + r.body;
+  h += "<h2>Plots</h2>\n<p>Drag to zoom, double-click to reset; long runs are drawn as min/max envelopes.</p>\n";
+  for (const auto& [id, title] : r.figures) h += "<div class=\"plot\" id=\"" + id + "\" title=\"" + html_escape(title) + "\"></div>\n";
+  json specs = json::object();
+  for (const auto& [id, title] : r.figures) specs[id] = r.specs.at(id);
+  std::string data = specs.dump();
+  // "</" cannot end the script early
+  for (std::size_t at = 0; (at = data.find("</", at)) != std::string::npos; at += 3) data.replace(at, 2, "<\\/");
+  h += "<script>\nconst EPCLUTCH_FIGURES = " + data + ";\n"
+       "for (const [id, f] of Object.entries(EPCLUTCH_FIGURES)) {\n"
+       "  Plotly.newPlot(id, f.data, f.layout, {responsive: true, displaylogo: false});\n"
+       "}\n</script>\n</body>\n</html>\n";
+  return h;
+}
+
+void write_report(const std::vector<std::filesystem::path>& folders, const std::filesystem::path& out, bool force,
+                  std::size_t max_points) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_directory(out, ec)) throw InputError("--out", 0, 0, out.string(), "is a folder: give the report's file name (report.html)");
+  if (fs::exists(out, ec) && !force) throw InputError("--out", 0, 0, out.string(), "exists; pass --force to replace it");
+  const fs::path js = plotly_js();
+  if (js.empty()) {
+    throw InputError("report", 0, 0, "plotly.js",
+                     "not found: install Debian's python3-plotly (it bundles plotly.js), or set EPCLUTCH_PLOTLY_JS to a plotly.js file");
+  }
+  const Report r = build_report(folders, max_points);
+  const std::string html = report_html(r, slurp(js));
+  // whole or not at all: a temporary file beside the target, renamed
+  const fs::path tmp = out.parent_path() / (out.filename().string() + fmt::format(".tmp.{}", ::getpid()));
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    f << html;
+    f.close();
+    if (!f) {
+      fs::remove(tmp, ec);
+      throw io::SimulationFailure("cannot write " + out.string() + ": " + std::strerror(errno) + "; nothing was written");
+    }
+  }
+  fs::rename(tmp, out, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw io::SimulationFailure("cannot write " + out.string() + ": " + ec.message() + "; nothing was written");
+  }
+}
+
+}  // namespace epclutch::app

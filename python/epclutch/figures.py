@@ -62,6 +62,10 @@ class Context:
             self._runs[key] = d / "trace.csv"
         return self._runs[key]
 
+    def truck_plant(self) -> dict:
+        """The resolved [plant] of the truck log's run (its scenario.toml)."""
+        return P.run_data(self.truck_log().parent).plant
+
     def observed(self, kind: str, overrides: tuple[str, ...]):
         key = ("observe", kind, overrides)
         if key not in self._runs:
@@ -259,16 +263,18 @@ def _parameters(number, title, kind):
             ax[0][0].plot(t, obs.trace["theta_hat_1"], ":", color=color, lw=1.2, label=f"theta_1, start {lab}")
             ax[0][0].plot(t, obs.trace["theta_hat_2"], "-", color=color, lw=1.0, label=f"theta_2, start {lab}")
             ax[1][0].plot(t, obs.trace["d_hat"], color=color, lw=1.0, label=f"D, start {lab}")
-        for v in (4, 5):
+        plant = ctx.truck_plant()  # the truths: the log's own resolved plant
+        for v in plant["theta"]:
             ax[0][0].axhline(v, color="tab:blue", lw=0.6, ls="--")
-        ax[1][0].axhline(2000, color="tab:blue", lw=0.6, ls="--")
+        ax[1][0].axhline(plant["viscous_damping"], color="tab:blue", lw=0.6, ls="--")
         ax[0][0].set_ylabel("theta_hat [-]")
         ax[1][0].set_ylabel("D_hat [N s/m]")
         ax[1][0].set_xlabel("time [s]")
         ax[0][0].legend(fontsize=7, ncol=2)
         ax[1][0].legend(fontsize=7)
         fig.tight_layout()
-        return fig, (f"Figure {number}: {title}; plant values dashed blue (theta = [4, 5], D of Table 5.1); epclutch observe "
+        return fig, (f"Figure {number}: {title}; the log's plant dashed blue (theta = {plant['theta']}, D = {plant['viscous_damping']:g}, "
+                     "from its scenario.toml); epclutch observe "
                      f"TRUCK_LOG --observer {kind} --set observer.theta0=[10,10] --set observer.d0=50 (and [1,1], 5000)")
     return make
 
@@ -276,16 +282,19 @@ def _parameters(number, title, kind):
 def _loads(number, title, kind):
     def make(ctx):
         full = read_csv(ctx.truck_log())
+        plant = ctx.truck_plant()  # basis, knots, theta, areas: the log's own resolved plant
         fig, ax = _fig()
         a = ax[0][0]
         fig.suptitle(f"Figure {number}: {title}")
-        a.plot(1e3 * full["y_m"], 1e-3 * 12.3e-3 * (full["p_a_pa"] - 1e5), ".", ms=0.8, color="0.7", label="A_A (p_A - P_0) of the plant")
-        c = load_curve("thesis-ch3", [4, 5])
-        a.plot(1e3 * c["y_m"], 1e-3 * c["f_l_N"], color="tab:blue", lw=1.2, label="plant's f_l, theta = [4, 5]")
+        a.plot(1e3 * full["y_m"], 1e-3 * plant["area_a_m2"] * (full["p_a_pa"] - plant["ambient_pressure_pa"]), ".", ms=0.8, color="0.7",
+               label="A_A (p_A - P_0) of the plant")
+        basis, knots = plant["load_basis"], plant.get("load_knots_m")
+        c = load_curve(basis, plant["theta"], knots=knots)
+        a.plot(1e3 * c["y_m"], 1e-3 * c["f_l_N"], color="tab:blue", lw=1.2, label=f"plant's f_l, theta = {plant['theta']}")
         for start, color, ls in zip(STARTS, ("k", "0.5"), (":", "-.")):
             obs = ctx.observed(kind, start)
             th = [float(obs.trace["theta_hat_1"][-1]), float(obs.trace["theta_hat_2"][-1])]
-            c = load_curve("thesis-ch3", th)
+            c = load_curve(basis, th, knots=knots)
             a.plot(1e3 * c["y_m"], 1e-3 * c["f_l_N"], ls=ls, color=color, lw=1.5,
                    label=f"estimate at the end from {start[0].split('=')[1]}: [{th[0]:.3g}, {th[1]:.3g}]")
         a.set_xlabel("position [mm]")
@@ -344,8 +353,10 @@ def _ch6_valves(number, name, title):
 
 def _ch6_parameters(number, name, title):
     def make(ctx):
-        fig = P.parameters(ctx.run(name, long=True), truth=[4.0, 5.0], title=f"Figure {number}: {title}")
-        return fig, f"Figure {number}: {title} (plant theta = [4, 5] dotted); {ctx.cmd(name, long=True)}"
+        run = ctx.run(name, long=True)
+        fig = P.parameters(run, title=f"Figure {number}: {title}")  # the truths from the run's resolved scenario
+        theta = P.run_data(run).plant.get("theta")
+        return fig, f"Figure {number}: {title} (the plant's theta = {theta} dotted); {ctx.cmd(name, long=True)}"
     return make
 
 

@@ -3,9 +3,14 @@ run a zoom on one clutch sequence.
 
     python3 -m epclutch.plot RUN_DIR      # writes position.png, pressure.png, valves.png,
                                           # parameters.png, load.png (those that apply) into RUN_DIR
+    python3 -m epclutch.plot RUN_A RUN_B --out DIR [--format svg]   # the runs overlaid
+    python3 -m epclutch.plot RUN --out figs.pdf                     # every figure, a page each
 
-From Python, every function takes a trace (dict of arrays, e.g. ``epclutch.simulate(...).trace``
-or ``epclutch.read_csv("DIR/trace.csv")``) and returns a matplotlib Figure.
+From Python, every function takes a run (a run folder, an ``epclutch.Run`` or a trace: a dict of
+arrays), or a list of runs to overlay, and ``ax=`` to draw into an axis of one's own; it returns
+the matplotlib Figure. Every plotted truth (the plant's theta, D, load, tolerance band) comes from
+the run's resolved scenario; titles name the run with its headline metrics; long runs are drawn as
+min/max envelopes.
 """
 from __future__ import annotations
 
@@ -32,9 +37,111 @@ TOL_ENGAGE_M, TOL_OTHER_M = 2e-4, 5e-4
 
 Trace = Mapping[str, np.ndarray]
 
+#: The most points a line is drawn with: longer series are drawn as their min/max envelope.
+MAX_POINTS = 4000
+FORMATS = ("png", "svg", "pdf")
+
+
+class RunData:
+    """What a figure needs of a run: its name, trace, resolved scenario (TOML tables) and metrics."""
+
+    def __init__(self, name: str, trace: Trace, scenario: Optional[Mapping[str, Any]] = None,
+                 metrics: Optional[Mapping[str, Any]] = None, plant_is_truth: bool = True):
+        self.name, self.trace = name, trace
+        self.scenario = dict(scenario or {})
+        self.metrics = dict(metrics or {})
+        #: the [plant] is the simulated plant (a simulate run), not an observer's or a fit's model
+        self.plant_is_truth = plant_is_truth and bool(self.scenario.get("plant"))
+
+    @property
+    def plant(self) -> dict[str, Any]:
+        """The run's resolved [plant] (an observe folder: its model's), {} when unknown."""
+        return dict(self.scenario.get("plant", {}))
+
+    def headline(self) -> str:
+        m, out = self.metrics, []
+        if isinstance(m.get("mean_abs_position_error_m"), (int, float)):
+            out.append(f"mean |y - ref| {1e3 * m['mean_abs_position_error_m']:.3f} mm")
+        if isinstance(m.get("floor_ratio"), (int, float)):
+            out.append(f"floor ratio {m['floor_ratio']:.2f}")
+        if isinstance(m.get("mean_abs_pressure_error_pa"), (int, float)):
+            out.append(f"mean |p_A error| {1e-3 * m['mean_abs_pressure_error_pa']:.2f} kPa")
+        if isinstance(m.get("position_rms_m"), (int, float)):
+            out.append(f"fit rms {1e3 * m['position_rms_m']:.3f} mm")
+        if isinstance(m.get("valve_openings"), (int, float)):
+            out.append(f"{m['valve_openings']:.0f} valve openings")
+        return ", ".join(out)
+
+
+def _toml(path: pathlib.Path) -> dict[str, Any]:
+    return tomllib.loads(path.read_text()) if path.exists() else {}
+
+
+def _json(path: pathlib.Path) -> dict[str, Any]:
+    return json.loads(path.read_text()) if path.exists() else {}
+
+
+def run_data(run: Any, name: Optional[str] = None) -> RunData:
+    """A RunData of a run folder (trace.csv with scenario.toml, metrics.json or fit.json, model.toml),
+    an ``epclutch.Run`` (its scenario and metrics) or a bare trace (dict of arrays)."""
+    from . import read_csv
+
+    if isinstance(run, RunData):
+        return run
+    if isinstance(run, (str, os.PathLike)):
+        d = pathlib.Path(run)
+        sc, truth = _toml(d / "scenario.toml"), True
+        if not sc:  # observe / identify: the model they used, not the plant that made the log
+            sc, truth = _toml(d / "model.toml"), False
+            if not sc.get("plant") and "model" in _toml(d / "observer.toml").get("observer", {}):
+                sc = {"plant": _toml(d / "observer.toml")["observer"]["model"]}
+        metrics = _json(d / "metrics.json") or _json(d / "fit.json")
+        return RunData(name or d.resolve().name, read_csv(d / "trace.csv"), sc, metrics, truth)
+    trace = run.trace if hasattr(run, "trace") else run
+    sc: dict[str, Any] = {}
+    scenario = getattr(run, "scenario", None)
+    if scenario is not None:
+        sc = tomllib.loads(scenario.to_toml())
+        name = name or (pathlib.Path(scenario.file).stem if scenario.file else None)
+    return RunData(name or "run", trace, sc, getattr(run, "metrics", None))
+
+
+def _runs(run: Any) -> list[RunData]:
+    """One run or several (a list or tuple of runs)."""
+    if isinstance(run, (list, tuple)):
+        return [run_data(r) for r in run]
+    return [run_data(run)]
+
 
 def _trace(run: Any) -> Trace:
-    return run.trace if hasattr(run, "trace") else run
+    return run_data(run).trace
+
+
+def envelope(t: np.ndarray, y: np.ndarray, max_points: int = MAX_POINTS) -> tuple[np.ndarray, np.ndarray]:
+    """The series to draw: itself up to ``max_points``, else per bucket of rows its first, smallest,
+    largest and last sample in time order (the min/max envelope: every extreme stays visible)."""
+    t, y = np.asarray(t), np.asarray(y)
+    n = len(t)
+    if n <= max_points or max_points < 8:
+        return t, y
+    buckets = max_points // 4
+    edges = np.linspace(0, n, buckets + 1).astype(int)
+    keep = []
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        if hi <= lo:
+            continue
+        seg = y[lo:hi]
+        a, b = lo + int(np.argmin(seg)), lo + int(np.argmax(seg))
+        keep.extend(sorted({lo, a, b, hi - 1}))
+    keep = np.asarray(keep)
+    return t[keep], y[keep]
+
+
+def _line(ax, t, y, *args, step: bool = False, **kw):
+    tt, yy = envelope(t, y)
+    if step and len(tt) == len(t):
+        return ax.step(tt, yy, *args, where="post", **kw)
+    return ax.plot(tt, yy, *args, **kw)
 
 
 def zoom_window(t: np.ndarray, length: float = SEQUENCE_S) -> tuple[float, float]:
@@ -46,17 +153,35 @@ def zoom_window(t: np.ndarray, length: float = SEQUENCE_S) -> tuple[float, float
     return float(start), float(start + length)
 
 
-def _panels(title: str, rows: int = 1, zoom: bool = True):
+def _title(title: str, runs: Sequence[RunData]) -> str:
+    if len(runs) == 1:
+        h = runs[0].headline()
+        return f"{title}: {runs[0].name}" + (f" ({h})" if h else "")
+    return f"{title}: " + " vs ".join(r.name for r in runs)
+
+
+def _panels(title: str, rows: int = 1, zoom: bool = True, ax=None):
+    """The figure and its axes [row][col]: with `ax` given, that one axis (no zoom panel)."""
+    if ax is not None:
+        return ax.figure, np.array([[ax]]), False
     cols = 2 if zoom else 1
     fig, axes = plt.subplots(rows, cols, figsize=SIZE, dpi=DPI, squeeze=False,
                              gridspec_kw={"width_ratios": [2, 1]} if zoom else None)
-    fig.suptitle(title)
-    return fig, axes
+    fig.suptitle(title, fontsize=11)
+    return fig, axes, zoom
 
 
 def _zoomed(ax, t, window):
     ax.set_xlim(*window)
     ax.set_title(f"zoom: {window[0]:.1f}-{window[1]:.1f} s", fontsize=9)
+
+
+def _legend(ax):
+    """Above the axis, beside the others: never on the data."""
+    handles, labels = ax.get_legend_handles_labels()
+    if handles:
+        ax.legend(handles, labels, loc="lower left", bbox_to_anchor=(0.0, 1.01), ncol=min(4, len(handles)), fontsize=7,
+                  frameon=False, borderaxespad=0.0)
 
 
 def tolerance_band(ref: np.ndarray, zone=ENGAGE_ZONE_M, tol_engage=TOL_ENGAGE_M, tol_other=TOL_OTHER_M) -> np.ndarray:
@@ -65,188 +190,263 @@ def tolerance_band(ref: np.ndarray, zone=ENGAGE_ZONE_M, tol_engage=TOL_ENGAGE_M,
     return np.where(inside, tol_engage, tol_other)
 
 
-def position(run: Any, settings: Optional[Mapping[str, Any]] = None, title: str = "Position") -> plt.Figure:
-    """Position (true, measured, estimated where present) with the reference and its tolerance band."""
-    tr = _trace(run)
-    t = tr["t_s"]
-    s = settings or {}
-    fig, axes = _panels(title, rows=2)
-    window = zoom_window(t)
-    for col in range(2):
-        ax, axe = axes[0][col], axes[1][col]
-        if "ref_m" in tr:
-            ref = tr["ref_m"]
-            tol = tolerance_band(ref, s.get("engage_zone_m", ENGAGE_ZONE_M), s.get("tolerance_engage_m", TOL_ENGAGE_M),
-                                 s.get("tolerance_other_m", TOL_OTHER_M))
-            ax.fill_between(t, 1e3 * (ref - tol), 1e3 * (ref + tol), color="0.85", step="post", label="tolerance")
-            ax.step(t, 1e3 * ref, where="post", color="0.4", lw=1.0, label="reference")
-        if "y_meas_m" in tr:
-            ax.plot(t, 1e3 * tr["y_meas_m"], color="tab:gray", lw=0.5, alpha=0.6, label="measured")
-        if "y_m" in tr:
-            ax.plot(t, 1e3 * tr["y_m"], color="tab:blue", lw=1.0, label="position y")
-        if "y_hat_m" in tr:
-            ax.plot(t, 1e3 * tr["y_hat_m"], "--", color="tab:orange", lw=0.8, label="estimate")
-        ax.set_ylabel("position [mm]")
-        if "ref_m" in tr and "y_m" in tr:
-            err = tr["y_m"] - tr["ref_m"]
-            tol = tolerance_band(tr["ref_m"])
-            axe.plot(t, 1e3 * err, color="tab:blue", lw=0.8, label="y - ref")
-            axe.step(t, 1e3 * tol, where="post", color="0.3", ls="--", lw=0.8, label="tolerance")
-            axe.step(t, -1e3 * tol, where="post", color="0.3", ls="--", lw=0.8)
-            axe.set_ylim(-3, 3)
-        axe.set_ylabel("error [mm]")
-        axe.set_xlabel("time [s]")
-        if col == 1:
-            _zoomed(ax, t, window)
-            axe.set_xlim(*window)
+def _band(r: RunData, settings: Optional[Mapping[str, Any]]):
+    s = settings if settings is not None else r.scenario.get("metrics", {})
+    return (s.get("engage_zone_m", ENGAGE_ZONE_M), s.get("tolerance_engage_m", TOL_ENGAGE_M), s.get("tolerance_other_m", TOL_OTHER_M))
+
+
+def _colour(k: int, runs: Sequence[RunData], default: str) -> str:
+    return default if len(runs) == 1 else f"C{k}"
+
+
+def position(run: Any, settings: Optional[Mapping[str, Any]] = None, title: str = "Position", ax=None) -> plt.Figure:
+    """Position (true, measured, estimated, fitted where present) with the reference and the
+    tolerance band of the run's own [metrics]; below, the error (an identify folder: the fit's
+    residual). Several runs are overlaid; with ``ax`` the whole run is drawn into that axis."""
+    runs = _runs(run)
+    fig, axes, zoom = _panels(_title(title, runs), rows=1 if ax is not None else 2, ax=ax)
+    t0 = runs[0].trace["t_s"]
+    window = zoom_window(t0)
+    for col in range(axes.shape[1]):
+        a = axes[0][col]
+        ae = axes[1][col] if axes.shape[0] > 1 else None
+        for k, r in enumerate(runs):
+            tr, t = r.trace, r.trace["t_s"]
+            tag = "" if len(runs) == 1 else f"{r.name}: "
+            if "ref_m" in tr:
+                zone, te, to = _band(r, settings)
+                tol = tolerance_band(tr["ref_m"], zone, te, to)
+                if k == 0:
+                    a.fill_between(t, 1e3 * (tr["ref_m"] - tol), 1e3 * (tr["ref_m"] + tol), color="0.87", step="post", label="tolerance (2.2.1)")
+                    _line(a, t, 1e3 * tr["ref_m"], color="0.4", lw=1.0, step=True, label="reference")
+            if "y_meas_m" in tr:
+                _line(a, t, 1e3 * tr["y_meas_m"], color=_colour(k, runs, "tab:gray"), lw=0.5, alpha=0.5, label=tag + "measured")
+            if "y_m" in tr:
+                _line(a, t, 1e3 * tr["y_m"], color=_colour(k, runs, "tab:blue"), lw=1.0, label=tag + "position y")
+            if "y_hat_m" in tr:
+                _line(a, t, 1e3 * tr["y_hat_m"], "--", color=_colour(k, runs, "tab:orange"), lw=0.8, label=tag + "estimate")
+            if "y_sim_m" in tr:
+                _line(a, t, 1e3 * tr["y_sim_m"], "--", color=_colour(k, runs, "tab:red"), lw=1.0, label=tag + "fitted simulation")
+            if ae is not None:
+                if "ref_m" in tr and "y_m" in tr:
+                    zone, te, to = _band(r, settings)
+                    tol = tolerance_band(tr["ref_m"], zone, te, to)
+                    _line(ae, t, 1e3 * (tr["y_m"] - tr["ref_m"]), color=_colour(k, runs, "tab:blue"), lw=0.8, label=tag + "y - ref")
+                    if k == 0:
+                        _line(ae, t, 1e3 * tol, color="0.3", ls="--", lw=0.8, step=True, label="tolerance")
+                        _line(ae, t, -1e3 * tol, color="0.3", ls="--", lw=0.8, step=True)
+                    ae.set_ylim(-3, 3)
+                    ae.set_ylabel("error [mm]")
+                elif "y_sim_m" in tr and "y_meas_m" in tr:
+                    _line(ae, t, 1e3 * (tr["y_meas_m"] - tr["y_sim_m"]), color=_colour(k, runs, "tab:red"), lw=0.6,
+                          label=tag + "measured - fitted")
+                    ae.set_ylabel("fit residual [mm]")
+                ae.set_xlabel("time [s]")
+        a.set_ylabel("position [mm]")
+        if ae is None:
+            a.set_xlabel("time [s]")
+        if zoom and col == 1:
+            _zoomed(a, t0, window)
+            if ae is not None:
+                ae.set_xlim(*window)
         else:
-            ax.legend(loc="upper right", fontsize=8)
-            axe.legend(loc="upper right", fontsize=8)
-    fig.tight_layout()
+            _legend(a)
+            if ae is not None:
+                _legend(ae)
+    if ax is None:
+        fig.tight_layout()
     return fig
 
 
-def pressure(run: Any, title: str = "Pressure in chamber A") -> plt.Figure:
-    """p_A (true, measured, estimated where present) in kPa."""
-    tr = _trace(run)
-    t = tr["t_s"]
-    fig, axes = _panels(title)
-    window = zoom_window(t)
-    for col in range(2):
-        ax = axes[0][col]
-        if "p_a_meas_pa" in tr:
-            ax.plot(t, 1e-3 * tr["p_a_meas_pa"], color="tab:gray", lw=0.5, alpha=0.6, label="measured")
-        if "p_a_pa" in tr:
-            ax.plot(t, 1e-3 * tr["p_a_pa"], color="tab:blue", lw=1.0, label="p_A")
-        if "p_a_hat_pa" in tr:
-            ax.plot(t, 1e-3 * tr["p_a_hat_pa"], "--", color="tab:orange", lw=0.9, label="estimate")
-        if "p_b_pa" in tr:
-            ax.plot(t, 1e-3 * tr["p_b_pa"], color="tab:green", lw=0.6, alpha=0.7, label="p_B")
-        ax.set_ylabel("pressure [kPa]")
-        ax.set_xlabel("time [s]")
-        if col == 1:
-            _zoomed(ax, t, window)
+def pressure(run: Any, title: str = "Pressure in chamber A", ax=None) -> plt.Figure:
+    """p_A (true, measured, estimated, fitted, (A.26) where present) in kPa; runs overlaid."""
+    runs = _runs(run)
+    fig, axes, zoom = _panels(_title(title, runs), ax=ax)
+    t0 = runs[0].trace["t_s"]
+    window = zoom_window(t0)
+    series = (("p_a_meas_pa", "measured", "tab:gray", "-", 0.5), ("p_a_pa", "p_A", "tab:blue", "-", 1.0),
+              ("p_a_hat_pa", "estimate", "tab:orange", "--", 0.9), ("p_a_sim_pa", "fitted simulation", "tab:red", "--", 0.9),
+              ("p_a_est_pa", "(A.26) estimate", "tab:purple", ":", 0.9), ("p_b_pa", "p_B", "tab:green", "-", 0.6))
+    for col in range(axes.shape[1]):
+        a = axes[0][col]
+        for k, r in enumerate(runs):
+            tag = "" if len(runs) == 1 else f"{r.name}: "
+            for key, label, colour, ls, lw in series:
+                if key in r.trace:
+                    _line(a, r.trace["t_s"], 1e-3 * r.trace[key], ls, color=_colour(k, runs, colour), lw=lw,
+                          alpha=0.6 if key == "p_a_meas_pa" else 1.0, label=tag + label)
+        a.set_ylabel("pressure [kPa]")
+        a.set_xlabel("time [s]")
+        if zoom and col == 1:
+            _zoomed(a, t0, window)
         else:
-            ax.legend(loc="upper right", fontsize=8)
-    fig.tight_layout()
+            _legend(a)
+    if ax is None:
+        fig.tight_layout()
     return fig
 
 
-def valves(run: Any, title: str = "Valve input and controller mode") -> plt.Figure:
+MODES = {0: "off", 1: "local", 2: "global", 3: "pd-pwm", 4: "open loop", 5: "predictive"}
+
+
+def valves(run: Any, title: str = "Valve input and controller mode", ax=None) -> plt.Figure:
     """The valve duties (supply up, exhaust down) or the switched input u, and the controller mode."""
-    tr = _trace(run)
-    t = tr["t_s"]
-    fig, axes = _panels(title, rows=2)
-    window = zoom_window(t)
-    modes = {0: "off", 1: "local", 2: "global", 3: "pd-pwm", 4: "open loop", 5: "predictive"}
-    for col in range(2):
-        ax, axm = axes[0][col], axes[1][col]
-        if "u_supply" in tr:
-            ax.step(t, tr["u_supply"], where="post", color="tab:red", lw=0.8, label="supply duty")
-            ax.step(t, -tr["u_exhaust"], where="post", color="tab:blue", lw=0.8, label="- exhaust duty")
-        elif "u" in tr:
-            ax.step(t, tr["u"], where="post", color="k", lw=0.8, label="u")
-        ax.set_ylim(-1.15, 1.15)
-        ax.set_ylabel("input [-]")
-        if "mode" in tr:
-            axm.step(t, tr["mode"], where="post", color="k", lw=0.8)
-            axm.set_yticks(list(modes), [modes[k] for k in modes])
-        axm.set_ylabel("mode")
-        axm.set_xlabel("time [s]")
-        if col == 1:
-            _zoomed(ax, t, window)
-            axm.set_xlim(*window)
+    runs = _runs(run)
+    fig, axes, zoom = _panels(_title(title, runs), rows=1 if ax is not None else 2, ax=ax)
+    t0 = runs[0].trace["t_s"]
+    window = zoom_window(t0)
+    for col in range(axes.shape[1]):
+        a = axes[0][col]
+        am = axes[1][col] if axes.shape[0] > 1 else None
+        for k, r in enumerate(runs):
+            tr, t = r.trace, r.trace["t_s"]
+            tag = "" if len(runs) == 1 else f"{r.name}: "
+            if "u_supply" in tr:
+                _line(a, t, tr["u_supply"], color=_colour(k, runs, "tab:red"), lw=0.8, step=True, label=tag + "supply duty")
+                _line(a, t, -tr["u_exhaust"], color=_colour(k, runs, "tab:blue"), lw=0.8, ls="--" if len(runs) > 1 else "-",
+                      step=True, label=tag + "- exhaust duty")
+            elif "u" in tr:
+                _line(a, t, tr["u"], color=_colour(k, runs, "k"), lw=0.8, step=True, label=tag + "u")
+            if am is not None and "mode" in tr:
+                _line(am, t, tr["mode"], color=_colour(k, runs, "k"), lw=0.8, step=True, label=tag + "mode")
+        a.set_ylim(-1.15, 1.15)
+        a.set_ylabel("input [-]")
+        if am is not None:
+            am.set_yticks(list(MODES), [MODES[k] for k in MODES])
+            am.set_ylabel("mode")
+            am.set_xlabel("time [s]")
         else:
-            ax.legend(loc="upper right", fontsize=8)
-    fig.tight_layout()
+            a.set_xlabel("time [s]")
+        if zoom and col == 1:
+            _zoomed(a, t0, window)
+            if am is not None:
+                am.set_xlim(*window)
+        else:
+            _legend(a)
+    if ax is None:
+        fig.tight_layout()
     return fig
 
 
-def parameters(run: Any, truth: Optional[Sequence[float]] = None, title: str = "Parameter estimates") -> plt.Figure:
-    """theta_hat_i and D_hat over the run (with the true values as dotted lines where given)."""
-    tr = _trace(run)
-    t = tr["t_s"]
-    names = sorted(k for k in tr if k.startswith("theta_hat_"))
-    fig, axes = plt.subplots(2, 1, figsize=SIZE, dpi=DPI, sharex=True)
-    fig.suptitle(title)
-    for i, k in enumerate(names):
-        line, = axes[0].plot(t, tr[k], lw=1.0, label=k.replace("_hat_", "_hat ").replace("theta", "theta"))
-        if truth is not None and i < len(truth):
-            axes[0].axhline(truth[i], color=line.get_color(), ls=":", lw=1.0, label=f"theta {i + 1} (plant)")
+def parameters(run: Any, truth: Optional[Sequence[float]] = None, title: str = "Parameter estimates", ax=None,
+               d_truth: Optional[float] = None) -> plt.Figure:
+    """theta_hat_i and D_hat over the run, with the plant's theta and D of the run's own resolved
+    scenario dotted (``truth`` / ``d_truth`` replace them; an observe folder has no plant: none)."""
+    runs = _runs(run)
+    if ax is not None:
+        fig, axes = ax.figure, [ax, ax.twinx()]
+    else:
+        fig, axes = plt.subplots(2, 1, figsize=SIZE, dpi=DPI, sharex=True)
+        fig.suptitle(_title(title, runs), fontsize=11)
+    for k, r in enumerate(runs):
+        tr, t = r.trace, r.trace["t_s"]
+        tag = "" if len(runs) == 1 else f"{r.name}: "
+        plant = r.plant if r.plant_is_truth else {}
+        th = list(truth) if truth is not None else plant.get("theta")
+        dt = d_truth if d_truth is not None else plant.get("viscous_damping")
+        names = sorted(c for c in tr if c.startswith("theta_hat_"))
+        for i, c in enumerate(names):
+            line, = _line(axes[0], t, tr[c], lw=1.0, ls="-" if k == 0 else "--", label=tag + c.replace("_hat_", "_hat "))
+            if th is not None and i < len(th) and (k == 0 or truth is None):
+                axes[0].axhline(th[i], color=line.get_color(), ls=":", lw=1.0, label=f"{tag}theta {i + 1} of the plant ({th[i]:g})")
+        if "d_hat" in tr:
+            _line(axes[1], t, tr["d_hat"], color=_colour(k, runs, "k"), lw=1.0, label=tag + "D_hat")
+            if dt is not None:
+                axes[1].axhline(dt, color=_colour(k, runs, "k"), ls=":", lw=1.0, label=f"{tag}D of the plant ({dt:g})")
     axes[0].set_ylabel("load weights [-]")
-    axes[0].legend(loc="upper right", fontsize=8)
-    if "d_hat" in tr:
-        axes[1].plot(t, tr["d_hat"], color="k", lw=1.0, label="D_hat")
-        axes[1].legend(loc="upper right", fontsize=8)
     axes[1].set_ylabel("viscous friction D [N s/m]")
-    axes[1].set_xlabel("time [s]")
-    fig.tight_layout()
+    if ax is None:
+        axes[1].set_xlabel("time [s]")
+        _legend(axes[0])
+        _legend(axes[1])
+        fig.tight_layout()
+    else:
+        ax.set_xlabel("time [s]")
+        _legend(ax)
     return fig
 
 
-def load(run: Any, basis: str, theta: Optional[Sequence[float]] = None, area_a: float = 12.3e-3,
-         ambient: float = 1.0e5, title: str = "Clutch load characteristic") -> plt.Figure:
-    """The load characteristic: the plant's f_l (theta), the estimate with the final theta_hat, and
-    A_A (p_A - P_0) against y from the trace (the thesis's "measured" load, friction included)."""
+def load(run: Any, basis: Optional[str] = None, theta: Optional[Sequence[float]] = None, area_a: Optional[float] = None,
+         ambient: Optional[float] = None, title: str = "Clutch load characteristic", ax=None,
+         knots: Optional[Sequence[float]] = None) -> plt.Figure:
+    """The load characteristic: the plant's f_l (its basis, knots and theta from the run's resolved
+    scenario unless given), the estimate with the final theta_hat, and A_A (p_A - P_0) against y
+    from the trace (the thesis's "measured" load, friction included)."""
     from . import load_curve
 
-    tr = _trace(run)
-    fig, ax = plt.subplots(figsize=SIZE, dpi=DPI)
-    fig.suptitle(title)
-    if "p_a_pa" in tr and "y_m" in tr:
-        ax.plot(1e3 * tr["y_m"], 1e-3 * area_a * (tr["p_a_pa"] - ambient), ".", ms=1.0, color="0.6",
-                label="A_A (p_A - P_0) along the run")
-    if basis != "exponential" or theta is not None:
-        c = load_curve(basis, theta)
-        ax.plot(1e3 * c["y_m"], 1e-3 * c["f_l_N"], color="tab:blue", lw=1.5, label=f"f_l, {basis}" + ("" if theta is None else f" {list(theta)}"))
-    names = sorted(k for k in tr if k.startswith("theta_hat_"))
-    if names and basis != "exponential":
-        final = [float(tr[k][-1]) for k in names]
-        c = load_curve(basis, final)
-        ax.plot(1e3 * c["y_m"], 1e-3 * c["f_l_N"], "--", color="tab:orange", lw=1.5,
-                label="estimate, theta_hat at the end = [" + ", ".join(f"{x:.3g}" for x in final) + "]")
-    ax.set_xlabel("position [mm]")
-    ax.set_ylabel("force [kN]")
-    ax.set_xlim(0, 25)
-    ax.legend(loc="upper left", fontsize=8)
-    fig.tight_layout()
+    runs = _runs(run)
+    if ax is None:
+        fig, ax_ = plt.subplots(figsize=SIZE, dpi=DPI)
+        fig.suptitle(_title(title, runs), fontsize=11)
+    else:
+        fig, ax_ = ax.figure, ax
+    for k, r in enumerate(runs):
+        tr, plant = r.trace, r.plant
+        tag = "" if len(runs) == 1 else f"{r.name}: "
+        b = basis or plant.get("load_basis")
+        th = theta if theta is not None else plant.get("theta")
+        kn = knots if knots is not None else plant.get("load_knots_m")
+        aa = area_a if area_a is not None else plant.get("area_a_m2", 12.3e-3)
+        p0 = ambient if ambient is not None else plant.get("ambient_pressure_pa", 1e5)
+        if "p_a_pa" in tr and "y_m" in tr:
+            y, f = envelope(1e3 * tr["y_m"], 1e-3 * aa * (tr["p_a_pa"] - p0), 20 * MAX_POINTS)
+            ax_.plot(y, f, ".", ms=1.0, color=_colour(k, runs, "0.6"), alpha=0.5, label=tag + "A_A (p_A - P_0) along the run")
+        if b is None:
+            continue
+        if b != "exponential" or theta is not None:
+            c = load_curve(b, th if b != "exponential" else None, knots=kn if b != "exponential" else None)
+            ax_.plot(1e3 * c["y_m"], 1e-3 * c["f_l_N"], color=_colour(k, runs, "tab:blue"), lw=1.5,
+                     label=tag + f"f_l of the {'plant' if r.plant_is_truth else 'model'}, {b}" + ("" if th is None else f" {list(th)}"))
+        names = sorted(c for c in tr if c.startswith("theta_hat_"))
+        if names and b != "exponential":
+            final = [float(tr[c][-1]) for c in names]
+            c = load_curve(b, final, knots=kn)
+            ax_.plot(1e3 * c["y_m"], 1e-3 * c["f_l_N"], "--", color=_colour(k, runs, "tab:orange"), lw=1.5,
+                     label=tag + "estimate at the end = [" + ", ".join(f"{x:.3g}" for x in final) + "]")
+    ax_.set_xlabel("position [mm]")
+    ax_.set_ylabel("force [kN]")
+    stroke = runs[0].plant.get("stroke_m", 0.025)
+    ax_.set_xlim(0, 1e3 * stroke)
+    _legend(ax_)
+    if ax is None:
+        fig.tight_layout()
     return fig
 
 
-def _settings(run_dir: pathlib.Path) -> dict[str, Any]:
-    p = run_dir / "scenario.toml"
-    return tomllib.loads(p.read_text()) if p.exists() else {}
+FIGURE_KINDS = ("position", "pressure", "valves", "parameters", "load")
 
 
-def plot_run(run_dir: os.PathLike | str) -> list[pathlib.Path]:
-    """Writes every figure that applies to a run folder (trace.csv, scenario.toml) as PNG into it."""
-    from . import read_csv
+def figures_of(runs: Sequence[RunData]) -> dict[str, plt.Figure]:
+    """Every figure that applies to the runs (overlaid), by kind."""
+    out = {}
+    if any("y_m" in r.trace or "y_meas_m" in r.trace for r in runs):
+        out["position"] = position(runs)
+    if any(k in r.trace for r in runs for k in ("p_a_pa", "p_a_hat_pa", "p_a_meas_pa", "p_a_sim_pa")):
+        out["pressure"] = pressure(runs)
+    if any("u_supply" in r.trace or "u" in r.trace for r in runs):
+        out["valves"] = valves(runs)
+    if any(k.startswith("theta_hat_") for r in runs for k in r.trace):
+        out["parameters"] = parameters(runs)
+    if any("load_basis" in r.plant for r in runs):
+        out["load"] = load(runs)
+    return out
 
+
+def plot_run(run_dir: os.PathLike | str, fmt: str = "png") -> list[pathlib.Path]:
+    """Writes every figure that applies to a run folder (trace.csv, scenario.toml) into it."""
     d = pathlib.Path(run_dir)
-    tr = read_csv(d / "trace.csv")
-    sc = _settings(d)
-    plant = sc.get("plant", {})
     written = []
-
-    def save(fig, name):
-        path = d / name
+    for kind, fig in figures_of([run_data(d)]).items():
+        path = d / f"{kind}.{fmt}"
         fig.savefig(path, dpi=DPI)
         plt.close(fig)
         written.append(path)
-
-    if "y_m" in tr or "y_meas_m" in tr:
-        save(position(tr, sc.get("metrics")), "position.png")
-    if any(k in tr for k in ("p_a_pa", "p_a_hat_pa", "p_a_meas_pa")):
-        save(pressure(tr), "pressure.png")
-    if "u_supply" in tr or "u" in tr:
-        save(valves(tr), "valves.png")
-    if any(k.startswith("theta_hat_") for k in tr):
-        save(parameters(tr, plant.get("theta")), "parameters.png")
-    if "load_basis" in plant:
-        theta = plant.get("theta") if plant["load_basis"] != "exponential" else None
-        save(load(tr, plant["load_basis"], theta, plant.get("area_a_m2", 12.3e-3), plant.get("ambient_pressure_pa", 1e5)), "load.png")
     register(d, written)
     return written
+
+
+def _settings(run_dir: pathlib.Path) -> dict[str, Any]:
+    return _toml(run_dir / "scenario.toml")
 
 
 def register(d: pathlib.Path, written: Sequence[pathlib.Path]) -> None:
@@ -256,7 +456,7 @@ def register(d: pathlib.Path, written: Sequence[pathlib.Path]) -> None:
         listed = set(marker.read_text().split())
         with marker.open("a") as f:
             for p in written:
-                if p.name not in listed:
+                if p.resolve().parent == d.resolve() and p.name not in listed:
                     f.write(p.name + "\n")
 
 
@@ -316,25 +516,72 @@ def plot_campaign(campaign_dir: os.PathLike | str) -> list[pathlib.Path]:
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    ap = argparse.ArgumentParser(prog="python3 -m epclutch.plot", description="Write the figures of a run folder as PNG into it")
-    ap.add_argument("run_dir", help="a folder written by epclutch simulate/observe (trace.csv, scenario.toml) or campaign (runs.csv)")
+    ap = argparse.ArgumentParser(prog="python3 -m epclutch.plot",
+                                 description="Figures of run folders: one run's into its folder, several runs overlaid")
+    ap.add_argument("runs", nargs="+", help="folders written by epclutch simulate/replay/observe/identify (trace.csv) or campaign (runs.csv)")
+    ap.add_argument("-o", "--out", help="a folder (each figure as KIND.FORMAT), or one file: FILE.pdf (every figure, a page each), "
+                                        "FILE.png / FILE.svg (with --figure); default: the run's folder (one run)")
+    ap.add_argument("--format", choices=FORMATS, default="png", help="of the figures written into a folder (default png)")
+    ap.add_argument("--figure", action="append", choices=FIGURE_KINDS, help="only this figure (repeatable)")
     a = ap.parse_args(argv)
-    d = pathlib.Path(a.run_dir)
-    if (d / "runs.csv").exists() and (d / "summary.json").exists():
-        for p in plot_campaign(d):
+    dirs = [pathlib.Path(r) for r in a.runs]
+    if len(dirs) == 1 and (dirs[0] / "runs.csv").exists() and (dirs[0] / "summary.json").exists():
+        for p in plot_campaign(dirs[0]):
             print(p)
         return 0
-    if not (d / "trace.csv").exists():
-        print(f"epclutch.plot: {d / 'trace.csv'}: no such file", file=sys.stderr)
+    for d in dirs:
+        if not (d / "trace.csv").exists():
+            print(f"epclutch.plot: {d / 'trace.csv'}: no such file", file=sys.stderr)
+            return 2
+    if len(dirs) > 1 and a.out is None:
+        print("epclutch.plot: several runs are overlaid: give --out FOLDER or --out FILE.pdf", file=sys.stderr)
         return 2
     from . import InputError
 
     try:
-        for p in plot_run(d):
-            print(p)
+        figs = figures_of([run_data(d) for d in dirs])
     except InputError as e:
         print(f"epclutch.plot: {e}", file=sys.stderr)
         return 2
+    if a.figure:
+        figs = {k: f for k, f in figs.items() if k in a.figure}
+        missing = [k for k in a.figure if k not in figs]
+        if missing:
+            print(f"epclutch.plot: --figure {', '.join(missing)}: not applicable to these runs (they have {', '.join(figs) or 'none'})",
+                  file=sys.stderr)
+            return 2
+    out = pathlib.Path(a.out) if a.out else dirs[0]
+    suffix = out.suffix.lower().lstrip(".")
+    written: list[pathlib.Path] = []
+    if suffix in FORMATS and not out.is_dir():
+        if suffix != "pdf" and len(figs) != 1:
+            print(f"epclutch.plot: --out {out}: a .{suffix} file holds one figure; choose it with --figure ({', '.join(figs)}), "
+                  "or write a .pdf (a page each) or a folder", file=sys.stderr)
+            return 2
+        out.parent.mkdir(parents=True, exist_ok=True)
+        if suffix == "pdf":
+            from matplotlib.backends.backend_pdf import PdfPages
+            with PdfPages(out) as pdf:
+                for f in figs.values():
+                    pdf.savefig(f)
+        else:
+            next(iter(figs.values())).savefig(out, dpi=DPI)
+        written.append(out)
+    elif suffix and not out.is_dir() and "." in out.name:
+        print(f"epclutch.plot: --out {out}: expected a folder or a .png, .svg or .pdf file", file=sys.stderr)
+        return 2
+    else:
+        out.mkdir(parents=True, exist_ok=True)
+        for kind, f in figs.items():
+            p = out / f"{kind}.{a.format}"
+            f.savefig(p, dpi=DPI)
+            written.append(p)
+        if out.resolve() in [d.resolve() for d in dirs]:
+            register(out, written)
+    for f in figs.values():
+        plt.close(f)
+    for p in written:
+        print(p)
     return 0
 
 

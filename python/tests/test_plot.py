@@ -4,6 +4,7 @@ import subprocess
 import sys
 
 import matplotlib.pyplot as plt
+import numpy as np
 import pytest
 
 import epclutch
@@ -74,3 +75,85 @@ def test_a_campaign_folder_gets_its_distributions(src, tmp_path):
     plt.close(fig)
     # the figure is listed as an epclutch file: a later --force may replace the folder
     assert "campaign.png" in (tmp_path / "c" / ".epclutch-output").read_text().split()
+
+
+# ---- the figures draw the run's own truths, fit folders, long runs, titles, axes of one's own, several runs
+
+def _hlines(ax):
+    """The y of the horizontal lines of an axis (axhline: two equal y values spanning the axis)."""
+    return sorted(float(l.get_ydata()[0]) for l in ax.get_lines() if len(set(map(float, l.get_ydata()))) == 1 and len(l.get_ydata()) == 2)
+
+
+def test_truths_come_from_the_runs_own_scenario(src):
+    run = epclutch.simulate(src / "scenarios/thesis-ch6-observer-dual-mode.toml",
+                            ["reference.repeat=1", "plant.theta=[5.5,8.5]", "plant.viscous_damping=3100"])
+    fig = plot.parameters(run)
+    assert _hlines(fig.axes[0]) == [5.5, 8.5]   # not a constant [4, 5] (nor the preset's [3, 6])
+    assert _hlines(fig.axes[1]) == [3100.0]
+    plt.close(fig)
+    # the load with the plant's own knots
+    knots = [0.001, 0.002, 0.01]
+    run = epclutch.simulate(src / "scenarios/thesis-ch6-observer-dual-mode.toml",
+                            ["reference.repeat=1", f"plant.load_knots_m={knots}"])
+    fig = plot.load(run)
+    line = next(l for l in fig.axes[0].get_lines() if l.get_label().startswith("f_l of the plant"))
+    want = epclutch.load_curve("thesis-ch3", [3.0, 6.0], knots=knots)
+    assert np.allclose(line.get_ydata(), 1e-3 * want["f_l_N"])
+    default = epclutch.load_curve("thesis-ch3", [3.0, 6.0])
+    assert not np.allclose(line.get_ydata(), 1e-3 * default["f_l_N"])
+    plt.close(fig)
+
+
+def test_an_identify_folder_shows_the_fit(appendix_a_log, tmp_path):
+    epclutch.identify(appendix_a_log, out=tmp_path / "fit")
+    written = {p.name for p in plot.plot_run(tmp_path / "fit")}
+    assert {"position.png", "pressure.png"} <= written
+    rd = plot.run_data(tmp_path / "fit")
+    fig = plot.position(rd)
+    labels = [l.get_label() for a in fig.axes for l in a.get_lines()]
+    assert "fitted simulation" in labels and "measured - fitted" in labels
+    assert all(a.has_data() for a in fig.axes), "no empty panels"
+    assert fig._suptitle.get_text().startswith("Position: fit (fit rms ")
+    plt.close(fig)
+    fig = plot.pressure(rd)
+    labels = [l.get_label() for l in fig.axes[0].get_lines()]
+    assert "fitted simulation" in labels and "(A.26) estimate" in labels
+    plt.close(fig)
+
+
+def test_long_runs_are_drawn_as_envelopes_and_titles_name_the_run(src):
+    run = epclutch.simulate(src / "scenarios/thesis-ch6-observer-dual-mode.toml", ["reference.repeat=12"])  # 30 s, 30 001 rows
+    fig = plot.pressure(run)
+    line = next(l for l in fig.axes[0].get_lines() if l.get_label() == "p_A")
+    y = line.get_ydata()
+    assert len(y) <= plot.MAX_POINTS < len(run.trace["t_s"])
+    assert np.isclose(y.max(), 1e-3 * run.trace["p_a_pa"].max()) and np.isclose(y.min(), 1e-3 * run.trace["p_a_pa"].min())
+    title = fig._suptitle.get_text()
+    assert "thesis-ch6-observer-dual-mode" in title and "floor ratio" in title and "mm" in title
+    plt.close(fig)
+    t, v = plot.envelope(np.arange(100000.0), np.sin(np.arange(100000.0) / 1000.0), 400)
+    assert len(t) <= 400 and np.all(np.diff(t) > 0) and v.max() == pytest.approx(1.0, abs=1e-6)
+
+
+def test_ax_and_several_runs(src, tmp_path):
+    a = epclutch.simulate(src / "scenarios/thesis-ch6-observer-dual-mode.toml", ["reference.repeat=1"], out=tmp_path / "thesis")
+    b = epclutch.simulate(src / "scenarios/epclutch-predictive-ekf.toml", ["reference.repeat=1"], out=tmp_path / "ours")
+    fig, axes = plt.subplots(1, 2)
+    assert plot.position(a, ax=axes[0]) is fig and plot.pressure([tmp_path / "thesis", tmp_path / "ours"], ax=axes[1]) is fig
+    assert axes[0].has_data() and len(axes[1].get_lines()) >= 4
+    labels = [l.get_label() for l in axes[1].get_lines()]
+    assert any(x.startswith("thesis: ") for x in labels) and any(x.startswith("ours: ") for x in labels)
+    plt.close(fig)
+    # the command line: several runs into a folder as SVG, into one PDF, one figure as PNG
+    cmd = [sys.executable, "-m", "epclutch.plot", str(tmp_path / "thesis"), str(tmp_path / "ours")]
+    r = subprocess.run(cmd + ["--out", str(tmp_path / "both"), "--format", "svg"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "both" / "position.svg").read_text()[:200].find("<svg") >= 0
+    r = subprocess.run(cmd + ["--out", str(tmp_path / "both.pdf")], capture_output=True, text=True)
+    assert r.returncode == 0 and (tmp_path / "both.pdf").read_bytes()[:4] == b"%PDF"
+    r = subprocess.run(cmd + ["--out", str(tmp_path / "p.png"), "--figure", "pressure"], capture_output=True, text=True)
+    assert r.returncode == 0 and png_size(tmp_path / "p.png") == (W, H)
+    bad = subprocess.run(cmd + ["--out", str(tmp_path / "p.png")], capture_output=True, text=True)
+    assert bad.returncode == 2 and "--figure" in bad.stderr
+    bad = subprocess.run(cmd, capture_output=True, text=True)
+    assert bad.returncode == 2 and "--out" in bad.stderr

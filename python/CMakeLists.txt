@@ -6,7 +6,7 @@ find_package(pybind11 2.10 CONFIG REQUIRED)
 pybind11_add_module(epclutch_python MODULE NO_EXTRAS src/module.cpp)
 set_target_properties(epclutch_python PROPERTIES OUTPUT_NAME _core
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/epclutch)
-target_link_libraries(epclutch_python PRIVATE epclutch::epclutch epclutch_warnings)
+target_link_libraries(epclutch_python PRIVATE epclutch::epclutch epclutch_warnings fmt::fmt)
 
 file(GLOB EPCLUTCH_PY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/epclutch/*.py)
 set(EPCLUTCH_PY_OUTPUTS)

@@ -16,6 +16,7 @@ add_executable(epclutch_tests
   sim/test_robust_adaptation.cpp
   sim/test_faults.cpp
   sim/test_new_kind.cpp
+  sim/test_actuator.cpp
   io/test_csv.cpp
   io/test_scenario.cpp
   io/test_output.cpp

@@ -21,7 +21,7 @@ from __future__ import annotations
 import os
 import warnings
 from dataclasses import dataclass, field
-from typing import Any, Iterable, Mapping, Optional, Sequence, Union
+from typing import Any, Callable, Iterable, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
@@ -32,7 +32,7 @@ from .campaigns import CampaignResult, campaign
 __all__ = [
     "InputError", "SimulationFailure", "Scenario", "Run", "load_scenario", "parse_scenario", "simulate", "replay", "compare", "report",
     "observe", "identify", "analyze", "bound", "load_curve", "flow_curves", "alpha_ratio_curve", "presets", "read_log",
-    "read_csv", "campaign", "CampaignResult",
+    "read_csv", "campaign", "CampaignResult", "Actuator",
 ]
 
 PathLike = Union[str, "os.PathLike[str]"]
@@ -86,17 +86,107 @@ def parse_scenario(text: str, file: str = "<string>", overrides: Iterable[str] =
 
 
 def simulate(scenario: Union[Scenario, PathLike], overrides: Iterable[str] = (), seed: Optional[int] = None,
-             out: Optional[PathLike] = None, force: bool = False) -> Run:
-    """``epclutch simulate``: runs a scenario (a Scenario or a file); with ``out`` writes the CLI's files."""
+             out: Optional[PathLike] = None, force: bool = False, progress: Optional[Callable[[float], Any]] = None,
+             controller: Optional[Callable[[dict], Any]] = None) -> Run:
+    """``epclutch simulate``: runs a scenario (a Scenario or a file); with ``out`` writes the CLI's files.
+
+    ``progress(fraction)`` is called as the run goes (at most 10 times a second, and with 1.0 at
+    the end); an exception it raises stops the run. ``controller(measurement)`` replaces the
+    scenario's controller by a Python one: called every sample with the measurement (``t_s``,
+    ``y_m``, ``ref_m`` and ``p_a_pa`` where the scenario has them), it returns the valve command,
+    ``u`` in {-1, 0, 1} or the duties ``(supply, exhaust)``; the actuator is the scenario's plant,
+    valves and sensors (``Actuator``), the metrics those of simulate.
+    """
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario, overrides, seed)
     elif list(overrides) or seed is not None:
         raise TypeError("overrides and seed apply when the scenario is given as a file; load_scenario(...) takes them")
-    r = _core.simulate(scenario, None if out is None else os.fspath(out), force)
+    if controller is not None:
+        if out is not None:
+            raise TypeError("out: a run with a Python controller is not written; save its trace yourself")
+        return _simulate_with(scenario, controller, progress)
+    r = _core.simulate(scenario, None if out is None else os.fspath(out), force, progress)
     for w in r["warnings"]:
         warnings.warn(w, RuntimeWarning, stacklevel=2)
     return Run(trace=r["trace"], metrics=r["metrics"], scenario=scenario,
                out=None if out is None else os.fspath(out), extra={"wall_time_s": r["wall_time_s"], "warnings": r["warnings"]})
+
+
+def _command(u: Any) -> tuple[float, float]:
+    """A controller's answer as duties: u in {-1, 0, 1} (supply, hold, exhaust) or (supply, exhaust)."""
+    if isinstance(u, (tuple, list, np.ndarray)) and len(u) == 2:
+        return float(u[0]), float(u[1])
+    if isinstance(u, (int, float, np.integer, np.floating)) and not isinstance(u, bool) and u in (-1, 0, 1):
+        return (1.0, 0.0) if u > 0 else ((0.0, 1.0) if u < 0 else (0.0, 0.0))
+    raise InputError(f"controller: returned {u!r}: expected u in -1, 0, 1 or the duties (supply, exhaust)")
+
+
+class Actuator:
+    """The simulated actuator of a scenario, sample by sample, for a controller of one's own.
+
+        act = epclutch.Actuator("scenarios/thesis-ch6-observer-dual-mode.toml")
+        while act.sample < act.samples:
+            m = act.sense()                      # {"t_s", "y_m", "ref_m", "p_a_pa" where sensed}
+            act.actuate(1 if m["y_m"] < m["ref_m"] else -1)
+
+    ``sense()`` is the noisy sampled measurement at t_k (the scenario's sensors); ``actuate(u)``
+    sends u in {-1, 0, 1} or the duties (supply, exhaust) to the valves at t_k (their delays
+    apply) and integrates the plant to t_{k+1}. ``state`` is the true state (y, v, p_A, p_B, z);
+    ``reset(seed)`` starts again. The plant, valves and sensors are exactly simulate's: the
+    commands of a simulate run give its trace bit for bit. Faults are not injected.
+    """
+
+    def __init__(self, scenario: Union[Scenario, PathLike], overrides: Iterable[str] = (), seed: Optional[int] = None):
+        if not isinstance(scenario, Scenario):
+            scenario = load_scenario(scenario, overrides, seed)
+        self.scenario = scenario
+        self._a = _core.Actuator(scenario)
+
+    def sense(self) -> dict[str, float]:
+        return self._a.sense()
+
+    def actuate(self, command: Any) -> None:
+        self._a.actuate(*_command(command))
+
+    def reset(self, seed: Optional[int] = None) -> None:
+        self._a.reset(self.scenario.seed if seed is None else _integer("seed", seed))
+
+    state = property(lambda self: self._a.state, doc="the true state: y_m, v_m_s, p_a_pa, p_b_pa, z")
+    t = property(lambda self: self._a.t, doc="the time of the current sample [s]")
+    sample = property(lambda self: self._a.sample, doc="the current sample's index")
+    samples = property(lambda self: self._a.samples, doc="the index of the scenario's last sample")
+    period = property(lambda self: self._a.period, doc="the sample period [s]")
+
+    def __repr__(self) -> str:
+        return f"Actuator({self.scenario.file or 'scenario'}: t = {self.t:.3f} s of {self.samples * self.period:.3f} s)"
+
+
+def _simulate_with(scenario: Scenario, controller: Callable[[dict], Any], progress: Optional[Callable[[float], Any]]) -> Run:
+    act = _core.Actuator(scenario)
+    n = act.samples
+    names = ["t_s"] + (["ref_m"] if scenario.has_reference else []) + ["y_m", "v_m_s", "p_a_pa", "p_b_pa", "z", "y_meas_m"]
+    sensed_p = scenario.pressure_sensor
+    if sensed_p:
+        names.append("p_a_meas_pa")
+    names += ["u_supply", "u_exhaust"]
+    cols = np.empty((len(names), n + 1))
+    last = -1.0
+    for k in range(n + 1):
+        m = act.sense()
+        x = act.state
+        row = [m["t_s"]] + ([m["ref_m"]] if "ref_m" in names else []) + [x["y_m"], x["v_m_s"], x["p_a_pa"], x["p_b_pa"], x["z"], m["y_m"]]
+        if sensed_p:
+            row.append(m["p_a_pa"])
+        u = _command(controller(m))
+        cols[:, k] = row + list(u)
+        if k < n:
+            act.actuate(*u)
+        if progress is not None and (k == n or k - last >= max(1, n // 50)):
+            last = k
+            progress(k / n if n else 1.0)
+    trace = {name: cols[i] for i, name in enumerate(names)}
+    metrics = _core.run_metrics(scenario, names, [c for c in cols], act.input_switches, act.valve_openings)
+    return Run(trace=trace, metrics=metrics, scenario=scenario, extra={"controller": getattr(controller, "__name__", "python")})
 
 
 def replay(commands: PathLike, plant: str, overrides: Iterable[str] = (), seed: Optional[int] = None,

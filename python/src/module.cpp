@@ -11,6 +11,7 @@
 #include <pybind11/stl/filesystem.h>
 
 #include <chrono>
+#include <fmt/core.h>
 #include <map>
 #include <tuple>
 #include <atomic>
@@ -25,6 +26,7 @@
 #include "epclutch/app/commands.hpp"
 #include "epclutch/app/compare.hpp"
 #include "epclutch/app/report.hpp"
+#include "epclutch/sim/actuator.hpp"
 #include "epclutch/io/csv.hpp"
 #include "epclutch/io/errors.hpp"
 #include "epclutch/io/output.hpp"
@@ -147,11 +149,33 @@ sim::ProgressFn interrupt_check() {
   };
 }
 
-Run simulate_scenario(const io::Scenario& s, const std::optional<std::filesystem::path>& out, bool force) {
+//! The interrupt check, and a Python progress callback (the share done, 0 to 1) at most 10 times
+//! a second and once at the end; an exception it raises stops the run and is raised again.
+sim::ProgressFn with_progress(const py::object& progress, std::shared_ptr<std::optional<py::error_already_set>> error) {
+  sim::ProgressFn check = interrupt_check();
+  if (progress.is_none()) return check;
+  auto last = std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::time_point{});
+  return [check, progress, last, error](double fraction) {
+    if (check) check(fraction);
+    const auto now = std::chrono::steady_clock::now();
+    if (fraction < 1.0 && now - *last < std::chrono::milliseconds(100)) return;
+    *last = now;
+    py::gil_scoped_acquire gil;
+    try {
+      progress(fraction);
+    } catch (py::error_already_set& e) {
+      error->emplace(std::move(e));
+      throw Interrupted{};
+    }
+  };
+}
+
+Run simulate_scenario(const io::Scenario& s, const std::optional<std::filesystem::path>& out, bool force,
+                      const sim::ProgressFn& progress = {}) {
   Run r;
   std::optional<io::OutputDir> dir;
   if (out) dir.emplace(*out, force, s.inputs());  // a bad out fails before the run
-  r.result = app::run_checked(s, interrupt_check());
+  r.result = app::run_checked(s, progress ? progress : interrupt_check());
   r.metrics = dir ? app::write_run(s, r.result, *dir) : sim::run_metrics(s.config, r.result);
   r.warnings = app::run_warnings(s, r.result);
   return r;
@@ -271,6 +295,8 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("controller_kind", [](const io::Scenario& s) { return s.controller_kind; })
       .def_property_readonly("observer_kind", [](const io::Scenario& s) { return s.observer_kind; })
       .def_property_readonly("sample_period_s", [](const io::Scenario& s) { return s.config.sensors.sample_period; })
+      .def_property_readonly("has_reference", [](const io::Scenario& s) { return s.config.reference.has_value(); })
+      .def_property_readonly("pressure_sensor", [](const io::Scenario& s) { return s.config.sensors.pressure; })
       .def(py::pickle(
           // the fully resolved text (files by absolute path): it reproduces the run bit for bit
           [](const io::Scenario& s) {
@@ -388,17 +414,21 @@ PYBIND11_MODULE(_core, m) {
 
   m.def(
       "simulate",
-      [](const io::Scenario& s, std::optional<std::filesystem::path> out, bool force) {
+      [](const io::Scenario& s, std::optional<std::filesystem::path> out, bool force, const py::object& progress) {
         Run r;
+        auto error = std::make_shared<std::optional<py::error_already_set>>();
+        const sim::ProgressFn fn = with_progress(progress, error);
         try {
           py::gil_scoped_release release;
-          r = simulate_scenario(s, out, force);
+          r = simulate_scenario(s, out, force, fn);
+          if (fn && r.result.status == Status::Ok) fn(1.0);
         } catch (const Interrupted&) {
+          if (*error) throw std::move(**error);  // the progress callback's own exception
           throw py::error_already_set();  // the KeyboardInterrupt, with the GIL held again
         }
         return run_dict(r);
       },
-      py::arg("scenario"), py::arg("out") = py::none(), py::arg("force") = false,
+      py::arg("scenario"), py::arg("out") = py::none(), py::arg("force") = false, py::arg("progress") = py::none(),
       "Runs a scenario; with `out`, writes trace.csv, metrics.json and scenario.toml there as the CLI does");
 
   m.def(
@@ -486,6 +516,76 @@ PYBIND11_MODULE(_core, m) {
         return record_dict(a.record());
       },
       py::arg("preset"), "Stability analysis of Chapter 4 for a controller preset (the keys of analyze --json)");
+  py::class_<sim::Actuator>(m, "Actuator", "The simulated actuator of a scenario, sample by sample (sim::Actuator)")
+      .def(py::init([](const io::Scenario& s) {
+             if (s.config.faults.enabled) throw io::InputError(s.file, 0, 0, "faults", "the step-wise actuator injects no faults: remove [faults]");
+             return sim::Actuator(s.config);
+           }),
+           py::arg("scenario"))
+      .def("sense",
+           [](sim::Actuator& a) {
+             const auto& meas = a.sense();
+             py::dict d;
+             d["t_s"] = meas.t;
+             d["y_m"] = meas.y;
+             if (meas.has_pressure) d["p_a_pa"] = meas.p_a;
+             if (a.has_reference()) d["ref_m"] = a.reference();
+             return d;
+           })
+      .def("actuate",
+           [](sim::Actuator& a, double supply, double exhaust) {
+             const ValveCommand u{supply, exhaust};
+             if (!sim::Actuator::valid(u)) {
+               throw io::InputError("actuate", 0, 0, fmt::format("({:g}, {:g})", supply, exhaust), "duties must be finite and in [0, 1]");
+             }
+             const double t = a.time();
+             if (const auto st = a.actuate(u); st != Status::Ok) {
+               const auto& x = a.state();
+               throw io::SimulationFailure(fmt::format("the plant stopped between t = {:.6g} s and the next sample ({}): y = {:.6g} m, "
+                                                       "p_A = {:.6g} Pa, p_B = {:.6g} Pa",
+                                                       t, status_name(st), x.y, x.p_a, x.p_b));
+             }
+           },
+           py::arg("supply"), py::arg("exhaust"))
+      .def("reset", [](sim::Actuator& a, std::uint64_t seed) { a.reset(seed); }, py::arg("seed"))
+      .def_property_readonly("state",
+                             [](const sim::Actuator& a) {
+                               const auto& x = a.state();
+                               py::dict d;
+                               d["y_m"] = x.y;
+                               d["v_m_s"] = x.v;
+                               d["p_a_pa"] = x.p_a;
+                               d["p_b_pa"] = x.p_b;
+                               d["z"] = x.z;
+                               return d;
+                             })
+      .def_property_readonly("t", &sim::Actuator::time)
+      .def_property_readonly("sample", &sim::Actuator::sample)
+      .def_property_readonly("samples", &sim::Actuator::samples)
+      .def_property_readonly("period", [](const sim::Actuator& a) { return a.config().sensors.sample_period; })
+      .def_property_readonly("seed", [](const sim::Actuator& a) { return a.config().seed; })
+      .def_property_readonly("input_switches", [](const sim::Actuator& a) { return a.driver().input_switches(); })
+      .def_property_readonly("valve_openings", [](const sim::Actuator& a) { return a.driver().valve_openings(); });
+
+  m.def(
+      "run_metrics",
+      [](const io::Scenario& s, const std::vector<std::string>& names, const std::vector<std::vector<double>>& columns, long switches,
+         long openings) {
+        sim::SimulationResult r;
+        r.trace.names = names;
+        r.trace.columns = columns;
+        r.input_switches = switches;
+        r.valve_openings = openings;
+        sim::Metrics metrics;
+        {
+          py::gil_scoped_release release;
+          metrics = sim::run_metrics(s.config, r);
+        }
+        return metrics_dict(metrics);
+      },
+      py::arg("scenario"), py::arg("names"), py::arg("columns"), py::arg("input_switches"), py::arg("valve_openings"),
+      "The metrics of simulate for a trace with its columns (a run driven from Python)");
+
   m.def(
       "compare",
       [](const std::vector<std::filesystem::path>& runs) {

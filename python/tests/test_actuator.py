@@ -1,0 +1,79 @@
+"""Python where the user works: the step-wise actuator, a Python controller in simulate, progress callbacks."""
+import numpy as np
+import pytest
+
+import epclutch
+
+SC = "scenarios/thesis-ch6-observer-dual-mode.toml"
+
+
+def test_the_actuator_replays_a_simulate_run_bit_for_bit(src):
+    run = epclutch.simulate(src / SC, ["simulation.duration_s=2"])
+    act = epclutch.Actuator(src / SC, ["simulation.duration_s=2"])
+    assert act.samples + 1 == len(run.trace["t_s"]) and act.period == 1e-3
+    y, y_meas = [], []
+    for k in range(act.samples + 1):
+        m = act.sense()
+        y.append(act.state["y_m"])
+        y_meas.append(m["y_m"])
+        assert m["ref_m"] == run.trace["ref_m"][k]
+        if k < act.samples:
+            act.actuate((run.trace["u_supply"][k], run.trace["u_exhaust"][k]))
+    assert np.array_equal(y, run.trace["y_m"]) and np.array_equal(y_meas, run.trace["y_meas_m"])
+    act.reset()
+    assert act.t == 0.0 and act.sense()["y_m"] == run.trace["y_meas_m"][0]
+    act.reset(seed=7)
+    assert act.sense()["y_m"] != run.trace["y_meas_m"][0]
+    with pytest.raises(epclutch.InputError, match="duties"):
+        act.actuate((1.5, 0.0))
+    with pytest.raises(epclutch.InputError, match="controller"):
+        act.actuate(2)
+    assert "Actuator(" in repr(act)
+
+
+def test_a_python_controller_in_simulate(src):
+    """A bang-bang controller with a dead band, in Python: it tracks the reference, its metrics are
+    simulate's (the floor included), and it is the same run as driving the Actuator by hand."""
+    calls = []
+
+    def bang_bang(m):
+        calls.append(m["t_s"])
+        e = m["ref_m"] - m["y_m"]
+        return 0 if abs(e) < 0.5e-3 else (1 if e > 0 else -1)
+
+    run = epclutch.simulate(src / SC, ["reference.repeat=2"], controller=bang_bang)
+    assert len(calls) == len(run.trace["t_s"]) == 5001
+    m = run.metrics
+    assert m["floor_ratio"] >= 1.0 and m["mean_abs_position_error_m"] < 3e-3  # it tracks, above the physical floor
+    assert m["input_switches"] > 10 and m["valve_openings"] > 5
+    # by hand: the same trace
+    act = epclutch.Actuator(src / SC, ["reference.repeat=2"])
+    y = []
+    while True:
+        meas = act.sense()
+        y.append(act.state["y_m"])
+        e = meas["ref_m"] - meas["y_m"]
+        if act.sample == act.samples:
+            break
+        act.actuate(0 if abs(e) < 0.5e-3 else (1 if e > 0 else -1))
+    assert np.array_equal(y, run.trace["y_m"])
+    with pytest.raises(epclutch.InputError, match="returned"):
+        epclutch.simulate(src / SC, ["simulation.duration_s=0.1"], controller=lambda m: "open")
+
+
+def test_progress_callbacks(src):
+    seen = []
+    epclutch.simulate(src / SC, ["reference.repeat=4"], progress=seen.append)
+    assert seen and seen[-1] == 1.0 and all(0.0 <= a <= b <= 1.0 for a, b in zip(seen, seen[1:]))
+    seen.clear()
+    epclutch.simulate(src / SC, ["reference.repeat=2"], controller=lambda m: 0, progress=seen.append)
+    assert seen[-1] == 1.0 and len(seen) >= 10
+
+    class Stop(Exception):
+        pass
+
+    def stop(f):
+        if f > 0.0:
+            raise Stop()
+    with pytest.raises(Stop):
+        epclutch.simulate(src / SC, ["reference.repeat=40"], progress=stop)

@@ -26,7 +26,7 @@ std::function<int()> register_analyze(CLI::App& app) {
   auto* sc = c->add_option("scenario", a->scenario, "Scenario TOML file with a local, global or dual-mode controller");
   auto* pr = c->add_option("--preset", a->preset, "Controller preset: pre-prototype or prototype (Table 4.3)");
   sc->excludes(pr);
-  c->add_option("--set", a->sets, "Override a scenario key: KEY=VALUE (TOML value), repeatable")->needs(sc);
+  c->add_option("-s,--set", a->sets, "Override a scenario key: KEY=VALUE (TOML value), repeatable")->needs(sc);
   c->add_flag("--json", a->json, "Print JSON");
   return [a, c]() -> int {
     if (!c->parsed()) return -1;

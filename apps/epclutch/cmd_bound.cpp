@@ -22,7 +22,7 @@ std::function<int()> register_bound(CLI::App& app) {
   CLI::App* c = app.add_subcommand("bound", "The physical floor of position tracking for a scenario's plant, valves and reference");
   c->add_option("scenario", a->scenario, "Scenario TOML file")->required();
   c->add_option("--plant", a->plant, "The actuator: a plant preset or a scenario file whose [plant] and [valves] replace the scenario's");
-  c->add_option("--set", a->sets, "Override a scenario key: KEY=VALUE (plant.KEY and valves.KEY apply to --plant's actuator)");
+  c->add_option("-s,--set", a->sets, "Override a scenario key: KEY=VALUE (plant.KEY and valves.KEY apply to --plant's actuator)");
   c->add_flag("--json", a->json, "Print JSON");
   return [a, c]() -> int {
     if (!c->parsed()) return -1;

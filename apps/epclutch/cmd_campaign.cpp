@@ -64,14 +64,14 @@ std::function<int()> register_campaign(CLI::App& app) {
   auto a = std::make_shared<CampaignArgs>();
   CLI::App* c = app.add_subcommand("campaign", "Run a population of clutches (Monte Carlo, sweeps), comparing configurations on the same runs");
   c->add_option("campaign", a->campaign, "Campaign TOML file (docs/campaigns.md)")->required();
-  c->add_option("--out", a->out, "Output folder: runs.csv, summary.json (created; replaced only with --force)")->required();
-  c->add_option("--jobs", a->jobs, "Threads (default: the machine's cores)")->check(CLI::Range(1, 1024));
-  c->add_option("--set", a->sets, "runs=N, seed=N, or a scenario key of every configuration: KEY=VALUE (TOML value), repeatable");
+  c->add_option("-o,--out", a->out, "Output folder: runs.csv, summary.json (created; replaced only with --force)")->required();
+  c->add_option("-j,--jobs", a->jobs, "Threads (default: the machine's cores)")->check(CLI::Range(1, 1024));
+  c->add_option("-s,--set", a->sets, "runs=N, seed=N, or a scenario key of every configuration: KEY=VALUE (TOML value), repeatable");
   c->add_option("--keep-traces", a->keep_traces, "Run the N worst runs of each configuration again with their trace (worst/)")
       ->check(CLI::Range(0, 1000));
   c->add_flag("--resume", a->resume, "Continue the stopped campaign in --out without repeating its runs");
-  c->add_flag("--force", a->force, "Replace an existing output folder");
-  c->add_flag("--quiet", a->quiet, "No progress or summary");
+  c->add_flag("-f,--force", a->force, "Replace an existing output folder");
+  c->add_flag("-q,--quiet", a->quiet, "No progress or summary");
   return [a, c]() -> int {
     if (!c->parsed()) return -1;
     const auto start = std::chrono::steady_clock::now();

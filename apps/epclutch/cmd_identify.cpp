@@ -40,7 +40,7 @@ std::function<int()> register_identify(CLI::App& app) {
   c->add_option("--partitions", a->o.partitions, "N of the partitioned method (>= 2)");
   c->add_option("--basis", a->o.basis, "load basis: appendix-a (three splines, A.14-A.21) or thesis-ch3 (two splines, 3.5); default: the plant's");
   c->add_option("--plant", a->o.plant, "the model inside the fit: a plant preset or a scenario file, its [plant] and [valves] (default thesis-appendix-a)");
-  c->add_option("--set", a->o.sets, "plant.KEY=VALUE or valves.KEY=VALUE overrides of the model");
+  c->add_option("-s,--set", a->o.sets, "plant.KEY=VALUE or valves.KEY=VALUE overrides of the model");
   c->add_option("--theta0", a->theta0, "start weights a,b[,c] (default: Appendix A Table 1 ballistic, or [4,5] for thesis-ch3)");
   c->add_option("--lower", a->lower, "lower bounds of the weights");
   c->add_option("--upper", a->upper, "upper bounds of the weights");
@@ -49,9 +49,9 @@ std::function<int()> register_identify(CLI::App& app) {
   c->add_flag("--single-stage", a->o.single_stage, "skip the coarse stage");
   c->add_flag("--fit-offset", a->o.fit_offset, "also fit a constant position-sensor offset (|b| <= 1 mm; not in the thesis)");
   add_log_options(c, a->map, a->scale);
-  c->add_option("--out", a->out, "Output folder")->required();
-  c->add_flag("--force", a->force, "Replace an existing output folder");
-  c->add_flag("--quiet", a->quiet, "No summary");
+  c->add_option("-o,--out", a->out, "Output folder")->required();
+  c->add_flag("-f,--force", a->force, "Replace an existing output folder");
+  c->add_flag("-q,--quiet", a->quiet, "No summary");
   return [a, c]() -> int {
     if (!c->parsed()) return -1;
     a->o.theta0 = parse_numbers("--theta0", a->theta0);

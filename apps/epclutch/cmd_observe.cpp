@@ -31,12 +31,12 @@ std::function<int()> register_observe(CLI::App& app) {
   c->add_option("log", a->log, "LOG.csv or LOG.mat: t_s, y_m (or y_meas_m), u_supply,u_exhaust (or u); p_a_pa, v_m_s validate")->required();
   c->add_option("--observer", a->kind, "reduced-order, adaptive-reduced-order, full-order, gradient (Chapter 5), full-order-filtered (7.2), ekf or ukf")->required();
   c->add_option("--plant", a->plant, "The actuator whose plant is the observer's model: a plant preset or a scenario file (default: observer.model, thesis-ch5)");
-  c->add_option("--set", a->sets, "observer.KEY=VALUE (e.g. observer.theta0=[10,10], observer.d0=50); plant.KEY, valves.KEY of the actuator");
+  c->add_option("-s,--set", a->sets, "observer.KEY=VALUE (e.g. observer.theta0=[10,10], observer.d0=50); plant.KEY, valves.KEY of the actuator");
   c->add_option("--window", a->window, "T0,T1: the interval of the error metrics (Table 5.3 uses 140,150)");
   add_log_options(c, a->map, a->scale);
-  c->add_option("--out", a->out, "Output folder")->required();
-  c->add_flag("--force", a->force, "Replace an existing output folder");
-  c->add_flag("--quiet", a->quiet, "No summary");
+  c->add_option("-o,--out", a->out, "Output folder")->required();
+  c->add_flag("-f,--force", a->force, "Replace an existing output folder");
+  c->add_flag("-q,--quiet", a->quiet, "No summary");
   return [a, c]() -> int {
     if (!c->parsed()) return -1;
     const auto [t0, t1] = parse_window(a->window);

@@ -22,11 +22,11 @@ struct SimulateArgs {
 };
 
 void add_common(CLI::App* c, SimulateArgs& a) {
-  c->add_option("--out", a.run.out, "Output folder (created; replaced only with --force)")->required();
-  c->add_flag("--force", a.run.force, "Replace an existing output folder");
-  c->add_flag("--quiet", a.run.quiet, "No progress or summary");
+  c->add_option("-o,--out", a.run.out, "Output folder (created; replaced only with --force)")->required();
+  c->add_flag("-f,--force", a.run.force, "Replace an existing output folder");
+  c->add_flag("-q,--quiet", a.run.quiet, "No progress or summary");
   c->add_flag("--no-trace", a.run.no_trace, "Metrics only: no trace.csv (a fraction of the memory for long runs)");
-  c->add_option("--set", a.sets, "Override a scenario key: KEY=VALUE (TOML value), repeatable");
+  c->add_option("-s,--set", a.sets, "Override a scenario key: KEY=VALUE (TOML value), repeatable");
   c->add_option("--seed", a.seed, "Noise seed, an integer from 0 to 2^63 - 1 (overrides simulation.seed)");
 }
 

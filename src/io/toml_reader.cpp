@@ -42,8 +42,20 @@ void apply_override(toml::table& root, const std::string& kv, Context& ctx) {
     const std::string doc = "v = " + value;
     parsed = toml::parse(std::string_view(doc), std::string_view("--set"));
   } catch (const toml::parse_error&) {
-    parsed = toml::table{};
-    parsed.insert_or_assign("v", value);  // a bare word: a string (controller.kind=local)
+    // one list syntax everywhere: a,b,c is the array [a,b,c] as in the options (--theta0 a,b,c)
+    bool list = value.find(',') != std::string::npos;
+    if (list) {
+      try {
+        const std::string doc = "v = [" + value + "]";
+        parsed = toml::parse(std::string_view(doc), std::string_view("--set"));
+      } catch (const toml::parse_error&) {
+        list = false;
+      }
+    }
+    if (!list) {
+      parsed = toml::table{};
+      parsed.insert_or_assign("v", value);  // a bare word: a string (controller.kind=local)
+    }
   }
   if (parsed.size() != 1 || !parsed.contains("v")) throw InputError("--set", 0, 0, key, "value must be one TOML value");
   toml::table* t = &root;

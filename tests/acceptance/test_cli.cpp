@@ -1014,3 +1014,28 @@ TEST(Cli, CompareShowsTheMetricsTheThesisFiguresAndTheScenarioDiff) {
   EXPECT_NE(none.err.find("holds no metrics.json"), std::string::npos) << none.err;
   EXPECT_EQ(cli("compare " + (d / "thesis").string(), d).rc, 2);
 }
+
+// Short options where CLI11 makes them natural (-o, -f, -q, -s, -j), and one list syntax
+// everywhere: a,b,c or [a,b,c] in the options and in --set alike.
+TEST(Cli, ShortOptionsAndOneListSyntax) {
+  const auto d = work_dir();
+  const std::string sc = kSrc + "/scenarios/thesis-ch6-observer-dual-mode.toml";
+  ASSERT_EQ(cli("simulate " + sc + " --quiet --set simulation.duration_s=1 --set 'plant.theta=[3.5,6.5]' --out " + (d / "long").string(), d).rc, 0);
+  const CliRun r = cli("simulate " + sc + " -q -s simulation.duration_s=1 -s plant.theta=3.5,6.5 -o " + (d / "short").string(), d);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_TRUE(slurp(d / "long" / "trace.csv") == slurp(d / "short" / "trace.csv"));
+  EXPECT_NE(slurp(d / "short" / "scenario.toml").find("theta = [3.5, 6.5]"), std::string::npos);
+  EXPECT_EQ(cli("simulate " + sc + " -q -s simulation.duration_s=1 -o " + (d / "short").string(), d).rc, 2) << "exists";
+  EXPECT_EQ(cli("simulate " + sc + " -q -f -s simulation.duration_s=1 -o " + (d / "short").string(), d).rc, 0);
+  // a bare word is still a string; a list of words is not an array of them
+  const CliRun w = cli("simulate " + sc + " -q -s controller.kind=local,global -o " + (d / "bad").string(), d);
+  EXPECT_EQ(w.rc, 2);
+  EXPECT_NE(w.err.find("local,global"), std::string::npos) << w.err;
+  // the options' lists take both forms
+  const std::string log = (d / "long" / "trace.csv").string();
+  const CliRun a = cli("observe " + log + " --observer full-order -q --window 0.2,0.8 -o " + (d / "w1").string(), d);
+  const CliRun b = cli("observe " + log + " --observer full-order -q --window [0.2,0.8] -o " + (d / "w2").string(), d);
+  ASSERT_EQ(a.rc, 0) << a.err;
+  ASSERT_EQ(b.rc, 0) << b.err;
+  EXPECT_EQ(slurp(d / "w1" / "metrics.json").substr(0, 200), slurp(d / "w2" / "metrics.json").substr(0, 200));
+}

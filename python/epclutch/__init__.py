@@ -223,18 +223,20 @@ def observe(log: LogLike, observer: str, overrides: Iterable[str] = (), window: 
 def identify(log: LogLike, method: str = "ballistic", partitions: int = 0, basis: str = "", plant: PathLike = "thesis-appendix-a",
              sets: Iterable[str] = (), theta0: Sequence[float] = (), lower: Sequence[float] = (), upper: Sequence[float] = (),
              pressure_weight: float = 0.0, step: float = 1e-4, single_stage: bool = False, fit_offset: bool = False,
-             out: Optional[PathLike] = None, force: bool = False, map: Any = None, scale: Any = None) -> dict[str, Any]:
+             out: Optional[PathLike] = None, force: bool = False, map: Any = None, scale: Any = None,
+             progress: Optional[Callable[[int, float], Any]] = None) -> dict[str, Any]:
     """``epclutch identify``: fits the load weights theta to a log (Appendix A).
 
     ``plant`` is a plant preset or a scenario file (its [plant] and [valves]). Returns fit.json as
     a dict, plus the fitted simulation as arrays under ``"trace"`` (t_s, y_meas_m, y_sim_m,
     p_a_sim_pa, p_a_est_pa, p_a_meas_pa where the log has it) and the fit's model (model.toml)
-    under ``"model_toml"``. ``map`` and ``scale`` as in ``read_log``.
+    under ``"model_toml"``. ``map`` and ``scale`` as in ``read_log``. ``progress(iteration, cost)``
+    is called after every accepted iterate of the solver.
     """
     r = _core.identify(_log(log), method, _integer("partitions", partitions), basis, os.fspath(plant), _overrides(sets), [float(x) for x in theta0],
                        [float(x) for x in lower], [float(x) for x in upper], float(pressure_weight), float(step),
                        bool(single_stage), bool(fit_offset), None if out is None else os.fspath(out), force,
-                       _mapping(map, "map"), _mapping(scale, "scale"))
+                       _mapping(map, "map"), _mapping(scale, "scale"), progress)
     fit = r.pop("fit")
     fit["model_toml"] = r.pop("model_toml")
     fit["trace"] = r

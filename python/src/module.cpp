@@ -463,10 +463,24 @@ PYBIND11_MODULE(_core, m) {
       [](const py::object& log, const std::string& method, int partitions, const std::string& basis, const std::string& plant,
          const std::vector<std::string>& sets, const std::vector<double>& theta0, const std::vector<double>& lower,
          const std::vector<double>& upper, double pressure_weight, double step, bool single_stage, bool fit_offset,
-         std::optional<std::filesystem::path> out, bool force, const std::vector<std::string>& map, const std::vector<std::string>& scale) {
+         std::optional<std::filesystem::path> out, bool force, const std::vector<std::string>& map, const std::vector<std::string>& scale,
+         const py::object& progress) {
         std::string name;
         const Log l = log_of(log, name, io::parse_log_options(map, scale));
         app::IdentifyOptions o;
+        std::optional<py::error_already_set> callback_error;
+        if (!progress.is_none()) {
+          // after every accepted solver iterate: (iteration, cost); an exception is raised after the fit
+          o.progress = [&progress, &callback_error](int it, double cost) {
+            py::gil_scoped_acquire gil;
+            if (callback_error) return;
+            try {
+              progress(it, cost);
+            } catch (py::error_already_set& e) {
+              callback_error.emplace(std::move(e));
+            }
+          };
+        }
         o.method = method;
         o.partitions = partitions;
         o.basis = basis;
@@ -485,8 +499,9 @@ PYBIND11_MODULE(_core, m) {
           std::optional<io::OutputDir> dir;
           if (out) dir.emplace(*out, force, std::vector<std::filesystem::path>{name, plant});
           r = app::identify_log(l, name, o);
-          if (dir) app::write_identify(r, l, *dir);
+          if (dir && !callback_error) app::write_identify(r, l, *dir);
         }
+        if (callback_error) throw std::move(*callback_error);
         py::dict d;
         d["fit"] = record_dict(r.record);
         d["model_toml"] = r.model;
@@ -503,7 +518,7 @@ PYBIND11_MODULE(_core, m) {
       py::arg("theta0") = std::vector<double>{}, py::arg("lower") = std::vector<double>{}, py::arg("upper") = std::vector<double>{},
       py::arg("pressure_weight") = 0.0, py::arg("step") = 1e-4, py::arg("single_stage") = false, py::arg("fit_offset") = false,
       py::arg("out") = py::none(), py::arg("force") = false, py::arg("map") = std::vector<std::string>{},
-      py::arg("scale") = std::vector<std::string>{}, "Fits the clutch load weights to a log (Appendix A)");
+      py::arg("scale") = std::vector<std::string>{}, py::arg("progress") = py::none(), "Fits the clutch load weights to a log (Appendix A)");
 
   m.def(
       "analyze",

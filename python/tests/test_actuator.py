@@ -77,3 +77,10 @@ def test_progress_callbacks(src):
             raise Stop()
     with pytest.raises(Stop):
         epclutch.simulate(src / SC, ["reference.repeat=40"], progress=stop)
+
+
+def test_identify_reports_its_iterations(appendix_a_log):
+    seen = []
+    fit = epclutch.identify(appendix_a_log, progress=lambda it, cost: seen.append((it, cost)))
+    assert seen and seen[-1][0] <= fit["iterations"] + 1
+    assert all(b[1] <= a[1] * (1 + 1e-12) for a, b in zip(seen, seen[1:]))  # accepted iterates: the cost does not grow

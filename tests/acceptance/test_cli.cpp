@@ -12,39 +12,13 @@
 #include <iomanip>
 #include <sstream>
 
+#include "cli.hpp"
 #include "epclutch/io/csv.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
-struct CliRun {
-  int rc;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-fs::path work_dir() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  // per process: two test runs on one machine (a build and its asan twin) must not share folders
-  fs::path d = fs::temp_directory_path() / ("epclutch-acceptance-" + std::to_string(::getpid())) /
-               (std::string(info->test_suite_name()) + "." + info->name());
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-CliRun cli(const std::string& args, const fs::path& dir) {
-  const fs::path o = dir / "stdout.txt", e = dir / "stderr.txt";
-  const std::string cmd = std::string(EPCLUTCH_CLI) + " " + args + " > '" + o.string() + "' 2> '" + e.string() + "'";
-  const int status = std::system(cmd.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(o), slurp(e)};
-}
+using namespace epclutch_acceptance;
 
 void write(const fs::path& p, const std::string& text) {
   std::ofstream f(p, std::ios::binary);

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "cli.hpp"
 #include "epclutch/io/csv.hpp"
 
 #ifdef EPCLUTCH_HAVE_MATIO
@@ -21,32 +22,7 @@
 namespace fs = std::filesystem;
 
 namespace {
-struct CliRun {
-  int rc;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-fs::path work_dir() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  fs::path d = fs::temp_directory_path() / ("epclutch-logs-" + std::to_string(::getpid())) / (std::string(info->name()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-CliRun cli(const std::string& args, const fs::path& dir, const std::string& prefix = "") {
-  const fs::path o = dir / "stdout.txt", e = dir / "stderr.txt";
-  const std::string cmd = prefix + std::string(EPCLUTCH_CLI) + " " + args + " > '" + o.string() + "' 2> '" + e.string() + "'";
-  const int status = std::system(("bash -c \"" + cmd + "\"").c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(o), slurp(e)};
-}
+using namespace epclutch_acceptance;
 
 const std::string kSrc = EPCLUTCH_SOURCE_DIR;
 

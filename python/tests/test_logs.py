@@ -67,3 +67,12 @@ def test_map_and_scale_from_python(truck, tmp_path):
         epclutch.observe(tmp_path / "mm.csv", "reduced-order", map="t_s=time,y_m=pos_mm")
     with pytest.raises(epclutch.InputError, match="--scale"):
         epclutch.read_log(tmp_path / "mm.csv", map="t_s=time,y_m=pos_mm", scale={"y_m": 0.0})
+
+
+def test_identify_from_a_scipy_mat_file_is_the_csv_fit(appendix_a_log, tmp_path):
+    t = epclutch.read_csv(appendix_a_log)
+    cols = {k: t[k] for k in ("t_s", "y_meas_m", "u_supply", "u_exhaust", "p_a_pa")}
+    scipy_io.savemat(tmp_path / "alog.mat", {k: v.reshape(1, -1) for k, v in cols.items()})  # row vectors, as MATLAB saves them
+    a = epclutch.identify(appendix_a_log)
+    b = epclutch.identify(tmp_path / "alog.mat")
+    assert a["theta"] == b["theta"] and a["position_rms_m"] == b["position_rms_m"]

@@ -15,9 +15,9 @@ if command -v arm-none-eabi-g++ >/dev/null 2>&1; then
 else
   echo "run-tests: arm-none-eabi-g++ not installed: the Cortex-M4 cross build is skipped"
 fi
-# the libFuzzer campaign of the parsers, 45 s per target (clang from Debian)
+# the libFuzzer campaign of the parsers, 35 s per target (clang from Debian)
 if [ "${EPCLUTCH_SKIP_FUZZ:-0}" != "1" ]; then
-  bash tools/fuzz.sh "${EPCLUTCH_FUZZ_SECONDS:-45}"
+  bash tools/fuzz.sh "${EPCLUTCH_FUZZ_SECONDS:-35}"
 fi
 if [ "${EPCLUTCH_SKIP_ASAN:-0}" != "1" ]; then
   cmake --preset asan

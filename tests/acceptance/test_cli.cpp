@@ -993,12 +993,12 @@ TEST(Cli, CompareShowsTheMetricsTheThesisFiguresAndTheScenarioDiff) {
 // everywhere: a,b,c or [a,b,c] in the options and in --set alike.
 TEST(Cli, ShortOptionsAndOneListSyntax) {
   const auto d = work_dir();
-  const std::string sc = kSrc + "/scenarios/thesis-ch6-observer-dual-mode.toml";
-  ASSERT_EQ(cli("simulate " + sc + " --quiet --set simulation.duration_s=1 --set 'plant.theta=[3.5,6.5]' --out " + (d / "long").string(), d).rc, 0);
-  const CliRun r = cli("simulate " + sc + " -q -s simulation.duration_s=1 -s plant.theta=3.5,6.5 -o " + (d / "short").string(), d);
+  const std::string sc = kSrc + "/scenarios/thesis-ch4-pd-pwm.toml";  // no computed epsilon: fast under the sanitizers too
+  ASSERT_EQ(cli("simulate " + sc + " --quiet --set simulation.duration_s=1 --set 'metrics.engage_zone_m=[0.003,0.0085]' --out " + (d / "long").string(), d).rc, 0);
+  const CliRun r = cli("simulate " + sc + " -q -s simulation.duration_s=1 -s metrics.engage_zone_m=0.003,0.0085 -o " + (d / "short").string(), d);
   ASSERT_EQ(r.rc, 0) << r.err;
   EXPECT_TRUE(slurp(d / "long" / "trace.csv") == slurp(d / "short" / "trace.csv"));
-  EXPECT_NE(slurp(d / "short" / "scenario.toml").find("theta = [3.5, 6.5]"), std::string::npos);
+  EXPECT_NE(slurp(d / "short" / "scenario.toml").find("engage_zone_m = [0.003, 0.0085]"), std::string::npos);
   EXPECT_EQ(cli("simulate " + sc + " -q -s simulation.duration_s=1 -o " + (d / "short").string(), d).rc, 2) << "exists";
   EXPECT_EQ(cli("simulate " + sc + " -q -f -s simulation.duration_s=1 -o " + (d / "short").string(), d).rc, 0);
   // a bare word is still a string; a list of words is not an array of them

@@ -278,7 +278,13 @@ TEST(Kalman, NeesIsConsistentWithTheCovariance) {
 // The covariance is symmetric positive definite after every sample of 10 minutes of the clutch
 // sequence with the production noise, in double and float, for both filters.
 TEST(Kalman, CovarianceStaysSymmetricPositiveDefiniteForTenMinutes) {
-  const auto run = truck_log(600.0, 0.0986e-3, -0.0183e-3, 3);
+#if defined(__SANITIZE_ADDRESS__)
+  // under the sanitizers two minutes (the memory checks see every code path in them); ten in the release build
+  const double minutes = 2.0;
+#else
+  const double minutes = 10.0;
+#endif
+  const auto run = truck_log(60.0 * minutes, 0.0986e-3, -0.0183e-3, 3);
   ASSERT_EQ(run.status, Status::Ok);
   const auto& tr = run.trace;
   const auto& y = *tr.column("y_meas_m");

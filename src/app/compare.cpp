@@ -109,18 +109,12 @@ Flat flatten(const std::string& text) {
   return out;
 }
 
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 //! The numbers and booleans of a metrics.json (or fit.json); arrays as key[1], key[2], ...
 sim::Metrics read_metrics(const std::filesystem::path& file) {
   nlohmann::ordered_json j;
   try {
-    j = nlohmann::ordered_json::parse(slurp(file));
+    j = nlohmann::ordered_json::parse(read_text(file));
   } catch (const nlohmann::json::exception& e) {
     throw InputError(file.string(), 0, 0, "", std::string("not JSON: ") + e.what());
   }
@@ -189,13 +183,21 @@ std::string thesis_experiment(const Flat& run) {
   return {};
 }
 
-std::string number(double v) {
+
+}  // namespace
+
+std::string read_text(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string metric_text(double v) {
   if (std::isnan(v)) return "-";
   if (v == std::round(v) && std::abs(v) < 1e9) return fmt::format("{:.0f}", v);
   return fmt::format("{:.5g}", v);
 }
-
-}  // namespace
 
 Comparison compare_runs(const std::vector<std::filesystem::path>& folders) {
   namespace fs = std::filesystem;
@@ -211,11 +213,11 @@ Comparison compare_runs(const std::vector<std::filesystem::path>& folders) {
     r.metrics = read_metrics(metrics);
     for (const char* name : {"scenario.toml", "observer.toml", "model.toml"}) {
       if (fs::exists(f / name, ec)) {
-        const Flat part = flatten(slurp(f / name));
+        const Flat part = flatten(read_text(f / name));
         r.scenario.insert(r.scenario.end(), part.begin(), part.end());
       }
     }
-    if (fs::exists(f / "scenario.toml", ec)) r.thesis_scenario = thesis_experiment(flatten(slurp(f / "scenario.toml")));
+    if (fs::exists(f / "scenario.toml", ec)) r.thesis_scenario = thesis_experiment(flatten(read_text(f / "scenario.toml")));
     c.runs.push_back(std::move(r));
   }
   // rows: every metric of any run, in the first appearance's order; wall-clock figures last
@@ -315,7 +317,7 @@ std::string Comparison::text() const {
   out += "\n";
   for (const auto& r : rows) {
     out += fmt::format("{:<{}}", r.metric, w);
-    for (const double v : r.values) out += fmt::format(" {:>12}", number(v));
+    for (const double v : r.values) out += fmt::format(" {:>12}", metric_text(v));
     for (std::size_t i = 1; i < r.values.size(); ++i) {
       const double a = r.values[0], b = r.values[i];
       out += fmt::format(" {:>9}", (std::isfinite(a) && std::isfinite(b) && a != 0.0) ? fmt::format("{:.3f}", b / a) : "-");
@@ -323,7 +325,7 @@ std::string Comparison::text() const {
     if (!r.thesis_source.empty()) {
       std::string t;
       for (std::size_t i = 0; i < r.thesis.size(); ++i) {
-        if (!std::isnan(r.thesis[i])) t += fmt::format("{}{}: {}", t.empty() ? "" : ", ", letter(i), number(r.thesis[i]));
+        if (!std::isnan(r.thesis[i])) t += fmt::format("{}{}: {}", t.empty() ? "" : ", ", letter(i), metric_text(r.thesis[i]));
       }
       out += "  " + t + " (" + r.thesis_source + ")";
     }

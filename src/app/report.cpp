@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -66,12 +67,6 @@ std::vector<std::size_t> envelope(const std::vector<double>& t, const std::vecto
 
 namespace {
 
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 struct RunData {
   std::string name;     // the folder's name
@@ -123,11 +118,6 @@ std::string html_escape(std::string_view s) {
   return o;
 }
 
-std::string number(double v) {
-  if (std::isnan(v)) return "-";
-  if (v == std::round(v) && std::abs(v) < 1e9) return fmt::format("{:.0f}", v);
-  return fmt::format("{:.5g}", v);
-}
 
 }  // namespace
 
@@ -345,11 +335,11 @@ Report build_report(const std::vector<std::filesystem::path>& folders, std::size
     body += "</tr>\n";
     for (const auto& row : cmp.rows) {
       body += "<tr><td>" + html_escape(row.metric) + "</td>";
-      for (const double v : row.values) body += "<td>" + number(v) + "</td>";
+      for (const double v : row.values) body += "<td>" + metric_text(v) + "</td>";
       if (thesis) {
         std::string t;
         for (const double v : row.thesis) {
-          if (!std::isnan(v)) t = number(v) + " (" + row.thesis_source + ")";
+          if (!std::isnan(v)) t = metric_text(v) + " (" + row.thesis_source + ")";
         }
         body += "<td>" + html_escape(t) + "</td>";
       }
@@ -409,7 +399,7 @@ void write_report(const std::vector<std::filesystem::path>& folders, const std::
                      "not found: install Debian's python3-plotly (it bundles plotly.js), or set EPCLUTCH_PLOTLY_JS to a plotly.js file");
   }
   const Report r = build_report(folders, max_points);
-  const std::string html = report_html(r, slurp(js));
+  const std::string html = report_html(r, read_text(js));
   // whole or not at all: a temporary file beside the target, renamed
   const fs::path tmp = out.parent_path() / (out.filename().string() + fmt::format(".tmp.{}", ::getpid()));
   {

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <type_traits>
 #include <variant>
@@ -49,12 +48,7 @@ plant::PlantParams read_design_model(Reader& r, std::string_view key, const plan
   const bool exists = std::filesystem::exists(path, ec);
   if (!exists && !v.ends_with(".toml")) r.fail(key, "unknown value \"" + echo(v) + "\"; expected " + expected);
   if (!exists) r.fail(key, "no such scenario file " + path.string());
-  if (std::filesystem::is_directory(path, ec)) r.fail(key, path.string() + " is a folder, not a scenario file");
-  std::ifstream in(path, std::ios::binary);
-  std::string text;
-  if (!in) r.fail(key, "cannot open " + path.string());
-  if (!read_bounded_file(in, kMaxScenarioBytes, text)) r.fail(key, path.string() + " is larger than a scenario file may be");
-  const toml::table doc = parse_toml(text, path.string());
+  const toml::table doc = parse_toml(scenario_file_text(path), path.string());
   const toml::node* plant_table = doc.get("plant");
   if (plant_table == nullptr || !plant_table->is_table()) r.fail(key, path.string() + " has no [plant] table to take the model from");
   Context ctx;

@@ -1,12 +1,17 @@
 #pragma once
 // The [observer] table's reader, shared by scenarios and `epclutch observe`: internal to io.
 
+#include <filesystem>
 #include <string>
 
 #include "epclutch/io/scenario.hpp"
 #include "toml_reader.hpp"
 
 namespace epclutch::io::detail {
+
+//! A scenario file's text (at most kMaxScenarioBytes); InputError naming the file: a folder,
+//! not there, unreadable or too large.
+std::string scenario_file_text(const std::filesystem::path& path);
 
 //! The [plant] table of a scenario (its preset, keys, load and integrator) into s.config.plant,
 //! s.plant_preset and s.config.integrator, with the cross-checks.

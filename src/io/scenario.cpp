@@ -472,8 +472,7 @@ Scenario ScenarioTemplate::read(const std::vector<std::string>& overrides, std::
   return parse_document(doc_->doc, std::move(ctx), all, seed);
 }
 
-namespace {
-std::string scenario_file_text(const std::filesystem::path& path) {
+std::string detail::scenario_file_text(const std::filesystem::path& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw InputError(path.string(), 0, 0, "", "is a folder, not a scenario file");
   std::ifstream in(path, std::ios::binary);
@@ -485,7 +484,6 @@ std::string scenario_file_text(const std::filesystem::path& path) {
   }
   return text;
 }
-}  // namespace
 
 Scenario read_scenario(const std::filesystem::path& path, const std::vector<std::string>& overrides,
                        std::optional<std::uint64_t> seed) {

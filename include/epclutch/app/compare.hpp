@@ -26,6 +26,11 @@ std::vector<ThesisFigure> thesis_figures();
 //! source tree's or the installed scenarios/.
 std::filesystem::path scenarios_dir();
 
+//! A number as compare and report print it: an integer as such, else 5 significant digits, "-" for NaN.
+std::string metric_text(double v);
+//! A file's text ("" when it cannot be read).
+std::string read_text(const std::filesystem::path& p);
+
 struct CompareRun {
   std::string folder;                          //!< as given
   std::string thesis_scenario;                 //!< the thesis experiment it is, unchanged ("" for none)

@@ -199,9 +199,11 @@ std::string metric_text(double v) {
   return fmt::format("{:.5g}", v);
 }
 
-Comparison compare_runs(const std::vector<std::filesystem::path>& folders) {
+Comparison compare_runs(const std::vector<std::filesystem::path>& folders, std::size_t at_least) {
   namespace fs = std::filesystem;
-  if (folders.size() < 2) throw InputError("compare", 0, 0, "", "give two or more run folders (RUN_A RUN_B ...)");
+  if (folders.size() < std::max<std::size_t>(1, at_least)) {
+    throw InputError("compare", 0, 0, "", at_least > 1 ? "give two or more run folders (RUN_A RUN_B ...)" : "give a run folder");
+  }
   Comparison c;
   for (const auto& f : folders) {
     std::error_code ec;

@@ -152,19 +152,7 @@ Report build_report(const std::vector<std::filesystem::path>& folders, std::size
     if (fs::exists(f / "metrics.json", ec) || fs::exists(f / "fit.json", ec)) with_metrics.push_back(f);
   }
   Comparison cmp;
-  if (with_metrics.size() == folders.size()) {
-    auto twice = with_metrics;
-    if (twice.size() == 1) twice.push_back(twice.front());  // compare needs two: the same run twice, one column kept
-    cmp = compare_runs(twice);
-    if (with_metrics.size() == 1) {
-      cmp.runs.resize(1);
-      for (auto& row : cmp.rows) {
-        row.values.resize(1);
-        row.thesis.resize(1);
-      }
-      cmp.differences.clear();
-    }
-  }
+  if (with_metrics.size() == folders.size()) cmp = compare_runs(with_metrics, 1);
   for (std::size_t i = 0; i < runs.size() && i < cmp.runs.size(); ++i) {
     std::string h;
     for (const auto& row : cmp.rows) {

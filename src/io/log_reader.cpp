@@ -156,9 +156,7 @@ CsvTable dspace_table(matvar_t* v, const std::string& file, const std::string& v
     t.columns.push_back(std::move(c));
     unit_row.push_back(std::move(unit));
   };
-  std::string time_name = text_of(field(x, "Name", 0));
-  add("t_s", xd, text_of(field(x, "Unit", 0)), var + ".X(1).Data");
-  (void)time_name;
+  add("t_s", xd, text_of(field(x, "Unit", 0)), var + ".X(1).Data");  // the time is t_s whatever X(1).Name says
   for (std::size_t i = 0; i < n; ++i) {
     const std::string where = fmt::format("{}.Y({})", var, i + 1);
     std::string name = text_of(field(y, "Name", i));

@@ -57,7 +57,8 @@ struct Comparison {
 
 //! Reads the run folders (each with metrics.json; scenario.toml where the run wrote one; an
 //! observe folder's observer.toml and an identify folder's fit.json are taken as well). InputError
-//! naming the folder when it holds no metrics.json, or fewer than two folders are given.
-Comparison compare_runs(const std::vector<std::filesystem::path>& folders);
+//! naming the folder when it holds no metrics.json, or fewer than `at_least` folders are given
+//! (compare: two; the report's table of one run: one).
+Comparison compare_runs(const std::vector<std::filesystem::path>& folders, std::size_t at_least = 2);
 
 }  // namespace epclutch::app

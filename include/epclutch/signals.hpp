@@ -61,6 +61,13 @@ struct StateEstimate {
   bool has_load = false;
   std::array<double, 4> theta{};  //!< load weights theta_hat [-]
   double d = 0.0;                 //!< viscous friction D_hat [N s/m]
+  //! With a filter that estimates them: each valve's flow capacity relative to the model's
+  //! (R T C_s, R T C_e), which a predicting controller applies to its own model's flows.
+  double flow_supply = 1.0;       //!< c_s [-]
+  double flow_exhaust = 1.0;      //!< c_e [-]
+  //! A Kalman filter's re-initialisations from the readings so far (each one kReinitAfter
+  //! readings in a row beyond its innovation gate): what its fault monitor counts.
+  long filter_resets = 0;
   //! The estimate comes from an observer: y is its position estimate, which the fault monitor
   //! compares with the measurement (the observer residual).
   bool observed = false;

@@ -424,6 +424,11 @@ std::vector<const CampaignRow*> worst_rows(const std::vector<CampaignRow>& rows,
   return out;
 }
 
+bool lost_track(const CampaignRow& r) {
+  const double* fr = metric(r, "floor_ratio");
+  return fr != nullptr && !(*fr <= kLostFloorRatio);
+}
+
 std::string summary_json(const io::Campaign& c, const std::vector<CampaignRow>& rows, bool complete, int worst, double wall_time) {
   nlohmann::ordered_json j;
   j["campaign"] = c.file;
@@ -442,12 +447,34 @@ std::string summary_json(const io::Campaign& c, const std::vector<CampaignRow>& 
     cj["name"] = conf.name;
     cj["base"] = conf.base.string();
     cj["set"] = conf.sets;
-    long done = 0, failed = 0, meeting = 0, with_steps = 0;
+    long done = 0, failed = 0, meeting = 0, with_steps = 0, lost = 0;
+    double steps_share = 0.0, steps_share_finished = 0.0;
+    long steps_runs = 0, steps_finished = 0;
     nlohmann::ordered_json reasons = nlohmann::ordered_json::object();
     nlohmann::ordered_json failed_runs = nlohmann::ordered_json::array();
+    nlohmann::ordered_json lost_runs = nlohmann::ordered_json::array();
     for (const auto& r : rows) {
       if (r.config != static_cast<int>(k)) continue;
       ++done;
+      // the share of engagement steps meeting 2.2.1: a failed run, or one that lost track,
+      // meets none (the headline); the finished runs' own figure beside it
+      const double* steps = metric(r, "engagement_steps_meeting_requirement");
+      if (r.status == "ok" && steps != nullptr) {
+        steps_share_finished += *steps;
+        ++steps_finished;
+      }
+      const bool is_lost = r.status == "ok" && lost_track(r);
+      if (r.status != "ok" || steps != nullptr) {
+        steps_share += (r.status == "ok" && !is_lost && steps != nullptr) ? *steps : 0.0;
+        ++steps_runs;
+      }
+      if (is_lost) {
+        ++lost;
+        if (lost_runs.size() < 20) {
+          lost_runs.push_back({{"run", r.run}, {"floor_ratio", *metric(r, "floor_ratio")},
+                               {"command", c.reproduce_command(static_cast<int>(k), r.run, r.values, fmt::format("run-{}-{}", conf.name, r.run))}});
+        }
+      }
       if (r.status != "ok") {
         ++failed;
         reasons[r.reason] = reasons.value(r.reason, 0L) + 1;
@@ -460,13 +487,17 @@ std::string summary_json(const io::Campaign& c, const std::vector<CampaignRow>& 
       }
       if (const double* share = metric(r, "engagement_steps_meeting_requirement")) {
         ++with_steps;
-        if (*share >= 1.0) ++meeting;
+        if (*share >= 1.0 && !is_lost) ++meeting;
       }
     }
     cj["runs"] = done;
     cj["finished"] = done - failed;
     cj["failed"] = failed;
+    cj["lost_track"] = lost;
     cj["failures_by_reason"] = reasons;
+    const auto share_or_null = [](double sum, long n) { return n > 0 ? nlohmann::ordered_json(sum / static_cast<double>(n)) : nlohmann::ordered_json(nullptr); };
+    cj["engagement_steps_meeting_2_2_1"] = share_or_null(steps_share, steps_runs);
+    cj["engagement_steps_meeting_2_2_1_finished_only"] = share_or_null(steps_share_finished, steps_finished);
     if (with_steps > 0) {
       cj["share_meeting_2_2_1_on_every_engagement_step"] = static_cast<double>(meeting) / static_cast<double>(with_steps);
     } else {
@@ -501,6 +532,7 @@ std::string summary_json(const io::Campaign& c, const std::vector<CampaignRow>& 
     }
     cj["worst"] = wj;
     cj["failed_runs"] = failed_runs;
+    cj["lost_runs"] = lost_runs;
     confs.push_back(cj);
   }
   j["configurations"] = confs;
@@ -510,7 +542,8 @@ std::string summary_json(const io::Campaign& c, const std::vector<CampaignRow>& 
 std::string summary_text(const io::Campaign& c, const std::vector<CampaignRow>& rows) {
   std::string out;
   for (std::size_t k = 0; k < c.configurations.size(); ++k) {
-    long done = 0, failed = 0, meeting = 0, with_steps = 0;
+    long done = 0, failed = 0, lost = 0, with_steps = 0;
+    double meeting = 0.0;
     std::vector<double> fr, op;
     for (const auto& r : rows) {
       if (r.config != static_cast<int>(k)) continue;
@@ -520,17 +553,19 @@ std::string summary_text(const io::Campaign& c, const std::vector<CampaignRow>& 
         ++with_steps;
         continue;
       }
+      const bool is_lost = lost_track(r);
+      lost += is_lost ? 1 : 0;
       if (const double* s = metric(r, "engagement_steps_meeting_requirement")) {
         ++with_steps;
-        meeting += *s >= 1.0 ? 1 : 0;
+        meeting += is_lost ? 0.0 : *s;
       }
       if (const double* x = metric(r, "floor_ratio")) fr.push_back(*x);
       if (const double* x = metric(r, "valve_openings_per_step")) op.push_back(*x);
     }
     std::sort(fr.begin(), fr.end());
     std::sort(op.begin(), op.end());
-    out += fmt::format("  {:<14} {} runs, {} failed", c.configurations[k].name, done, failed);
-    if (with_steps > 0) out += fmt::format("; 2.2.1 on every engagement step: {:.1f} %", 100.0 * static_cast<double>(meeting) / static_cast<double>(with_steps));
+    out += fmt::format("  {:<14} {} runs, {} failed, {} lost track", c.configurations[k].name, done, failed, lost);
+    if (with_steps > 0) out += fmt::format("; engagement steps meeting 2.2.1: {:.1f} %", 100.0 * meeting / static_cast<double>(with_steps));
     if (!fr.empty()) out += fmt::format("; floor ratio P50 {:.3f}, P95 {:.3f}", percentile(fr, 0.5), percentile(fr, 0.95));
     if (!op.empty()) out += fmt::format("; openings per step P50 {:.2f}, P95 {:.2f}", percentile(op, 0.5), percentile(op, 0.95));
     out += "\n";

@@ -66,11 +66,14 @@ KalmanFront<D, P, T>::KalmanFront(const P& p) noexcept : Front(p, p.freeze) {
   auto& x = this->x_;
   const auto& c = p.base.model.chamber;
   n_theta_ = p.base.model.load.basis.size();
-  n_ = 6 + n_theta_;
+  n_flow_ = p.noise.flow_scale0_std > 0.0 ? 2 : 0;
+  d_index_ = 5 + n_theta_;
+  n_ = 6 + n_theta_ + n_flow_;
   steps_ = std::max(1, static_cast<int>(std::lround(p.base.sample_period / p.base.step)));
   x.y_hat = x.y_meas;
   for (std::size_t i = 0; i < 4; ++i) x.theta[i] = T(p.theta0[i]);
   x.d = T(p.d0);
+  x.flow_supply = x.flow_exhaust = T(1);
   scale_ = {};
   scale_[0] = T(kScaleY);
   scale_[1] = T(kScaleV);
@@ -78,7 +81,8 @@ KalmanFront<D, P, T>::KalmanFront(const P& p) noexcept : Front(p, p.freeze) {
   scale_[3] = T(kScaleMb);
   scale_[4] = T(1);
   for (int i = 0; i < n_theta_; ++i) scale_[static_cast<std::size_t>(5 + i)] = T(1);
-  scale_[static_cast<std::size_t>(n_ - 1)] = T(kScaleD);
+  scale_[static_cast<std::size_t>(d_index_)] = T(kScaleD);
+  for (int i = d_index_ + 1; i < n_; ++i) scale_[static_cast<std::size_t>(i)] = T(1);
   // the starting covariance: the first reading, at rest, both chambers near ambient (A.24)
   const double y0 = p.base.model.initial_position;
   const double rt = c.gas_constant * c.temperature;
@@ -93,14 +97,20 @@ KalmanFront<D, P, T>::KalmanFront(const P& p) noexcept : Front(p, p.freeze) {
   var[3] = std::pow(sp_b * physics::volume_b(c, y0) / rt, 2);
   var[4] = 0.5 * 0.5;
   for (int i = 0; i < n_theta_; ++i) var[static_cast<std::size_t>(5 + i)] = p.noise.theta0_std * p.noise.theta0_std;
-  var[static_cast<std::size_t>(n_ - 1)] = p.noise.d0_std * p.noise.d0_std;
+  var[static_cast<std::size_t>(d_index_)] = p.noise.d0_std * p.noise.d0_std;
+  for (int i = d_index_ + 1; i < n_; ++i) var[static_cast<std::size_t>(i)] = p.noise.flow_scale0_std * p.noise.flow_scale0_std;
+  // the cap of each variance: the state's physical range (the stroke, 2 m/s, the air of a chamber
+  // at 1.2 P_S, the deflection's [-1, 1]); a parameter's at its initial variance
+  const double stroke = p.base.model.stroke, m_max_a = physics::mass_from_pressure(c, 1.2 * p.base.model.flow.supply_pressure, physics::volume_a(c, stroke));
+  const double m_max_b = physics::mass_from_pressure(c, 1.2 * p.base.model.flow.supply_pressure, std::max(physics::volume_b(c, 0.0), physics::volume_b(c, stroke)));
+  const KalmanVector<double> range{stroke, 2.0, m_max_a, m_max_b, 1.0};
   x.p = {};
   cap_ = {};
   for (int i = 0; i < n_; ++i) {
     const auto k = static_cast<std::size_t>(i);
     const double s = static_cast<double>(scale_[k]);
     x.p[k][k] = T(var[k] / (s * s));
-    if (i >= 5) cap_[k] = x.p[k][k];
+    cap_[k] = i >= 5 ? x.p[k][k] : T(range[k] * range[k] / (s * s));
   }
 }
 
@@ -114,7 +124,11 @@ void KalmanFront<D, P, T>::to_vector(KalmanVector<T>& v) const noexcept {
   v[3] = x.m_b;
   v[4] = x.z_hat;
   for (int i = 0; i < n_theta_; ++i) v[static_cast<std::size_t>(5 + i)] = x.theta[static_cast<std::size_t>(i)];
-  v[static_cast<std::size_t>(n_ - 1)] = x.d;
+  v[static_cast<std::size_t>(d_index_)] = x.d;
+  if (n_flow_ > 0) {
+    v[static_cast<std::size_t>(d_index_ + 1)] = x.flow_supply;
+    v[static_cast<std::size_t>(d_index_ + 2)] = x.flow_exhaust;
+  }
 }
 
 template <class D, class P, class T>
@@ -126,7 +140,11 @@ void KalmanFront<D, P, T>::from_vector(const KalmanVector<T>& v) noexcept {
   x.m_b = v[3];
   x.z_hat = v[4];
   for (int i = 0; i < n_theta_; ++i) x.theta[static_cast<std::size_t>(i)] = v[static_cast<std::size_t>(5 + i)];
-  x.d = v[static_cast<std::size_t>(n_ - 1)];
+  x.d = v[static_cast<std::size_t>(d_index_)];
+  if (n_flow_ > 0) {
+    x.flow_supply = v[static_cast<std::size_t>(d_index_ + 1)];
+    x.flow_exhaust = v[static_cast<std::size_t>(d_index_ + 2)];
+  }
 }
 
 template <class D, class P, class T>
@@ -146,8 +164,10 @@ void KalmanFront<D, P, T>::model_step(KalmanVector<T>& x, T os, T oe, T* jac) co
   const auto& c = m.chamber;
   const T h = T(b.step), mass = T(m.mass), rt = this->rt_;
   const T y = x[0], v = x[1], ma = x[2], mb = x[3], z = x[4];
-  const auto id = static_cast<std::size_t>(n_ - 1);
+  const auto id = static_cast<std::size_t>(d_index_);
   const T d = x[id];
+  const int fi = d_index_ + 1;
+  const T cs = n_flow_ > 0 ? x[static_cast<std::size_t>(fi)] : T(1), ce = n_flow_ > 0 ? x[static_cast<std::size_t>(fi + 1)] : T(1);
   const T va = physics::volume_a(c, y), vb = physics::volume_b(c, y);
   const T pa = rt * ma / va, pb = rt * mb / vb;
   T phi[physics::kMaxBasisFunctions], dphi[physics::kMaxBasisFunctions];
@@ -160,7 +180,10 @@ void KalmanFront<D, P, T>::model_step(KalmanVector<T>& x, T os, T oe, T* jac) co
   }
   const T fc = T(m.friction.coulomb), kz = T(m.friction.stiffness);
   const T acc = (-fl - d * v - fc * z + physics::pressure_force(c, pa, pb)) / mass;  // (5.5b)
-  const Slope<T> wv = physics::valve_flow(m.flow, c.ambient_pressure, Slope<T>(pa, T(1)), Slope<T>(os, T(0)), Slope<T>(oe, T(0)));
+  // the two valves' flows apart, each scaled by its flow capacity (5.5d)
+  const Slope<T> ws = physics::valve_flow(m.flow, c.ambient_pressure, Slope<T>(pa, T(1)), Slope<T>(os, T(0)), Slope<T>(T(0), T(0)));
+  const Slope<T> we = physics::valve_flow(m.flow, c.ambient_pressure, Slope<T>(pa, T(1)), Slope<T>(T(0), T(0)), Slope<T>(oe, T(0)));
+  const Slope<T> wv = Slope<T>(cs, T(0)) * ws + Slope<T>(ce, T(0)) * we;
   const Slope<T> wr = physics::restriction_flow(m.flow, c.ambient_pressure, Slope<T>(pb, T(1)));
   const T sv = v > T(0) ? T(1) : (v < T(0) ? T(-1) : T(0));
   const T zd = kz / fc * (v - abs(v) * z);  // (5.5c)
@@ -186,9 +209,13 @@ void KalmanFront<D, P, T>::model_step(KalmanVector<T>& x, T os, T oe, T* jac) co
     J(1, 3) = -h * ab * rt / (vb * mass);
     J(1, 4) = -h * fc / mass;
     for (int i = 0; i < n_theta_; ++i) J(1, 5 + i) = -h * phi[i] / mass;
-    J(1, n - 1) = -h * v / mass;
+    J(1, d_index_) = -h * v / mass;
     J(2, 0) = h * wv.v * dpa_dy;
     J(2, 2) = T(1) + h * wv.v * rt / va;
+    if (n_flow_ > 0) {
+      J(2, fi) = h * ws.a;
+      J(2, fi + 1) = h * we.a;
+    }
     J(3, 0) = h * wr.v * dpb_dy;
     J(3, 3) = T(1) + h * wr.v * rt / vb;
     J(4, 1) = h * kz / fc * (T(1) - sv * z);
@@ -236,23 +263,21 @@ void KalmanFront<D, P, T>::correct(T y) noexcept {
   T s = p[0][0] + r;
   x.innovation = nu * sy;
   x.innovation_var = s * sy * sy;
-  if (nz.innovation_gate > 0.0 && nu * nu > T(nz.innovation_gate * nz.innovation_gate) * s) {
-    // outside the gate: rejected, unless kMaxGated were in a row; then every sample is taken
-    // until one falls inside the gate again (the position really moved, e.g. a re-mounted sensor)
-    if (x.gated_in_a_row < kMaxGated) {
-      ++x.gated_in_a_row;
-      ++x.gated;
+  const T nis = nu * nu / s;
+  const T gate2 = T(nz.innovation_gate * nz.innovation_gate);
+  adapt_noise(nz.innovation_gate > 0.0 ? std::min(nis, gate2) : nis);
+  if (nz.innovation_gate > 0.0 && nis > gate2) {
+    // an outlier: taken with the measurement variance inflated so that the innovation sits on
+    // the gate (Chang 2014, R_f = (f - 1) H P H^T + f R with f = NIS / gate^2; the Joseph form
+    // below holds for it), so one bad reading moves the estimate by at most the gate's worth and
+    // nothing of the covariance is rescaled; kReinitAfter in a row say the position is really
+    // elsewhere (a model far off, a re-mounted sensor): y and v are taken from the readings
+    ++x.gated;
+    if (++x.gated_in_a_row >= kReinitAfter) {
+      reinitialise(y);
       return;
     }
-    // re-synchronising: the covariance is too confident for what the readings show (a fault, a
-    // model far off): scale it so that the innovation sits on the gate (fading memory), or the
-    // filter would follow its model away from the readings
-    const T f = nu * nu / (T(nz.innovation_gate * nz.innovation_gate) * s);
-    for (int i = 0; i < n_; ++i) {
-      for (int j = 0; j < n_; ++j) p[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] *= f;
-    }
-    cap_parameter_variance();
-    s = p[0][0] + r;
+    s *= nis / gate2;
   } else {
     x.gated_in_a_row = 0;
   }
@@ -295,7 +320,7 @@ void KalmanFront<D, P, T>::correct(T y) noexcept {
 }
 
 template <class D, class P, class T>
-void KalmanFront<D, P, T>::add_process_noise(T dma, T dmb) noexcept {
+void KalmanFront<D, P, T>::add_process_noise(T dma, T dmb, bool open_supply, bool open_exhaust) noexcept {
   auto& x = this->x_;
   const auto& nz = this->p_.noise;
   const auto& b = this->p_.base;
@@ -308,27 +333,92 @@ void KalmanFront<D, P, T>::add_process_noise(T dma, T dmb) noexcept {
   // a floor on every variance (scaled units): a clamped state (|z| = 1, an end stop) has no
   // variance of its own after the step, and P must stay positive definite
   for (int i = 0; i < n_; ++i) x.p[static_cast<std::size_t>(i)][static_cast<std::size_t>(i)] += T(1e-12);
+  // the dynamics' noise, inflated while the innovations say the model is off (adapt_noise)
+  const double q = static_cast<double>(x.noise_scale), sq = std::sqrt(q);
   add(0, nz.position_std);
-  add(1, nz.force_std * ts / b.model.mass);
+  add(1, sq * nz.force_std * ts / b.model.mass);
   // the flows: an absolute part (a leak) and a part relative to the modelled flow over the sample
   const double ra = nz.flow_relative_std * static_cast<double>(dma), rb = nz.flow_relative_std * static_cast<double>(dmb);
-  add(2, std::sqrt(ra * ra + nz.flow_std * ts * nz.flow_std * ts));
-  add(3, std::sqrt(rb * rb + nz.flow_std * ts * nz.flow_std * ts));
+  add(2, sq * std::sqrt(ra * ra + nz.flow_std * ts * nz.flow_std * ts));
+  add(3, sq * std::sqrt(rb * rb + nz.flow_std * ts * nz.flow_std * ts));
+  // a valve's flow capacity drifts only while that valve is open: closed, nothing tells of it
+  if (n_flow_ > 0) {
+    if (open_supply) add(d_index_ + 1, nz.flow_scale_rate_std * std::sqrt(ts));
+    if (open_exhaust) add(d_index_ + 2, nz.flow_scale_rate_std * std::sqrt(ts));
+  }
   // z and the parameters change only with motion (5.1): at rest (the freeze rule of 5.3.3) their
   // noise would random-walk the split of the force balance between F z and A_A p_A, which the
   // position cannot see there, and so p_A with it
   if (this->in_.adapting()) {
     add(4, nz.deflection_std);
     for (int i = 0; i < n_theta_; ++i) add(5 + i, nz.theta_rate_std * std::sqrt(ts));
-    add(n_ - 1, nz.d_rate_std * std::sqrt(ts));
+    add(d_index_, nz.d_rate_std * std::sqrt(ts));
   }
 }
 
 template <class D, class P, class T>
-void KalmanFront<D, P, T>::cap_parameter_variance() noexcept {
+void KalmanFront<D, P, T>::adapt_noise(T nis) noexcept {
+  auto& x = this->x_;
+  const auto& nz = this->p_.noise;
+  const T a = T(std::clamp(this->p_.base.sample_period / std::max(nz.nis_window, 1e-9), 0.0, 1.0));
+  x.nis_mean += a * (nis - x.nis_mean);
+  // a consistent filter has a mean NIS of 1: above 2 the model is off, and its noise is too small
+  x.noise_scale = std::clamp(x.nis_mean / T(2), T(1), T(std::max(1.0, nz.adaptive_noise_max)));
+}
+
+template <class D, class P, class T>
+void KalmanFront<D, P, T>::reinitialise(T y) noexcept {
+  auto& x = this->x_;
+  auto& p = x.p;
+  const auto& nz = this->p_.noise;
+  const double ts = this->p_.base.sample_period;
+  // the position from this reading, the velocity from the slope of the recent ones (least squares)
+  x.y_hat = std::clamp(y - T(nz.measurement_bias), T(0), T(this->p_.base.model.stroke));
+  const int n = x.recent_n;
+  T slope = 0;
+  if (n >= 2) {
+    T st = 0, sy = 0, stt = 0, sty = 0;
+    for (int i = 0; i < n; ++i) {
+      const T t = T(-i);  // samples back from the newest
+      const T yi = x.recent[static_cast<std::size_t>((x.recent_head - 1 - i + 16) % 8)];
+      st += t, sy += yi, stt += t * t, sty += t * yi;
+    }
+    const T den = T(n) * stt - st * st;
+    slope = den > T(0) ? (T(n) * sty - st * sy) / den / T(ts) : T(0);
+  }
+  x.v_hat = slope;
+  // y, v, m_A and m_B each become a block of their own (the rest keeps its covariance: a
+  // principal block of a positive definite matrix is one, so P stays positive definite); y at
+  // the reading's variance, v at the slope's plus 0.05 m/s, the masses at least 0.5 bar wide
+  const auto& c = this->p_.base.model.chamber;
+  const double sy = static_cast<double>(scale_[0]), sv = static_cast<double>(scale_[1]);
+  const double r = nz.measurement_std * nz.measurement_std;
+  const double var_slope = n >= 2 ? 12.0 * r / (static_cast<double>(n) * (static_cast<double>(n) * n - 1.0) * ts * ts) : 0.0;
+  const T keep[4] = {p[2][2], p[3][3], T(0), T(0)};
+  for (int i = 0; i < 4; ++i) {
+    for (int j = 0; j < n_; ++j) {
+      if (j == i) continue;
+      p[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] = T(0);
+      p[static_cast<std::size_t>(j)][static_cast<std::size_t>(i)] = T(0);
+    }
+  }
+  p[0][0] = T(r / (sy * sy));
+  p[1][1] = T((var_slope + 0.05 * 0.05) / (sv * sv));
+  const double wide_a = physics::mass_from_pressure(c, 0.5e5, physics::volume_a(c, static_cast<double>(x.y_hat))) / static_cast<double>(scale_[2]);
+  const double wide_b = physics::mass_from_pressure(c, 0.5e5, physics::volume_b(c, static_cast<double>(x.y_hat))) / static_cast<double>(scale_[3]);
+  p[2][2] = std::max(keep[0], T(wide_a * wide_a));
+  p[3][3] = std::max(keep[1], T(wide_b * wide_b));
+  x.gated_in_a_row = 0;
+  x.nis_mean = T(1);
+  x.noise_scale = T(1);
+  ++x.resets;
+}
+
+template <class D, class P, class T>
+void KalmanFront<D, P, T>::cap_variance() noexcept {
   using std::sqrt;
   auto& p = this->x_.p;
-  for (int i = 5; i < n_; ++i) {
+  for (int i = 0; i < n_; ++i) {
     const auto a = static_cast<std::size_t>(i);
     if (!(p[a][a] > cap_[a])) continue;
     const T f = sqrt(cap_[a] / p[a][a]);  // D P D with D = diag(1, .., f, .., 1): still positive definite
@@ -351,6 +441,8 @@ void KalmanFront<D, P, T>::project() noexcept {
     t = std::clamp(t, T(pp.bounds.theta_min), T(pp.bounds.theta_max));
   }
   x.d = std::clamp(x.d, T(pp.bounds.d_min), T(pp.bounds.d_max));
+  x.flow_supply = std::clamp(x.flow_supply, T(pp.noise.flow_scale_min), T(pp.noise.flow_scale_max));
+  x.flow_exhaust = std::clamp(x.flow_exhaust, T(pp.noise.flow_scale_min), T(pp.noise.flow_scale_max));
   x.y_hat = std::clamp(x.y_hat, T(0), T(m.stroke));
   x.z_hat = std::clamp(x.z_hat, T(-1), T(1));
   const T m_min = T(1e-3 * physics::mass_from_pressure(c, c.ambient_pressure, c.volume_a0));
@@ -368,22 +460,30 @@ Status KalmanFront<D, P, T>::update(const Measurement& meas, const ValveCommand&
   const long rejected = in.rejected();
   T y = 0;
   if (!in.begin(b, meas, u, x, y)) return Status::QueueOverflow;
+  const bool accepted = in.rejected() == rejected;
+  if (accepted) {
+    x.recent[static_cast<std::size_t>(x.recent_head)] = y;
+    x.recent_head = (x.recent_head + 1) % 8;
+    x.recent_n = std::min(x.recent_n + 1, 8);
+  }
   if (in.first()) {
     x.y_hat = std::clamp(y - T(this->p_.noise.measurement_bias), T(0), T(b.model.stroke));
-  } else if (in.rejected() == rejected) {
+  } else if (accepted) {
     correct(y);
     project();
   }
   const T ma = x.m_a, mb = x.m_b;
+  open_supply_ = open_exhaust_ = false;
   static_cast<D&>(*this).predict();
-  add_process_noise(x.m_a - ma, x.m_b - mb);
-  cap_parameter_variance();
+  add_process_noise(x.m_a - ma, x.m_b - mb, open_supply_, open_exhaust_);
+  cap_variance();
   project();
   x.y_meas = y;
   in.end();
   bool ok = std::isfinite(x.y_hat) && std::isfinite(x.d);
   for (int i = 0; i < n_; ++i) ok = ok && std::isfinite(x.p[static_cast<std::size_t>(i)][static_cast<std::size_t>(i)]);
   for (int i = 0; i < n_theta_; ++i) ok = ok && std::isfinite(x.theta[static_cast<std::size_t>(i)]);
+  ok = ok && std::isfinite(x.flow_supply) && std::isfinite(x.flow_exhaust);
   return sample_status<T>(b, this->rt_, x, ok);
 }
 
@@ -403,6 +503,9 @@ StateEstimate KalmanFront<D, P, T>::estimate() const noexcept {
   e.has_load = true;
   for (std::size_t i = 0; i < 4; ++i) e.theta[i] = static_cast<double>(x.theta[i]);
   e.d = static_cast<double>(x.d);
+  e.flow_supply = static_cast<double>(x.flow_supply);
+  e.flow_exhaust = static_cast<double>(x.flow_exhaust);
+  e.filter_resets = x.resets;
   return e;
 }
 
@@ -450,6 +553,11 @@ int KalmanFront<D, P, T>::columns(const char** names) const noexcept {
   int k = Front::columns(names);
   names[k++] = "p_a_std_pa";
   names[k++] = "innovation_m";
+  if (n_flow_ > 0) {
+    names[k++] = "flow_supply_scale";
+    names[k++] = "flow_exhaust_scale";
+  }
+  names[k++] = "filter_resets";
   return k;
 }
 
@@ -467,6 +575,11 @@ void KalmanFront<D, P, T>::record(double* out) const noexcept {
   const double var = gy * gy * covariance(0, 0) + 2.0 * gy * gm * covariance(0, 2) + gm * gm * covariance(2, 2);
   out[k++] = std::sqrt(std::max(var, 0.0));
   out[k++] = static_cast<double>(this->x_.innovation);
+  if (n_flow_ > 0) {
+    out[k++] = e.flow_supply;
+    out[k++] = e.flow_exhaust;
+  }
+  out[k++] = static_cast<double>(this->x_.resets);
 }
 
 // --- EKF -------------------------------------------------------------------------------------
@@ -474,7 +587,6 @@ void KalmanFront<D, P, T>::record(double* out) const noexcept {
 template <class T>
 void BasicExtendedKalmanFilter<T>::predict() noexcept {
   const int n = this->n_;
-  const auto& b = this->p_.base;
   KalmanVector<T> x;
   this->to_vector(x);
   // J = product of the Euler steps' Jacobians (physical units); the parameter rows stay identity
@@ -483,7 +595,7 @@ void BasicExtendedKalmanFilter<T>::predict() noexcept {
   std::array<T, 5 * kMaxKalmanStates> rows{};
   for (int s = 0; s < this->steps_; ++s) {
     T os = 0, oe = 0;
-    this->in_.openings(b, s, os, oe);
+    this->openings(s, os, oe);
     this->model_step(x, os, oe, f.data());
     for (int r = 0; r < 5; ++r) {
       T* out = &rows[static_cast<std::size_t>(r * n)];
@@ -561,12 +673,13 @@ void BasicUnscentedKalmanFilter<T>::predict() noexcept {
       q[3] = std::max(q[3], m_min);
       q[4] = std::clamp(q[4], T(-1), T(1));
       q[0] = std::clamp(q[0], T(0), T(b.model.stroke));
+      for (int i = this->d_index_ + 1; i < n; ++i) q[static_cast<std::size_t>(i)] = std::max(q[static_cast<std::size_t>(i)], T(0.05));
     }
   }
   const int np = 2 * n;
   for (int s = 0; s < this->steps_; ++s) {
     T os = 0, oe = 0;
-    this->in_.openings(b, s, os, oe);
+    this->openings(s, os, oe);
     for (int k = 0; k < np; ++k) this->model_step(pts[static_cast<std::size_t>(k)], os, oe, nullptr);
   }
   const T w = T(1) / T(np);

@@ -196,7 +196,13 @@ std::span<const NumberKey<ObserverSettings>> observer() {
       EPCLUTCH_KEY("process_d_std_per_sqrt_s", kalman.d_rate_std, kNonNegative, "N s/m/sqrt(s)", "ekf, ukf: random walk of D while the freeze rule lets it adapt"),
       EPCLUTCH_KEY("theta0_std", kalman.theta0_std, kPositive, "-", "ekf, ukf: initial std of each theta_i, and the most it grows to"),
       EPCLUTCH_KEY("d0_std", kalman.d0_std, kPositive, "N s/m", "ekf, ukf: initial std of D_hat, and the most it grows to"),
-      EPCLUTCH_KEY("innovation_gate", kalman.innovation_gate, (Range{0.0, 1e3}), "std", "ekf, ukf: a reading this many predicted stds off is rejected (0: none; at most 10 in a row)"),
+      EPCLUTCH_KEY("innovation_gate", kalman.innovation_gate, (Range{0.0, 1e3}), "std", "ekf, ukf: a reading this many predicted stds off is an outlier, taken with its variance inflated onto the gate (0: none); 10 in a row re-initialise y and v from the readings"),
+      EPCLUTCH_KEY("adaptive_noise_max", kalman.adaptive_noise_max, (Range{1.0, 1e4}), "-", "ekf, ukf: most inflation of the process noise of v, m_A, m_B while the mean normalised innovation squared is above 2 (1: off)"),
+      EPCLUTCH_KEY("nis_window_s", kalman.nis_window, (Range{1e-3, 10.0}), "s", "ekf, ukf: averaging window of the normalised innovation squared"),
+      EPCLUTCH_KEY("flow_scale0_std", kalman.flow_scale0_std, (Range{0.0, 1.0}), "-", "ekf, ukf: initial std (and cap) of each valve's flow-capacity scale c_s, c_e (0: not estimated)"),
+      EPCLUTCH_KEY("process_flow_scale_std_per_sqrt_s", kalman.flow_scale_rate_std, kNonNegative, "1/sqrt(s)", "ekf, ukf: random walk of each flow scale while its valve is open"),
+      EPCLUTCH_KEY("flow_scale_min", kalman.flow_scale_min, (Range{0.05, 1.0}), "-", "ekf, ukf: lower bound of each flow scale"),
+      EPCLUTCH_KEY("flow_scale_max", kalman.flow_scale_max, (Range{1.0, 20.0}), "-", "ekf, ukf: upper bound of each flow scale"),
   };
   return keys;
 }

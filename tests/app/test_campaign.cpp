@@ -222,3 +222,36 @@ runs = 50
     EXPECT_NE(e.message().find("must be a string"), std::string::npos) << e.message();
   }
 }
+
+// The headline share of engagement steps meeting 2.2.1 counts a failed run and a run that lost
+// track (floor ratio above 2) as meeting none; the finished runs' own figure stands beside it,
+// and both kinds are counted and listed. Rows made by hand: a design that fails on a third of the
+// fleet must not look better than one that never fails.
+TEST(CampaignRunner, TheHeadlineShareCountsFailedAndLostRunsAsZero) {
+  const auto r = runner();
+  auto row = [](int config, long run, const char* status, double share, double floor_ratio) {
+    app::CampaignRow x;
+    x.config = config;
+    x.run = run;
+    x.values = {{3.0, 6.0}, {9.0e5}, {0.002}};
+    x.status = status;
+    if (std::string(status) == "ok") x.metrics = {{"engagement_steps_meeting_requirement", share}, {"floor_ratio", floor_ratio}};
+    else x.reason = "non-finite state";
+    return x;
+  };
+  const std::vector<app::CampaignRow> rows = {row(0, 0, "ok", 0.5, 1.1), row(0, 1, "failed", 0, 0), row(0, 2, "ok", 1.0, 3.0),
+                                              row(1, 0, "ok", 0.8, 1.1), row(1, 1, "ok", 0.8, 1.2), row(1, 2, "ok", 0.8, 1.3)};
+  const auto j = nlohmann::json::parse(app::summary_json(r.campaign(), rows, true, 3, 0.0));
+  const auto& a = j["configurations"][0];
+  EXPECT_NEAR(a["engagement_steps_meeting_2_2_1"].get<double>(), 0.5 / 3.0, 1e-15) << "the failed and the lost run count 0";
+  EXPECT_NEAR(a["engagement_steps_meeting_2_2_1_finished_only"].get<double>(), 0.75, 1e-15);
+  EXPECT_EQ(a["failed"].get<long>(), 1);
+  EXPECT_EQ(a["lost_track"].get<long>(), 1);
+  ASSERT_EQ(a["lost_runs"].size(), 1U);
+  EXPECT_EQ(a["lost_runs"][0]["run"].get<long>(), 2);
+  EXPECT_EQ(a["share_meeting_2_2_1_on_every_engagement_step"].get<double>(), 0.0) << "the lost run met every step, and counts 0";
+  EXPECT_NEAR(j["configurations"][1]["engagement_steps_meeting_2_2_1"].get<double>(), 0.8, 1e-15);
+  EXPECT_GT(j["configurations"][1]["engagement_steps_meeting_2_2_1"].get<double>(), a["engagement_steps_meeting_2_2_1"].get<double>());
+  const std::string text = app::summary_text(r.campaign(), rows);
+  EXPECT_NE(text.find("1 failed, 1 lost track; engagement steps meeting 2.2.1: 16.7 %"), std::string::npos) << text;
+}

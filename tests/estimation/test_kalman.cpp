@@ -372,9 +372,13 @@ TEST(Kalman, NothingDriftsAtRestUnderNoise) {
   }
 }
 
-// Readings off by 5 mm (a spike fault) are rejected by the innovation gate, NaN by the range
-// check; after kMaxGated gated samples in a row the filter takes the next one (a real jump).
-TEST(Kalman, GatesOutliersAndResynchronises) {
+// A reading off by 5 mm (a spike fault) is an outlier: taken with its variance inflated onto the
+// innovation gate, it moves the estimate by a few hundredths of a millimetre; NaN is rejected by
+// the range check. A jump that stays (a re-mounted sensor) is kReinitAfter outliers in a row, then
+// one re-initialisation of the position and velocity from the readings (counted for the trace),
+// after which the filter follows the readings. Without the re-initialisation it would still be
+// walking the model towards 5 mm against the load with closed valves.
+TEST(Kalman, DeweightsOutliersAndReinitialisesAfterAJump) {
   auto p = filter_params<ExtendedKalmanFilterParams>("ekf");
   p.base.model.initial_position = 0.0;
   ExtendedKalmanFilter f(p);
@@ -383,16 +387,24 @@ TEST(Kalman, GatesOutliersAndResynchronises) {
   m.y = 5e-3;
   ASSERT_EQ(f.update(m, {}), Status::Ok);
   EXPECT_EQ(f.gated(), 1);
-  EXPECT_LT(std::abs(f.estimate().y), 0.1e-3) << "the spike moved nothing";
+  EXPECT_LT(std::abs(f.estimate().y), 0.05e-3) << "the spike moved the estimate by more than 0.05 mm";
+  EXPECT_TRUE(f.covariance_positive_definite());
   m.y = std::nan("");
   ASSERT_EQ(f.update(m, {}), Status::Ok);
   EXPECT_EQ(f.rejected(), 1);
   m.y = 5e-3;  // the position really is elsewhere now (the sensor was re-mounted)
+  for (int k = 0; k < ExtendedKalmanFilter::kReinitAfter - 2; ++k) ASSERT_EQ(f.update(m, {}), Status::Ok);
+  EXPECT_EQ(f.resets(), 0);
+  EXPECT_LT(f.estimate().y, 1e-3) << "outliers alone do not move the estimate far";
+  ASSERT_EQ(f.update(m, {}), Status::Ok);
+  EXPECT_EQ(f.resets(), 1) << "the spike and the first 9 of the jump are 10 outliers in a row";
+  EXPECT_NEAR(f.estimate().y, 5e-3, 0.3e-3) << "re-initialised from the readings (then predicted one sample on)";
+  EXPECT_TRUE(f.covariance_positive_definite());
   for (int k = 0; k < 1000; ++k) ASSERT_EQ(f.update(m, {}), Status::Ok);
-  EXPECT_EQ(f.gated(), ExtendedKalmanFilter::kMaxGated) << "the spike and the first 9 of the jump";
-  // the model holds 5 mm against the load only once p_A has risen, slowly with closed valves
   EXPECT_NEAR(f.estimate().y, 5e-3, 0.5e-3);
-  EXPECT_EQ(f.gated(), ExtendedKalmanFilter::kMaxGated) << "back inside the gate";
+  EXPECT_EQ(f.resets(), 1) << "back inside the gate";
+  EXPECT_TRUE(f.covariance_positive_definite());
+  for (int i = 0; i < f.states(); ++i) EXPECT_LE(f.covariance(i, i), f.variance_cap(i) * (1 + 1e-9)) << "state " << i;
 }
 
 // The main job's loop (dual-mode controller, position sensor only) holding 10 mm for 10 minutes

@@ -32,6 +32,12 @@ struct CampaignRow {
 //! The metrics of metrics.json that a campaign leaves out of runs.csv: they measure the machine.
 bool wall_clock_metric(const std::string& name) noexcept;
 
+//! A finished run whose floor ratio is above this lost track of the clutch: summary.json counts
+//! and lists it beside the failures, and it meets no engagement step in the headline share.
+inline constexpr double kLostFloorRatio = 2.0;
+//! Whether a finished run lost track (its floor ratio above kLostFloorRatio, or not finite).
+bool lost_track(const CampaignRow& r);
+
 class CampaignRunner {
  public:
   //! With `check`, reads and probes every run's scenario first (each configuration, the sampled

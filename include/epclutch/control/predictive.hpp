@@ -105,6 +105,7 @@ class BasicPredictiveController {
     coulomb_ = T(m.friction.coulomb);
     z_rate_ = T(m.friction.stiffness / m.friction.coulomb);
     p0_ = T(c.ambient_pressure);
+    flow_ = m.flow;
     ps_ = T(m.flow.supply_pressure);
     // the load basis tabulated over the stroke (the force table is its combination with theta)
     inv_dy_ = T(kLoadTable / m.stroke);
@@ -130,6 +131,9 @@ class BasicPredictiveController {
     set_load(e.has_load ? e.theta.data() : p_.prediction_model.load.theta.data(),
              e.has_load ? e.d : p_.prediction_model.friction.viscous);
     damping_ = T(1) / (T(1) + h_ * viscous_ * inv_mass_);
+    // the valves' flow capacities the estimator found (1 where it estimates none)
+    flow_.conductance_supply = p_.prediction_model.flow.conductance_supply * e.flow_supply;
+    flow_.conductance_exhaust = p_.prediction_model.flow.conductance_exhaust * e.flow_exhaust;
     X x0 = initial_state(e);
     if (p_.settings.measured_position) x0.y = std::clamp(T(in.y_measured), T(0), T(p_.prediction_model.stroke));
     const T r = T(in.reference);
@@ -347,8 +351,8 @@ class BasicPredictiveController {
     const T va = physics::volume_a(c, x.y), vb = physics::volume_b(c, x.y);
     const T pa = rt_ * x.ma / va, pb = rt_ * x.mb / vb;
     const T force = physics::pressure_force(c, pa, pb) - load(x.y) - coulomb_ * x.z;
-    const T wv = physics::valve_flow(m.flow, c.ambient_pressure, pa, os, oe);
-    const T wr = physics::restriction_flow(m.flow, c.ambient_pressure, pb);
+    const T wv = physics::valve_flow(flow_, c.ambient_pressure, pa, os, oe);
+    const T wr = physics::restriction_flow(flow_, c.ambient_pressure, pb);
     x.v = (x.v + h_ * inv_mass_ * force) * damping_;
     x.y += h_ * x.v;
     if (x.y <= T(0)) {
@@ -451,6 +455,7 @@ class BasicPredictiveController {
   }
 
   Params p_;
+  physics::FlowParams flow_{};         //!< the model's flows with the estimated flow capacities
   CommandLine supply_, exhaust_;       //!< the controller's copy of the valve delays
   int u_ = 0;                          //!< the last command
   int plan_ = 0;                       //!< samples the open valve's plan still keeps it open

@@ -5,6 +5,8 @@
 //! first fault is latched (the transmission controller clears it). Allocation-free, O(1) per
 //! sample, no exceptions: part of the real-time core.
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 
@@ -46,6 +48,11 @@ struct FaultMonitorParams {
   double ambient_pressure = 1e5;    //!< P_0 [Pa]
   double residual_limit = 4.3e-3;   //!< mean |y - y_hat| (exponential, residual_time) above this [m] ...
   double residual_time = 0.2;       //!< ... time constant [s]: a healthy loop stays under 3.3 mm (150 s, 3 seeds)
+  //! A Kalman filter's innovations: this many re-initialisations (each 10 readings in a row with a
+  //! normalised innovation squared above the gate's) within reset_window say the plant is not
+  //! the model (a valve stuck, the sensor drifting); a healthy clutch of the fleets has none.
+  int reset_count = 2;
+  double reset_window = 3.0;        //!< [s]
 };
 
 class FaultMonitor {
@@ -54,10 +61,21 @@ class FaultMonitor {
 
   //! One sample: the raw measurement (NaN allowed), the command in force (before the safe
   //! action), the observer's p_A estimate and its position estimate (NaN without an observer:
-  //! no residual check). Returns the latched fault.
-  FaultCode update(double y, const ValveCommand& u, double p_a_hat, double y_hat) noexcept {
+  //! no residual check), and a Kalman filter's re-initialisations so far. Returns the latched fault.
+  FaultCode update(double y, const ValveCommand& u, double p_a_hat, double y_hat, long filter_resets = 0) noexcept {
     if (fault_ != FaultCode::None) return fault_;
     ++k_;
+    // the filter's innovations: reset_count re-initialisations within reset_window
+    if (filter_resets > resets_seen_) {
+      for (long i = resets_seen_; i < filter_resets; ++i) {
+        reset_at_[static_cast<std::size_t>(reset_head_)] = k_;
+        reset_head_ = (reset_head_ + 1) % kResetRing;
+      }
+      resets_seen_ = filter_resets;
+      const int need = std::clamp(p_.reset_count, 1, kResetRing);
+      const long first = reset_at_[static_cast<std::size_t>((reset_head_ - need + kResetRing) % kResetRing)];
+      if (first > 0 && static_cast<double>(k_ - first) * p_.sample_period <= p_.reset_window) return latch(FaultCode::ModelResidual);
+    }
     const bool finite = std::isfinite(y);
     // range
     range_bad_ = (!finite || y < -p_.range_margin || y > p_.stroke + p_.range_margin) ? range_bad_ + 1 : 0;
@@ -129,6 +147,10 @@ class FaultMonitor {
   }
 
   FaultMonitorParams p_;
+  static constexpr int kResetRing = 8;
+  std::array<long, kResetRing> reset_at_{};  //!< samples of the last re-initialisations (0: none)
+  int reset_head_ = 0;
+  long resets_seen_ = 0;
   FaultCode fault_ = FaultCode::None;
   long k_ = 0, fault_sample_ = 0, last_jump_ = -1000000;
   int range_bad_ = 0, jumps_ = 0, same_ = 0, noisy_ = 0, block_ = 0;

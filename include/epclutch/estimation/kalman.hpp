@@ -8,11 +8,14 @@
 //!                          points, alpha = 1, beta = 0, kappa = 0: the spherical cubature rule,
 //!                          all weights positive), to check the linearisation.
 //!
-//! State s = (y, v, m_A, m_B, z, theta_1..theta_n, D), n the load basis's size (at most 4):
+//! State s = (y, v, m_A, m_B, z, theta_1..theta_n, D[, c_s, c_e]), n the load basis's size (at most 4),
+//! c_s, c_e the flow capacities of the two valves relative to the model's (R T C_s, R T C_e: a
+//! clutch's valves and its air temperature, which the model's chamber masses cannot tell apart)
+//! when flow_scale0_std > 0:
 //!   (5.5a) ydot = v
 //!   (5.5b) M vdot = -phi(y)^T theta - D v - F z + A_A R T0 m_A / V_A(y) - A_B R T0 m_B / V_B(y) - A_0 P0
 //!   (5.5c) (F / K_z) zdot = v - |v| z
-//!   (5.5d) m_A dot = w_v(p_A, u),  (5.5e) m_B dot = w_r(p_B)
+//!   (5.5d) m_A dot = c_s w_s(p_A, u_s) - c_e w_e(p_A, u_e),  (5.5e) m_B dot = w_r(p_B)
 //!   theta dot = w_theta, D dot = w_D (random walks, only while the freeze rule of 5.3.3 lets the
 //!   parameters adapt: at rest they are not observable and their variance would only grow; nor
 //!   are they corrected then, Schmidt's consider filter, with the Joseph form valid for that gain).
@@ -25,7 +28,7 @@
 //! prediction for the next sample, as for the observers of Chapter 5. The covariance is kept in
 //! scaled units (mm, dm/s, g, 10 g, -, -, kN s/m), symmetric by construction (the Joseph form of
 //! the scalar correction, P = J P J^T + Q), positive definite (checked in the tests every sample),
-//! with each parameter's variance capped at its initial value. Estimates are projected onto their
+//! with each variance capped at the state's physical range (each parameter's at its initial value). Estimates are projected onto their
 //! bounds (theta, D as the adaptive observers', masses positive, |z| <= 1, the end stops).
 //! Allocation-free and exception-free; arithmetic in T (double, or float for the ECU).
 
@@ -37,8 +40,8 @@
 
 namespace epclutch::estimation {
 
-//! Most states of the augmented model: y, v, m_A, m_B, z, four theta, D.
-inline constexpr int kMaxKalmanStates = 6 + physics::kMaxBasisFunctions;
+//! Most states of the augmented model: y, v, m_A, m_B, z, four theta, D, the two flow scales.
+inline constexpr int kMaxKalmanStates = 8 + physics::kMaxBasisFunctions;
 
 //! The noise the filters assume (scenario keys of [observer], docs/scenario-keys.md).
 struct KalmanNoise {
@@ -53,13 +56,27 @@ struct KalmanNoise {
   double d_rate_std = 100.0;            //!< random walk of D [N s/m / sqrt(s)] while adapting
   double theta0_std = 5.0;              //!< initial std of each theta_i; also the cap of its std [-]
   double d0_std = 2500.0;               //!< initial std of D_hat; also the cap [N s/m]
-  //! A sample whose innovation exceeds this many standard deviations is rejected (0: none);
-  //! after kMaxGated rejections in a row every sample is taken until one is inside the gate again
-  //! (the filter re-synchronises).
+  //! A reading whose innovation exceeds this many predicted standard deviations is an outlier:
+  //! it is taken with its measurement variance inflated until the innovation sits on the gate
+  //! (robust scaling, Chang 2014: R_f = (f - 1) H P H^T + f R), so that one bad reading moves the
+  //! estimate by at most `innovation_gate` stds and a real jump is followed, never rejected
+  //! outright (0: no scaling). After kReinitAfter outliers in a row the position and the velocity
+  //! are re-initialised from the readings (counted in the trace's filter_resets).
   double innovation_gate = 6.0;
+  //! Innovation-driven process noise (Sage-Husa / Ding 2007): the normalised innovation squared,
+  //! averaged over `nis_window_s`, above 2 inflates the process noise of v, m_A and m_B by that
+  //! average / 2, at most this factor; it decays back as the average does (1: off).
+  double adaptive_noise_max = 10.0;
+  double nis_window = 0.05;             //!< averaging window of the normalised innovation squared [s]
+  //! Initial std of each valve's flow-capacity scale c_s, c_e (0: not estimated, the model's
+  //! conductances and temperature are taken as they are); also the cap of its std [-].
+  double flow_scale0_std = 0.0;
+  double flow_scale_rate_std = 0.05;    //!< random walk of each flow scale while its valve is open [1/sqrt(s)]
+  double flow_scale_min = 0.5;          //!< projection of each flow scale [-]
+  double flow_scale_max = 1.5;          //!< [-]
 };
 
-//! The bounds the estimates are projected onto.
+//! The bounds the estimates are projected onto. are projected onto.
 struct KalmanBounds {
   double theta_min = 0.0, theta_max = 1e3;  //!< each theta_hat_i [-]
   double d_min = 0.0, d_max = 1e5;          //!< D_hat [N s/m]
@@ -70,10 +87,17 @@ template <class T>
 struct KalmanState : ChamberEstimate<T>, AdaptedLoad<T> {
   T y_hat = 0;  //!< position estimate [m]
   std::array<std::array<T, kMaxKalmanStates>, kMaxKalmanStates> p{};  //!< covariance, scaled units
+  T flow_supply = 1;       //!< flow-capacity scale of the supply valve c_s [-]
+  T flow_exhaust = 1;      //!< flow-capacity scale of the exhaust valve c_e [-]
   T innovation = 0;        //!< last innovation y_k - b - y_hat [m]
   T innovation_var = 0;    //!< its predicted variance [m^2]
-  int gated_in_a_row = 0;  //!< consecutive samples the gate rejected
-  long gated = 0;          //!< samples the gate rejected in all
+  T nis_mean = 1;          //!< normalised innovation squared, averaged over nis_window [-]
+  T noise_scale = 1;       //!< the process noise's present inflation [-]
+  int gated_in_a_row = 0;  //!< consecutive outliers
+  long gated = 0;          //!< outliers in all (readings taken with an inflated variance)
+  long resets = 0;         //!< re-initialisations of the position and velocity from the readings
+  std::array<T, 8> recent{};  //!< the last readings, newest at recent_head - 1 [m]
+  int recent_head = 0, recent_n = 0;
 };
 
 //! Parameters of both filters.
@@ -113,7 +137,7 @@ class KalmanFront : public ObserverFront<Derived, P, KalmanState<T>, T> {
   using Front = ObserverFront<Derived, P, KalmanState<T>, T>;
 
  public:
-  static constexpr int kMaxGated = 10;  //!< gated samples in a row before the next one is taken
+  static constexpr int kReinitAfter = 10;  //!< outliers in a row before y and v are taken from the readings
   using Front::estimate;
   //! One sample: the measurement of this sample and the valve command decided at it.
   Status update(const Measurement& m, const ValveCommand& u) noexcept;
@@ -130,10 +154,19 @@ class KalmanFront : public ObserverFront<Derived, P, KalmanState<T>, T> {
   double nees(const KalmanVector<double>& error) const noexcept;
   //! The state as a physical vector (y, v, m_A, m_B, z, theta, D).
   KalmanVector<double> vector() const noexcept;
-  //! The trace columns of the observers, then p_a_std_pa and innovation_m.
+  //! The trace columns of the observers, then p_a_std_pa, innovation_m, flow_supply_scale and
+  //! flow_exhaust_scale (when estimated) and filter_resets.
   int columns(const char** names) const noexcept;
   void record(double* out) const noexcept;
   long gated() const noexcept { return this->x_.gated; }
+  long resets() const noexcept { return this->x_.resets; }
+  //! Index of the first flow scale in the state vector (-1: not estimated).
+  int flow_index() const noexcept { return n_flow_ > 0 ? d_index_ + 1 : -1; }
+  //! The cap of each variance in physical units (the physical range of the state).
+  double variance_cap(int i) const noexcept {
+    const auto a = static_cast<std::size_t>(i);
+    return static_cast<double>(cap_[a]) * static_cast<double>(scale_[a]) * static_cast<double>(scale_[a]);
+  }
 
   // The model, public for the tests (Jacobian against finite differences).
   //! One Euler step of the augmented model in physical units; with `jac` (row-major n x n,
@@ -145,11 +178,24 @@ class KalmanFront : public ObserverFront<Derived, P, KalmanState<T>, T> {
   void to_vector(KalmanVector<T>& x) const noexcept;
   void from_vector(const KalmanVector<T>& x) noexcept;
   void correct(T y) noexcept;
-  void add_process_noise(T dma, T dmb) noexcept;  //!< dma, dmb: the masses' change over the sample
+  //! dma, dmb: the masses' change over the sample; whether each valve was open during it.
+  void add_process_noise(T dma, T dmb, bool open_supply, bool open_exhaust) noexcept;
   void project() noexcept;
-  void cap_parameter_variance() noexcept;
+  void cap_variance() noexcept;
+  void reinitialise(T y) noexcept;
+  //! The mean openings at Euler step j of this sample (the delay copies are read once, in
+  //! order), remembering whether each valve was open during the sample.
+  void openings(int j, T& supply, T& exhaust) noexcept {
+    this->in_.openings(this->p_.base, j, supply, exhaust);
+    open_supply_ = open_supply_ || supply > T(0);
+    open_exhaust_ = open_exhaust_ || exhaust > T(0);
+  }
+  bool open_supply_ = false, open_exhaust_ = false;
+  void adapt_noise(T nis) noexcept;
   int n_ = 6;
   int n_theta_ = 0;
+  int d_index_ = 5;               //!< index of D
+  int n_flow_ = 0;                //!< flow scales estimated (0 or 2)
   KalmanVector<T> scale_{};       //!< physical = scaled * scale
   KalmanVector<T> cap_{};         //!< cap of each variance, scaled units (0: none)
   int steps_ = 10;                //!< Euler steps per sample

@@ -57,7 +57,7 @@ class Ecu {
     const StateEstimate& e = in.estimate;
     const double pa_hat = e.observed ? e.p_a : (m.has_pressure ? m.p_a : p_a_fallback);
     const double y_hat = e.observed ? e.y : std::numeric_limits<double>::quiet_NaN();
-    const int fault = static_cast<int>(monitor_.update(m.y, d.duties, pa_hat, y_hat));
+    const int fault = static_cast<int>(monitor_.update(m.y, d.duties, pa_hat, y_hat, e.filter_resets));
     if (fault != 0) {
       d.u = 0;
       d.duties = supervision_.safe_action == SafeAction::Vent ? ValveCommand{0.0, 1.0} : ValveCommand{0.0, 0.0};

@@ -14,9 +14,11 @@ out=${1:-out/main}
 build/release/bin/epclutch simulate scenarios/thesis-ch6-observer-dual-mode.toml --out "$out" --force
 build/release/bin/epclutch simulate scenarios/epclutch-predictive-ekf.toml --out "$out-predictive" --force
 build/release/bin/epclutch simulate scenarios/epclutch-predictive-observer.toml --out "$out-predictive-full-order" --force
-/usr/bin/python3 - "$out" "$out-predictive" "$out-predictive-full-order" <<'PY'
+# the design recommended for a fleet with one nominal calibration (docs/campaigns.md)
+build/release/bin/epclutch simulate scenarios/epclutch-recommended.toml --out "$out-recommended" --force
+/usr/bin/python3 - "$out" "$out-predictive" "$out-predictive-full-order" "$out-recommended" <<'PY'
 import json, sys
-thesis, pred, full = (json.load(open(d + "/metrics.json")) for d in sys.argv[1:4])
+thesis, pred, full, rec = (json.load(open(d + "/metrics.json")) for d in sys.argv[1:5])
 mm = lambda v: "%.3f mm" % (1e3 * v)
 def per_step(m):
     return "%d (%.1f/step)" % (m["valve_openings"], m["valve_openings"] / m["steps"])
@@ -31,12 +33,15 @@ rows = [
     ("D_hat at the end", lambda m: "%.0f" % m["d_hat_final"], "2500", "-"),
     ("real-time factor (loop)", lambda m: "%.0f" % m["realtime_factor"], "-", "-"),
 ]
-print("\nthe main job, %.0f s, seed 1 (%s)" % (thesis["duration_s"], ", ".join(sys.argv[1:4])))
-head = ("", "thesis dual-mode", "predictive", "predictive", "physical", "thesis")
-sub = ("", "full-order obs.", "Kalman filter", "full-order obs.", "floor", "Table 6.2")
-fmt = "  %-32s %-18s %-18s %-18s %-15s %s"
+print("\nthe main job, %.0f s, seed 1 (%s)" % (thesis["duration_s"], ", ".join(sys.argv[1:5])))
+head = ("", "thesis dual-mode", "predictive", "predictive", "recommended", "physical", "thesis")
+sub = ("", "full-order obs.", "Kalman filter", "full-order obs.", "for a fleet", "floor", "Table 6.2")
+fmt = "  %-32s %-18s %-18s %-18s %-18s %-15s %s"
 print(fmt % head)
 print(fmt % sub)
 for name, f, floor, table in rows:
-    print(fmt % (name, f(thesis), f(pred), f(full), floor, table))
+    print(fmt % (name, f(thesis), f(pred), f(full), f(rec), floor, table))
+print("\n  recommended for a fleet (scenarios/epclutch-recommended.toml): on the 500 worn, cold, low-supply clutches of")
+print("  scenarios/campaigns/worn-cold-low-supply.toml it meets 2.2.1 on 80 % of the engagement steps, against 50 % for")
+print("  the predictive controller with the plain Kalman filter and 16 % for the thesis's design (docs/campaigns.md)")
 PY

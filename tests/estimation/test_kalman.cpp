@@ -8,12 +8,17 @@
 #include <cmath>
 #include <random>
 
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
 #include "epclutch/app/commands.hpp"
+#include "epclutch/control/predictive.hpp"
 #include "epclutch/estimation/estimators.hpp"
 #include "epclutch/io/scenario.hpp"
 #include "epclutch/physics/chamber.hpp"
 #include "epclutch/physics/valve_flow.hpp"
 #include "epclutch/plant/presets.hpp"
+#include "epclutch/sim/loop.hpp"
 #include "epclutch/sim/simulation.hpp"
 
 using namespace epclutch;
@@ -453,5 +458,61 @@ TEST(Kalman, NothingDriftsUnderAHeldReference) {
       if (t[k] >= 300.0) worst = std::max(worst, std::abs(pah[k] - pa[k]));
     }
     EXPECT_LT(worst, m.friction.coulomb / m.chamber.area_a);
+  }
+}
+
+// A property over random clutches of the example fleet's spread (scenarios/campaigns/
+// worn-cold-low-supply.toml: wear, cold, a low supply, slower and weaker valves, more friction, a
+// noisier sensor), each in the closed loop of the predictive controller with the nominal model:
+// the filter, with and without the flow-capacity states, never produces a non-finite estimate,
+// its covariance stays symmetric positive definite with every variance within its state's
+// physical range, and a healthy clutch never makes it re-initialise (what its fault monitor
+// counts). The filter of the previous design diverged on a fifth of these clutches.
+TEST(Kalman, NeverDivergesOnRandomClutchesOfTheFleet) {
+  std::mt19937_64 g(20261220);
+  auto uniform = [&](double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(g); };
+  auto clipped_normal = [&](double mean, double std, double lo, double hi) {
+    return std::clamp(std::normal_distribution<double>(mean, std)(g), lo, hi);
+  };
+  for (int clutch = 0; clutch < 12; ++clutch) {
+    const std::vector<std::string> spread = {
+        fmt::format("plant.theta=[{}, {}]", uniform(2.4, 4.0), uniform(5.0, 7.5)),
+        fmt::format("plant.temperature_k={}", clipped_normal(268.0, 15.0, 233.0, 303.0)),
+        fmt::format("plant.supply_pressure_pa={}", clipped_normal(8.6e5, 0.4e5, 7.5e5, 9.5e5)),
+        fmt::format("valves.supply_delay_s={}", uniform(0.002, 0.003)),
+        fmt::format("valves.exhaust_delay_s={}", uniform(0.0035, 0.005)),
+        fmt::format("plant.conductance_supply={}", uniform(1.2e-8, 1.9e-8)),
+        fmt::format("plant.conductance_exhaust={}", uniform(2.4e-8, 3.6e-8)),
+        fmt::format("plant.coulomb_friction_n={}", uniform(150.0, 350.0)),
+        fmt::format("sensors.position_noise_std_m={}", uniform(0.9e-4, 1.5e-4))};
+    for (const char* file : {"epclutch-predictive-ekf.toml", "epclutch-recommended.toml"}) {
+      SCOPED_TRACE(fmt::format("clutch {} {}: {}", clutch, file, fmt::join(spread, " ")));
+      auto sets = spread;
+      for (const char* k : {"reference.repeat=2", "observer.model=\"thesis-ch6\"", "observer.supply_delay_s=0.002", "observer.exhaust_delay_s=0.0035",
+                            "controller.theta=[3.0, 6.0]"}) {
+        sets.emplace_back(k);
+      }
+      const auto sc = app::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/" + file, sets, 1 + static_cast<std::uint64_t>(clutch));
+      sim::NoRecorder none;
+      sim::Loop<ExtendedKalmanFilter, control::PredictiveController> loop(sc.config, std::get<ExtendedKalmanFilterParams>(sc.config.estimator),
+                                                                            std::get<control::PredictiveControllerParams>(sc.config.controller), none);
+      const auto& f = loop.estimator();
+      bool running = true;
+      for (long k = 0; running; ++k) {
+        running = loop.step();
+        ASSERT_EQ(loop.failure().status, Status::Ok) << "at " << loop.failure().time << " s";
+        const StateEstimate e = f.estimate();
+        ASSERT_TRUE(std::isfinite(e.y) && std::isfinite(e.v) && std::isfinite(e.p_a) && std::isfinite(e.p_b) && std::isfinite(e.d));
+        for (int i = 0; i < f.states(); ++i) {
+          ASSERT_TRUE(std::isfinite(f.covariance(i, i)));
+          ASSERT_LE(f.covariance(i, i), f.variance_cap(i) * (1 + 1e-9)) << "state " << i << " at sample " << k;
+        }
+        if (k % 50 == 0) {
+          ASSERT_TRUE(f.covariance_positive_definite()) << "at sample " << k;
+        }
+      }
+      EXPECT_EQ(f.resets(), 0);
+      EXPECT_EQ(f.flow_index() >= 0, std::string(file) == "epclutch-recommended.toml");
+    }
   }
 }

@@ -54,10 +54,16 @@ CampaignRunner::CampaignRunner(io::Campaign c, bool check, const std::function<v
   // scenario, unless the campaign varies the controller itself (then per distinct controller)
   const bool varies_controller =
       std::any_of(c_.vary.begin(), c_.vary.end(), [](const sim::VariedKey& k) { return k.key.rfind("controller.", 0) == 0; });
-  for (std::size_t k = 0; k < c_.configurations.size() && !varies_controller; ++k) {
+  // the ECU's models are the configuration's nominal clutch, resolved before [vary] (unless it
+  // asks for model = "plant"); made once per configuration, as the epsilon
+  for (std::size_t k = 0; k < c_.configurations.size(); ++k) {
     auto& conf = c_.configurations[k];
     if (!conf.resolved.empty()) continue;  // resolved where the campaign was read (a rebuilt worker's copy)
     io::Scenario s = c_.templates[k].read();
+    auto sets = conf.sets;
+    sets.insert(sets.end(), c_.overrides.begin(), c_.overrides.end());
+    conf.resolved = io::nominal_ecu_overrides(s, sets);
+    if (varies_controller) continue;
     auto* dm = std::get_if<control::DualModeControllerParams>(&s.config.controller);
     if (dm == nullptr || !s.epsilon_auto) continue;
     complete_scenario(s, true);
@@ -426,7 +432,8 @@ std::vector<const CampaignRow*> worst_rows(const std::vector<CampaignRow>& rows,
 
 bool lost_track(const CampaignRow& r) {
   const double* fr = metric(r, "floor_ratio");
-  return fr != nullptr && !(*fr <= kLostFloorRatio);
+  const double* loss = metric(r, "longest_estimate_loss_s");
+  return (fr != nullptr && !(*fr <= kLostFloorRatio)) || (loss != nullptr && *loss >= kLostEstimateTime);
 }
 
 std::string summary_json(const io::Campaign& c, const std::vector<CampaignRow>& rows, bool complete, int worst, double wall_time) {
@@ -471,7 +478,10 @@ std::string summary_json(const io::Campaign& c, const std::vector<CampaignRow>& 
       if (is_lost) {
         ++lost;
         if (lost_runs.size() < 20) {
-          lost_runs.push_back({{"run", r.run}, {"floor_ratio", *metric(r, "floor_ratio")},
+          const double* fr = metric(r, "floor_ratio");
+          const double* loss = metric(r, "longest_estimate_loss_s");
+          lost_runs.push_back({{"run", r.run}, {"floor_ratio", fr != nullptr ? nlohmann::ordered_json(*fr) : nlohmann::ordered_json(nullptr)},
+                               {"longest_estimate_loss_s", loss != nullptr ? nlohmann::ordered_json(*loss) : nlohmann::ordered_json(0.0)},
                                {"command", c.reproduce_command(static_cast<int>(k), r.run, r.values, fmt::format("run-{}-{}", conf.name, r.run))}});
         }
       }

@@ -490,4 +490,29 @@ Campaign read_campaign(const std::filesystem::path& path, const std::vector<std:
   return read_campaign_text(text, path.string(), overrides);
 }
 
+std::vector<std::string> nominal_ecu_overrides(const Scenario& s, const std::vector<std::string>& sets) {
+  const auto set = [&](std::string_view key) {
+    return std::any_of(sets.begin(), sets.end(), [&](const std::string& kv) {
+      return kv.size() > key.size() && kv.compare(0, key.size(), key) == 0 && (kv[key.size()] == '=' || kv[key.size()] == '.');
+    });
+  };
+  std::vector<std::string> o;
+  const auto delay = [&](const char* key, double v) {
+    if (!set(key)) o.push_back(std::string(key) + "=" + schema::toml_number(v));
+  };
+  if (s.observer) {
+    // a model named by a preset or a table is the calibration already; "" follows the plant
+    if (!set("observer.model") && s.observer_model.empty()) o.push_back("observer.model=" + model_inline_table(s.plant_preset, s.observer->model));
+    delay("observer.supply_delay_s", s.observer->valves.supply_delay);
+    delay("observer.exhaust_delay_s", s.observer->valves.exhaust_delay);
+  } else if (const auto* p = std::get_if<control::PredictiveControllerParams>(&s.config.controller)) {
+    if (!set("controller.model") && s.controller_model.empty()) {
+      o.push_back("controller.model=" + model_inline_table(s.plant_preset, p->prediction_model));
+    }
+    delay("controller.supply_delay_s", p->prediction_valves.supply_delay);
+    delay("controller.exhaust_delay_s", p->prediction_valves.exhaust_delay);
+  }
+  return o;
+}
+
 }  // namespace epclutch::io

@@ -115,6 +115,21 @@ void write_controller(const Lines& w, const Scenario& s, const std::string& comm
 
 }  // namespace
 
+std::string model_inline_table(std::string_view preset, const plant::PlantParams& model) {
+  std::ostringstream o;
+  const Lines w{o};
+  write_plant_keys(w, preset, model);
+  std::string out = "{ ", line;
+  std::istringstream in(o.str());
+  bool first = true;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    out += (first ? "" : ", ") + line;
+    first = false;
+  }
+  return out + " }";
+}
+
 void write_observer_table(std::ostream& o, const ObserverSettings& p, const std::string& model_name) {
   const Lines w{o};
   o << "[observer]\n";

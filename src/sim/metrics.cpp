@@ -168,6 +168,23 @@ Metrics compute_metrics(const MetricsSettings& s, const SimulationResult& r) {
     m.set("theta_hat_final", theta);
     if (const auto* d = r.trace.column("d_hat")) m.set("d_hat_final", d->back());
   }
+  // an estimator that lost the piston: the longest stretch its position estimate stayed more
+  // than kLostEstimateDistance from the position (present only when one lasted kLostEstimateReport)
+  const auto* yh = r.trace.column("y_hat_m");
+  const auto* yt = r.trace.column("y_m");
+  const auto* tt = r.trace.column("t_s");
+  if (yh != nullptr && yt != nullptr && tt != nullptr && !yh->empty()) {
+    double longest = 0.0, from = -1.0;
+    bool ever = false;
+    for (std::size_t k = 0; k < yh->size(); ++k) {
+      const bool off = !(std::abs((*yh)[k] - (*yt)[k]) <= kLostEstimateDistance);
+      ever = ever || off;
+      if (off && from < 0.0) from = (*tt)[k];
+      if (from >= 0.0) longest = std::max(longest, (*tt)[k] - from);
+      if (!off) from = -1.0;
+    }
+    if (ever && longest >= kLostEstimateReport) m.set("longest_estimate_loss_s", longest);
+  }
   m.set("wall_time_s", r.wall_time);
   m.set("realtime_factor", r.wall_time > 0.0 ? duration / r.wall_time : 0.0);
   return m;

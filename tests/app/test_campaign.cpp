@@ -12,6 +12,7 @@
 #include "epclutch/app/commands.hpp"
 #include "epclutch/io/errors.hpp"
 #include "epclutch/sim/metrics.hpp"
+#include "epclutch/sim/sampler.hpp"
 
 using namespace epclutch;
 
@@ -93,9 +94,11 @@ TEST(CampaignRunner, ThreadsAndOrderGiveTheSameRunsCsvAndTheFloorIsSharedByConfi
   const std::string serial = app::runs_csv(one.campaign(), app::run_campaign(one, {}, o));
   // the floor depends on the plant and reference: once per run, shared by both configurations
   EXPECT_EQ(one.cache_misses().first, 6);
-  // the calibration (epsilon = "auto") once, for the dual-mode configuration
-  EXPECT_EQ(one.campaign().configurations[0].resolved.size(), 1U);
-  EXPECT_TRUE(one.campaign().configurations[1].resolved.empty());
+  // the ECU's nominal models (observer.model and its two delays) for both, and the calibration
+  // (epsilon = "auto") once, for the dual-mode configuration
+  EXPECT_EQ(one.campaign().configurations[0].resolved.size(), 4U);
+  EXPECT_EQ(one.campaign().configurations[0].resolved.back().rfind("controller.epsilon=", 0), 0U);
+  EXPECT_EQ(one.campaign().configurations[1].resolved.size(), 3U);
   const auto three = runner();
   o.jobs = 3;
   EXPECT_EQ(app::runs_csv(three.campaign(), app::run_campaign(three, {}, o)), serial);
@@ -241,7 +244,12 @@ TEST(CampaignRunner, TheHeadlineShareCountsFailedAndLostRunsAsZero) {
   };
   const std::vector<app::CampaignRow> rows = {row(0, 0, "ok", 0.5, 1.1), row(0, 1, "failed", 0, 0), row(0, 2, "ok", 1.0, 3.0),
                                               row(1, 0, "ok", 0.8, 1.1), row(1, 1, "ok", 0.8, 1.2), row(1, 2, "ok", 0.8, 1.3)};
+  auto with_loss = rows;
+  with_loss.back().metrics.emplace_back("longest_estimate_loss_s", 0.6);  // the estimate 5 mm off for 0.6 s
   const auto j = nlohmann::json::parse(app::summary_json(r.campaign(), rows, true, 3, 0.0));
+  const auto jl = nlohmann::json::parse(app::summary_json(r.campaign(), with_loss, true, 3, 0.0));
+  EXPECT_EQ(jl["configurations"][1]["lost_track"].get<long>(), 1);
+  EXPECT_NEAR(jl["configurations"][1]["engagement_steps_meeting_2_2_1"].get<double>(), 1.6 / 3.0, 1e-15);
   const auto& a = j["configurations"][0];
   EXPECT_NEAR(a["engagement_steps_meeting_2_2_1"].get<double>(), 0.5 / 3.0, 1e-15) << "the failed and the lost run count 0";
   EXPECT_NEAR(a["engagement_steps_meeting_2_2_1_finished_only"].get<double>(), 0.75, 1e-15);
@@ -254,4 +262,46 @@ TEST(CampaignRunner, TheHeadlineShareCountsFailedAndLostRunsAsZero) {
   EXPECT_GT(j["configurations"][1]["engagement_steps_meeting_2_2_1"].get<double>(), a["engagement_steps_meeting_2_2_1"].get<double>());
   const std::string text = app::summary_text(r.campaign(), rows);
   EXPECT_NE(text.find("1 failed, 1 lost track; engagement steps meeting 2.2.1: 16.7 %"), std::string::npos) << text;
+}
+
+// The ECU's models in a campaign are the configuration's nominal clutch, resolved before [vary]:
+// a sampled clutch changes the plant, never the observer's or the predictive controller's model
+// or the delays they assume; a configuration that asks for model = "plant" gets the oracle that
+// follows every clutch. Without the pinning the observer's model would be the sampled plant.
+TEST(CampaignRunner, TheEcuKeepsTheNominalModelUnlessAConfigurationAsksForThePlant) {
+  const std::string text = R"(base = "../epclutch-predictive-ekf.toml"
+runs = 3
+seed = 5
+[vary]
+"plant.temperature_k" = { dist = "uniform", low = 240.0, high = 260.0 }
+"valves.exhaust_delay_s" = { values = [0.004, 0.005] }
+[[compare]]
+name = "nominal"
+set = ["simulation.duration_s=0.5"]
+[[compare]]
+name = "oracle"
+set = ["simulation.duration_s=0.5", "observer.model=\"plant\""]
+[[compare]]
+name = "true-state"
+base = "../epclutch-predictive-true-state.toml"
+set = ["simulation.duration_s=0.5"]
+)";
+  const auto r = runner(text);
+  for (long run = 0; run < 3; ++run) {
+    const io::Scenario nominal = r.scenario(run * 3), oracle = r.scenario(run * 3 + 1), truth = r.scenario(run * 3 + 2);
+    SCOPED_TRACE("run " + std::to_string(run));
+    EXPECT_LT(nominal.config.plant.chamber.temperature, 261.0) << "the clutch is sampled";
+    EXPECT_EQ(nominal.observer->model.chamber.temperature, 293.0) << "the ECU keeps Table 6.1's";
+    EXPECT_EQ(nominal.observer->valves.exhaust_delay, 0.0035);
+    const auto& pred = std::get<control::PredictiveControllerParams>(nominal.config.controller);
+    EXPECT_EQ(pred.prediction_model.chamber.temperature, 293.0);
+    EXPECT_EQ(pred.prediction_valves.exhaust_delay, 0.0035);
+    EXPECT_EQ(oracle.observer->model.chamber.temperature, oracle.config.plant.chamber.temperature) << "the oracle follows the clutch";
+    const auto& tp = std::get<control::PredictiveControllerParams>(truth.config.controller);
+    EXPECT_EQ(tp.prediction_model.chamber.temperature, 293.0) << "the true state's controller keeps the nominal model too";
+    EXPECT_EQ(tp.prediction_valves.exhaust_delay, 0.0035);
+    // the run is its reproduce command: the pinned model travels in it
+    EXPECT_NE(r.campaign().reproduce_command(0, run, sim::sample_run(r.campaign().vary, r.campaign().seed, run), "x").find("observer.model="),
+              std::string::npos);
+  }
 }

@@ -170,7 +170,7 @@ TEST(Simulation, MetricsOnlyRecordingGivesTheSameMetrics) {
   const auto lean = sim::simulate(sc.config, {}, sim::Recording::MetricsOnly);
   ASSERT_EQ(full.status, Status::Ok);
   ASSERT_EQ(lean.status, Status::Ok);
-  EXPECT_LT(lean.trace.names.size(), full.trace.names.size() / 2);
+  EXPECT_LE(2 * lean.trace.names.size(), full.trace.names.size()) << "at most half the columns";
   EXPECT_EQ(lean.trace.rows(), full.trace.rows());
   const auto a = sim::compute_metrics(sc.config.metrics, full);
   const auto b = sim::compute_metrics(sc.config.metrics, lean);

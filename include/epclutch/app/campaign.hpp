@@ -32,10 +32,13 @@ struct CampaignRow {
 //! The metrics of metrics.json that a campaign leaves out of runs.csv: they measure the machine.
 bool wall_clock_metric(const std::string& name) noexcept;
 
-//! A finished run whose floor ratio is above this lost track of the clutch: summary.json counts
-//! and lists it beside the failures, and it meets no engagement step in the headline share.
+//! A finished run whose floor ratio is above this, or whose position estimate stayed more than
+//! sim::kLostEstimateDistance from the position for kLostEstimateTime, lost track of the clutch:
+//! summary.json counts and lists it beside the failures, and it meets no engagement step in the
+//! headline share.
 inline constexpr double kLostFloorRatio = 2.0;
-//! Whether a finished run lost track (its floor ratio above kLostFloorRatio, or not finite).
+inline constexpr double kLostEstimateTime = 0.5;  //!< [s]
+//! Whether a finished run lost track.
 bool lost_track(const CampaignRow& r);
 
 class CampaignRunner {

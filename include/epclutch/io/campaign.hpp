@@ -24,8 +24,9 @@ struct CampaignConfiguration {
   std::vector<std::string> sets;  //!< KEY=VALUE overrides of the base scenario
   long line = 0;                  //!< where the entry is in the campaign file
   //! Overrides the application resolves once for the configuration, applied to every run after
-  //! the sampled values: controller.epsilon=... for a dual-mode epsilon = "auto" (the calibration
-  //! the fleet ships with, made on the base scenario).
+  //! the sampled values: the ECU's nominal models (nominal_ecu_overrides) and
+  //! controller.epsilon=... for a dual-mode epsilon = "auto" (the calibration the fleet ships
+  //! with, made on the base scenario).
   std::vector<std::string> resolved;
 };
 
@@ -68,5 +69,15 @@ Campaign read_campaign(const std::filesystem::path& path, const std::vector<std:
 //! scenarios come from there instead of their files (a campaign rebuilt on another machine).
 Campaign read_campaign_text(const std::string& text, const std::string& file, const std::vector<std::string>& overrides = {},
                             const std::map<std::string, std::string>* base_texts = nullptr);
+
+//! The ECU's models of a campaign configuration: its estimator's and its predictive controller's
+//! design models (and the valve delays they assume) are the nominal clutch of `s`, the
+//! configuration's scenario resolved before [vary] is applied, so that a sampled clutch changes
+//! the plant and never what the ECU believes. Returns the overrides that pin them
+//! (observer.model, observer.supply_delay_s, observer.exhaust_delay_s; for a predictive
+//! controller without an observer model controller.model and its delays), leaving out each key
+//! the configuration sets itself (`sets`: its `set` and --set): `observer.model = "plant"` or
+//! `controller.model = "plant"` there is the oracle, a model that follows every clutch.
+std::vector<std::string> nominal_ecu_overrides(const Scenario& s, const std::vector<std::string>& sets);
 
 }  // namespace epclutch::io

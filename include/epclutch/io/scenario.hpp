@@ -172,6 +172,10 @@ bool scenario_key_described(std::string_view table, std::string_view key);
 //! scenario or an override as data, whatever characters it holds.
 std::string toml_quoted(std::string_view s);
 
+//! A design model as an inline TOML table of every [plant] key (`{ preset = "...", mass_kg = ...
+//! }`): the value of observer.model or controller.model in an override that stands alone.
+std::string model_inline_table(std::string_view preset, const plant::PlantParams& model);
+
 //! Writes one fully resolved [observer] table.
 void write_observer_table(std::ostream& out, const ObserverSettings& p, const std::string& model_name);
 

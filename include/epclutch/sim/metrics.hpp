@@ -13,6 +13,12 @@ namespace epclutch::sim {
 using MetricValue = std::variant<double, long, std::vector<double>>;
 
 //! An ordered, flat set of named values.
+//! An estimate this far from the position has lost the piston (metric longest_estimate_loss_s) [m].
+inline constexpr double kLostEstimateDistance = 5e-3;
+//! The metric is written only when such a stretch lasted this long (a start from far-off
+//! estimates passes in a few tens of milliseconds) [s].
+inline constexpr double kLostEstimateReport = 0.1;
+
 struct Metrics {
   std::vector<std::pair<std::string, MetricValue>> items;
   void set(const std::string& key, MetricValue v);

@@ -51,7 +51,7 @@ class TraceRecorder {
   }
   //! The columns the metrics read (metrics.cpp).
   static bool read_by_metrics(std::string_view name) noexcept {
-    for (std::string_view k : {"t_s", "ref_m", "y_m", "mode", "p_a_pa", "p_a_hat_pa", "d_hat"}) {
+    for (std::string_view k : {"t_s", "ref_m", "y_m", "mode", "p_a_pa", "p_a_hat_pa", "d_hat", "y_hat_m"}) {
       if (name == k) return true;
     }
     return name.substr(0, 10) == "theta_hat_";

@@ -512,6 +512,18 @@ std::vector<std::string> nominal_ecu_overrides(const Scenario& s, const std::vec
     delay("controller.supply_delay_s", p->prediction_valves.supply_delay);
     delay("controller.exhaust_delay_s", p->prediction_valves.exhaust_delay);
   }
+  // a switched controller's spline load model takes the plant's theta unless it has its own
+  std::visit(
+      [&](const auto& c) {
+        if constexpr (requires { c.model.load; }) {
+          const auto& load = c.model.load;
+          if (load.basis.kind() == physics::LoadBasisKind::Exponential || set("controller.theta")) return;
+          std::string v = "controller.theta=[";
+          for (int i = 0; i < load.basis.size(); ++i) v += (i > 0 ? ", " : "") + schema::toml_number(load.theta[static_cast<std::size_t>(i)]);
+          o.push_back(v + "]");
+        }
+      },
+      s.config.controller);
   return o;
 }
 

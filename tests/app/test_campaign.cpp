@@ -94,9 +94,9 @@ TEST(CampaignRunner, ThreadsAndOrderGiveTheSameRunsCsvAndTheFloorIsSharedByConfi
   const std::string serial = app::runs_csv(one.campaign(), app::run_campaign(one, {}, o));
   // the floor depends on the plant and reference: once per run, shared by both configurations
   EXPECT_EQ(one.cache_misses().first, 6);
-  // the ECU's nominal models (observer.model and its two delays) for both, and the calibration
-  // (epsilon = "auto") once, for the dual-mode configuration
-  EXPECT_EQ(one.campaign().configurations[0].resolved.size(), 4U);
+  // the ECU's nominal models (observer.model and its two delays; the dual-mode controller's own
+  // theta) for both, and the calibration (epsilon = "auto") once, for the dual-mode configuration
+  EXPECT_EQ(one.campaign().configurations[0].resolved.size(), 5U);
   EXPECT_EQ(one.campaign().configurations[0].resolved.back().rfind("controller.epsilon=", 0), 0U);
   EXPECT_EQ(one.campaign().configurations[1].resolved.size(), 3U);
   const auto three = runner();
@@ -286,6 +286,22 @@ name = "true-state"
 base = "../epclutch-predictive-true-state.toml"
 set = ["simulation.duration_s=0.5"]
 )";
+  {  // a switched controller's own spline theta stays the nominal one too
+    const auto dm = runner(R"(base = "../thesis-ch6-observer-dual-mode.toml"
+runs = 2
+seed = 1
+[vary]
+"plant.theta" = { dist = "uniform", low = [2.0, 4.0], high = [2.5, 4.5] }
+[[compare]]
+name = "dm"
+set = ["simulation.duration_s=0.2"]
+)");
+    const io::Scenario s = dm.scenario(1);
+    const auto& c = std::get<control::DualModeControllerParams>(s.config.controller);
+    EXPECT_LT(s.config.plant.load.theta[0], 2.6);
+    EXPECT_EQ(c.model.load.theta[0], 3.0) << "Table 6.1's, not the sampled clutch's";
+    EXPECT_EQ(c.model.load.theta[1], 6.0);
+  }
   const auto r = runner(text);
   for (long run = 0; run < 3; ++run) {
     const io::Scenario nominal = r.scenario(run * 3), oracle = r.scenario(run * 3 + 1), truth = r.scenario(run * 3 + 2);

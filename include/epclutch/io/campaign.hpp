@@ -75,7 +75,8 @@ Campaign read_campaign_text(const std::string& text, const std::string& file, co
 //! configuration's scenario resolved before [vary] is applied, so that a sampled clutch changes
 //! the plant and never what the ECU believes. Returns the overrides that pin them
 //! (observer.model, observer.supply_delay_s, observer.exhaust_delay_s; for a predictive
-//! controller without an observer model controller.model and its delays), leaving out each key
+//! controller without an observer model controller.model and its delays; a switched
+//! controller's spline theta, controller.theta), leaving out each key
 //! the configuration sets itself (`sets`: its `set` and --set): `observer.model = "plant"` or
 //! `controller.model = "plant"` there is the oracle, a model that follows every clutch.
 std::vector<std::string> nominal_ecu_overrides(const Scenario& s, const std::vector<std::string>& sets);

@@ -355,6 +355,11 @@ TEST(Kalman, FloatAgreesWithDouble) {
 // parameters do not random-walk while the freeze rule holds them (docs: within 1 % and 2 %), the
 // pressure estimate stays at the truth (ambient) within 2 kPa, the covariance stays bounded.
 TEST(Kalman, NothingDriftsAtRestUnderNoise) {
+#if defined(__SANITIZE_ADDRESS__)
+  // ten simulated minutes per filter: run in the release build; the sanitizers see the same code
+  // paths in the shorter Kalman tests
+  GTEST_SKIP() << "a ten-minute hold: release build only";
+#endif
   for (int kind = 0; kind < 2; ++kind) {
     auto p = filter_params<ExtendedKalmanFilterParams>("ekf");
     std::mt19937 g(23);
@@ -419,6 +424,11 @@ TEST(Kalman, DeweightsOutliersAndReinitialisesAfterAJump) {
 // still (p_A_hat within 2 kPa, f_l(y) within 1 %, D_hat within 1 %), and the pressure error stays
 // inside the friction band.
 TEST(Kalman, NothingDriftsUnderAHeldReference) {
+#if defined(__SANITIZE_ADDRESS__)
+  // ten simulated minutes per filter: run in the release build; the sanitizers see the same code
+  // paths in the shorter Kalman tests
+  GTEST_SKIP() << "a ten-minute hold: release build only";
+#endif
   for (const char* kind : {"ekf", "ukf", "full-order-filtered"}) {
     SCOPED_TRACE(kind);
     const auto sc = app::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml",

@@ -380,7 +380,7 @@ void KalmanFront<D, P, T>::reinitialise(T y) noexcept {
     T st = 0, sy = 0, stt = 0, sty = 0;
     for (int i = 0; i < n; ++i) {
       const T t = T(-i);  // samples back from the newest
-      const T yi = x.recent[static_cast<std::size_t>((x.recent_head - 1 - i + 16) % 8)];
+      const T yi = x.recent[static_cast<std::size_t>((x.recent_head - 1 - i + 2 * kRecentReadings) % kRecentReadings)];
       st += t, sy += yi, stt += t * t, sty += t * yi;
     }
     const T den = T(n) * stt - st * st;
@@ -394,7 +394,7 @@ void KalmanFront<D, P, T>::reinitialise(T y) noexcept {
   const double sy = static_cast<double>(scale_[0]), sv = static_cast<double>(scale_[1]);
   const double r = nz.measurement_std * nz.measurement_std;
   const double var_slope = n >= 2 ? 12.0 * r / (static_cast<double>(n) * (static_cast<double>(n) * n - 1.0) * ts * ts) : 0.0;
-  const T keep[4] = {p[2][2], p[3][3], T(0), T(0)};
+  const T keep_a = p[2][2], keep_b = p[3][3];
   for (int i = 0; i < 4; ++i) {
     for (int j = 0; j < n_; ++j) {
       if (j == i) continue;
@@ -406,8 +406,8 @@ void KalmanFront<D, P, T>::reinitialise(T y) noexcept {
   p[1][1] = T((var_slope + 0.05 * 0.05) / (sv * sv));
   const double wide_a = physics::mass_from_pressure(c, 0.5e5, physics::volume_a(c, static_cast<double>(x.y_hat))) / static_cast<double>(scale_[2]);
   const double wide_b = physics::mass_from_pressure(c, 0.5e5, physics::volume_b(c, static_cast<double>(x.y_hat))) / static_cast<double>(scale_[3]);
-  p[2][2] = std::max(keep[0], T(wide_a * wide_a));
-  p[3][3] = std::max(keep[1], T(wide_b * wide_b));
+  p[2][2] = std::max(keep_a, T(wide_a * wide_a));
+  p[3][3] = std::max(keep_b, T(wide_b * wide_b));
   x.gated_in_a_row = 0;
   x.nis_mean = T(1);
   x.noise_scale = T(1);
@@ -463,8 +463,8 @@ Status KalmanFront<D, P, T>::update(const Measurement& meas, const ValveCommand&
   const bool accepted = in.rejected() == rejected;
   if (accepted) {
     x.recent[static_cast<std::size_t>(x.recent_head)] = y;
-    x.recent_head = (x.recent_head + 1) % 8;
-    x.recent_n = std::min(x.recent_n + 1, 8);
+    x.recent_head = (x.recent_head + 1) % kRecentReadings;
+    x.recent_n = std::min(x.recent_n + 1, kRecentReadings);
   }
   if (in.first()) {
     x.y_hat = std::clamp(y - T(this->p_.noise.measurement_bias), T(0), T(b.model.stroke));

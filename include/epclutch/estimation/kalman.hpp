@@ -82,6 +82,9 @@ struct KalmanBounds {
   double d_min = 0.0, d_max = 1e5;          //!< D_hat [N s/m]
 };
 
+//! Readings a re-initialisation fits the velocity to (least squares).
+inline constexpr int kRecentReadings = 8;
+
 //! What the filters carry beyond the chamber estimate: the covariance in scaled units.
 template <class T>
 struct KalmanState : ChamberEstimate<T>, AdaptedLoad<T> {
@@ -96,7 +99,7 @@ struct KalmanState : ChamberEstimate<T>, AdaptedLoad<T> {
   int gated_in_a_row = 0;  //!< consecutive outliers
   long gated = 0;          //!< outliers in all (readings taken with an inflated variance)
   long resets = 0;         //!< re-initialisations of the position and velocity from the readings
-  std::array<T, 8> recent{};  //!< the last readings, newest at recent_head - 1 [m]
+  std::array<T, kRecentReadings> recent{};  //!< the last readings, newest at recent_head - 1 [m]
   int recent_head = 0, recent_n = 0;
 };
 

@@ -198,6 +198,7 @@ control::PredictiveControllerParams read_predictive(Reader& r, Scenario& s) {
   st.sample_period = s.config.sensors.sample_period;
   if (auto pos = r.string("position", schema::kPredictivePositions)) st.measured_position = *pos == "measured";
   if (auto c = r.string("corrections", schema::kPredictiveCorrections)) st.corrections_from_rest = *c == "from-rest";
+  if (auto c = r.string("closing", schema::kPredictiveClosings)) st.sub_sample_closing = *c == "sub-sample";
   schema::read(r, schema::predictive(), st);
   if (!(st.max_hold < st.horizon)) r.fail("max_hold_s", "must be shorter than horizon_s = " + show(st.horizon) + " s");
   const double steps = st.horizon / st.step;

@@ -93,6 +93,7 @@ void write_controller(const Lines& w, const Scenario& s, const std::string& comm
           write_model_name(w, s.controller_model);
           w.ks("position", p.settings.measured_position ? "measured" : "estimate");
           w.ks("corrections", p.settings.corrections_from_rest ? "from-rest" : "any-time");
+          w.ks("closing", p.settings.sub_sample_closing ? "sub-sample" : "on-sample");
           w.kv("theta", array(p.prediction_model.load.theta.data(), static_cast<std::size_t>(p.prediction_model.load.basis.size())));
           schema::write(w.o, schema::predictive_valves(), p.prediction_valves);
           schema::write(w.o, schema::predictive(), p.settings);

@@ -148,6 +148,9 @@ std::span<const NumberKey<control::PredictiveSettings>> predictive() {
       EPCLUTCH_KEY("hold_filter_s", hold_filter, (Range{0.0, 1.0}), "s", "predictive: time constant of the low-pass of the predicted end error while the valves rest (0 = none)"),
       EPCLUTCH_KEY("rest_window_s", rest_window, (Range{0.0, 0.25, true, false}), "s", "predictive: once the valves rest and the low-passed measured position stands still this long, its error decides (at most 255 samples)"),
       EPCLUTCH_KEY("budget_steps", budget, (Range{1.0, 1e6}), "-", "predictive: most model steps of one decision (at least horizon_s / prediction_step_s)"),
+      EPCLUTCH_KEY("landing_rate", landing_rate, (Range{0.0, 1.0}), "-", "predictive: learned landing, the rate at which a long move's measured over predicted travel corrects the next long move the same way (0 = off)"),
+      EPCLUTCH_KEY("landing_min_travel_m", landing_min_travel, (Range{0.0, 0.1, true, true}), "m", "predictive: learned landing, the shortest move that learns and is corrected"),
+      EPCLUTCH_KEY("landing_lead_m", landing_lead, (Range{0.0, 1e-3}), "m", "predictive: learned landing, a long move aims this far past the set point (into the tolerance band: it enters the band sooner)"),
   };
   return keys;
 }
@@ -290,7 +293,8 @@ const std::vector<Table>& tables() {
         {"theta", "array of numbers", "the control model's load weights (spline bases); predictive: the prediction model's"},
         {"model", "name, file or table", "predictive: the prediction model, as observer.model (default: the observer's model, else the plant)"},
         {"position", "`estimate` or `measured`", "predictive: the position the prediction starts from (default `estimate`)"},
-        {"corrections", "`from-rest` or `any-time`", "predictive: after a step's move, open again only from rest (default `from-rest`)"}}},
+        {"corrections", "`from-rest` or `any-time`", "predictive: after a step's move, open again only from rest (default `from-rest`)"},
+        {"closing", "`sub-sample` or `on-sample`", "predictive: the last sample of an opening may be a PWM duty, the valve closing within it where the predicted end position meets the aim (default `on-sample`)"}}},
       {"reference",
        {{"kind", "name", "the set-point profile"},
         {"repeat", "integer", "cycles"},

@@ -62,6 +62,7 @@ inline constexpr std::array<std::string_view, 5> kValveFaults = {"none", "supply
                                                                  "exhaust-stuck-open", "exhaust-stuck-closed"};  // sim::ValveFault
 inline constexpr std::array<std::string_view, 2> kPredictivePositions = {"estimate", "measured"};
 inline constexpr std::array<std::string_view, 2> kPredictiveCorrections = {"from-rest", "any-time"};
+inline constexpr std::array<std::string_view, 2> kPredictiveClosings = {"sub-sample", "on-sample"};
 inline constexpr std::array<std::string_view, 2> kSafeActions = {"hold", "vent"};                                // sim::SafeAction
 
 //! The index of `name` in a list of choices (the reader has checked it is there).

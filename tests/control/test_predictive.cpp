@@ -2,7 +2,8 @@
 // set point with one valve opening and holds it; it commands nothing while its prediction stays
 // in the hold band; random set points and starts end within tolerance with a bounded number of
 // openings; it is deterministic for a seed; the same law survives model errors without a limit
-// cycle; in float it tracks as in double.
+// cycle; in float it tracks as in double; sub-sample closing lands the same wherever the set
+// point falls between two samples; the learned landing removes a model's error of the travel.
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
 
@@ -53,7 +54,69 @@ long openings_in(const sim::Trace& t, std::size_t a, std::size_t b) {
   return n;
 }
 
+//! Where the move of the step at sample `from` lands: the position minus the set point once the
+//! piston has come to a stop (|v| < 1 mm/s, from 30 ms after the step on).
+double landing_error(const sim::Trace& t, std::size_t from) {
+  const auto& y = *t.column("y_m");
+  const auto& v = *t.column("v_m_s");
+  const auto& r = *t.column("ref_m");
+  std::size_t k = from + 30;
+  while (k + 1 < y.size() && std::abs(v[k]) > 1e-3) ++k;
+  return y[k] - r[from];
+}
+
 }  // namespace
+
+// Sub-sample closing: a fast release moves about 0.25 mm per sample, so on whole samples where
+// it lands depends on where the set point falls between two closings (up to the 0.2 mm of
+// 2.2.1); with the last sample a PWM duty (3.19)/(3.20) the landing is the same for every set
+// point (what is left is the prediction's own error, the same for all).
+TEST(Predictive, SubSampleClosingLandsTheSameWhereverTheSetPointFallsBetweenSamples) {
+  const auto spread = [&](const std::string& closing) {
+    double lo = 1e9, hi = -1e9;
+    for (double r : {7.9e-3, 7.95e-3, 8.0e-3, 8.05e-3, 8.1e-3, 8.15e-3}) {
+      const auto sc = true_state({"sensors.position_noise_std_m=0", "sensors.position_noise_mean_m=0", "reference.kind=steps",
+                                  "reference.steps=[[0.0, 0.02], [0.3, " + std::to_string(r) + "]]", "reference.length_s=0.7",
+                                  "reference.repeat=1", "controller.model=\"plant\"", "controller.closing=\"" + closing + "\""});
+      const auto res = sim::simulate(sc.config);
+      EXPECT_EQ(res.status, Status::Ok);
+      const double e = landing_error(res.trace, 300);
+      lo = std::min(lo, e), hi = std::max(hi, e);
+    }
+    return hi - lo;
+  };
+  const double whole = spread("on-sample"), sub = spread("sub-sample");
+  EXPECT_GT(whole, 0.1e-3);  // measured 0.17 mm
+  EXPECT_LT(sub, 0.02e-3);   // measured 0.001 mm
+}
+
+// The learned landing: on a clutch whose exhaust passes 20 % less air than the controller's
+// model says, every 20 -> 8 mm release stops 0.27 mm short (beyond the 0.2 mm of 2.2.1); with
+// the learned landing the second release lands within 0.1 mm and every later one too, the gains
+// bounded; without it each release stops as short as the first.
+TEST(Predictive, TheLearnedLandingRemovesTheModelsErrorOfTheTravel) {
+  const auto landings = [&](const std::string& rate) {
+    const auto sc = true_state({"sensors.position_noise_std_m=0", "sensors.position_noise_mean_m=0", "reference.kind=steps",
+                                "reference.steps=[[0.0, 0.02], [0.3, 0.008]]", "reference.length_s=0.8", "reference.repeat=6",
+                                "controller.model=thesis-ch6", "plant.conductance_exhaust=2.6e-8", "controller.closing=\"sub-sample\"",
+                                "controller.landing_rate=" + rate});
+    const auto res = sim::simulate(sc.config);
+    EXPECT_EQ(res.status, Status::Ok);
+    std::vector<double> e;
+    for (std::size_t k = 0; k < 6; ++k) e.push_back(landing_error(res.trace, 300 + 800 * k));
+    return e;
+  };
+  const auto off = landings("0.0"), on = landings("1.0");
+  for (std::size_t k = 0; k < off.size(); ++k) {
+    SCOPED_TRACE("release " + std::to_string(k));
+    EXPECT_GT(off[k], 0.2e-3);  // measured 0.27 mm every time
+    if (k == 0) {
+      EXPECT_NEAR(on[k], off[k], 1e-6);  // nothing learned yet
+    } else {
+      EXPECT_LT(std::abs(on[k]), 0.1e-3);  // measured 0.06 mm, the creep to rest
+    }
+  }
+}
 
 // On the controller's own model (no noise, no model error, the delays known): every step of the
 // clutch sequence is reached within its tolerance and held, with at most one opening per step.

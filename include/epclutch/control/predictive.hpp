@@ -14,6 +14,16 @@
 //!     then refined down the cost int |y - r| dt + w_T |y_H - r|;
 //!   - a valve opens when its best k lands nearer than closed does and costs less by the price
 //!     of an opening; an open valve stays open while one more sample costs less than closing now;
+//!   - with sub-sample closing, the last sample of an opening whose end positions k - 1 and k
+//!     bracket the aim is a PWM duty: its mean opening (3.19)/(3.20) interpolated between the
+//!     two, refined by one regula-falsi prediction (the end position moves by a fifth of a
+//!     millimetre per sample of a fast release, the tolerance of 2.2.1 is 0.2 mm); it is part of
+//!     the same opening (no extra valve cycle), and the next sample closes;
+//!   - learned landing: a long move's travel, measured at the first rest after it, over the
+//!     travel its model predicted at the closing is a gain g (per valve, low-passed at
+//!     `landing_rate`, within 0.8 .. 1.25); the next long move the same way aims at
+//!     y_0 + (r - y_0) / g. It corrects what the estimate cannot see (a flow, a friction, a
+//!     temperature of this clutch) from the clutch's own repeated moves;
 //!   - at rest (valves resting, the measured position standing still) the model's end position
 //!     minus the piston's is an offset that shifts every later aim (offset-free predictive
 //!     control); after a step's move the valves open again only from rest.
@@ -55,6 +65,14 @@ struct PredictiveSettings {
   bool corrections_from_rest = true;  //!< after the step's move, open only from rest
   bool measured_position = false; //!< start the prediction at the measured position, not the estimate's
   double hold_filter = 0.02;      //!< time constant of the hold statistic's low-pass [s] (0: none)
+  //! the last sample of an opening may be a PWM duty (3.19)/(3.20): the valve closes within the
+  //! sample, where the predicted end position meets the aim
+  bool sub_sample_closing = false;
+  //! learned landing: rate at which each long move's measured travel over its predicted one
+  //! corrects the aim of the next long move the same way (0: off)
+  double landing_rate = 0.0;
+  double landing_min_travel = 2e-3;  //!< a move this long or longer learns and is corrected [m]
+  double landing_lead = 0.0;         //!< a long move aims this far past the set point, into the tolerance band [m]
 };
 
 template <class T>
@@ -124,6 +142,8 @@ class BasicPredictiveController {
     // the low-passed measured position stands still within the band of an unchanged set point
     const bool changed = in.reference != last_reference_;
     const bool rest = observe_rest(in.y_measured, moving_ || u_ != 0);
+    if (changed) move_start_ = y_filtered_, learn_pending_ = false;
+    if (learn_pending_ && rest) learn_landing(in.reference);
     if (rest && !changed && u_ == 0 && std::abs(y_filtered_ - in.reference) <= p_.settings.band) return command(t, 0);
     // nor while the piston settles after the step's move: the valves open again only from rest
     if (!rest && !changed && u_ == 0 && moved_ && p_.settings.corrections_from_rest) return command(t, 0);
@@ -150,10 +170,18 @@ class BasicPredictiveController {
       const T d = model.error - T(y_filtered_ - in.reference), w = T(0.5 * p_.settings.band);
       offset_ = d > w ? d - w : (d < -w ? d + w : T(0));
     }
-    const T aim = r + offset_;
+    // the learned landing shifts the aim of the step's long move
+    T shift = offset_;
+    const double travel = in.reference - move_start_;
+    const bool inside = in.reference > kLandingMargin && in.reference < p_.prediction_model.stroke - kLandingMargin;
+    if (p_.settings.landing_rate > 0.0 && inside && (changed || !moved_) && std::abs(travel) >= p_.settings.landing_min_travel) {
+      // the step's move only: a correction from rest aims at the set point
+      shift += T(travel * (1.0 / landing_gain_[travel > 0.0 ? 0 : 1] - 1.0) + (travel > 0.0 ? 1.0 : -1.0) * p_.settings.landing_lead);
+    }
+    const T aim = r + shift;
     Outcome closed = model;
-    closed.error -= offset_;
-    bool closed_cost = offset_ == T(0);  // the cost is against r until re-run against the aim
+    closed.error -= shift;
+    bool closed_cost = shift == T(0);  // the cost is against r until re-run against the aim
     const auto closed_at_aim = [&]() -> const Outcome& {
       if (!closed_cost) closed = run(x0, 0, 0, 0, aim, T(0)), closed_cost = true;
       return closed;
@@ -166,12 +194,15 @@ class BasicPredictiveController {
     filtered_error_ = fresh ? closed.error : filtered_error_ + T(hold_alpha_) * (closed.error - filtered_error_);
     const T statistic = rest ? closed.error : filtered_error_;
     int u = 0, plan = 0;
+    T last = 1;  // mean opening of this sample's command (sub-sample closing: < 1)
     const T band = T(p_.settings.band);
     using std::abs;
     if (changed) moved_ = opened_ = false;
     // a valve open the wrong way (the set point changed under it) is no move to finish
     const bool wrong_way = u_ != 0 && T(u_) * closed.error > T(0) && abs(closed.error) > band;
-    if (u_ == 0 || wrong_way) {
+    if (u_ != 0 && last_ < T(1)) {
+      // the last, partial sample of an opening has been commanded: the valve closes
+    } else if (u_ == 0 || wrong_way) {
       // once the step's move is made, the valves open again only from rest: a correction decided
       // on a settling piston would answer the model's error in its transient
       if (abs(statistic) > band && (rest || !moved_ || !p_.settings.corrections_from_rest)) {
@@ -180,10 +211,11 @@ class BasicPredictiveController {
         // carries the estimate's noise, closed.error - statistic
         const T noise = closed.error - statistic, point = aim + noise;
         const Outcome stay = noise == T(0) ? closed_at_aim() : run(x0, 0, 0, 0, point, T(0));
-        const Outcome best = search(x0, s, stay, point);
+        const Outcome best = last_sample(s, stay, search(x0, s, stay, point), point);
         if (best.hold > 0 && abs(best.error) < abs(stay.error) && best.cost + T(p_.settings.opening_price) < stay.cost) {
           u = s;
           plan = best.hold;
+          last = best.last;
         }
       }
     } else if (plan_ > kReplanWithin) {
@@ -199,16 +231,20 @@ class BasicPredictiveController {
         if (best.hold > 0 && best.cost < closed.cost) u = u_, plan = best.hold;
       }
     } else if (T(u_) * closed.error < T(0)) {  // an open valve, and closing now stops short
-      const Outcome best = search(x0, u_, closed_at_aim(), aim);
-      if (best.hold > 0 && best.cost < closed.cost) u = u_, plan = best.hold;
+      const Outcome best = last_sample(u_, closed_at_aim(), search(x0, u_, closed_at_aim(), aim), aim);
+      if (best.hold > 0 && best.cost < closed.cost) u = u_, plan = best.hold, last = best.last;
     } else {  // closing now reaches the set point: one more sample?
       start_open(x0);
       if (candidate(u_, 1, aim).cost < closed_at_aim().cost) u = u_, plan = 1;
     }
     if (u != 0) opened_ = true;
-    if (u_ != 0 && u == 0 && opened_) moved_ = true;
+    if (u_ != 0 && u == 0 && opened_) {
+      // the step's move closes: its predicted landing, to be compared with where it rests
+      if (!moved_) landing_predicted_ = static_cast<double>(model.error) + in.reference, landing_valve_ = u_, learn_pending_ = true;
+      moved_ = true;
+    }
     plan_ = plan;
-    return command(t, u);
+    return command(t, u, last);
   }
   bool switched_input() const noexcept { return true; }
   const Params& params() const noexcept { return p_; }
@@ -224,6 +260,7 @@ class BasicPredictiveController {
   struct Outcome {
     T error = 0, cost = 0;
     int hold = 0;
+    T last = 1;  //!< mean opening of the last of the hold's samples (sub-sample closing: < 1)
   };
 
   //! The load theta and damping of this decision; the force table follows a change of theta.
@@ -251,9 +288,16 @@ class BasicPredictiveController {
   }
 
   //! The decision u: it enters the controller's copy of the valve delays.
-  ControlDecision command(double t, int u) noexcept {
+  ControlDecision command(double t, int u, T last = 1) noexcept {
     u_ = u;
-    const ValveCommand duties = ValveCommand::from_switched(u);
+    last_ = last;
+    ValveCommand duties = ValveCommand::from_switched(u);
+    if (u != 0 && last < T(1)) {
+      // the duty whose mean opening (3.19)/(3.20) is `last`
+      const auto& f = p_.prediction_model.flow;
+      const double r0 = u > 0 ? f.duty_start_supply : f.duty_start_exhaust, r1 = u > 0 ? f.duty_full_supply : f.duty_full_exhaust;
+      (u > 0 ? duties.supply : duties.exhaust) = r0 + static_cast<double>(last) * (r1 - r0);
+    }
     supply_.push(t, duties.supply);
     exhaust_.push(t, duties.exhaust);
     ControlDecision d;
@@ -262,6 +306,22 @@ class BasicPredictiveController {
     d.mode = u == 0 ? ControlMode::Off : kMode;
     return d;
   }
+
+  //! Learned landing: the step's long move has come to rest; its measured travel over its
+  //! predicted travel updates the gain of its valve.
+  void learn_landing(double r) noexcept {
+    learn_pending_ = false;
+    const double predicted = landing_predicted_ - move_start_, actual = y_filtered_ - move_start_;
+    const double stroke = p_.prediction_model.stroke, margin = kLandingMargin;
+    const bool inside = y_filtered_ > margin && y_filtered_ < stroke - margin && landing_predicted_ > margin && landing_predicted_ < stroke - margin;
+    if (!inside || std::abs(predicted) < p_.settings.landing_min_travel || std::abs(r - move_start_) < p_.settings.landing_min_travel) return;
+    const double g = actual / predicted;
+    if (!(g > 0.5 && g < 2.0)) return;
+    double& gain = landing_gain_[landing_valve_ > 0 ? 0 : 1];
+    gain = std::clamp(gain + p_.settings.landing_rate * (g - gain), kLandingGainMin, kLandingGainMax);
+  }
+  static constexpr double kLandingMargin = 0.5e-3;  //!< a landing this close to an end of the stroke may rest on it [m]
+  static constexpr double kLandingGainMin = 0.8, kLandingGainMax = 1.25;
 
   //! The low-passed measured position and whether it has stood still, with the valves resting,
   //! over the rest window.
@@ -335,13 +395,13 @@ class BasicPredictiveController {
   //! The opening of the commands in flight at prediction step j.
   T base(const std::array<T, kMaxSteps>& b, int n, int j) const noexcept { return j < n ? b[static_cast<std::size_t>(j)] : T(0); }
 
-  //! The share of prediction step j during which a valve opened by the commands of samples
-  //! 0 .. k - 1 (from now) acts, with its delay.
-  T coverage(int j, int k, double delay) const noexcept {
-    const double h = p_.settings.step, a = j * h, b = a + h;
-    const double lo = delay, hi = delay + k * p_.settings.sample_period;
-    const double c = std::min(b, hi) - std::max(a, lo);
-    return c > 0.0 ? T(c / h) : T(0);
+  //! The mean opening over prediction step j of a valve opened by the commands of samples
+  //! 0 .. k - 1 (from now), with its delay, the last of them at mean opening `last`.
+  T coverage(int j, int k, double delay, T last = 1) const noexcept {
+    const double h = p_.settings.step, a = j * h, b = a + h, ts = p_.settings.sample_period;
+    const auto overlap = [&](double lo, double hi) { return std::max(0.0, std::min(b, hi) - std::max(a, lo)) / h; };
+    if (last >= T(1)) return T(overlap(delay, delay + k * ts));
+    return T(overlap(delay, delay + (k - 1) * ts)) + last * T(overlap(delay + (k - 1) * ts, delay + k * ts));
   }
 
   //! One model step of (6.1) in the masses: viscous friction and z implicit, the rest explicit.
@@ -375,14 +435,14 @@ class BasicPredictiveController {
 
   //! The trajectory from x at step j0 to the horizon: valve s (0: none) open for k samples from
   //! now; returns the end error and the cost from j0 on plus `cost0`.
-  Outcome run(X x, int j0, int s, int k, T r, T cost0) noexcept {
+  Outcome run(X x, int j0, int s, int k, T r, T cost0, T last = 1) noexcept {
     using std::abs;
     T cost = cost0;
     const double ds = p_.prediction_valves.supply_delay, de = p_.prediction_valves.exhaust_delay;
     for (int j = j0; j < n_; ++j) {
       T os = base(base_supply_, n_base_supply_, j), oe = base(base_exhaust_, n_base_exhaust_, j);
-      if (s > 0) os += coverage(j, k, ds);
-      if (s < 0) oe += coverage(j, k, de);
+      if (s > 0) os += coverage(j, k, ds, last);
+      if (s < 0) oe += coverage(j, k, de, last);
       advance(x, os, oe);
       cost += h_ * abs(x.y - r);
     }
@@ -392,6 +452,7 @@ class BasicPredictiveController {
     o.error = x.y - r;
     o.cost = cost + T(p_.settings.terminal_weight) * abs(o.error);
     o.hold = k;
+    o.last = last;
     return o;
   }
 
@@ -415,12 +476,37 @@ class BasicPredictiveController {
 
   //! Candidate k of valve s: the shared open trajectory up to the step its valve closes in, then
   //! its own continuation.
-  Outcome candidate(int s, int k, T r) noexcept {
+  Outcome candidate(int s, int k, T r, T last = 1) noexcept {
     const double delay = s > 0 ? p_.prediction_valves.supply_delay : p_.prediction_valves.exhaust_delay;
-    const int j = std::min(n_, static_cast<int>((delay + k * p_.settings.sample_period) / p_.settings.step));
+    const int full = last < T(1) ? k - 1 : k;  // the open trajectory is shared while fully open
+    const int j = std::min(n_, static_cast<int>((delay + full * p_.settings.sample_period) / p_.settings.step));
     extend_open(s, j, r);
-    return run(open_x_[static_cast<std::size_t>(j)], j, s, k, r, open_cost_[static_cast<std::size_t>(j)]);
+    return run(open_x_[static_cast<std::size_t>(j)], j, s, k, r, open_cost_[static_cast<std::size_t>(j)], last);
   }
+
+  //! Sub-sample closing: where the best opening is one sample, whose end position lies beyond
+  //! the aim while closing now stops short of it, that sample's mean opening is interpolated
+  //! between the two and refined by one regula-falsi step (the open trajectory of s from x0 is
+  //! the search's). Returns `best` otherwise, or where the budget is spent.
+  Outcome last_sample(int s, const Outcome& closed, const Outcome& best, T r) noexcept {
+    using std::abs;
+    if (!p_.settings.sub_sample_closing || best.hold != 1 || budget_ < n_) return best;
+    const T e0 = closed.error, e1 = best.error;
+    if (!(T(s) * e0 < T(0) && T(s) * e1 > T(0))) return best;
+    const T f = e0 / (e0 - e1);
+    Outcome c = candidate(s, 1, r, f);
+    if (budget_ >= n_ && T(s) * c.error != T(0)) {
+      // regula falsi on the bracket of c and the side of zero it lacks
+      const bool past = T(s) * c.error > T(0);
+      const T fa = past ? T(0) : f, ea = past ? e0 : c.error, fb = past ? f : T(1), eb = past ? c.error : e1;
+      const Outcome d = candidate(s, 1, r, fa + (fb - fa) * ea / (ea - eb));
+      if (abs(d.error) < abs(c.error)) c = d;
+    }
+    // a sliver of a sample is no opening; nearly all of it is the whole sample
+    if (c.last < T(kMinLast)) return closed;
+    return c.last > T(1) - T(kMinLast) ? best : c;
+  }
+  static constexpr double kMinLast = 0.05;  //!< mean openings of a last sample below it are none
 
   //! The k in 1 .. K whose end position is nearest r (s y_H(k) grows with k), by bisection
   //! within the budget, then refined down the cost; `closed` is k = 0.
@@ -458,6 +544,12 @@ class BasicPredictiveController {
   physics::FlowParams flow_{};         //!< the model's flows with the estimated flow capacities
   CommandLine supply_, exhaust_;       //!< the controller's copy of the valve delays
   int u_ = 0;                          //!< the last command
+  T last_ = 1;                         //!< the last command's mean opening (< 1: the partial last sample)
+  std::array<double, 2> landing_gain_{1.0, 1.0};  //!< learned landing: measured / predicted travel, supply and exhaust
+  double move_start_ = 0.0;            //!< the low-passed measured position at the set point's change [m]
+  double landing_predicted_ = 0.0;     //!< the model's end position when the step's move closed [m]
+  int landing_valve_ = 0;              //!< the valve of that move
+  bool learn_pending_ = false;         //!< the move has closed and not yet come to rest
   int plan_ = 0;                       //!< samples the open valve's plan still keeps it open
   static constexpr int kReplanWithin = 3;  //!< a plan this close to its end is searched anew
   bool moving_ = false;                //!< a command of the controller's still in flight

@@ -2,7 +2,8 @@
 //  - BM_ObserverUpdate/<kind>: one 1 ms observer update (10 internal Euler steps of 0.1 ms,
 //    the valve delay copy, the freeze test) of each kind, on a moving measurement; the Kalman
 //    filters (prediction over the Euler steps with the covariance, the correction) in double and
-//    float.
+//    float; kind 9 the extended Kalman filter with the valves' flow capacities as states (the
+//    recommended design's, 12 states).
 //  - BM_Observe150s/<kind>: `epclutch observe` over the 150 s truck-log stand-in without file I/O;
 //    counter realtime_factor.
 
@@ -21,8 +22,14 @@ using namespace epclutch;
 namespace {
 
 template <class Observer>
-void updates(benchmark::State& state) {
+void updates(benchmark::State& state, double flow_scale0_std = 0.0) {
   typename Observer::Params p;
+  if constexpr (requires { p.noise.flow_scale0_std; }) {
+    p.noise.flow_scale0_std = flow_scale0_std;
+  } else if (flow_scale0_std > 0.0) {
+    state.SkipWithError("no flow capacities in this estimator");
+    return;
+  }
   p.base.model = *plant::plant_preset("thesis-ch5");
   if constexpr (requires { p.theta0; }) {
     p.theta0 = {10, 10, 0, 0};
@@ -53,10 +60,11 @@ void BM_ObserverUpdate(benchmark::State& state) {
     case 5: updates<estimation::ExtendedKalmanFilter>(state); break;
     case 6: updates<estimation::UnscentedKalmanFilter>(state); break;
     case 7: updates<estimation::ExtendedKalmanFilterF>(state); break;
+    case 9: updates<estimation::ExtendedKalmanFilter>(state, 0.15); break;
     default: updates<estimation::UnscentedKalmanFilterF>(state); break;
   }
 }
-BENCHMARK(BM_ObserverUpdate)->DenseRange(0, 8)->ArgName("kind(0=reduced,1=adaptive,2=full,3=gradient,4=filtered,5=ekf,6=ukf,7=ekf-float,8=ukf-float)");
+BENCHMARK(BM_ObserverUpdate)->DenseRange(0, 9)->ArgName("kind(0=reduced,1=adaptive,2=full,3=gradient,4=filtered,5=ekf,6=ukf,7=ekf-float,8=ukf-float,9=ekf-flow)");
 
 void BM_Observe150s(benchmark::State& state) {
   // the log: the truck-log scenario's plant and PD-PWM driver, simulated once

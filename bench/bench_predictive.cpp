@@ -10,8 +10,10 @@
 //    share_searched, those that searched for an opening.
 //    Targets: mean <= 20 us, worst <= 100 us.
 //  - BM_MainJob150s/<controller>: the whole 150 s run (sim::simulate, trace recorded), the
-//    thesis's dual-mode controller and the predictive one in the same binary; counter
-//    realtime_factor (target for the predictive: >= 300).
+//    thesis's dual-mode controller, the predictive one and the design recommended for a fleet
+//    (scenarios/epclutch-recommended.toml: EKF with the flow capacities, 1 ms prediction,
+//    sub-sample closing, learned landing) in the same binary; counter realtime_factor (target
+//    for the predictive and the recommended: >= 300).
 
 #include <benchmark/benchmark.h>
 
@@ -31,6 +33,7 @@ namespace {
 
 const std::string kPredictive = std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/epclutch-predictive-observer.toml";
 const std::string kDualMode = std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml";
+const std::string kRecommended = std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/epclutch-recommended.toml";
 
 using PredictiveLoop = sim::Loop<estimation::FullOrderObserver, control::PredictiveController>;
 
@@ -90,13 +93,13 @@ void BM_PredictiveDecision(benchmark::State& state) {
 BENCHMARK(BM_PredictiveDecision)->Unit(benchmark::kMillisecond)->Iterations(5);
 
 void BM_MainJob150s(benchmark::State& state) {
-  const auto sc = app::load_scenario(state.range(0) == 0 ? kDualMode : kPredictive);
+  const auto sc = app::load_scenario(state.range(0) == 0 ? kDualMode : state.range(0) == 1 ? kPredictive : kRecommended);
   for (auto _ : state) {
     const auto r = sim::simulate(sc.config);
     benchmark::DoNotOptimize(r.trace.rows());
     state.counters["realtime_factor"] = sc.config.duration / r.wall_time;
   }
 }
-BENCHMARK(BM_MainJob150s)->Arg(0)->Arg(1)->ArgName("controller(0=dual-mode,1=predictive)")->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_MainJob150s)->Arg(0)->Arg(1)->Arg(2)->ArgName("controller(0=dual-mode,1=predictive,2=recommended)")->Unit(benchmark::kMillisecond)->Iterations(3);
 
 }  // namespace

@@ -58,9 +58,13 @@ def main(argv):
         ("predictive, adaptation off (true theta, D)", "epclutch-predictive-observer.toml", ("observer.gamma=0", "observer.gamma_d=0")),
         ("predictive, pressure sensor + velocity filter", "epclutch-predictive-pressure-sensor.toml", ()),
         ("predictive, true state", "epclutch-predictive-true-state.toml", ()),
+        ("predictive, true state, sub-sample closing, learned landing", "epclutch-predictive-true-state.toml",
+         ("controller.prediction_step_s=1e-3", "controller.budget_steps=4000", "controller.closing=sub-sample",
+          "controller.landing_rate=0.5", "controller.landing_lead_m=1e-4")),
         ("thesis dual-mode, extended Kalman filter", "epclutch-ekf-dual-mode.toml", ()),
         ("predictive, extended Kalman filter", "epclutch-predictive-ekf.toml", ()),
         ("predictive, unscented Kalman filter", "epclutch-predictive-ekf.toml", ("observer.kind=ukf",)),
+        ("recommended for a fleet (EKF with flow capacities, sub-sample closing, learned landing)", "epclutch-recommended.toml", ()),
         ("predictive, full-order-filtered observer (7.2)", "epclutch-predictive-observer.toml",
          ("observer.kind=full-order-filtered", "controller.position=estimate")),
     ]

@@ -42,6 +42,7 @@ print(fmt % sub)
 for name, f, floor, table in rows:
     print(fmt % (name, f(thesis), f(pred), f(full), f(rec), floor, table))
 print("\n  recommended for a fleet (scenarios/epclutch-recommended.toml): on the 500 worn, cold, low-supply clutches of")
-print("  scenarios/campaigns/worn-cold-low-supply.toml it meets 2.2.1 on 80 % of the engagement steps, against 50 % for")
-print("  the predictive controller with the plain Kalman filter and 16 % for the thesis's design (docs/campaigns.md)")
+print("  scenarios/campaigns/worn-cold-low-supply.toml it meets 2.2.1 on 94 % of the engagement steps at 1.4 openings per")
+print("  step, against 50 % for the predictive controller with the plain Kalman filter, 16 % for the thesis's design and")
+print("  95 % for the production PD + PWM controller at 48 openings per step (docs/campaigns.md)")
 PY

@@ -201,10 +201,15 @@ double chi2_quantile(double dof, double z) {
 
 // On data from the filter's own model, with exactly the process and measurement noise it
 // assumes, the error is consistent with the covariance: at each check time the NEES averaged
-// over M runs lies within the two-sided 95 % bounds of chi^2(M n) / M in most checks.
+// over M runs lies within the two-sided 95 % bounds of chi^2(M n) / M in most checks. Both
+// filters, without and with the valves' flow capacities as states (the truth's capacities drawn
+// from the prior and random-walking while their valve is open, as the filter assumes).
 TEST(Kalman, NeesIsConsistentWithTheCovariance) {
-  for (int kind = 0; kind < 2; ++kind) {
+  const char* names[] = {"EKF", "UKF", "EKF with flow capacities", "UKF with flow capacities"};
+  for (int kind = 0; kind < 4; ++kind) {
+    const char* name = names[kind];
     auto p = filter_params<ExtendedKalmanFilterParams>("ekf");
+    p.noise.flow_scale0_std = kind >= 2 ? 0.15 : 0.0;
     p.base.valves = {0.0, 0.0, 0.0};  // the truth below applies the commands at once too
     p.base.model.initial_position = 8e-3;
     p.noise.measurement_bias = 0.0;
@@ -219,6 +224,7 @@ TEST(Kalman, NeesIsConsistentWithTheCovariance) {
       std::normal_distribution<double> N(0.0, 1.0);
       auto run = [&](auto& f) {
         n = f.states();
+        const int fi = f.flow_index(), di = fi > 0 ? fi - 1 : n - 1;  // D, then the flow capacities
         // the truth starts from the filter's prior, drawn with its covariance (diagonal), but for
         // chamber B at ambient as the filter's mean (A.24): an error there meets the infinite slope
         // of sqrt(1 - r^2) at r = 1, which no linearisation follows (docs/model.md)
@@ -248,8 +254,12 @@ TEST(Kalman, NeesIsConsistentWithTheCovariance) {
           x[3] += std::sqrt(fr * fr * dmb * dmb + fa * fa) * N(g);
           if (f.adapting()) {
             x[4] = std::clamp(x[4] + p.noise.deflection_std * N(g), -1.0, 1.0);
-            for (int i = 5; i < n - 1; ++i) x[static_cast<std::size_t>(i)] += p.noise.theta_rate_std * std::sqrt(ts) * N(g);
-            x[static_cast<std::size_t>(n - 1)] += p.noise.d_rate_std * std::sqrt(ts) * N(g);
+            for (int i = 5; i < di; ++i) x[static_cast<std::size_t>(i)] += p.noise.theta_rate_std * std::sqrt(ts) * N(g);
+            x[static_cast<std::size_t>(di)] += p.noise.d_rate_std * std::sqrt(ts) * N(g);
+          }
+          if (fi > 0) {
+            if (os > 0.0) x[static_cast<std::size_t>(fi)] += p.noise.flow_scale_rate_std * std::sqrt(ts) * N(g);
+            if (oe > 0.0) x[static_cast<std::size_t>(fi + 1)] += p.noise.flow_scale_rate_std * std::sqrt(ts) * N(g);
           }
           if (k > 0 && k % 200 == 0) {  // the filter's prediction for t_{k+1} against the truth at t_{k+1}
             KalmanVector<double> e{};
@@ -261,7 +271,7 @@ TEST(Kalman, NeesIsConsistentWithTheCovariance) {
           }
         }
       };
-      with_filter(kind, p, run);
+      with_filter(kind % 2, p, run);
     }
     const double lo = chi2_quantile(runs * n, -1.96) / runs, hi = chi2_quantile(runs * n, 1.96) / runs;
     int inside = 0, checks = 0;
@@ -271,12 +281,13 @@ TEST(Kalman, NeesIsConsistentWithTheCovariance) {
       inside += anees >= lo && anees <= hi;
       mean += anees;
       ++checks;
-      EXPECT_LT(anees, 2 * hi) << (kind ? "UKF" : "EKF") << " check " << i;
+      EXPECT_LT(anees, 2 * hi) << name << " check " << i;
     }
     mean /= checks;
-    // measured: EKF 7.9, UKF 7.1 against n = 8
-    EXPECT_NEAR(mean, n, 0.25 * n) << (kind ? "UKF" : "EKF");
-    EXPECT_GE(inside, 0.6 * checks) << (kind ? "UKF" : "EKF") << ": ANEES inside [" << lo << ", " << hi << "] in " << inside << " of " << checks;
+    // measured: EKF 7.8, UKF 7.2 against n = 8; with the flow capacities 10.6 and 9.8 against n = 10
+    EXPECT_NEAR(mean, n, 0.25 * n) << name;
+    EXPECT_GE(inside, 0.6 * checks) << name << ": ANEES inside [" << lo << ", " << hi << "] in " << inside << " of " << checks;
+    fmt::print("{}: n = {}, mean ANEES {:.2f}, {} of {} checks inside [{:.2f}, {:.2f}]\n", name, n, mean, inside, checks, lo, hi);
   }
 }
 

@@ -151,6 +151,10 @@ std::span<const NumberKey<control::PredictiveSettings>> predictive() {
       EPCLUTCH_KEY("landing_rate", landing_rate, (Range{0.0, 1.0}), "-", "predictive: learned landing, the rate at which a long move's measured over predicted travel corrects the next long move the same way (0 = off)"),
       EPCLUTCH_KEY("landing_min_travel_m", landing_min_travel, (Range{0.0, 0.1, true, true}), "m", "predictive: learned landing, the shortest move that learns and is corrected"),
       EPCLUTCH_KEY("landing_lead_m", landing_lead, (Range{0.0, 1e-3}), "m", "predictive: learned landing, a long move aims this far past the set point (into the tolerance band: it enters the band sooner)"),
+      EPCLUTCH_KEY("max_brake_s", max_brake, (Range{0.0, 0.05}), "s", "predictive: braking, the longest pulse of the other valve after a step's long move, a candidate the law may choose (0 = no braking)"),
+      EPCLUTCH_KEY("brake_min_travel_m", brake_min_travel, (Range{0.0, 0.1, true, true}), "m", "predictive: braking, the shortest step's move that may brake"),
+      EPCLUTCH_KEY("brake_band_m", brake_band, (Range{0.0, 5e-3, true, false}), "m", "predictive: braking is taken where the prediction settles into this band around the aim (enters it and stays) sooner than without"),
+      EPCLUTCH_KEY("brake_after_s", brake_after, (Range{0.0, 0.5}), "s", "predictive: ... and only where without it the move would settle into that band later than this (0 = wherever braking settles sooner)"),
   };
   return keys;
 }

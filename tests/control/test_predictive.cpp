@@ -3,7 +3,8 @@
 // in the hold band; random set points and starts end within tolerance with a bounded number of
 // openings; it is deterministic for a seed; the same law survives model errors without a limit
 // cycle; in float it tracks as in double; sub-sample closing lands the same wherever the set
-// point falls between two samples; the learned landing removes a model's error of the travel.
+// point falls between two samples; the learned landing removes a model's error of the travel;
+// braking brings a slow release into the band within the time of 2.2.1.
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
 
@@ -115,6 +116,53 @@ TEST(Predictive, TheLearnedLandingRemovesTheModelsErrorOfTheTravel) {
     } else {
       EXPECT_LT(std::abs(on[k]), 0.1e-3);  // measured 0.06 mm, the creep to rest
     }
+  }
+}
+
+// Braking: on a clutch whose exhaust passes less air (cold, a narrow exhaust) a 20 -> 8 mm
+// release closes late and coasts into the band after the 0.1 s of 2.2.1; with braking the
+// exhaust stays open a little longer and a short supply pulse stops the piston, and every
+// release enters the band within 0.1 s and stays there, with one opening of each valve (the
+// true state and clutch model, so what is measured is the move, not the estimate).
+TEST(Predictive, BrakingBringsASlowReleaseIntoTheBandWithinTheRequirementsTime) {
+  struct Release {
+    sim::StepResponse step;
+    long openings = 0, supply_samples = 0;
+  };
+  const auto releases = [&](const std::string& brake) {
+    const auto sc = true_state({"sensors.position_noise_std_m=0", "sensors.position_noise_mean_m=0", "reference.kind=steps",
+                                "reference.steps=[[0.0, 0.02], [0.3, 0.008]]", "reference.length_s=0.8", "reference.repeat=3",
+                                "controller.model=\"plant\"", "plant.conductance_exhaust=2.9e-8", "plant.temperature_k=250",
+                                "controller.prediction_step_s=1e-3", "controller.budget_steps=4000", "controller.closing=\"sub-sample\"",
+                                "controller.max_brake_s=" + brake});
+    const auto o = run(sc);
+    const auto& us = *o.result.trace.column("u_supply");
+    std::vector<Release> out;
+    for (const auto& st : o.steps) {
+      if (std::abs(st.ref - 0.008) > 1e-9) continue;
+      Release rel;
+      rel.step = st;
+      const auto a = static_cast<std::size_t>(std::lround(st.t_start * 1e3)), b = a + 500;
+      rel.openings = openings_in(o.result.trace, a, b);
+      for (std::size_t j = a; j < b; ++j) rel.supply_samples += us[j] > 0;
+      out.push_back(rel);
+    }
+    return out;
+  };
+  const auto off = releases("0.0"), on = releases("0.014");
+  ASSERT_EQ(off.size(), 3u);
+  ASSERT_EQ(on.size(), 3u);
+  for (std::size_t k = 0; k < off.size(); ++k) {
+    SCOPED_TRACE("release " + std::to_string(k));
+    const auto &a = off[k].step, &b = on[k].step;
+    EXPECT_GT(a.reach_time, 0.1);  // measured 0.103 s: it misses 2.2.1
+    EXPECT_EQ(off[k].supply_samples, 0);
+    EXPECT_LE(b.reach_time, 0.098);  // measured 0.092-0.096 s
+    EXPECT_LT(b.settle_time, a.settle_time - 0.004);  // and it stays in the band from then on
+    EXPECT_LT(b.steady_error, 0.1e-3);
+    EXPECT_EQ(on[k].openings, 2);  // the exhaust, then one supply pulse
+    EXPECT_GE(on[k].supply_samples, 1);
+    EXPECT_LE(on[k].supply_samples, 14);
   }
 }
 

@@ -24,6 +24,13 @@
 //!     `landing_rate`, within 0.8 .. 1.25); the next long move the same way aims at
 //!     y_0 + (r - y_0) / g. It corrects what the estimate cannot see (a flow, a friction, a
 //!     temperature of this clutch) from the clutch's own repeated moves;
+//!   - braking: a step's long move that would settle into the arrival band later than
+//!     `brake_after` may close its valve later and then open the other one for b samples: for
+//!     b of a third, two thirds and all of the longest brake B the k whose braked end position
+//!     is nearest the aim is bisected, and the braked opening that settles first (stays within
+//!     the band from the earliest step) replaces the unbraked one if it settles sooner. While
+//!     the valve is open the plan is kept or re-bisected; where it closes, the brake's length is
+//!     bisected anew from the state of that moment (0: no brake), and then the brake is held;
 //!   - at rest (valves resting, the measured position standing still) the model's end position
 //!     minus the piston's is an offset that shifts every later aim (offset-free predictive
 //!     control); after a step's move the valves open again only from rest.
@@ -73,6 +80,11 @@ struct PredictiveSettings {
   double landing_rate = 0.0;
   double landing_min_travel = 2e-3;  //!< a move this long or longer learns and is corrected [m]
   double landing_lead = 0.0;         //!< a long move aims this far past the set point, into the tolerance band [m]
+  //! braking: the longest pulse of the other valve after a step's long move (0: no braking) [s]
+  double max_brake = 0.0;
+  double brake_min_travel = 2e-3;    //!< a step's move this long or longer may brake [m]
+  double brake_band = 0.2e-3;        //!< braking is taken where it enters this band around the aim sooner [m]
+  double brake_after = 0.0;          //!< ... and where without it the move would enter the band later than this [s]
 };
 
 template <class T>
@@ -110,8 +122,11 @@ class BasicPredictiveController {
   explicit BasicPredictiveController(const Params& p) noexcept : p_(p) {
     const auto& s = p_.settings;
     h_ = T(s.step);
+    arrive_tol_ = T(s.brake_band);
+    brake_after_ = static_cast<int>(std::floor(s.brake_after / s.step + 1e-9));
     n_ = std::clamp(static_cast<int>(std::lround(s.horizon / s.step)), 1, kMaxSteps);
     k_max_ = std::max(1, static_cast<int>(std::lround(s.max_hold / s.sample_period)));
+    k_brake_ = std::max(0, static_cast<int>(std::lround(s.max_brake / s.sample_period)));
     hold_alpha_ = s.sample_period / (s.hold_filter + s.sample_period);
     rest_n_ = std::clamp(static_cast<int>(std::lround(s.rest_window / s.sample_period)), 1, static_cast<int>(kRestWindow) - 1);
     supply_.reset(p_.prediction_valves.supply_delay, 0.0);
@@ -197,10 +212,15 @@ class BasicPredictiveController {
     T last = 1;  // mean opening of this sample's command (sub-sample closing: < 1)
     const T band = T(p_.settings.band);
     using std::abs;
-    if (changed) moved_ = opened_ = false;
-    // a valve open the wrong way (the set point changed under it) is no move to finish
-    const bool wrong_way = u_ != 0 && T(u_) * closed.error > T(0) && abs(closed.error) > band;
-    if (u_ != 0 && last_ < T(1)) {
+    if (changed) moved_ = opened_ = false, brake_plan_ = 0, braking_ = 0;
+    // a valve open the wrong way (the set point changed under it) is no move to finish; a plan
+    // that brakes passes the set point closed, by design
+    const bool wrong_way = u_ != 0 && brake_plan_ == 0 && T(u_) * closed.error > T(0) && abs(closed.error) > band;
+    const bool braking = braking_ > 0;
+    if (braking) {
+      // the brake: the other valve, held for the samples decided where the move's valve closed
+      if (--braking_ > 0) u = u_;
+    } else if (u_ != 0 && last_ < T(1)) {
       // the last, partial sample of an opening has been commanded: the valve closes
     } else if (u_ == 0 || wrong_way) {
       // once the step's move is made, the valves open again only from rest: a correction decided
@@ -211,11 +231,46 @@ class BasicPredictiveController {
         // carries the estimate's noise, closed.error - statistic
         const T noise = closed.error - statistic, point = aim + noise;
         const Outcome stay = noise == T(0) ? closed_at_aim() : run(x0, 0, 0, 0, point, T(0));
-        const Outcome best = last_sample(s, stay, search(x0, s, stay, point), point);
+        Outcome best = last_sample(s, stay, search(x0, s, stay, point), point);
+        if (k_brake_ > 0 && !moved_ && abs(stay.error) >= T(p_.settings.brake_min_travel) && best.arrival > brake_after_ && budget_ >= 2 * n_) {
+          // the braked opening: open longer, then the other valve for a third, two thirds or all
+          // of the longest brake; the one that settles into the arrival band first
+          Outcome braked = best;
+          for (int i = 1; i <= 3 && budget_ >= 2 * n_; ++i) {
+            const int b = std::max(1, (k_brake_ * i + 1) / 3);
+            const Outcome c = search_braked(x0, s, b, point, nullptr, best.hold, std::min(k_max_, best.hold + 2 * b + 2));
+            if (c.hold > 0 && abs(c.error) <= std::max(abs(best.error), band) && c.arrival < braked.arrival) braked = c;
+          }
+          best = braked;
+        }
         if (best.hold > 0 && abs(best.error) < abs(stay.error) && best.cost + T(p_.settings.opening_price) < stay.cost) {
           u = s;
           plan = best.hold;
           last = best.last;
+          brake_plan_ = best.brake;
+        }
+      }
+    } else if (brake_plan_ > 0) {
+      // an open valve whose plan brakes: the plan, one sample on, still beats braking now; else
+      // (and near its end) the braked opening is bisected anew; where it says brake now, the
+      // brake's length is bisected from this state
+      start_open(x0);
+      const Outcome now = run(x0, 0, u_, 0, aim, T(0), T(1), brake_plan_);
+      bool keep = false;
+      if (plan_ > kReplanWithin) {
+        const Outcome shifted = candidate(u_, plan_ - 1, aim, T(1), brake_plan_);
+        keep = shifted.cost < now.cost;
+      }
+      if (keep) {
+        u = u_, plan = plan_ - 1;
+      } else {
+        const Outcome best = search_braked(x0, u_, brake_plan_, aim, &now);
+        if (best.hold > 0) {
+          u = u_, plan = best.hold;
+        } else {
+          const int b = brake_length(x0, u_, brake_plan_, aim, now);
+          brake_plan_ = 0;
+          if (b > 0) u = -u_, braking_ = b, brake_valve_ = u_;
         }
       }
     } else if (plan_ > kReplanWithin) {
@@ -239,9 +294,14 @@ class BasicPredictiveController {
     }
     if (u != 0) opened_ = true;
     if (u_ != 0 && u == 0 && opened_) {
-      // the step's move closes: its predicted landing, to be compared with where it rests
-      if (!moved_) landing_predicted_ = static_cast<double>(model.error) + in.reference, landing_valve_ = u_, learn_pending_ = true;
+      // the step's move closes (its brake too): its predicted landing, to be compared with where
+      // it rests
+      if (!moved_) {
+        landing_predicted_ = static_cast<double>(model.error) + in.reference, learn_pending_ = true;
+        landing_valve_ = braking ? brake_valve_ : u_;
+      }
       moved_ = true;
+      brake_plan_ = 0;
     }
     plan_ = plan;
     return command(t, u, last);
@@ -256,11 +316,14 @@ class BasicPredictiveController {
   struct X {
     T y = 0, v = 0, ma = 0, mb = 0, z = 0;
   };
+  static constexpr int kNever = kMaxSteps + 1;  //!< an arrival step: none within the horizon
   //! A candidate's result: end error y_H - r, its cost, its hold k.
   struct Outcome {
     T error = 0, cost = 0;
     int hold = 0;
-    T last = 1;  //!< mean opening of the last of the hold's samples (sub-sample closing: < 1)
+    T last = 1;     //!< mean opening of the last of the hold's samples (sub-sample closing: < 1)
+    int brake = 0;  //!< samples of the other valve after the hold (braking)
+    int arrival = kNever;  //!< prediction step from which the position stays within the arrival band of the aim
   };
 
   //! The load theta and damping of this decision; the force table follows a change of theta.
@@ -404,6 +467,13 @@ class BasicPredictiveController {
     return T(overlap(delay, delay + (k - 1) * ts)) + last * T(overlap(delay + (k - 1) * ts, delay + k * ts));
   }
 
+  //! The share of prediction step j within [from, to) (seconds from now).
+  T window(int j, double from, double to) const noexcept {
+    const double h = p_.settings.step, a = j * h, b = a + h;
+    return T(std::max(0.0, std::min(b, to) - std::max(a, from)) / h);
+  }
+  double delay_of(int s) const noexcept { return s > 0 ? p_.prediction_valves.supply_delay : p_.prediction_valves.exhaust_delay; }
+
   //! One model step of (6.1) in the masses: viscous friction and z implicit, the rest explicit.
   EPCLUTCH_INLINE void advance(X& x, T os, T oe) const noexcept {
     const auto& m = p_.prediction_model;
@@ -434,17 +504,23 @@ class BasicPredictiveController {
   }
 
   //! The trajectory from x at step j0 to the horizon: valve s (0: none) open for k samples from
-  //! now; returns the end error and the cost from j0 on plus `cost0`.
-  Outcome run(X x, int j0, int s, int k, T r, T cost0, T last = 1) noexcept {
+  //! now, then the other valve for `brake` samples; returns the end error and the cost from j0
+  //! on plus `cost0`.
+  Outcome run(X x, int j0, int s, int k, T r, T cost0, T last = 1, int brake = 0, int outside0 = 0) noexcept {
     using std::abs;
     T cost = cost0;
-    const double ds = p_.prediction_valves.supply_delay, de = p_.prediction_valves.exhaust_delay;
+    int outside = outside0;  // the step after the last one outside the arrival band
+    const double ds = p_.prediction_valves.supply_delay, de = p_.prediction_valves.exhaust_delay, ts = p_.settings.sample_period;
+    const double bd = s > 0 ? de : ds, b0 = bd + k * ts, b1 = bd + (k + brake) * ts;
     for (int j = j0; j < n_; ++j) {
       T os = base(base_supply_, n_base_supply_, j), oe = base(base_exhaust_, n_base_exhaust_, j);
       if (s > 0) os += coverage(j, k, ds, last);
       if (s < 0) oe += coverage(j, k, de, last);
+      if (brake > 0) (s > 0 ? oe : os) += window(j, b0, b1);
       advance(x, os, oe);
-      cost += h_ * abs(x.y - r);
+      const T e = abs(x.y - r);
+      cost += h_ * e;
+      if (e > arrive_tol_) outside = j + 1;
     }
     info_.model_steps += n_ - j0;
     budget_ -= n_ - j0;
@@ -453,6 +529,8 @@ class BasicPredictiveController {
     o.cost = cost + T(p_.settings.terminal_weight) * abs(o.error);
     o.hold = k;
     o.last = last;
+    o.brake = brake;
+    o.arrival = outside >= n_ ? kNever : outside;
     return o;
   }
 
@@ -467,7 +545,9 @@ class BasicPredictiveController {
       (s > 0 ? os : oe) += coverage(i, k_max_, delay);
       advance(x, os, oe);
       open_x_[static_cast<std::size_t>(i + 1)] = x;
-      open_cost_[static_cast<std::size_t>(i + 1)] = open_cost_[static_cast<std::size_t>(i)] + h_ * abs(x.y - r);
+      const T e = abs(x.y - r);
+      open_cost_[static_cast<std::size_t>(i + 1)] = open_cost_[static_cast<std::size_t>(i)] + h_ * e;
+      open_outside_[static_cast<std::size_t>(i + 1)] = e > arrive_tol_ ? i + 1 : open_outside_[static_cast<std::size_t>(i)];
       ++open_n_;
       ++info_.model_steps;
       --budget_;
@@ -476,12 +556,48 @@ class BasicPredictiveController {
 
   //! Candidate k of valve s: the shared open trajectory up to the step its valve closes in, then
   //! its own continuation.
-  Outcome candidate(int s, int k, T r, T last = 1) noexcept {
-    const double delay = s > 0 ? p_.prediction_valves.supply_delay : p_.prediction_valves.exhaust_delay;
+  Outcome candidate(int s, int k, T r, T last = 1, int brake = 0) noexcept {
+    const double ts = p_.settings.sample_period;
     const int full = last < T(1) ? k - 1 : k;  // the open trajectory is shared while fully open
-    const int j = std::min(n_, static_cast<int>((delay + full * p_.settings.sample_period) / p_.settings.step));
+    double until = delay_of(s) + full * ts;
+    if (brake > 0) until = std::min(until, delay_of(-s) + k * ts);  // ... and the other valve closed
+    const int j = std::min(n_, static_cast<int>(until / p_.settings.step));
     extend_open(s, j, r);
-    return run(open_x_[static_cast<std::size_t>(j)], j, s, k, r, open_cost_[static_cast<std::size_t>(j)], last);
+    return run(open_x_[static_cast<std::size_t>(j)], j, s, k, r, open_cost_[static_cast<std::size_t>(j)], last, brake,
+               open_outside_[static_cast<std::size_t>(j)]);
+  }
+
+  //! Braking: the k in k_lo .. k_hi (0 .. K) whose end position, with b samples of the other
+  //! valve after it, is nearest r (s y_H(k, b) grows with k), by bisection within the budget;
+  //! `now` is k = 0 where the caller has it. Starts the shared open trajectory at x0.
+  Outcome search_braked(const X& x0, int s, int b, T r, const Outcome* now = nullptr, int k_lo = 0, int k_hi = -1) noexcept {
+    using std::abs;
+    start_open(x0);
+    Outcome lo = now ? *now : (k_lo > 0 ? candidate(s, k_lo, r, T(1), b) : run(x0, 0, s, 0, r, T(0), T(1), b));
+    if (T(s) * lo.error >= T(0)) return lo;  // braking after k_lo already reaches the aim
+    Outcome hi = candidate(s, k_hi > 0 ? k_hi : k_max_, r, T(1), b);
+    if (T(s) * hi.error < T(0)) return hi;  // even the longest opening stops short
+    while (hi.hold - lo.hold > 1 && budget_ >= n_) {
+      const Outcome mid = candidate(s, (lo.hold + hi.hold) / 2, r, T(1), b);
+      (T(s) * mid.error < T(0) ? lo : hi) = mid;
+    }
+    return abs(lo.error) <= abs(hi.error) ? lo : hi;
+  }
+
+  //! Braking: the brake's length in 0 .. b samples (from now, the move's valve s closing now)
+  //! whose end position is nearest r (s y_H falls as the brake lengthens), by bisection; `full`
+  //! is the brake of b samples.
+  int brake_length(const X& x0, int s, int b, T r, const Outcome& full) noexcept {
+    using std::abs;
+    Outcome lo = run(x0, 0, s, 0, r, T(0), T(1), 0);  // no brake: the longest travel
+    if (T(s) * lo.error <= T(0)) return 0;             // closing alone does not pass the aim
+    Outcome hi = full;
+    if (T(s) * hi.error >= T(0)) return b;             // even the longest brake passes it
+    while (hi.brake - lo.brake > 1 && budget_ >= n_) {
+      const Outcome mid = run(x0, 0, s, 0, r, T(0), T(1), (lo.brake + hi.brake) / 2);
+      (T(s) * mid.error > T(0) ? lo : hi) = mid;
+    }
+    return abs(lo.error) <= abs(hi.error) ? lo.brake : hi.brake;
   }
 
   //! Sub-sample closing: where the best opening is one sample, whose end position lies beyond
@@ -514,6 +630,7 @@ class BasicPredictiveController {
   void start_open(const X& x0) noexcept {
     open_x_[0] = x0;
     open_cost_[0] = T(0);
+    open_outside_[0] = 0;
     open_n_ = 0;
   }
 
@@ -551,6 +668,9 @@ class BasicPredictiveController {
   int landing_valve_ = 0;              //!< the valve of that move
   bool learn_pending_ = false;         //!< the move has closed and not yet come to rest
   int plan_ = 0;                       //!< samples the open valve's plan still keeps it open
+  int brake_plan_ = 0;                 //!< samples of the other valve the open valve's plan brakes with (0: none)
+  int braking_ = 0;                    //!< samples of the brake still to command (the other valve is open)
+  int brake_valve_ = 0;                //!< the valve of the move the brake ends
   static constexpr int kReplanWithin = 3;  //!< a plan this close to its end is searched anew
   bool moving_ = false;                //!< a command of the controller's still in flight
   double last_reference_ = -1.0;
@@ -564,7 +684,8 @@ class BasicPredictiveController {
   int rest_head_ = 0, rest_n_ = 50, resting_ = 0;
   double y_filtered_ = 0.0;
   bool have_y_ = false;
-  int n_ = 1, k_max_ = 1, budget_ = 0;
+  int n_ = 1, k_max_ = 1, k_brake_ = 0, brake_after_ = 0, budget_ = 0;
+  T arrive_tol_ = 0;  //!< the braking's arrival band [m]
   T h_ = 0, rt_ = 0, inv_mass_ = 0, coulomb_ = 0, z_rate_ = 0, p0_ = 0, ps_ = 0, viscous_ = 0, damping_ = 0;
   std::array<T, 4> theta_{};
   static constexpr int kLoadTable = 512;  //!< intervals of the load table over the stroke
@@ -576,6 +697,7 @@ class BasicPredictiveController {
   int n_base_supply_ = 0, n_base_exhaust_ = 0;
   std::array<X, kMaxSteps + 1> open_x_{};
   std::array<T, kMaxSteps + 1> open_cost_{};
+  std::array<int, kMaxSteps + 1> open_outside_{};  //!< the open trajectory's last step outside the arrival band, + 1
   int open_n_ = 0;
   PredictiveDecisionInfo info_{};
 };

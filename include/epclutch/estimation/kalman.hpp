@@ -76,7 +76,7 @@ struct KalmanNoise {
   double flow_scale_max = 1.5;          //!< [-]
 };
 
-//! The bounds the estimates are projected onto. are projected onto.
+//! The bounds the estimates are projected onto.
 struct KalmanBounds {
   double theta_min = 0.0, theta_max = 1e3;  //!< each theta_hat_i [-]
   double d_min = 0.0, d_max = 1e5;          //!< D_hat [N s/m]

@@ -43,10 +43,22 @@ int main() {
   op.base.model = *plant::plant_preset("thesis-ch6");
   op.theta0 = {3.0, 6.0, 0.0, 0.0};
   op.d0 = 2500.0;
+#ifdef EPCLUTCH_ECU_EKF
+  op.flow_scale0_std = 0.15;  // the recommended design's filter: each valve's flow capacity a state
+  op.flow_scale_rate_std = 0.01;
+#endif
 #ifdef EPCLUTCH_ECU_PREDICTIVE
   control::PredictiveControllerParams cp;  // the predictive controller over the observer's model
   cp.prediction_model = op.base.model;
   cp.prediction_valves = op.base.valves;
+  // the recommended design's settings (scenarios/epclutch-recommended.toml)
+  cp.settings.step = 1e-3;
+  cp.settings.budget = 4000;
+  cp.settings.sub_sample_closing = true;
+  cp.settings.landing_rate = 0.5;
+  cp.settings.landing_lead = 1e-4;
+  cp.settings.max_brake = 0.014;
+  cp.settings.brake_after = 0.095;
 #else
   auto cp = control::DualModeControllerParams::of(*control::controller_preset("pre-prototype"));
   cp.epsilon = 1.2e-6;

@@ -44,8 +44,8 @@ int main() {
   op.theta0 = {3.0, 6.0, 0.0, 0.0};
   op.d0 = 2500.0;
 #ifdef EPCLUTCH_ECU_EKF
-  op.flow_scale0_std = 0.15;  // the recommended design's filter: each valve's flow capacity a state
-  op.flow_scale_rate_std = 0.01;
+  op.noise.flow_scale0_std = 0.15;  // the recommended design's filter: each valve's flow capacity a state
+  op.noise.flow_scale_rate_std = 0.01;
 #endif
 #ifdef EPCLUTCH_ECU_PREDICTIVE
   control::PredictiveControllerParams cp;  // the predictive controller over the observer's model

@@ -65,7 +65,7 @@ def main(argv):
         ("thesis dual-mode, extended Kalman filter", "epclutch-ekf-dual-mode.toml", ()),
         ("predictive, extended Kalman filter", "epclutch-predictive-ekf.toml", ()),
         ("predictive, unscented Kalman filter", "epclutch-predictive-ekf.toml", ("observer.kind=ukf",)),
-        ("recommended for a fleet (EKF with flow capacities, sub-sample closing, learned landing)", "epclutch-recommended.toml", ()),
+        ("recommended for a fleet (EKF with flow capacities, sub-sample closing, learned landing, braking)", "epclutch-recommended.toml", ()),
         ("predictive, full-order-filtered observer (7.2)", "epclutch-predictive-observer.toml",
          ("observer.kind=full-order-filtered", "controller.position=estimate")),
     ]

@@ -83,8 +83,8 @@ struct PredictiveSettings {
   //! braking: the longest pulse of the other valve after a step's long move (0: no braking) [s]
   double max_brake = 0.0;
   double brake_min_travel = 2e-3;    //!< a step's move this long or longer may brake [m]
-  double brake_band = 0.2e-3;        //!< braking is taken where it enters this band around the aim sooner [m]
-  double brake_after = 0.0;          //!< ... and where without it the move would enter the band later than this [s]
+  double brake_band = 0.2e-3;        //!< braking is taken where it settles into this band around the aim sooner [m]
+  double brake_after = 0.0;          //!< ... and only where without it the move would settle later than this [s]
 };
 
 template <class T>
@@ -461,17 +461,16 @@ class BasicPredictiveController {
   //! The mean opening over prediction step j of a valve opened by the commands of samples
   //! 0 .. k - 1 (from now), with its delay, the last of them at mean opening `last`.
   T coverage(int j, int k, double delay, T last = 1) const noexcept {
-    const double h = p_.settings.step, a = j * h, b = a + h, ts = p_.settings.sample_period;
-    const auto overlap = [&](double lo, double hi) { return std::max(0.0, std::min(b, hi) - std::max(a, lo)) / h; };
-    if (last >= T(1)) return T(overlap(delay, delay + k * ts));
-    return T(overlap(delay, delay + (k - 1) * ts)) + last * T(overlap(delay + (k - 1) * ts, delay + k * ts));
+    const double ts = p_.settings.sample_period;
+    if (last >= T(1)) return window(j, delay, delay + k * ts);
+    return window(j, delay, delay + (k - 1) * ts) + last * window(j, delay + (k - 1) * ts, delay + k * ts);
   }
-
   //! The share of prediction step j within [from, to) (seconds from now).
   T window(int j, double from, double to) const noexcept {
     const double h = p_.settings.step, a = j * h, b = a + h;
     return T(std::max(0.0, std::min(b, to) - std::max(a, from)) / h);
   }
+  //! The delay the controller's model gives valve s (> 0: supply, < 0: exhaust) [s].
   double delay_of(int s) const noexcept { return s > 0 ? p_.prediction_valves.supply_delay : p_.prediction_valves.exhaust_delay; }
 
   //! One model step of (6.1) in the masses: viscous friction and z implicit, the rest explicit.
@@ -510,8 +509,8 @@ class BasicPredictiveController {
     using std::abs;
     T cost = cost0;
     int outside = outside0;  // the step after the last one outside the arrival band
-    const double ds = p_.prediction_valves.supply_delay, de = p_.prediction_valves.exhaust_delay, ts = p_.settings.sample_period;
-    const double bd = s > 0 ? de : ds, b0 = bd + k * ts, b1 = bd + (k + brake) * ts;
+    const double ts = p_.settings.sample_period, ds = delay_of(1), de = delay_of(-1);
+    const double bd = delay_of(-s), b0 = bd + k * ts, b1 = bd + (k + brake) * ts;
     for (int j = j0; j < n_; ++j) {
       T os = base(base_supply_, n_base_supply_, j), oe = base(base_exhaust_, n_base_exhaust_, j);
       if (s > 0) os += coverage(j, k, ds, last);
@@ -537,7 +536,7 @@ class BasicPredictiveController {
   //! The always-open trajectory of valve s (k = K) up to step j: its states and costs, computed once.
   void extend_open(int s, int j, T r) noexcept {
     using std::abs;
-    const double delay = s > 0 ? p_.prediction_valves.supply_delay : p_.prediction_valves.exhaust_delay;
+    const double delay = delay_of(s);
     while (open_n_ < j) {
       const int i = open_n_;
       X x = open_x_[static_cast<std::size_t>(i)];

@@ -93,6 +93,7 @@ add_library(epclutch
   src/io/log_reader.cpp
   src/io/toml_reader.cpp
   src/io/schema.cpp
+  src/io/kind_keys.cpp
   src/io/observer_table.cpp
   src/io/scenario.cpp
   src/io/scenario_writer.cpp

@@ -19,6 +19,7 @@ add_executable(epclutch_tests
   sim/test_actuator.cpp
   io/test_csv.cpp
   io/test_scenario.cpp
+  io/test_kind_keys.cpp
   io/test_output.cpp
   io/test_campaign.cpp
   app/test_campaign.cpp

@@ -91,6 +91,7 @@ std::function<int()> register_campaign(CLI::App& app) {
     const int jobs = a->jobs > 0 ? a->jobs : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
     const app::CampaignRunner runner(std::move(campaign), true, check_progress, jobs);
     if (tty && tasks > 200) fmt::print(stderr, "\r{:60}\r", "");
+    for (const auto& note : runner.notes()) fmt::print(stderr, "epclutch: warning: {}\n", note);
     app::CampaignRunOptions o;
     o.jobs = jobs;
     o.stop = &stop;

@@ -3,6 +3,8 @@
 
 #include <fmt/core.h>
 
+#include <memory>
+
 #include "commands.hpp"
 #include "epclutch/io/scenario.hpp"
 
@@ -10,9 +12,11 @@ namespace epclutch::cli {
 
 std::function<int()> register_keys(CLI::App& app) {
   CLI::App* c = app.add_subcommand("keys", "List every scenario key with its unit, range and meaning (markdown)");
-  return [c]() -> int {
+  auto kind = std::make_shared<std::string>();
+  c->add_option("kind", *kind, "Only the keys of one kind: observer.KIND or controller.KIND (e.g. observer.ekf)");
+  return [c, kind]() -> int {
     if (!c->parsed()) return -1;
-    fmt::print("{}", io::scenario_keys_markdown());
+    fmt::print("{}", kind->empty() ? io::scenario_keys_markdown() : io::scenario_kind_keys_markdown(*kind));
     return 0;
   };
 }

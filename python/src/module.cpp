@@ -292,8 +292,10 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("duration_s", [](const io::Scenario& s) { return s.config.duration; })
       .def_property_readonly("seed", [](const io::Scenario& s) { return s.config.seed; })
       .def_property_readonly("plant_preset", [](const io::Scenario& s) { return s.plant_preset; })
-      .def_property_readonly("controller_kind", [](const io::Scenario& s) { return s.controller_kind; })
-      .def_property_readonly("observer_kind", [](const io::Scenario& s) { return s.observer_kind; })
+      .def_property_readonly("controller_kind", [](const io::Scenario& s) { return s.controller_kind(); })
+      .def_property_readonly("observer_kind", [](const io::Scenario& s) { return s.observer_kind(); })
+      .def_property_readonly("notes", [](const io::Scenario& s) { return s.notes; },
+                             "What reading did beyond the file: the keys a set of a kind dropped, one line each")
       .def_property_readonly("sample_period_s", [](const io::Scenario& s) { return s.config.sensors.sample_period; })
       .def_property_readonly("has_reference", [](const io::Scenario& s) { return s.config.reference.has_value(); })
       .def_property_readonly("pressure_sensor", [](const io::Scenario& s) { return s.config.sensors.pressure; })

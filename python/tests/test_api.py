@@ -177,6 +177,17 @@ def test_the_new_estimators_from_python(src, tmp_path, kind):
     assert epclutch.load_scenario(src / MAIN, [f'observer.kind="{kind}"']).observer_kind == kind
 
 
+def test_setting_a_kind_drops_the_keys_it_lacks_and_says_so(src):
+    """One file, any design: the dropped keys are named in notes and in the run's warnings."""
+    s = epclutch.load_scenario(src / MAIN, ["observer.kind=ekf", "controller.kind=predictive", "reference.repeat=1"])
+    assert (s.observer_kind, s.controller_kind) == ("ekf", "predictive")
+    assert len(s.notes) == 1 and "deadband_m" in s.notes[0] and "epsilon" in s.notes[0]
+    with pytest.warns(RuntimeWarning, match="dropped the keys"):
+        epclutch.simulate(s)
+    with pytest.raises(epclutch.InputError, match="applies only to kind"):
+        epclutch.load_scenario(src / MAIN, ["controller.kind=pd-pwm", "controller.k=50"])
+
+
 def test_threads_writing_one_out_folder(src, tmp_path):
     """Two threads with the same out=: one wins, the other raises InputError; the folder is the winner's, complete."""
     s = epclutch.load_scenario(src / PD, ["reference.repeat=1"])

@@ -60,6 +60,7 @@ CampaignRunner::CampaignRunner(io::Campaign c, bool check, const std::function<v
     auto& conf = c_.configurations[k];
     if (!conf.resolved.empty()) continue;  // resolved where the campaign was read (a rebuilt worker's copy)
     io::Scenario s = c_.templates[k].read();
+    for (const auto& note : s.notes) notes_.push_back("configuration \"" + conf.name + "\": " + note);
     auto sets = conf.sets;
     sets.insert(sets.end(), c_.overrides.begin(), c_.overrides.end());
     conf.resolved = io::nominal_ecu_overrides(s, sets);

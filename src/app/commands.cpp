@@ -154,7 +154,7 @@ sim::SimulationResult run_checked(const Scenario& s, const sim::ProgressFn& prog
 }
 
 std::vector<std::string> run_warnings(const Scenario& s, const sim::SimulationResult& r) {
-  std::vector<std::string> w;
+  std::vector<std::string> w = s.notes;  // what reading the scenario did beyond the file
   const auto* dm = std::get_if<control::DualModeControllerParams>(&s.config.controller);
   const auto* mode = r.trace.column("mode");
   if (dm == nullptr || mode == nullptr || mode->empty()) return w;
@@ -351,7 +351,7 @@ Analysis analyze(const Scenario& s) {
   const std::string where = s.file.empty() ? "scenario" : s.file;
   if (p == nullptr) {
     throw InputError(where, 0, 0, "controller.kind",
-                     "\"" + s.controller_kind + "\" has no Chapter 4 analysis: analyze takes a local, global or dual-mode controller");
+                     "\"" + s.controller_kind() + "\" has no Chapter 4 analysis: analyze takes a local, global or dual-mode controller");
   }
   // the thesis's figures apply where the gains and model are the preset's own
   const auto preset = control::controller_preset(s.controller_preset);

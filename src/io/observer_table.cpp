@@ -1,4 +1,4 @@
-// The [observer] table: its keys (every observer kind's, schema.hpp), the parameters of the kind
+// The [observer] table: its keys (each kind's own, kind_keys.cpp), the parameters of the kind
 // it names, and the settings of `epclutch observe`.
 #include <algorithm>
 #include <cmath>
@@ -76,7 +76,10 @@ ObserverSettings read_observer_keys(Reader& r, const std::string& kind, plant::P
     p.theta0 = {};
     std::copy(th->begin(), th->end(), p.theta0.begin());
   }
-  schema::read(r, schema::observer(), p);
+  for (auto keys : {schema::observer_model(), schema::injection(), schema::position_filter(), schema::adaptation(),
+                    schema::freeze_rule(), schema::gradient(), schema::robust(), schema::kalman()}) {
+    schema::read(r, keys, p);  // the kind's own: refuse_other_kinds has refused the others'
+  }
   auto& g = p.gains;
   if (auto z = r.numbers("boost_zone_m", 2, 2, kNonNegative)) {
     if (!((*z)[1] >= (*z)[0])) r.fail("boost_zone_m", "must be [low, high] with low <= high");
@@ -165,6 +168,7 @@ estimation::ObserverParams observer_settings(const std::string& kind, const std:
   Reader root(doc, "", ctx);
   auto r = *root.table("observer");
   if (r.has("kind")) r.fail("kind", "give the kind with --observer");
+  schema::refuse_other_kinds(r, "observer", kind);
   // the default model: the actuator's plant, else the observer chapter's (Table 5.1)
   const std::string fallback = actuator ? actuator->plant_preset : "thesis-ch5";
   std::string model_name = fallback;

@@ -125,9 +125,12 @@ void read_sensors(Reader r, Scenario& s) {
 //! The switched design of a local, global or dual-mode controller (the keys of all three).
 control::SwitchedControllerParams read_switched(Reader& r, Scenario& s, const std::string& kind) {
   const auto preset = r.string("preset", schema::kControllerPresets);
-  s.controller_preset = preset.value_or("pre-prototype");
+  if (!preset) {
+    r.fail("preset", "required for kind = \"" + kind + "\": the Table 4.3 tuning, \"pre-prototype\" or \"prototype\" (its keys may then be changed one by one)");
+  }
+  s.controller_preset = *preset;
   control::SwitchedControllerParams c = *control::controller_preset(s.controller_preset);
-  r.number_into("deadband_m", c.deadband, Range{0.0, 5e-3});
+  schema::read(r, schema::deadband(), c.deadband);
   schema::read(r, schema::local_gains(), c.local);
   schema::read(r, schema::global_gains(), c.global);
   schema::read(r, schema::control_model(), c.model);
@@ -156,7 +159,6 @@ control::SwitchedControllerParams read_switched(Reader& r, Scenario& s, const st
     std::copy(th->begin(), th->end(), c.model.load.theta.begin());
   }
   if (const toml::node* n = r.get("epsilon")) {
-    if (kind != "dual-mode") r.fail(n, "epsilon", "applies only to kind = \"dual-mode\"");
     if (n->is_string()) {
       if (*n->value<std::string>() != "auto") r.fail(n, "epsilon", "must be \"auto\" or a number > 0");
       s.epsilon_auto = true;
@@ -177,6 +179,7 @@ control::PdPwmParams read_pd_pwm(Reader& r, Scenario& s) {
   p.duty_start = s.config.plant.flow.duty_start_supply;  // the production knows its valves
   p.duty_full = s.config.plant.flow.duty_full_supply;
   schema::read(r, schema::pd_pwm(), p);
+  schema::read(r, schema::deadband(), p.deadband);
   if (!(p.duty_full > p.duty_start)) r.fail("duty_full", "must exceed duty_start");
   return p;
 }
@@ -216,12 +219,12 @@ control::PredictiveControllerParams read_predictive(Reader& r, Scenario& s) {
 
 void read_controller(Reader r, Scenario& s) {
   static constexpr auto names = kind_names<control::ControllerParams>();
-  const auto kind = r.string("kind", {names.begin(), names.end()}).value_or("none");
-  s.controller_kind = kind;
+  const auto given = r.string("kind", {names.begin(), names.end()});
+  if (!given) r.fail("kind", "required: one of " + kind_list<control::ControllerParams>());
+  const std::string& kind = *given;
   auto params = kind_by_name<control::ControllerParams>(kind);
-  if (!params) r.fail("kind", "unknown controller kind \"" + kind + "\"; expected one of " + kind_list<control::ControllerParams>());
+  schema::refuse_other_kinds(r, "controller", kind);
   const auto file = r.string("commands");
-  if (!std::holds_alternative<control::OpenLoopParams>(*params) && file) r.fail("commands", "applies only to kind = \"open-loop\"");
   std::visit(
       [&](auto& p) {
         using P = std::decay_t<decltype(p)>;
@@ -246,15 +249,12 @@ void read_controller(Reader r, Scenario& s) {
 
 void read_observer(Reader r, Scenario& s) {
   static constexpr auto names = kind_names<estimation::EstimatorParams>();
-  const auto kind = r.string("kind", {names.begin(), names.end()}).value_or("none");
-  s.observer_kind = kind;
+  const auto given = r.string("kind", {names.begin(), names.end()});
+  if (!given) r.fail("kind", "required: one of " + kind_list<estimation::EstimatorParams>());
+  const std::string& kind = *given;
   auto params = kind_by_name<estimation::EstimatorParams>(kind);
-  if (!params) r.fail("kind", "unknown observer kind \"" + kind + "\"; expected one of " + kind_list<estimation::EstimatorParams>());
-  if (kind == "true-state") {
-    // the observer's settings are validated but unused: one table serves both runs of a comparison
-    (void)read_observer_keys(r, "full-order", s.config.plant, s.config.valves, s.config.sensors.sample_period, s.observer_model);
-    s.observer_model.clear();
-  } else if (kind != "none") {
+  schema::refuse_other_kinds(r, "observer", kind);  // none and true-state have no keys
+  if (kind != "none" && kind != "true-state") {
     s.observer = read_observer_keys(r, kind, s.config.plant, s.config.valves, s.config.sensors.sample_period, s.observer_model);
     params = estimation::as_estimator(observer_params(*s.observer));
   }
@@ -409,10 +409,31 @@ void read_faults(Reader r, Scenario& s) {
   r.finish();
 }
 
+//! A kind changed by `--set TABLE.kind=...` (or a campaign's configuration): the file's keys the
+//! new kind does not have are dropped, so one scenario file serves every design; one note names them.
+//! A key given by --set itself is kept, and refused by the reader if the kind has no such key.
+std::vector<std::string> drop_keys_of_other_kinds(toml::table& doc, const Context& ctx) {
+  std::vector<std::string> notes;
+  for (std::string_view table : {"observer", "controller"}) {
+    if (ctx.overridden.count(std::string(table) + ".kind") == 0) continue;
+    toml::table* t = doc[table].as_table();
+    const auto kind = t ? (*t)["kind"].value<std::string>() : std::nullopt;
+    if (!kind) continue;  // not a name: the reader says so
+    const auto dropped = schema::drop_other_kinds(*t, table, *kind, ctx.overridden);
+    if (dropped.empty()) continue;
+    std::string names;
+    for (const auto& k : dropped) names += (names.empty() ? "" : ", ") + k;
+    notes.push_back(std::string(table) + ".kind = \"" + *kind + "\" (set): dropped the keys of " + ctx.file +
+                    " it does not have: " + names);
+  }
+  return notes;
+}
+
 Scenario parse_document(toml::table doc, Context ctx, const std::vector<std::string>& overrides,
                         std::optional<std::uint64_t> seed) {
   for (const auto& o : overrides) apply_override(doc, o, ctx);
   Scenario s;
+  s.notes = drop_keys_of_other_kinds(doc, ctx);
   s.file = ctx.file;
   Reader root(doc, "", ctx);
   // Order matters: the plant first (stroke for the reference check), controller before simulation.

@@ -89,6 +89,7 @@ void write_controller(const Lines& w, const Scenario& s, const std::string& comm
           w.ks("commands", commands_name);
         } else if constexpr (std::is_same_v<P, control::PdPwmParams>) {
           schema::write(w.o, schema::pd_pwm(), p);
+          schema::write(w.o, schema::deadband(), p.deadband);
         } else if constexpr (std::is_same_v<P, control::PredictiveControllerParams>) {
           write_model_name(w, s.controller_model);
           w.ks("position", p.settings.measured_position ? "measured" : "estimate");
@@ -100,7 +101,7 @@ void write_controller(const Lines& w, const Scenario& s, const std::string& comm
           write_model_table(w, "controller", s.controller_model, s.controller_model_preset, p.prediction_model);
         } else if constexpr (requires { p.model; }) {
           w.ks("preset", s.controller_preset);
-          w.kd("deadband_m", p.deadband);
+          schema::write(w.o, schema::deadband(), p.deadband);
           if constexpr (std::is_same_v<P, control::DualModeControllerParams>) {
             if (s.epsilon_auto) w.o << "# epsilon computed by the attraction analysis (epsilon = \"auto\")\n";
             w.kd("epsilon", p.epsilon);
@@ -135,14 +136,21 @@ void write_observer_table(std::ostream& o, const ObserverSettings& p, const std:
   const Lines w{o};
   o << "[observer]\n";
   w.ks("kind", p.kind);
+  // the kind's own keys only (kind_keys.cpp): reading them back gives the same observer
+  auto own = [&](std::string_view key) { return schema::owns("observer", p.kind, key); };
   write_model_name(w, model_name);
   w.kv("theta0", array(p.theta0.data(), static_cast<std::size_t>(p.model.load.basis.size())));
-  schema::write(o, schema::observer(), p);
-  w.kv("boost_zone_m", pair(p.gains.boost_low, p.gains.boost_high));
-  o << "freeze_debounce = " << p.gains.freeze_debounce << "\n";
-  w.kv("theta_bounds", pair(p.bounds.theta_min, p.bounds.theta_max));
-  w.kv("d_bounds", pair(p.bounds.d_min, p.bounds.d_max));
-  w.kv("f_bounds", pair(p.bounds.f_min, p.bounds.f_max));
+  for (auto keys : {schema::observer_model(), schema::injection(), schema::position_filter(), schema::adaptation(),
+                    schema::freeze_rule(), schema::gradient(), schema::robust(), schema::kalman()}) {
+    for (const auto& k : keys) {
+      if (own(k.key)) w.kd(k.key, k.at(const_cast<ObserverSettings&>(p)));
+    }
+  }
+  if (own("boost_zone_m")) w.kv("boost_zone_m", pair(p.gains.boost_low, p.gains.boost_high));
+  if (own("freeze_debounce")) o << "freeze_debounce = " << p.gains.freeze_debounce << "\n";
+  if (own("theta_bounds")) w.kv("theta_bounds", pair(p.bounds.theta_min, p.bounds.theta_max));
+  if (own("d_bounds")) w.kv("d_bounds", pair(p.bounds.d_min, p.bounds.d_max));
+  if (own("f_bounds")) w.kv("f_bounds", pair(p.bounds.f_min, p.bounds.f_max));
   write_model_table(w, "observer", model_name, p.model_preset, p.model);
 }
 
@@ -190,7 +198,7 @@ void write_metrics_table(std::ostream& o, const Scenario& s) {
 std::string controller_key(const Scenario& s) {
   std::ostringstream o;
   const Lines w{o};
-  w.ks("kind", s.controller_kind);
+  w.ks("kind", s.controller_kind());
   Scenario copy_free = s;  // the epsilon line is left out: it is what the key finds
   if (auto* dm = std::get_if<control::DualModeControllerParams>(&copy_free.config.controller)) dm->epsilon = 0.0;
   write_controller(w, copy_free, "");
@@ -224,11 +232,11 @@ void write_scenario(std::ostream& o, const Scenario& s, const std::string& comma
     write_observer_table(o, *s.observer, s.observer_model);
   } else {
     o << "[observer]\n";
-    w.ks("kind", s.observer_kind);
+    w.ks("kind", s.observer_kind());
   }
 
   o << "\n[controller]\n";
-  w.ks("kind", s.controller_kind);
+  w.ks("kind", s.controller_kind());
   write_controller(w, s, commands_name);
 
   write_reference_table(o, s, reference_name);

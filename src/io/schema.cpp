@@ -2,6 +2,7 @@
 #include "schema.hpp"
 
 #include <charconv>
+#include <memory>
 #include <sstream>
 #include <vector>
 
@@ -129,9 +130,17 @@ std::span<const NumberKey<control::PdPwmParams>> pd_pwm() {
       EPCLUTCH_KEY("kp", kp, kNonNegative, "1/m", "proportional gain (full opening at 1/kp error)"),
       EPCLUTCH_KEY("kd", kd, kNonNegative, "s/m", "derivative gain, on the measurement"),
       EPCLUTCH_KEY("derivative_tau_s", derivative_tau, kNonNegative, "s", "low-pass time constant of the derivative"),
-      EPCLUTCH_KEY("deadband_m", deadband, (Range{0.0, 5e-3}), "m", "valves closed while |ref - y| is below it (4.5.3; pd-pwm and the switched kinds)"),
       EPCLUTCH_KEY_FROM("duty_start", duty_start, (Range{0.0, 1.0, false, true}), "-", "R_0 the duty map starts at", "the plant's duty_start_supply"),
       EPCLUTCH_KEY_FROM("duty_full", duty_full, (Range{0.0, 1.0, true, false}), "-", "R_1 of full opening (> duty_start)", "the plant's duty_full_supply"),
+  };
+  return keys;
+}
+
+std::span<const NumberKey<double>> deadband() {
+  using S = double;
+  static const NumberKey<S> keys[] = {
+      NumberKey<S>{"deadband_m", [](S& d) -> double& { return d; }, Range{0.0, 5e-3}, "m", "valves closed while |ref - y| is below it (4.5.3)",
+                   "the controller preset (4e-4); pd-pwm: 2e-4"},
   };
   return keys;
 }
@@ -139,22 +148,22 @@ std::span<const NumberKey<control::PdPwmParams>> pd_pwm() {
 std::span<const NumberKey<control::PredictiveSettings>> predictive() {
   using S = control::PredictiveSettings;
   static const NumberKey<S> keys[] = {
-      EPCLUTCH_KEY("horizon_s", horizon, (Range{0.0, 0.5, true, false}), "s", "predictive: prediction horizon (at most 256 prediction steps)"),
-      EPCLUTCH_KEY("max_hold_s", max_hold, (Range{0.0, 0.5, true, false}), "s", "predictive: longest valve opening considered (< horizon_s)"),
-      EPCLUTCH_KEY("prediction_step_s", step, (Range{0.0, 0.01, true, false}), "s", "predictive: step of the prediction model"),
-      EPCLUTCH_KEY("band_m", band, (Range{0.0, 5e-3}), "m", "predictive: no valve opens while the predicted end position is this close to the set point"),
-      EPCLUTCH_KEY("opening_price_m_s", opening_price, kNonNegative, "m s", "predictive: price of one valve opening in the cost int |y - r| dt"),
-      EPCLUTCH_KEY("terminal_weight_s", terminal_weight, kNonNegative, "s", "predictive: the end error counts as if it lasted this long after the horizon"),
-      EPCLUTCH_KEY("hold_filter_s", hold_filter, (Range{0.0, 1.0}), "s", "predictive: time constant of the low-pass of the predicted end error while the valves rest (0 = none)"),
-      EPCLUTCH_KEY("rest_window_s", rest_window, (Range{0.0, 0.25, true, false}), "s", "predictive: once the valves rest and the low-passed measured position stands still this long, its error decides (at most 255 samples)"),
-      EPCLUTCH_KEY("budget_steps", budget, (Range{1.0, 1e6}), "-", "predictive: most model steps of one decision (at least horizon_s / prediction_step_s)"),
-      EPCLUTCH_KEY("landing_rate", landing_rate, (Range{0.0, 1.0}), "-", "predictive: learned landing, the rate at which a long move's measured over predicted travel corrects the next long move the same way (0 = off)"),
-      EPCLUTCH_KEY("landing_min_travel_m", landing_min_travel, (Range{0.0, 0.1, true, true}), "m", "predictive: learned landing, the shortest move that learns and is corrected"),
-      EPCLUTCH_KEY("landing_lead_m", landing_lead, (Range{0.0, 1e-3}), "m", "predictive: learned landing, a long move aims this far past the set point (into the tolerance band: it enters the band sooner)"),
-      EPCLUTCH_KEY("max_brake_s", max_brake, (Range{0.0, 0.05}), "s", "predictive: braking, the longest pulse of the other valve after a step's long move, a candidate the law may choose (0 = no braking)"),
-      EPCLUTCH_KEY("brake_min_travel_m", brake_min_travel, (Range{0.0, 0.1, true, true}), "m", "predictive: braking, the shortest step's move that may brake"),
-      EPCLUTCH_KEY("brake_band_m", brake_band, (Range{0.0, 5e-3, true, false}), "m", "predictive: braking is taken where the prediction settles into this band around the aim (enters it and stays) sooner than without"),
-      EPCLUTCH_KEY("brake_after_s", brake_after, (Range{0.0, 0.5}), "s", "predictive: ... and only where without it the move would settle into that band later than this (0 = wherever braking settles sooner)"),
+      EPCLUTCH_KEY("horizon_s", horizon, (Range{0.0, 0.5, true, false}), "s", "prediction horizon (at most 256 prediction steps)"),
+      EPCLUTCH_KEY("max_hold_s", max_hold, (Range{0.0, 0.5, true, false}), "s", "longest valve opening considered (< horizon_s)"),
+      EPCLUTCH_KEY("prediction_step_s", step, (Range{0.0, 0.01, true, false}), "s", "step of the prediction model"),
+      EPCLUTCH_KEY("band_m", band, (Range{0.0, 5e-3}), "m", "no valve opens while the predicted end position is this close to the set point"),
+      EPCLUTCH_KEY("opening_price_m_s", opening_price, kNonNegative, "m s", "price of one valve opening in the cost int |y - r| dt"),
+      EPCLUTCH_KEY("terminal_weight_s", terminal_weight, kNonNegative, "s", "the end error counts as if it lasted this long after the horizon"),
+      EPCLUTCH_KEY("hold_filter_s", hold_filter, (Range{0.0, 1.0}), "s", "time constant of the low-pass of the predicted end error while the valves rest (0 = none)"),
+      EPCLUTCH_KEY("rest_window_s", rest_window, (Range{0.0, 0.25, true, false}), "s", "once the valves rest and the low-passed measured position stands still this long, its error decides (at most 255 samples)"),
+      EPCLUTCH_KEY("budget_steps", budget, (Range{1.0, 1e6}), "-", "most model steps of one decision (at least horizon_s / prediction_step_s)"),
+      EPCLUTCH_KEY("landing_rate", landing_rate, (Range{0.0, 1.0}), "-", "learned landing, the rate at which a long move's measured over predicted travel corrects the next long move the same way (0 = off)"),
+      EPCLUTCH_KEY("landing_min_travel_m", landing_min_travel, (Range{0.0, 0.1, true, true}), "m", "learned landing, the shortest move that learns and is corrected"),
+      EPCLUTCH_KEY("landing_lead_m", landing_lead, (Range{0.0, 1e-3}), "m", "learned landing, a long move aims this far past the set point (into the tolerance band: it enters the band sooner)"),
+      EPCLUTCH_KEY("max_brake_s", max_brake, (Range{0.0, 0.05}), "s", "braking, the longest pulse of the other valve after a step's long move, a candidate the law may choose (0 = no braking)"),
+      EPCLUTCH_KEY("brake_min_travel_m", brake_min_travel, (Range{0.0, 0.1, true, true}), "m", "braking, the shortest step's move that may brake"),
+      EPCLUTCH_KEY("brake_band_m", brake_band, (Range{0.0, 5e-3, true, false}), "m", "braking is taken where the prediction settles into this band around the aim (enters it and stays) sooner than without"),
+      EPCLUTCH_KEY("brake_after_s", brake_after, (Range{0.0, 0.5}), "s", "... and only where without it the move would settle into that band later than this (0 = wherever braking settles sooner)"),
   };
   return keys;
 }
@@ -162,54 +171,111 @@ std::span<const NumberKey<control::PredictiveSettings>> predictive() {
 std::span<const NumberKey<plant::ValveSetParams>> predictive_valves() {
   using S = plant::ValveSetParams;
   static const NumberKey<S> keys[] = {
-      EPCLUTCH_KEY_FROM("supply_delay_s", supply_delay, (Range{0.0, 0.1}), "s", "predictive: the supply delay the prediction assumes", "the observer's, else [valves]"),
-      EPCLUTCH_KEY_FROM("exhaust_delay_s", exhaust_delay, (Range{0.0, 0.1}), "s", "predictive: the exhaust delay the prediction assumes", "the observer's, else [valves]"),
+      EPCLUTCH_KEY_FROM("supply_delay_s", supply_delay, (Range{0.0, 0.1}), "s", "the supply delay the prediction assumes", "the observer's, else [valves]"),
+      EPCLUTCH_KEY_FROM("exhaust_delay_s", exhaust_delay, (Range{0.0, 0.1}), "s", "the exhaust delay the prediction assumes", "the observer's, else [valves]"),
   };
   return keys;
 }
 
-std::span<const NumberKey<ObserverSettings>> observer() {
+std::span<const NumberKey<ObserverSettings>> observer_model() {
+  // the observer-design model and its timing
   using S = ObserverSettings;
   static const NumberKey<S> keys[] = {
       EPCLUTCH_KEY_FROM("d0", d0, kNonNegative, "N s/m", "initial D_hat (reduced-order: the fixed D)", "the model's D"),
-      EPCLUTCH_KEY_FROM("f0", f0, kPositive, "N", "initial F_hat (gradient)", "the model's F"),
-      EPCLUTCH_KEY("l_y", gains.l_y, kNonNegative, "1/s", "position filter gain (5.23a), full-order and full-order-filtered"),
-      EPCLUTCH_KEY("l_v", gains.l_v, kNonNegative, "N s/m", "velocity injection (5.6a)"),
-      EPCLUTCH_KEY("l_m", gains.l_m, kNonNegative, "kg m", "mass injection (5.6d)"),
-      EPCLUTCH_KEY("gamma", gains.gamma, kNonNegative, "-", "Gamma = gamma I of (5.14)"),
-      EPCLUTCH_KEY("gamma_boost", gains.gamma_boost, kPositive, "-", "Gamma times this inside boost_zone_m (6.1.1)"),
-      EPCLUTCH_KEY("gamma_d", gains.gamma_d, kNonNegative, "-", "gamma_D of (5.17)"),
-      EPCLUTCH_KEY("freeze_threshold_m", gains.freeze_threshold, (Range{0.0, 0.01}), "m", "adaptation only after the position moved this far over freeze_window_s (5.3.3)"),
-      EPCLUTCH_KEY("freeze_window_s", gains.freeze_window, (Range{0.0, 0.25, true, false}), "s", "window of the freeze rule (at most 255 samples)"),
-      EPCLUTCH_KEY("t_d_s", gains.t_d, (Range{0.0, 1.0, true, false}), "s", "filter time constant of the gradient method (Figure 5.7)"),
-      EPCLUTCH_KEY("lambda_theta", gains.lambda_theta, kNonNegative, "-", "lambda_1 of (5.20)"),
-      EPCLUTCH_KEY("lambda_d", gains.lambda_d, kNonNegative, "-", "lambda_2 of (5.21)"),
-      EPCLUTCH_KEY("lambda_f", gains.lambda_f, kNonNegative, "-", "lambda_3 of (5.22)"),
       EPCLUTCH_KEY("step_s", step, (Range{0.0, 1e-3, true, false}), "s", "Euler step of the observer; divides the sample period"),
       EPCLUTCH_KEY_FROM("supply_delay_s", valves.supply_delay, (Range{0.0, 0.1}), "s", "the observer's copy of the supply delay", "[valves]"),
       EPCLUTCH_KEY_FROM("exhaust_delay_s", valves.exhaust_delay, (Range{0.0, 0.1}), "s", "the observer's copy of the exhaust delay", "[valves]"),
       EPCLUTCH_KEY("reject_margin_m", y_reject, kPositive, "m", "a reading further outside [0, stroke] is rejected"),
-      EPCLUTCH_KEY("dead_zone_m", robust.dead_zone, (Range{0.0, 0.01}), "m", "full-order-filtered: no adaptation while |y - y_hat| is below it"),
-      EPCLUTCH_KEY("stop_band_m", robust.stop_band, (Range{0.0, 0.01}), "m", "full-order-filtered: within this of an end stop the position error drives neither the mass injection nor the adaptation"),
-      EPCLUTCH_KEY("leakage_per_s", robust.leakage, (Range{0.0, 1e3}), "1/s", "full-order-filtered: leakage of theta_hat and D_hat towards theta0, d0"),
-      EPCLUTCH_KEY("measurement_std_m", kalman.measurement_std, (Range{0.0, 0.01, true, false}), "m", "ekf, ukf: std of the position noise (2.2.4: variance 9.72e-3 mm^2)"),
-      EPCLUTCH_KEY("measurement_bias_m", kalman.measurement_bias, (Range{-1e-3, 1e-3}), "m", "ekf, ukf: mean of the position noise, subtracted (2.2.4)"),
-      EPCLUTCH_KEY("process_position_std_m", kalman.position_std, kNonNegative, "m", "ekf, ukf: unmodelled change of the position per sample"),
-      EPCLUTCH_KEY("process_force_std_n", kalman.force_std, kNonNegative, "N", "ekf, ukf: unmodelled force on the piston, std per sample"),
-      EPCLUTCH_KEY("process_flow_std_kg_s", kalman.flow_std, kNonNegative, "kg/s", "ekf, ukf: unmodelled mass flow into each chamber (a leak), std per sample"),
-      EPCLUTCH_KEY("process_flow_relative_std", kalman.flow_relative_std, kNonNegative, "-", "ekf, ukf: error of the modelled flow into each chamber, relative, std per sample"),
-      EPCLUTCH_KEY("process_deflection_std", kalman.deflection_std, kNonNegative, "-", "ekf, ukf: unmodelled change of the friction state z per sample, while the freeze rule says the position moves"),
-      EPCLUTCH_KEY("process_theta_std_per_sqrt_s", kalman.theta_rate_std, kNonNegative, "1/sqrt(s)", "ekf, ukf: random walk of each theta_i while the freeze rule lets it adapt"),
-      EPCLUTCH_KEY("process_d_std_per_sqrt_s", kalman.d_rate_std, kNonNegative, "N s/m/sqrt(s)", "ekf, ukf: random walk of D while the freeze rule lets it adapt"),
-      EPCLUTCH_KEY("theta0_std", kalman.theta0_std, kPositive, "-", "ekf, ukf: initial std of each theta_i, and the most it grows to"),
-      EPCLUTCH_KEY("d0_std", kalman.d0_std, kPositive, "N s/m", "ekf, ukf: initial std of D_hat, and the most it grows to"),
-      EPCLUTCH_KEY("innovation_gate", kalman.innovation_gate, (Range{0.0, 1e3}), "std", "ekf, ukf: a reading this many predicted stds off is an outlier, taken with its variance inflated onto the gate (0: none); 10 in a row re-initialise y and v from the readings"),
-      EPCLUTCH_KEY("adaptive_noise_max", kalman.adaptive_noise_max, (Range{1.0, 1e4}), "-", "ekf, ukf: most inflation of the process noise of v, m_A, m_B while the mean normalised innovation squared is above 2 (1: off)"),
-      EPCLUTCH_KEY("nis_window_s", kalman.nis_window, (Range{1e-3, 10.0}), "s", "ekf, ukf: averaging window of the normalised innovation squared"),
-      EPCLUTCH_KEY("flow_scale0_std", kalman.flow_scale0_std, (Range{0.0, 1.0}), "-", "ekf, ukf: initial std (and cap) of each valve's flow-capacity scale c_s, c_e (0: not estimated)"),
-      EPCLUTCH_KEY("process_flow_scale_std_per_sqrt_s", kalman.flow_scale_rate_std, kNonNegative, "1/sqrt(s)", "ekf, ukf: random walk of each flow scale while its valve is open"),
-      EPCLUTCH_KEY("flow_scale_min", kalman.flow_scale_min, (Range{0.05, 1.0}), "-", "ekf, ukf: lower bound of each flow scale"),
-      EPCLUTCH_KEY("flow_scale_max", kalman.flow_scale_max, (Range{1.0, 20.0}), "-", "ekf, ukf: upper bound of each flow scale"),
+  };
+  return keys;
+}
+
+std::span<const NumberKey<ObserverSettings>> injection() {
+  // the injection gains of (5.6)
+  using S = ObserverSettings;
+  static const NumberKey<S> keys[] = {
+      EPCLUTCH_KEY("l_v", gains.l_v, kNonNegative, "N s/m", "velocity injection (5.6a)"),
+      EPCLUTCH_KEY("l_m", gains.l_m, kNonNegative, "kg m", "mass injection (5.6d)"),
+  };
+  return keys;
+}
+
+std::span<const NumberKey<ObserverSettings>> position_filter() {
+  // the position filter of (5.23a)
+  using S = ObserverSettings;
+  static const NumberKey<S> keys[] = {
+      EPCLUTCH_KEY("l_y", gains.l_y, kNonNegative, "1/s", "position filter gain (5.23a), full-order and full-order-filtered"),
+  };
+  return keys;
+}
+
+std::span<const NumberKey<ObserverSettings>> adaptation() {
+  // the load adaptation (5.14), (5.17)
+  using S = ObserverSettings;
+  static const NumberKey<S> keys[] = {
+      EPCLUTCH_KEY("gamma", gains.gamma, kNonNegative, "-", "Gamma = gamma I of (5.14)"),
+      EPCLUTCH_KEY("gamma_boost", gains.gamma_boost, kPositive, "-", "Gamma times this inside boost_zone_m (6.1.1)"),
+      EPCLUTCH_KEY("gamma_d", gains.gamma_d, kNonNegative, "-", "gamma_D of (5.17)"),
+  };
+  return keys;
+}
+
+std::span<const NumberKey<ObserverSettings>> freeze_rule() {
+  // the freeze rule (5.3.3)
+  using S = ObserverSettings;
+  static const NumberKey<S> keys[] = {
+      EPCLUTCH_KEY("freeze_threshold_m", gains.freeze_threshold, (Range{0.0, 0.01}), "m", "adaptation only after the position moved this far over freeze_window_s (5.3.3)"),
+      EPCLUTCH_KEY("freeze_window_s", gains.freeze_window, (Range{0.0, 0.25, true, false}), "s", "window of the freeze rule (at most 255 samples)"),
+  };
+  return keys;
+}
+
+std::span<const NumberKey<ObserverSettings>> gradient() {
+  // the gradient method (Figure 5.7)
+  using S = ObserverSettings;
+  static const NumberKey<S> keys[] = {
+      EPCLUTCH_KEY_FROM("f0", f0, kPositive, "N", "initial F_hat (gradient)", "the model's F"),
+      EPCLUTCH_KEY("t_d_s", gains.t_d, (Range{0.0, 1.0, true, false}), "s", "filter time constant of the gradient method (Figure 5.7)"),
+      EPCLUTCH_KEY("lambda_theta", gains.lambda_theta, kNonNegative, "-", "lambda_1 of (5.20)"),
+      EPCLUTCH_KEY("lambda_d", gains.lambda_d, kNonNegative, "-", "lambda_2 of (5.21)"),
+      EPCLUTCH_KEY("lambda_f", gains.lambda_f, kNonNegative, "-", "lambda_3 of (5.22)"),
+  };
+  return keys;
+}
+
+std::span<const NumberKey<ObserverSettings>> robust() {
+  // the noise-robust adaptation (full-order-filtered)
+  using S = ObserverSettings;
+  static const NumberKey<S> keys[] = {
+      EPCLUTCH_KEY("dead_zone_m", robust.dead_zone, (Range{0.0, 0.01}), "m", "no adaptation while |y - y_hat| is below it"),
+      EPCLUTCH_KEY("stop_band_m", robust.stop_band, (Range{0.0, 0.01}), "m", "within this of an end stop the position error drives neither the mass injection nor the adaptation"),
+      EPCLUTCH_KEY("leakage_per_s", robust.leakage, (Range{0.0, 1e3}), "1/s", "leakage of theta_hat and D_hat towards theta0, d0"),
+  };
+  return keys;
+}
+
+std::span<const NumberKey<ObserverSettings>> kalman() {
+  // the noise the Kalman filters assume
+  using S = ObserverSettings;
+  static const NumberKey<S> keys[] = {
+      EPCLUTCH_KEY("measurement_std_m", kalman.measurement_std, (Range{0.0, 0.01, true, false}), "m", "std of the position noise (2.2.4: variance 9.72e-3 mm^2)"),
+      EPCLUTCH_KEY("measurement_bias_m", kalman.measurement_bias, (Range{-1e-3, 1e-3}), "m", "mean of the position noise, subtracted (2.2.4)"),
+      EPCLUTCH_KEY("process_position_std_m", kalman.position_std, kNonNegative, "m", "unmodelled change of the position per sample"),
+      EPCLUTCH_KEY("process_force_std_n", kalman.force_std, kNonNegative, "N", "unmodelled force on the piston, std per sample"),
+      EPCLUTCH_KEY("process_flow_std_kg_s", kalman.flow_std, kNonNegative, "kg/s", "unmodelled mass flow into each chamber (a leak), std per sample"),
+      EPCLUTCH_KEY("process_flow_relative_std", kalman.flow_relative_std, kNonNegative, "-", "error of the modelled flow into each chamber, relative, std per sample"),
+      EPCLUTCH_KEY("process_deflection_std", kalman.deflection_std, kNonNegative, "-", "unmodelled change of the friction state z per sample, while the freeze rule says the position moves"),
+      EPCLUTCH_KEY("process_theta_std_per_sqrt_s", kalman.theta_rate_std, kNonNegative, "1/sqrt(s)", "random walk of each theta_i while the freeze rule lets it adapt"),
+      EPCLUTCH_KEY("process_d_std_per_sqrt_s", kalman.d_rate_std, kNonNegative, "N s/m/sqrt(s)", "random walk of D while the freeze rule lets it adapt"),
+      EPCLUTCH_KEY("theta0_std", kalman.theta0_std, kPositive, "-", "initial std of each theta_i, and the most it grows to"),
+      EPCLUTCH_KEY("d0_std", kalman.d0_std, kPositive, "N s/m", "initial std of D_hat, and the most it grows to"),
+      EPCLUTCH_KEY("innovation_gate", kalman.innovation_gate, (Range{0.0, 1e3}), "std", "a reading this many predicted stds off is an outlier, taken with its variance inflated onto the gate (0: none); 10 in a row re-initialise y and v from the readings"),
+      EPCLUTCH_KEY("adaptive_noise_max", kalman.adaptive_noise_max, (Range{1.0, 1e4}), "-", "most inflation of the process noise of v, m_A, m_B while the mean normalised innovation squared is above 2 (1: off)"),
+      EPCLUTCH_KEY("nis_window_s", kalman.nis_window, (Range{1e-3, 10.0}), "s", "averaging window of the normalised innovation squared"),
+      EPCLUTCH_KEY("flow_scale0_std", kalman.flow_scale0_std, (Range{0.0, 1.0}), "-", "initial std (and cap) of each valve's flow-capacity scale c_s, c_e (0: not estimated)"),
+      EPCLUTCH_KEY("process_flow_scale_std_per_sqrt_s", kalman.flow_scale_rate_std, kNonNegative, "1/sqrt(s)", "random walk of each flow scale while its valve is open"),
+      EPCLUTCH_KEY("flow_scale_min", kalman.flow_scale_min, (Range{0.05, 1.0}), "-", "lower bound of each flow scale"),
+      EPCLUTCH_KEY("flow_scale_max", kalman.flow_scale_max, (Range{1.0, 20.0}), "-", "upper bound of each flow scale"),
   };
   return keys;
 }
@@ -276,29 +342,6 @@ const std::vector<Table>& tables() {
       {"sensors",
        {{"pressure", "true or false", "a chamber-A pressure sensor is present"},
         {"velocity_filter_pole_rad_s", "number", "pole a of the velocity filter of 4.1.1 [rad/s], > 0"}}},
-      {"observer",
-       {{"kind", "name", "the estimator: the sensors (`none`), the true state, an observer of Chapter 5, the filtered observer of 7.2 or a Kalman filter"},
-        {"model", "name, file or table", "the observer-design model: a plant preset, \"plant\" (the default), a scenario file (its [plant]) or a table of [plant] keys"},
-        {"theta0", "array of numbers", "initial theta_hat (reduced-order: the fixed theta)"},
-        {"boost_zone_m", "[low, high]", "where Gamma is boosted (6.1.1)"},
-        {"freeze_debounce", "integer in [1, 1000]", "consecutive samples over the threshold before adaptation"},
-        {"theta_bounds", "[low, high]", "projection of each theta_hat_i"},
-        {"d_bounds", "[low, high]", "projection of D_hat"},
-        {"f_bounds", "[low, high]", "projection of F_hat (gradient)"}}},
-      {"controller",
-       {{"kind", "name", "the controller"},
-        {"preset", "name", "switched kinds: the Table 4.3 tuning"},
-        {"commands", "file", "open-loop: COMMANDS.csv (t_s,u_supply,u_exhaust or t_s,u)"},
-        {"epsilon", "number > 0 or \"auto\"", "dual-mode: the attraction level of (4.41); auto: from the analysis"},
-        {"load_basis", "name", "switched kinds: the control model's load (the observer's basis to use its theta_hat)"},
-        {"load_exp_k_n", "number", "exponential load K_l [N]"},
-        {"load_exp_l_per_m", "number", "exponential load L_l [1/m]"},
-        {"load_exp_m_n_per_m", "number", "exponential load M_l [N/m]"},
-        {"theta", "array of numbers", "the control model's load weights (spline bases); predictive: the prediction model's"},
-        {"model", "name, file or table", "predictive: the prediction model, as observer.model (default: the observer's model, else the plant)"},
-        {"position", "`estimate` or `measured`", "predictive: the position the prediction starts from (default `estimate`)"},
-        {"corrections", "`from-rest` or `any-time`", "predictive: after a step's move, open again only from rest (default `from-rest`)"},
-        {"closing", "`sub-sample` or `on-sample`", "predictive: the last sample of an opening may be a PWM duty, the valve closing within it where the predicted end position meets the aim (default `on-sample`)"}}},
       {"reference",
        {{"kind", "name", "the set-point profile"},
         {"repeat", "integer", "cycles"},
@@ -317,17 +360,9 @@ const std::vector<Table>& tables() {
   return t;
 }
 
-//! The numeric keys' rows; the default is the struct's own unless the key names its source, or
-//! `preset` names the preset that sets the whole table.
 template <class S>
 void numbers_markdown(std::ostringstream& o, std::span<const NumberKey<S>> keys, std::string_view preset = {}) {
-  S defaults{};
-  for (const auto& k : keys) {
-    const std::string d = !preset.empty() ? std::string(preset)
-                          : !k.default_from.empty() ? std::string(k.default_from)
-                                                    : "`" + toml_number(k.at(defaults)) + "`";
-    o << "| `" << k.key << "` | number [" << k.unit << "], " << k.range.describe() << " | " << d << " | " << k.doc << " |\n";
-  }
+  for (const auto& row : rows(keys, preset)) o << "| `" << row.key << "` | " << row.type << " | " << row.deflt << " | " << row.doc << " |\n";
 }
 
 }  // namespace
@@ -347,15 +382,9 @@ std::string markdown() {
       numbers_markdown(o, integrator());
     }
     if (t.name == "valves") numbers_markdown(o, valves());  // without a valve preset
-    if (t.name == "sensors") numbers_markdown(o, sensors());
-    if (t.name == "observer") numbers_markdown(o, observer());
-    if (t.name == "controller") {
-      numbers_markdown(o, local_gains(), "the controller preset");
-      numbers_markdown(o, global_gains(), "the controller preset");
-      numbers_markdown(o, control_model(), "the controller preset");
-      numbers_markdown(o, pd_pwm());
-      numbers_markdown(o, predictive());
-      numbers_markdown(o, predictive_valves());
+    if (t.name == "sensors") {
+      numbers_markdown(o, sensors());
+      kind_tables_markdown(o);  // [observer] and [controller] follow [sensors]
     }
     if (t.name == "metrics") numbers_markdown(o, metrics());
     if (t.name == "faults") numbers_markdown(o, faults());
@@ -379,9 +408,7 @@ bool describes(std::string_view table, std::string_view key) {
   if (table == "plant") return in(plant()) || in(integrator());
   if (table == "valves") return in(valves());
   if (table == "sensors") return in(sensors());
-  if (table == "observer") return in(observer());
-  if (table == "controller") return in(local_gains()) || in(global_gains()) || in(control_model()) || in(pd_pwm()) || in(predictive()) ||
-                                  in(predictive_valves());
+  if (table == "observer" || table == "controller") return !kinds_of(table, key).empty() || key == "kind";
   if (table == "metrics") return in(metrics());
   if (table == "faults") return in(faults());
   return false;
@@ -391,5 +418,21 @@ bool describes(std::string_view table, std::string_view key) {
 
 namespace epclutch::io {
 std::string scenario_keys_markdown() { return schema::markdown(); }
+std::string scenario_kind_keys_markdown(const std::string& kind) {
+  const auto dot = kind.find('.');
+  const std::string table = kind.substr(0, dot), name = dot == std::string::npos ? "" : kind.substr(dot + 1);
+  const bool known = table == "observer"     ? kind_by_name<estimation::EstimatorParams>(name).has_value()
+                     : table == "controller" ? kind_by_name<control::ControllerParams>(name).has_value()
+                                             : false;
+  if (!known) {
+    std::string choices;
+    for (auto n : kind_names<estimation::EstimatorParams>()) choices += (choices.empty() ? "observer." : ", observer.") + std::string(n);
+    for (auto n : kind_names<control::ControllerParams>()) choices += ", controller." + std::string(n);
+    throw InputError("keys", 0, 0, kind, "not a kind; one of " + choices);
+  }
+  std::ostringstream o;
+  schema::kind_tables_markdown(o, kind);
+  return o.str();
+}
 bool scenario_key_described(std::string_view table, std::string_view key) { return schema::describes(table, key); }
 }  // namespace epclutch::io

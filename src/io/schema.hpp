@@ -7,10 +7,12 @@
 
 #include <array>
 #include <optional>
+#include <set>
 #include <ostream>
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "epclutch/io/scenario.hpp"
 #include "toml_reader.hpp"
@@ -44,9 +46,18 @@ std::span<const NumberKey<control::LocalGains>> local_gains();
 std::span<const NumberKey<control::GlobalGains>> global_gains();
 std::span<const NumberKey<control::ControlModelParams>> control_model();
 std::span<const NumberKey<control::PdPwmParams>> pd_pwm();
+std::span<const NumberKey<double>> deadband();  //!< pd-pwm's and the switched kinds' deadband_m
 std::span<const NumberKey<control::PredictiveSettings>> predictive();
 std::span<const NumberKey<plant::ValveSetParams>> predictive_valves();
-std::span<const NumberKey<ObserverSettings>> observer();
+// the [observer] table in its blocks (kind_keys.cpp says which kinds have which)
+std::span<const NumberKey<ObserverSettings>> observer_model();
+std::span<const NumberKey<ObserverSettings>> injection();
+std::span<const NumberKey<ObserverSettings>> position_filter();
+std::span<const NumberKey<ObserverSettings>> adaptation();
+std::span<const NumberKey<ObserverSettings>> freeze_rule();
+std::span<const NumberKey<ObserverSettings>> gradient();
+std::span<const NumberKey<ObserverSettings>> robust();
+std::span<const NumberKey<ObserverSettings>> kalman();
 std::span<const NumberKey<sim::MetricsSettings>> metrics();
 std::span<const NumberKey<sim::FaultSettings>> faults();
 
@@ -95,6 +106,61 @@ template <class S>
 void write(std::ostream& o, std::span<const NumberKey<S>> keys, const S& s) {
   for (const auto& k : keys) o << k.key << " = " << toml_number(k.at(const_cast<S&>(s))) << "\n";
 }
+
+//! One row of the keys' table: the key, its type and range, its default, its meaning.
+struct Row {
+  std::string_view key;
+  std::string type;
+  std::string deflt;
+  std::string_view doc;
+};
+
+//! The rows of numeric keys; the default is the struct's own unless the key names its source, or
+//! `preset` names the preset that sets the whole block.
+template <class S>
+std::vector<Row> rows(std::span<const NumberKey<S>> keys, std::string_view preset = {}) {
+  S defaults{};
+  std::vector<Row> out;
+  for (const auto& k : keys) {
+    std::string d = !preset.empty() ? std::string(preset)
+                    : !k.default_from.empty() ? std::string(k.default_from)
+                                              : "`" + toml_number(k.at(defaults)) + "`";
+    out.push_back({k.key, "number [" + std::string(k.unit) + "], " + k.range.describe(), std::move(d), k.doc});
+  }
+  return out;
+}
+
+//! A block of keys of the [observer] or [controller] table, described once and spliced into every
+//! kind that has it (the observer-design model, the freeze rule, the Kalman noise, the deadband ...).
+struct Block {
+  std::string_view name;
+  std::vector<std::string_view> kinds;  //!< the kinds that have these keys
+  std::vector<Row> rows;
+};
+
+//! The blocks of "observer" or "controller" (none for another table).
+const std::vector<Block>& blocks(std::string_view table);
+
+//! The kinds of `table` that have `key` (empty: no kind has it; `kind` itself is every kind's).
+std::vector<std::string_view> kinds_of(std::string_view table, std::string_view key);
+
+//! Whether the kind `kind` of `table` has `key`.
+bool owns(std::string_view table, std::string_view kind, std::string_view key);
+
+//! `"a", "b"`: a list of kinds for the messages.
+std::string quoted_list(const std::vector<std::string_view>& kinds);
+
+//! Refuses every key of the table that belongs to other kinds only, naming the kinds that have it.
+void refuse_other_kinds(detail::Reader& r, std::string_view table, std::string_view kind);
+
+//! Removes the keys of `t` (the [table] of a scenario) that other kinds have and `kind` has not,
+//! except those in `keep`; returns their names.
+std::vector<std::string> drop_other_kinds(toml::table& t, std::string_view table, std::string_view kind,
+                                          const std::set<std::string>& keep);
+
+//! The [observer] and [controller] tables as markdown, each key with the kinds that have it; with
+//! `only` ("observer.ekf"), the keys of that one kind.
+void kind_tables_markdown(std::ostream& o, std::string_view only = {});
 
 //! The whole schema as markdown: per table, every key with its type or unit, range and meaning.
 std::string markdown();

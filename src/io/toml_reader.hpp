@@ -92,6 +92,12 @@ class Reader {
     return t_.get(key);
   }
   bool has(std::string_view key) const { return t_.get(key) != nullptr; }
+  //! The table's keys, in order.
+  std::vector<std::string> keys() const {
+    std::vector<std::string> k;
+    for (const auto& [key, value] : t_) k.emplace_back(key.str());
+    return k;
+  }
   //! Where this table begins in its file (line, column).
   std::pair<long, long> location() const {
     return {static_cast<long>(t_.source().begin.line), static_cast<long>(t_.source().begin.column)};

@@ -436,6 +436,7 @@ TEST(Cli, BadInputCatalogue) {
   const auto d = work_dir();
   const std::string sc = "[plant]\npreset = \"thesis-ch6\"\n[controller]\nkind = \"pd-pwm\"\n[reference]\nkind = \"clutch-sequence\"\n";
   const std::string log = "t_s,y_m,u_supply,u_exhaust\n0,0,0,0\n0.001,0.0001,1,0\n0.002,0.0002,1,0\n";
+  const std::string P = "[plant]\npreset = \"thesis-ch6\"\n";
   const std::vector<BadCase> cases = {
       {"truncated table header", "s.toml", "[plant\npreset = \"thesis-ch6\"\n", "simulate FILE", "s.toml:1", "expected ']'"},
       {"wrong type", "s.toml", sc + "[sensors]\nsample_period_s = \"fast\"\n", "simulate FILE", "s.toml:8", "sample_period_s"},
@@ -491,6 +492,19 @@ TEST(Cli, BadInputCatalogue) {
       {"observer step not dividing the log's period", "l.csv", "t_s,y_m,u_supply,u_exhaust\n0,0,0,0\n0.00015,0.0001,1,0\n0.0003,0.0002,1,0\n", "observe FILE --observer full-order --set observer.step_s=1e-4", "--set", "observer.step_s"},
       {"identify step not dividing the log's period", "l.csv", log, "identify FILE --step 4e-4", "--step", "must divide"},
       {"more partitions than the log has rows for", "l.csv", log, "identify FILE --method partitioned --partitions 8", "--partitions", "fewer than 10 rows"},
+      // each kind owns its keys: what was once accepted and dropped with exit 0
+      {"observer key of another kind (ekf, gamma)", "s.toml", P + "[observer]\nkind = \"ekf\"\ngamma = 1e-6\n", "simulate FILE", "s.toml:5", "observer.gamma"},
+      {"observer key of another kind (ekf, lambda_theta)", "s.toml", P + "[observer]\nkind = \"ekf\"\nlambda_theta = 1.0\n", "simulate FILE", "s.toml:5", "observer.lambda_theta"},
+      {"observer key of another kind (ekf, l_y)", "s.toml", P + "[observer]\nkind = \"ekf\"\nl_y = 10.0\n", "simulate FILE", "s.toml:5", "observer.l_y"},
+      {"observer key of another kind (reduced-order, process_force_std_n)", "s.toml", P + "[observer]\nkind = \"reduced-order\"\nprocess_force_std_n = 1.0\n", "simulate FILE", "s.toml:5", "observer.process_force_std_n"},
+      {"observer key of another kind (true-state, l_v)", "s.toml", P + "[observer]\nkind = \"true-state\"\nl_v = 2000.0\n", "simulate FILE", "s.toml:5", "observer.l_v"},
+      {"controller key of another kind (global, k)", "s.toml", P + "[controller]\nkind = \"global\"\npreset = \"prototype\"\nk = 50.0\n", "simulate FILE", "s.toml:6", "controller.k"},
+      {"controller key of another kind (global, beta1)", "s.toml", P + "[controller]\nkind = \"global\"\npreset = \"prototype\"\nbeta1 = 1.0\n", "simulate FILE", "s.toml:6", "controller.beta1"},
+      {"controller key of another kind (local, alpha2)", "s.toml", P + "[controller]\nkind = \"local\"\npreset = \"prototype\"\nalpha2 = 1.0\n", "simulate FILE", "s.toml:6", "controller.alpha2"},
+      {"controller key of another kind (pd-pwm, k)", "s.toml", P + "[controller]\nkind = \"pd-pwm\"\nk = 50.0\n", "simulate FILE", "s.toml:5", "controller.k"},
+      {"a table without kind", "s.toml", P + "[observer]\nd0 = 4500.0\n", "simulate FILE", "s.toml:3", "observer.kind"},
+      {"a switched controller without preset", "s.toml", P + "[controller]\nkind = \"dual-mode\"\n", "simulate FILE", "s.toml:3", "controller.preset"},
+      {"--set of a key the new kind lacks", "s.toml", sc, "simulate FILE --set controller.kind=predictive --set controller.kp=900", "--set", "controller.kp"},
   };
   EXPECT_GE(cases.size(), 30u);
   int i = 0;
@@ -508,6 +522,23 @@ TEST(Cli, BadInputCatalogue) {
     expect_bad_input(r, out, c.where, c.key);
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one message: " << r.err;
   }
+}
+
+// One scenario file serves every design: switching the kinds with --set drops the file's keys the
+// new kinds do not have, with one line on stderr naming them.
+TEST(Cli, SettingTheKindsRunsTheChapter6FileWithTheKalmanFilterAndThePredictiveController) {
+  const auto d = work_dir();
+  const fs::path out = d / "out";
+  const CliRun r = cli("simulate " + kSrc + "/scenarios/thesis-ch6-observer-dual-mode.toml --quiet --set reference.repeat=1 "
+                       "--set observer.kind=ekf --set controller.kind=predictive --out " + out.string(), d);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find("controller.kind = \"predictive\" (set): dropped the keys of "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("deadband_m, epsilon, load_basis, preset, viscous_damping"), std::string::npos) << r.err;
+  const std::string resolved = slurp(out / "scenario.toml");
+  EXPECT_NE(resolved.find("kind = \"ekf\""), std::string::npos);
+  EXPECT_EQ(resolved.find("deadband_m"), std::string::npos) << "the predictive controller has no deadband";
+  EXPECT_EQ(resolved.find("\ngamma ="), std::string::npos) << "the EKF has no adaptation gain";
 }
 
 // An observer that blows up is named as the cause, not the plant (issue: reliability).

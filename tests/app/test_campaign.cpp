@@ -321,3 +321,26 @@ set = ["simulation.duration_s=0.2"]
               std::string::npos);
   }
 }
+
+// a configuration that switches the kinds of its base file drops the keys the new kinds do not
+// have, and says so once per configuration (not once per run)
+TEST(Campaign, AConfigurationSwitchingTheKindsNamesTheKeysItDrops) {
+  const std::string text = R"(base = "../thesis-ch6-observer-dual-mode.toml"
+runs = 3
+seed = 1
+[vary]
+"plant.supply_pressure_pa" = { dist = "normal", mean = 9.0e5, std = 0.3e5, low = 8.0e5, high = 10.0e5 }
+[[compare]]
+name = "thesis"
+set = ["simulation.duration_s=1.0"]
+[[compare]]
+name = "kalman"
+set = ["simulation.duration_s=1.0", "observer.kind=\"ekf\"", "controller.kind=\"predictive\""]
+)";
+  const auto r = runner(text);
+  ASSERT_EQ(r.notes().size(), 1u);
+  EXPECT_NE(r.notes()[0].find("configuration \"kalman\": controller.kind = \"predictive\""), std::string::npos) << r.notes()[0];
+  EXPECT_NE(r.notes()[0].find("deadband_m, epsilon, load_basis, preset, viscous_damping"), std::string::npos) << r.notes()[0];
+  EXPECT_EQ(r.scenario(1).controller_kind(), "predictive");
+  EXPECT_EQ(r.scenario(0).controller_kind(), "dual-mode");
+}

@@ -68,7 +68,7 @@ TEST(Campaign, ReadsDistributionsListsGridsAndConfigurations) {
   EXPECT_EQ(s.config.plant.flow.supply_pressure, values[1][0]);
   EXPECT_EQ(s.config.valves.supply_delay, values[2][0]);
   EXPECT_EQ(s.config.seed, c.run_seed(3));
-  EXPECT_EQ(s.controller_kind, "predictive");
+  EXPECT_EQ(s.controller_kind(), "predictive");
   // common random numbers: one seed per run for every configuration, different between runs
   EXPECT_EQ(c.scenario(0, 3, values).config.seed, s.config.seed);
   EXPECT_NE(c.run_seed(3), c.run_seed(4));

@@ -11,22 +11,13 @@
 #include "epclutch/app/commands.hpp"
 #include "epclutch/io/errors.hpp"
 #include "epclutch/io/scenario.hpp"
+#include "scenario_error.hpp"
 
 using namespace epclutch;
 using io::InputError;
 
 namespace {
 const std::string kBase = "[plant]\npreset = \"thesis-ch6\"\n[simulation]\nduration_s = 0.1\n";
-
-InputError scenario_error(const std::string& text, const std::vector<std::string>& sets = {}) {
-  try {
-    app::parse_scenario(text, "s.toml", sets);
-  } catch (const InputError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no error for:\n" << text;
-  return InputError("", 0, 0, "", "");
-}
 }  // namespace
 
 TEST(Scenario, PresetAndOverride) {
@@ -76,12 +67,12 @@ TEST(Scenario, CrossChecks) {
   EXPECT_NE(e.message().find("larger than the sample period"), std::string::npos);
   EXPECT_EQ(scenario_error("[plant]\npreset = \"thesis-ch6\"\nload_knots_m = [0, 0.008, 0.0005]\n").key(), "plant.load_knots_m");
   EXPECT_EQ(scenario_error("[plant]\npreset = \"thesis-ch6\"\n").key(), "simulation.duration_s");
-  auto fb = scenario_error(kBase + "[controller]\nkind = \"local\"\n[reference]\nkind = \"clutch-sequence\"\n");
+  auto fb = scenario_error(kBase + "[controller]\nkind = \"local\"\npreset = \"pre-prototype\"\n[reference]\nkind = \"clutch-sequence\"\n");
   EXPECT_EQ(fb.key(), "controller");
   EXPECT_NE(fb.message().find("pressure = true"), std::string::npos);
   EXPECT_NE(scenario_error(kBase + "[controller]\nkind = \"pd-pwm\"\n").message().find("[reference]"), std::string::npos);
-  EXPECT_EQ(scenario_error(kBase + "[controller]\nkind = \"local\"\nepsilon = 1e-3\n").key(), "controller.epsilon");
-  EXPECT_EQ(scenario_error(kBase + "[controller]\nkind = \"dual-mode\"\nepsilon = \"big\"\n").key(), "controller.epsilon");
+  EXPECT_EQ(scenario_error(kBase + "[controller]\nkind = \"local\"\npreset = \"pre-prototype\"\nepsilon = 1e-3\n").key(), "controller.epsilon");
+  EXPECT_EQ(scenario_error(kBase + "[controller]\nkind = \"dual-mode\"\npreset = \"pre-prototype\"\nepsilon = \"big\"\n").key(), "controller.epsilon");
   EXPECT_EQ(scenario_error(kBase + "[controller]\nkind = \"global\"\npreset = \"proto\"\n").key(), "controller.preset");
   EXPECT_EQ(scenario_error(kBase + "[controller]\nkind = \"pd-pwm\"\nkp = -1\n").key(), "controller.kp");
   EXPECT_EQ(scenario_error(kBase + "[controller]\nkind = \"pd-pwm\"\nalpha2 = 1\n").key(), "controller.alpha2");
@@ -142,7 +133,7 @@ TEST(Scenario, EveryKindNameIsKnownAndAnUnknownOneIsAnError) {
   EXPECT_EQ(scenario_error(kBase + "[controller]\nkind = \"bang-bang\"\n").key(), "controller.kind");
   EXPECT_EQ(scenario_error(kBase + "[observer]\nkind = \"kalman\"\n").key(), "observer.kind");
   // the scenario's kinds are the variants' alternatives, by name
-  const auto s = app::parse_scenario(kBase + "[observer]\nkind = \"reduced-order\"\n[controller]\nkind = \"global\"\n"
+  const auto s = app::parse_scenario(kBase + "[observer]\nkind = \"reduced-order\"\n[controller]\nkind = \"global\"\npreset = \"pre-prototype\"\n"
                                             "[reference]\nkind = \"clutch-sequence\"\n", "s.toml");
   EXPECT_EQ(kind_name(s.config.controller), "global");
   EXPECT_EQ(kind_name(s.config.estimator), "reduced-order");

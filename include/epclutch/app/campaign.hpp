@@ -57,11 +57,15 @@ class CampaignRunner {
   CampaignRow run(long task) const;
   //! The scenario of a task, completed (what `reproduce_command` runs).
   io::Scenario scenario(long task) const;
+  //! What reading each configuration's scenario did beyond its files (the keys a configuration's
+  //! `set` of a kind dropped), one line each, naming the configuration.
+  const std::vector<std::string>& notes() const noexcept { return notes_; }
   //! Floors computed, attraction levels computed (for the benchmarks and tests).
   std::pair<long, long> cache_misses() const;
 
  private:
   io::Campaign c_;
+  std::vector<std::string> notes_;
   mutable std::mutex m_;
   mutable std::map<std::string, double> epsilon_, floor_;
   mutable long floor_misses_ = 0, epsilon_misses_ = 0;

@@ -13,6 +13,7 @@
 #include <string_view>
 #include <vector>
 
+#include "epclutch/kinds.hpp"
 #include "epclutch/sim/simulation.hpp"
 
 namespace epclutch::io {
@@ -76,15 +77,19 @@ struct Scenario {
   std::string valve_preset;            //!< valves.preset ("" = the 6.1.1 default delays)
   std::filesystem::path commands_file; //!< controller.commands, resolved
   std::filesystem::path reference_file;//!< reference.file, resolved (kind = csv)
-  std::string controller_kind = "none";//!< controller.kind as written
   std::string controller_preset;       //!< controller.preset (switched controllers)
   bool epsilon_auto = false;           //!< dual-mode epsilon computed by the analysis
   std::string controller_model;        //!< predictive: controller.model, the plant preset of its model ("" = the observer's, else the plant; kModelTable: a file's or a table)
   std::string controller_model_preset; //!< the preset a controller.model table starts from
-  std::string observer_kind = "none";  //!< observer.kind as written
   std::string observer_model;          //!< observer.model: the plant preset of its model ("" = the plant's; kModelTable: a file's or a table)
   std::optional<ObserverSettings> observer;  //!< the [observer] table of an observer kind
   double velocity_filter_pole = 40.0;  //!< sensors.velocity_filter_pole_rad_s [rad/s] (4.1.1)
+  //! What reading did beyond the file, for the user (one line each: the keys a `--set` of a
+  //! table's kind dropped).
+  std::vector<std::string> notes;
+  //! The kinds, as named in scenario files (the variant's).
+  std::string controller_kind() const { return std::string(kind_name(config.controller)); }
+  std::string observer_kind() const { return std::string(kind_name(config.estimator)); }
   //! Where [plant] is written, for the messages of the checks that need dynamics.
   struct Location {
     std::string file;
@@ -164,6 +169,10 @@ estimation::ObserverParams observer_settings(const std::string& kind, const std:
 //! Every key of a scenario file, per table, with its type or unit, range and meaning, as
 //! markdown (`epclutch keys`, docs/scenario-keys.md): the schema the reader and writer use.
 std::string scenario_keys_markdown();
+
+//! The keys one kind has, as markdown: `kind` is "observer.ekf", "controller.predictive", ...
+//! (InputError naming the choices for another).
+std::string scenario_kind_keys_markdown(const std::string& kind);
 
 //! Whether the schema describes `key` of the table `table` (e.g. "plant", "mass_kg").
 bool scenario_key_described(std::string_view table, std::string_view key);

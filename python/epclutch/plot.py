@@ -29,11 +29,13 @@ if "MPLBACKEND" not in os.environ:
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from . import _core  # noqa: E402
+
 SIZE = (11.0, 6.0)   # inches; at DPI: 1100 x 600 pixels
 DPI = 100
 SEQUENCE_S = 2.5     # the benchmark clutch sequence (CONTRACT.md)
-ENGAGE_ZONE_M = (0.003, 0.008)
-TOL_ENGAGE_M, TOL_OTHER_M = 2e-4, 5e-4
+ENGAGE_ZONE_M = tuple(_core.METRICS_DEFAULTS["engage_zone_m"])  # the [metrics] defaults, from the C++ side
+TOL_ENGAGE_M, TOL_OTHER_M = _core.METRICS_DEFAULTS["tolerance_engage_m"], _core.METRICS_DEFAULTS["tolerance_other_m"]
 
 Trace = Mapping[str, np.ndarray]
 
@@ -185,9 +187,10 @@ def _legend(ax):
 
 
 def tolerance_band(ref: np.ndarray, zone=ENGAGE_ZONE_M, tol_engage=TOL_ENGAGE_M, tol_other=TOL_OTHER_M) -> np.ndarray:
-    """The requirement's tolerance around the reference (2.2.1): tighter in the engagement zone."""
-    inside = (ref >= zone[0]) & (ref <= zone[1])
-    return np.where(inside, tol_engage, tol_other)
+    """The requirement's tolerance around the reference (2.2.1): tighter in the engagement zone.
+
+    The rule is the metrics' own (``sim::MetricsSettings::tolerance``)."""
+    return _core.tolerance_band(np.asarray(ref, dtype=float), tuple(zone), tol_engage, tol_other)
 
 
 def _band(r: RunData, settings: Optional[Mapping[str, Any]]):

@@ -247,6 +247,24 @@ PyCampaign campaign_from_state(const py::tuple& t) {
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
+  {
+    const sim::MetricsSettings d{};
+    m.attr("METRICS_DEFAULTS") = py::dict(py::arg("engage_zone_m") = py::make_tuple(d.engage_zone_low, d.engage_zone_high),
+                                          py::arg("tolerance_engage_m") = d.tolerance_engage, py::arg("tolerance_other_m") = d.tolerance_other);
+  }
+  m.def(
+      "tolerance_band",
+      [](const py::array_t<double, py::array::c_style | py::array::forcecast>& ref, std::pair<double, double> zone, double engage,
+         double other) {
+        const sim::MetricsSettings s{zone.first, zone.second, engage, other};
+        py::array_t<double> out(ref.size());
+        auto* o = out.mutable_data();
+        const double* r = ref.data();
+        for (py::ssize_t i = 0; i < ref.size(); ++i) o[i] = s.tolerance(r[i]);
+        return out.reshape(std::vector<py::ssize_t>(ref.shape(), ref.shape() + ref.ndim()));
+      },
+      py::arg("ref"), py::arg("engage_zone_m"), py::arg("tolerance_engage_m"), py::arg("tolerance_other_m"),
+      "The tolerance of 2.2.1 around each set point (sim::MetricsSettings::tolerance, the metrics' rule)");
   g_main_thread = std::this_thread::get_id();  // the importing thread: Python's main thread
   m.doc() = "epclutch: the C++ core (model, controllers, observers, load fit) behind the Python package";
   // the CLI's messages, as exceptions: bad input (exit 2 there) and numerical trouble (exit 1)

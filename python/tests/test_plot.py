@@ -157,3 +157,11 @@ def test_ax_and_several_runs(src, tmp_path):
     assert bad.returncode == 2 and "--figure" in bad.stderr
     bad = subprocess.run(cmd, capture_output=True, text=True)
     assert bad.returncode == 2 and "--out" in bad.stderr
+
+
+def test_tolerance_band_is_the_metrics_rule():
+    """The plots' band is the C++ rule: the zone's ends included, the scenario's own settings honoured."""
+    ref = np.array([0.0, 0.003, 0.005, 0.008, 0.0081, 0.02])
+    np.testing.assert_array_equal(plot.tolerance_band(ref), [5e-4, 2e-4, 2e-4, 2e-4, 5e-4, 5e-4])
+    np.testing.assert_array_equal(plot.tolerance_band(ref, (0.004, 0.02), 1e-4, 3e-4), [3e-4, 3e-4, 1e-4, 1e-4, 1e-4, 1e-4])
+    assert plot.ENGAGE_ZONE_M == (0.003, 0.008)

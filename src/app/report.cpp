@@ -185,7 +185,7 @@ Report build_report(const std::vector<std::filesystem::path>& folders, std::size
         const auto& m = r.scenario->config.metrics;
         std::vector<double> lo(ref->size()), hi(ref->size());
         for (std::size_t i = 0; i < ref->size(); ++i) {
-          const double tol = ((*ref)[i] >= m.engage_zone_low && (*ref)[i] <= m.engage_zone_high) ? m.tolerance_engage : m.tolerance_other;
+          const double tol = m.tolerance((*ref)[i]);
           lo[i] = (*ref)[i] - tol;
           hi[i] = (*ref)[i] + tol;
         }

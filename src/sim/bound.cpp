@@ -63,8 +63,7 @@ Bound physical_floor(const SimulationConfig& c) {
     st.from = prev;
     st.to = r.values[i];
     st.hold = (i + 1 < m ? r.times[i + 1] : r.length) - r.times[i];
-    const bool zone = st.to >= c.metrics.engage_zone_low && st.to <= c.metrics.engage_zone_high;
-    st.tolerance = zone ? c.metrics.tolerance_engage : c.metrics.tolerance_other;
+    st.tolerance = c.metrics.tolerance(st.to);
     bound_step(c, st);
     cycle.push_back(st);
   }
@@ -78,8 +77,7 @@ Bound physical_floor(const SimulationConfig& c) {
     st.from = y0;
     st.to = r.values[0];
     st.hold = m > 1 ? r.times[1] : r.length;
-    const bool zone = st.to >= c.metrics.engage_zone_low && st.to <= c.metrics.engage_zone_high;
-    st.tolerance = zone ? c.metrics.tolerance_engage : c.metrics.tolerance_other;
+    st.tolerance = c.metrics.tolerance(st.to);
     bound_step(c, st);
     total += st.error_integral;
     b.steps.push_back(st);

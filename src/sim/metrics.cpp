@@ -64,8 +64,8 @@ std::vector<StepResponse> step_responses(const MetricsSettings& s, const Trace& 
       st.t_start = (*time)[start];
       st.t_end = i < n ? (*time)[i] : (*time)[n - 1] + dt;
       st.ref = (*ref)[start];
-      st.in_zone = st.ref >= s.engage_zone_low && st.ref <= s.engage_zone_high;
-      st.tolerance = st.in_zone ? s.tolerance_engage : s.tolerance_other;
+      st.in_zone = s.in_zone(st.ref);
+      st.tolerance = s.tolerance(st.ref);
       std::size_t last_out = start;  // last sample outside the band
       bool any_out = false;
       double sum = 0.0;

@@ -27,6 +27,11 @@ struct MetricsSettings {
   double engage_zone_high = 8e-3;      //!< upper end [m]
   double tolerance_engage = 2e-4;      //!< position tolerance inside the zone [m] (2.2.1)
   double tolerance_other = 5e-4;       //!< position tolerance elsewhere [m]
+  //! Whether a set point lies in the engagement zone (2.2.1, its ends included).
+  constexpr bool in_zone(double ref) const noexcept { return ref >= engage_zone_low && ref <= engage_zone_high; }
+  //! The tolerance of 2.2.1 around a set point: the one rule of the metrics, the floor, the
+  //! report's band and Python's plots (`epclutch.tolerance_band`).
+  constexpr double tolerance(double ref) const noexcept { return in_zone(ref) ? tolerance_engage : tolerance_other; }
 };
 
 //! One experiment: the simulated world (plant, valves, sensors, faults), the reference, and the

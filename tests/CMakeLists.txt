@@ -30,7 +30,8 @@ add_executable(epclutch_tests
   estimation/test_velocity_filter.cpp
   estimation/test_observer.cpp
   estimation/test_kalman.cpp
-  identification/test_load_fit.cpp)
+  identification/test_load_fit.cpp
+  test_floors.cpp)
 target_link_libraries(epclutch_tests PRIVATE epclutch::epclutch epclutch_warnings GTest::gtest_main rapidcheck_gtest rapidcheck nlohmann_json::nlohmann_json)
 target_compile_definitions(epclutch_tests PRIVATE EPCLUTCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(epclutch_tests DISCOVERY_TIMEOUT 60)

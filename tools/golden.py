@@ -17,6 +17,7 @@ import tempfile
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 GOLDEN = ROOT / "tests" / "golden" / "scenario-hashes.txt"
 WALL_CLOCK = ("wall_time_s", "realtime_factor")
+LABELS = ("modes",)  # the names of the controller's mode codes: what the kind declares, not a result
 
 
 OBSERVERS = ("reduced-order", "adaptive-reduced-order", "full-order", "gradient", "full-order-filtered", "ekf", "ukf")
@@ -34,7 +35,7 @@ def digest(cli, scenario, out, observer=None):
         return f"exit-{run.returncode}", f"exit-{run.returncode}"
     trace = hashlib.sha256((out / "trace.csv").read_bytes()).hexdigest()
     metrics = json.loads((out / "metrics.json").read_text())
-    for key in WALL_CLOCK:
+    for key in WALL_CLOCK + LABELS:
         metrics.pop(key, None)
     text = json.dumps(metrics, sort_keys=True, separators=(",", ":"))
     return trace, hashlib.sha256(text.encode()).hexdigest()

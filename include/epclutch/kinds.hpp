@@ -6,6 +6,7 @@
 
 #include <array>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -39,6 +40,37 @@ std::optional<Variant> kind_by_name(std::string_view name) {
     ((std::variant_alternative_t<I, Variant>::kName == name ? (void)out.emplace(std::in_place_index<I>) : (void)0), ...);
   }(std::make_index_sequence<std::variant_size_v<Variant>>{});
   return out;
+}
+
+//! Whether the mode codes the kinds of a variant declare (`P::kModes`, {code, name}) are one
+//! vocabulary: a code has one name and a name one code over all the kinds (a kind that reuses
+//! another's code for another law fails to compile where this is asserted).
+template <class Variant>
+consteval bool modes_consistent() {
+  return []<std::size_t... I>(std::index_sequence<I...>) {
+    using M = std::decay_t<decltype(std::variant_alternative_t<0, Variant>::kModes[0])>;
+    constexpr std::size_t n = (std::variant_alternative_t<I, Variant>::kModes.size() + ... + 0);
+    std::array<M, n> all{};
+    std::size_t k = 0;
+    ((
+         [&] {
+           for (const auto& m : std::variant_alternative_t<I, Variant>::kModes) all[k++] = m;
+         }()),
+     ...);
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t j = i + 1; j < n; ++j) {
+        if ((all[i].code == all[j].code) != (all[i].name == all[j].name)) return false;
+      }
+    }
+    return true;
+  }(std::make_index_sequence<std::variant_size_v<Variant>>{});
+}
+
+//! The modes the kind held declares.
+template <class Variant>
+constexpr auto modes_of(const Variant& v) noexcept {
+  using M = std::decay_t<decltype(std::variant_alternative_t<0, Variant>::kModes[0])>;
+  return std::visit([](const auto& p) { return std::span<const M>(std::decay_t<decltype(p)>::kModes); }, v);
 }
 
 //! "a", "b", "c": the names for a message.

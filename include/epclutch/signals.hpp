@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <string_view>
 
 namespace epclutch {
 
@@ -105,10 +106,21 @@ struct ControlInput {
   const ValveCommandsInFlight* in_flight = nullptr;
 };
 
-//! Which law produced a command (trace column `mode`, CONTRACT.md). A new controller kind
-//! names its own codes (ControlMode{5}, ...) in its header; 1 and 2 are the ones the metrics
-//! count as switches between the local and the global law.
+//! Which law produced a command (trace column `mode`, CONTRACT.md). Every controller kind
+//! declares the codes it writes with their names (`kModes`); a new kind takes a code no other
+//! kind has (ControlMode{6}, ...), checked at compile time over the variant of kinds
+//! (`modes_consistent`). 1 and 2 are the ones the metrics count as switches between the local
+//! and the global law.
 enum class ControlMode : std::int8_t { Off = 0, Local = 1, Global = 2, PdPwm = 3, OpenLoop = 4 };
+
+//! A code of the trace column `mode` and its name (written into metrics.json as "modes").
+struct ModeName {
+  ControlMode code = ControlMode::Off;
+  std::string_view name;
+};
+inline constexpr ModeName kModeOff{ControlMode::Off, "off"};           //!< valves closed: deadband, rest, safe action
+inline constexpr ModeName kModeLocal{ControlMode::Local, "local"};     //!< the local law of 4.2
+inline constexpr ModeName kModeGlobal{ControlMode::Global, "global"};  //!< the global law of 4.3
 
 //! A controller's output for one sample.
 struct ControlDecision {

@@ -289,7 +289,15 @@ def pressure(run: Any, title: str = "Pressure in chamber A", ax=None) -> plt.Fig
     return fig
 
 
-MODES = {0: "off", 1: "local", 2: "global", 3: "pd-pwm", 4: "open loop", 5: "predictive"}
+MODES = dict(sorted(_core.MODE_NAMES.items()))  # every controller kind's mode codes, as the C++ kinds declare them
+
+
+def mode_names(runs) -> dict:
+    """The codes of the runs' mode column with their names: their metrics.json "modes", else every kind's."""
+    names = {}
+    for r in runs:
+        names.update({int(code): name for code, name in ((r.metrics or {}).get("modes") or {}).items()})
+    return dict(sorted(names.items())) if names else MODES
 
 
 def valves(run: Any, title: str = "Valve input and controller mode", ax=None) -> plt.Figure:
@@ -315,7 +323,8 @@ def valves(run: Any, title: str = "Valve input and controller mode", ax=None) ->
         a.set_ylim(-1.15, 1.15)
         a.set_ylabel("input [-]")
         if am is not None:
-            am.set_yticks(list(MODES), [MODES[k] for k in MODES])
+            names = mode_names(runs)
+            am.set_yticks(list(names), list(names.values()))
             am.set_ylabel("mode")
             am.set_xlabel("time [s]")
         else:

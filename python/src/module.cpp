@@ -24,6 +24,8 @@
 
 #include "epclutch/app/campaign.hpp"
 #include "epclutch/app/commands.hpp"
+#include "epclutch/control/controllers.hpp"
+#include "epclutch/kinds.hpp"
 #include "epclutch/app/compare.hpp"
 #include "epclutch/app/report.hpp"
 #include "epclutch/sim/actuator.hpp"
@@ -251,6 +253,13 @@ PYBIND11_MODULE(_core, m) {
     const sim::MetricsSettings d{};
     m.attr("METRICS_DEFAULTS") = py::dict(py::arg("engage_zone_m") = py::make_tuple(d.engage_zone_low, d.engage_zone_high),
                                           py::arg("tolerance_engage_m") = d.tolerance_engage, py::arg("tolerance_other_m") = d.tolerance_other);
+  }
+  {
+    py::dict modes;  // every controller kind's mode codes (kModes), one vocabulary
+    for (auto name : kind_names<control::ControllerParams>()) {
+      for (const auto& mode : modes_of(*kind_by_name<control::ControllerParams>(name))) modes[py::int_(static_cast<int>(mode.code))] = std::string(mode.name);
+    }
+    m.attr("MODE_NAMES") = modes;
   }
   m.def(
       "tolerance_band",

@@ -165,3 +165,11 @@ def test_tolerance_band_is_the_metrics_rule():
     np.testing.assert_array_equal(plot.tolerance_band(ref), [5e-4, 2e-4, 2e-4, 2e-4, 5e-4, 5e-4])
     np.testing.assert_array_equal(plot.tolerance_band(ref, (0.004, 0.02), 1e-4, 3e-4), [3e-4, 3e-4, 1e-4, 1e-4, 1e-4, 1e-4])
     assert plot.ENGAGE_ZONE_M == (0.003, 0.008)
+
+
+def test_the_mode_axis_takes_the_names_of_the_runs_metrics(src, tmp_path):
+    """metrics.json names the run's mode codes; the plots label the axis with them."""
+    epclutch.simulate(src / "scenarios/epclutch-predictive-ekf.toml", ["reference.repeat=1"], out=tmp_path / "p")
+    r = plot.run_data(tmp_path / "p")
+    assert plot.mode_names([r]) == {0: "off", 5: "predictive"}
+    assert plot.MODES[1] == "local" and plot.MODES[5] == "predictive"

@@ -196,7 +196,7 @@ sim::Metrics write_run(const Scenario& s, const sim::SimulationResult& r, Output
 sim::Metrics write_run_files(const Scenario& s, const sim::SimulationResult& r, const std::filesystem::path& dir, bool with_trace) {
   if (with_trace) write_trace_csv(dir / "trace.csv", r.trace);
   sim::Metrics m = sim::run_metrics(s.config, r);
-  write_metrics_json(dir / "metrics.json", m);
+  write_metrics_json(dir / "metrics.json", m, modes_of(s.config.controller));
   std::string commands_name, reference_name;
   if (!s.commands_file.empty()) {
     commands_name = "commands.csv";

@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -74,7 +75,19 @@ struct RunData {
   io::CsvTable trace;
   std::optional<io::Scenario> scenario;
   std::string headline; // the title's metrics
+  std::map<int, std::string> modes;  // the codes of the mode column, as metrics.json names them
 };
+
+//! The "modes" of a run's metrics.json (none where it has none, or is not JSON).
+std::map<int, std::string> mode_names(const std::filesystem::path& metrics) {
+  std::map<int, std::string> out;
+  const auto j = nlohmann::json::parse(read_text(metrics), nullptr, false);
+  if (j.is_discarded() || !j.is_object() || !j.contains("modes") || !j["modes"].is_object()) return out;
+  for (const auto& [code, name] : j["modes"].items()) {
+    if (name.is_string()) out[std::atoi(code.c_str())] = name.get<std::string>();
+  }
+  return out;
+}
 
 const std::vector<double>* col(const io::CsvTable& t, const char* name) {
   const int i = t.index(name);
@@ -136,6 +149,7 @@ Report build_report(const std::vector<std::filesystem::path>& folders, std::size
     r.name = fs::absolute(f).lexically_normal().filename().string();
     if (r.name.empty()) r.name = fs::absolute(f).lexically_normal().parent_path().filename().string();
     r.trace = io::read_csv(f / "trace.csv");
+    if (fs::exists(f / "metrics.json", ec)) r.modes = mode_names(f / "metrics.json");
     if (fs::exists(f / "scenario.toml", ec)) {
       try {
         r.scenario = io::read_scenario(f / "scenario.toml");
@@ -239,13 +253,17 @@ Report build_report(const std::vector<std::filesystem::path>& folders, std::size
   // controller mode
   {
     json data = json::array();
+    std::map<int, std::string> mode_legend;  // the runs' own names of their codes
     for (std::size_t k = 0; k < runs.size(); ++k) {
       const auto& r = runs[k];
       const auto* t = col(r.trace, "t_s");
       const auto* m = col(r.trace, "mode");
       if (t != nullptr && m != nullptr) data.push_back(line(r, k, *t, *m, "mode", 1.0, "solid", max_points));
+      mode_legend.insert(r.modes.begin(), r.modes.end());
     }
-    figure("mode", "Controller mode (dual-mode: 1 local, 2 global; fault monitor: its state)", "mode", std::move(data));
+    std::string legend;
+    for (const auto& [code, name] : mode_legend) legend += fmt::format("{}{} {}", legend.empty() ? "" : ", ", code, name);
+    figure("mode", legend.empty() ? std::string("Controller mode") : "Controller mode (" + legend + ")", "mode", std::move(data));
   }
   // parameter estimates
   {

@@ -380,14 +380,21 @@ void write_trace_csv(const std::filesystem::path& path, const sim::Trace& t) {
   if (!out) throw SimulationFailure("cannot write " + path.string() + ": " + std::strerror(errno) + "; nothing was kept");
 }
 
-std::string metrics_json(const sim::Metrics& m) {
+std::string metrics_json(const sim::Metrics& m, std::span<const ModeName> modes) {
   nlohmann::ordered_json j = nlohmann::ordered_json::object();
   for (const auto& [k, v] : m.items) {
     std::visit([&](const auto& x) { j[k] = x; }, v);
   }
+  if (!modes.empty()) {
+    nlohmann::ordered_json names = nlohmann::ordered_json::object();
+    for (const auto& mode : modes) names[std::to_string(static_cast<int>(mode.code))] = std::string(mode.name);
+    j["modes"] = std::move(names);
+  }
   return j.dump(2) + "\n";
 }
 
-void write_metrics_json(const std::filesystem::path& path, const sim::Metrics& m) { write_text_file(path, metrics_json(m)); }
+void write_metrics_json(const std::filesystem::path& path, const sim::Metrics& m, std::span<const ModeName> modes) {
+  write_text_file(path, metrics_json(m, modes));
+}
 
 }  // namespace epclutch::io

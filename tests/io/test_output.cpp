@@ -14,6 +14,10 @@
 
 #include "epclutch/io/errors.hpp"
 #include "epclutch/io/output.hpp"
+#include "epclutch/control/controllers.hpp"
+#include "epclutch/kinds.hpp"
+
+#include <nlohmann/json.hpp>
 
 namespace fs = std::filesystem;
 using epclutch::io::InputError;
@@ -209,4 +213,18 @@ RC_GTEST_PROP(OutputDir, RandomHistoriesKeepForeignFilesAndLeaveWholeResults, ()
     }
   }
   fs::remove_all(d);
+}
+
+// metrics.json names the codes of the trace's mode column as the run's controller kind declares them
+TEST(MetricsJson, NamesTheModeCodesOfTheRunsController) {
+  using namespace epclutch;
+  sim::Metrics m;
+  m.set("steps", 3L);
+  const auto dual = *kind_by_name<control::ControllerParams>("dual-mode");
+  const auto j = nlohmann::json::parse(io::metrics_json(m, modes_of(dual)));
+  EXPECT_EQ(j["steps"], 3);
+  EXPECT_EQ(j["modes"], nlohmann::json::parse(R"({"0": "off", "1": "local", "2": "global"})"));
+  const auto pred = *kind_by_name<control::ControllerParams>("predictive");
+  EXPECT_EQ(nlohmann::json::parse(io::metrics_json(m, modes_of(pred)))["modes"]["5"], "predictive");
+  EXPECT_FALSE(nlohmann::json::parse(io::metrics_json(m)).contains("modes"));  // observe: no controller
 }

@@ -24,6 +24,8 @@ class BangBangController;
 //! Bang-bang with hysteresis: supply fully open below ref - band, exhaust above ref + band.
 struct BangBangParams {
   static constexpr std::string_view kName = "bang-bang";  // [controller] kind = "bang-bang"
+  // its own code in the trace's mode column: one no product kind has (6)
+  static constexpr std::array<ModeName, 2> kModes = {kModeOff, ModeName{ControlMode{6}, "bang-bang"}};
   template <class T>
   using Kind = BangBangController;
   double band = 0.3e-3;  //!< half width of the hysteresis [m]
@@ -33,7 +35,7 @@ class BangBangController {
  public:
   using Params = BangBangParams;
   static constexpr bool kUsesState = false;             // the measured position is enough
-  static constexpr ControlMode kMode = ControlMode{5};  // its own code in the trace's mode column
+  static constexpr ControlMode kMode = BangBangParams::kModes[1].code;
   static constexpr bool kUsesValvesInFlight = true;     // it looks at the commands in flight
   explicit BangBangController(const Params& p) noexcept : p_(p) {}
   ControlDecision decide(const ControlInput& in) noexcept {
@@ -68,6 +70,17 @@ using Controllers = std::variant<control::NoControllerParams, control::PdPwmPara
 }  // namespace example
 
 static_assert(control::Controller<example::BangBangController>);
+// one mode vocabulary over the product's kinds and the new one
+static_assert(modes_consistent<std::variant<control::NoControllerParams, control::OpenLoopParams, control::LocalControllerParams,
+                                            control::GlobalControllerParams, control::DualModeControllerParams, control::PdPwmParams,
+                                            control::PredictiveControllerParams, example::BangBangParams>>());
+
+// the check refuses a kind that gives another's code a new name (the predictive controller's 5)
+struct ClashingParams {
+  static constexpr std::array<ModeName, 1> kModes = {ModeName{ControlMode{5}, "bang-bang"}};
+};
+static_assert(!modes_consistent<std::variant<control::PredictiveControllerParams, ClashingParams>>());
+static_assert(modes_consistent<std::variant<control::LocalControllerParams, control::DualModeControllerParams>>());
 
 TEST(NewKind, ABangBangControllerRunsInTheOneLoop) {
   EXPECT_EQ(kind_names<example::Controllers>().back(), "bang-bang");
@@ -89,9 +102,9 @@ TEST(NewKind, ABangBangControllerRunsInTheOneLoop) {
   ASSERT_EQ(y.size(), static_cast<std::size_t>(loop.samples() + 1));
   // it tracks: every set point is reached within a few tenths of a millimetre in the last
   // 0.2 s of its hold, and the mode column carries its code
-  long late = 0, near = 0, fives = 0;
+  long late = 0, near = 0, own = 0;
   for (std::size_t k = 1; k < y.size(); ++k) {
-    fives += mode[k] == 5.0;
+    own += mode[k] == 6.0;  // its own code
     // the sample 0.2 s before the next reference change (or the end)
     const std::size_t k2 = std::min(y.size() - 1, k + 200);
     if (ref[k2] == ref[k] && (k2 + 1 == y.size() || ref[k2 + 1] != ref[k2])) {
@@ -99,7 +112,7 @@ TEST(NewKind, ABangBangControllerRunsInTheOneLoop) {
       near += std::abs(y[k2] - ref[k2]) < 0.6e-3;
     }
   }
-  EXPECT_GT(fives, 100);
+  EXPECT_GT(own, 100);
   EXPECT_GT(late, 10);
   EXPECT_GE(near, late * 9 / 10) << near << " of " << late << " holds end near their set point";
   EXPECT_GT(loop.driver().input_switches(), 20);

@@ -38,6 +38,8 @@ concept UsesValvesInFlight = requires { requires C::kUsesValvesInFlight; };
 using ControllerParams = std::variant<NoControllerParams, OpenLoopParams, LocalControllerParams, GlobalControllerParams,
                                       DualModeControllerParams, PdPwmParams, PredictiveControllerParams>;
 
+static_assert(modes_consistent<ControllerParams>(), "two controller kinds give one mode code two names (or one name two codes)");
+
 //! Whether the kind decides on the state estimate (it needs an estimator beyond the sensors).
 inline bool uses_state(const ControllerParams& p) noexcept {
   return std::visit([](const auto& q) { return KindOf<std::decay_t<decltype(q)>>::kUsesState; }, p);

@@ -25,6 +25,7 @@ class NoController;
 
 struct OpenLoopParams {
   static constexpr std::string_view kName = "open-loop";
+  static constexpr std::array<ModeName, 1> kModes = {ModeName{ControlMode::OpenLoop, "open-loop"}};
   template <class T>
   using Kind = OpenLoopController;
   CommandSchedule commands{};
@@ -66,6 +67,7 @@ class OpenLoopController {
 
 struct NoControllerParams {
   static constexpr std::string_view kName = "none";
+  static constexpr std::array<ModeName, 1> kModes = {kModeOff};
   template <class T>
   using Kind = NoController;
 };

@@ -20,6 +20,7 @@ class PdPwmController;
 
 struct PdPwmParams {
   static constexpr std::string_view kName = "pd-pwm";
+  static constexpr std::array<ModeName, 2> kModes = {kModeOff, ModeName{ControlMode::PdPwm, "pd-pwm"}};
   template <class T>
   using Kind = PdPwmController;  //!< double only: the production baseline
   double kp = 1000.0;            //!< proportional gain: full opening at 1 mm error [1/m]

@@ -94,6 +94,8 @@ class BasicPredictiveController;
 //! 6.1 by default), that model's valve delays, and its tuning.
 struct PredictiveControllerParams {
   static constexpr std::string_view kName = "predictive";
+  //! a valve commanded by the prediction; off while both rest
+  static constexpr std::array<ModeName, 2> kModes = {kModeOff, ModeName{ControlMode{5}, "predictive"}};
   template <class T>
   using Kind = BasicPredictiveController<T>;
   plant::PlantParams prediction_model{};   //!< (6.1): load basis and theta, friction, flows
@@ -112,7 +114,7 @@ class BasicPredictiveController {
   using Params = PredictiveControllerParams;
   static constexpr bool kUsesState = true;
   //! Its own code in the trace's mode column (CONTRACT.md): a valve commanded by the prediction.
-  static constexpr ControlMode kMode = ControlMode{5};
+  static constexpr ControlMode kMode = PredictiveControllerParams::kModes[1].code;
   static constexpr int kMaxSteps = 256;  //!< longest horizon in model steps
   static constexpr int kMaxPending = 16; //!< most commands in flight per valve the prediction reads
   //! The controller's copy of a valve's delay: its commands change at most once per sample, so

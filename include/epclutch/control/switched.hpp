@@ -143,6 +143,7 @@ class BasicDualModeController;
 //! The local controller of 4.2 with its deadband.
 struct LocalControllerParams {
   static constexpr std::string_view kName = "local";
+  static constexpr std::array<ModeName, 2> kModes = {kModeOff, kModeLocal};
   template <class T>
   using Kind = BasicLocalController<T>;
   ControlModelParams model{};
@@ -154,6 +155,7 @@ struct LocalControllerParams {
 //! The global controller of 4.3 with its deadband.
 struct GlobalControllerParams {
   static constexpr std::string_view kName = "global";
+  static constexpr std::array<ModeName, 2> kModes = {kModeOff, kModeGlobal};
   template <class T>
   using Kind = BasicGlobalController<T>;
   ControlModelParams model{};
@@ -165,6 +167,7 @@ struct GlobalControllerParams {
 //! The dual-mode controller of 4.4: the whole switched design.
 struct DualModeControllerParams : SwitchedControllerParams {
   static constexpr std::string_view kName = "dual-mode";
+  static constexpr std::array<ModeName, 3> kModes = {kModeOff, kModeLocal, kModeGlobal};
   template <class T>
   using Kind = BasicDualModeController<T>;
   static DualModeControllerParams of(const SwitchedControllerParams& s) noexcept { return {s}; }

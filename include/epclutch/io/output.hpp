@@ -5,6 +5,7 @@
 #include <atomic>
 #include <filesystem>
 #include <ostream>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -73,8 +74,9 @@ void write_text_file(const std::filesystem::path& path, std::string_view text);
 void write_trace_csv(std::ostream& out, const sim::Trace& t, unsigned threads = 0);
 void write_trace_csv(const std::filesystem::path& path, const sim::Trace& t);
 
-//! metrics.json: a flat object in the order the metrics were set.
-std::string metrics_json(const sim::Metrics& m);
-void write_metrics_json(const std::filesystem::path& path, const sim::Metrics& m);
+//! metrics.json: a flat object of the metrics in the order they were set, then (for a run with a
+//! controller) "modes": the codes of the trace's `mode` column with their names, {"0": "off", ...}.
+std::string metrics_json(const sim::Metrics& m, std::span<const ModeName> modes = {});
+void write_metrics_json(const std::filesystem::path& path, const sim::Metrics& m, std::span<const ModeName> modes = {});
 
 }  // namespace epclutch::io

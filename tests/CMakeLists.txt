@@ -17,6 +17,7 @@ add_executable(epclutch_tests
   sim/test_faults.cpp
   sim/test_new_kind.cpp
   sim/test_actuator.cpp
+  sim/test_observe.cpp
   io/test_csv.cpp
   io/test_scenario.cpp
   io/test_kind_keys.cpp

@@ -40,6 +40,10 @@ ObserveResult run_observer(const typename Observer::Params& p, const Log& log) {
     Measurement m;
     m.t = log.t[k];
     m.y = log.y[k];
+    // the estimates at t_k, before this sample's update (which carries them to t_k+1): what the
+    // loop of simulate records, so that an estimate column means the same instant in both
+    obs.record(row);
+    const bool adapting = obs.adapting();
     const Status s = obs.update(m, log.u[k]);
     if (s != Status::Ok) {
       r.status = s;
@@ -54,9 +58,8 @@ ObserveResult run_observer(const typename Observer::Params& p, const Log& log) {
     if (!log.v.empty()) col[c_v].push_back(log.v[k]);
     col[c_us].push_back(log.u[k].supply);
     col[c_ue].push_back(log.u[k].exhaust);
-    obs.record(row);  // the estimates after this sample's update
     for (int i = 0; i < n_obs; ++i) col[c_obs + static_cast<std::size_t>(i)].push_back(row[i]);
-    col[c_ad].push_back(obs.adapting() ? 1.0 : 0.0);
+    col[c_ad].push_back(adapting ? 1.0 : 0.0);
   }
   r.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.rejected = obs.rejected();

@@ -30,7 +30,7 @@ from ._core import InputError, Scenario, SimulationFailure
 from .campaigns import CampaignResult, campaign
 
 __all__ = [
-    "InputError", "SimulationFailure", "Scenario", "Run", "load_scenario", "parse_scenario", "simulate", "replay", "compare", "report",
+    "InputError", "SimulationFailure", "Scenario", "Run", "Estimator", "load_scenario", "parse_scenario", "simulate", "replay", "compare", "report",
     "observe", "identify", "analyze", "bound", "load_curve", "flow_curves", "alpha_ratio_curve", "presets", "read_log",
     "read_csv", "campaign", "CampaignResult", "Actuator",
 ]
@@ -95,7 +95,9 @@ def simulate(scenario: Union[Scenario, PathLike], overrides: Iterable[str] = (),
     scenario's controller by a Python one: called every sample with the measurement (``t_s``,
     ``y_m``, ``ref_m`` and ``p_a_pa`` where the scenario has them), it returns the valve command,
     ``u`` in {-1, 0, 1} or the duties ``(supply, exhaust)``; the actuator is the scenario's plant,
-    valves and sensors (``Actuator``), the metrics those of simulate.
+    valves and sensors (``Actuator``), the metrics those of simulate. The scenario's estimator runs
+    beside it (``Estimator``): ``measurement["estimate"]`` is its estimate at t_k (``y_m``,
+    ``v_m_s``, ``p_a_pa``, ...), and its columns (``y_hat_m``, ``p_a_hat_pa``, ...) are in the trace.
     """
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario, overrides, seed)
@@ -161,14 +163,47 @@ class Actuator:
         return f"Actuator({self.scenario.file or 'scenario'}: t = {self.t:.3f} s of {self.samples * self.period:.3f} s)"
 
 
+class Estimator:
+    """The scenario's estimator (its ``[observer]``: an observer, a Kalman filter, the sensors with
+    the velocity filter, or the true state), sample by sample, for a controller of one's own or a
+    log of one's own; the very types the loop of ``simulate`` runs.
+
+        est = epclutch.Estimator("scenarios/epclutch-predictive-ekf.toml")
+        e = est.estimate(m)     # at t_k: y_m, v_m_s, x3, p_a_pa, p_b_pa, z (theta, d_n_s_m when adapted)
+        est.update(m, u)        # with sample k and the command decided at it: to t_k+1
+
+    ``m`` is a measurement as ``Actuator.sense()`` gives it (``t_s``, ``y_m``, ``p_a_pa`` where
+    sensed); ``truth`` (``Actuator.state``) is what the true-state kind returns. ``columns`` and
+    ``record()`` are its trace columns and their values now.
+    """
+
+    def __init__(self, scenario: Union[Scenario, PathLike], overrides: Iterable[str] = (), seed: Optional[int] = None):
+        if not isinstance(scenario, Scenario):
+            scenario = load_scenario(scenario, overrides, seed)
+        self.scenario = scenario
+        self._e = _core.Estimator(scenario)
+
+    def estimate(self, measurement: Mapping[str, float], truth: Optional[Mapping[str, float]] = None) -> dict[str, Any]:
+        return self._e.estimate(measurement["t_s"], measurement["y_m"], measurement.get("p_a_pa"), None if truth is None else dict(truth))
+
+    def update(self, measurement: Mapping[str, float], command: Any) -> None:
+        self._e.update(measurement["t_s"], measurement["y_m"], measurement.get("p_a_pa"), *_command(command))
+
+    columns = property(lambda self: self._e.columns, doc="the estimator's trace columns")
+
+    def record(self) -> list[float]:
+        return self._e.record()
+
+
 def _simulate_with(scenario: Scenario, controller: Callable[[dict], Any], progress: Optional[Callable[[float], Any]]) -> Run:
     act = _core.Actuator(scenario)
+    est = _core.Estimator(scenario)  # the scenario's estimator runs beside the Python controller
     n = act.samples
     names = ["t_s"] + (["ref_m"] if scenario.has_reference else []) + ["y_m", "v_m_s", "p_a_pa", "p_b_pa", "z", "y_meas_m"]
     sensed_p = scenario.pressure_sensor
     if sensed_p:
         names.append("p_a_meas_pa")
-    names += ["u_supply", "u_exhaust"]
+    names += ["u_supply", "u_exhaust"] + est.columns
     cols = np.empty((len(names), n + 1))
     last = -1.0
     for k in range(n + 1):
@@ -177,9 +212,13 @@ def _simulate_with(scenario: Scenario, controller: Callable[[dict], Any], progre
         row = [m["t_s"]] + ([m["ref_m"]] if "ref_m" in names else []) + [x["y_m"], x["v_m_s"], x["p_a_pa"], x["p_b_pa"], x["z"], m["y_m"]]
         if sensed_p:
             row.append(m["p_a_pa"])
+        # the estimate at t_k, as the loop records it: what the controller decides on
+        m["estimate"] = est.estimate(m["t_s"], m["y_m"], m.get("p_a_pa"), x)
+        recorded = est.record()
         u = _command(controller(m))
-        cols[:, k] = row + list(u)
+        cols[:, k] = row + list(u) + recorded
         if k < n:
+            est.update(m["t_s"], m["y_m"], m.get("p_a_pa"), *u)
             act.actuate(*u)
         if progress is not None and (k == n or k - last >= max(1, n // 50)):
             last = k

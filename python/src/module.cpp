@@ -20,6 +20,7 @@
 #include <memory>
 #include <thread>
 #include <optional>
+#include <span>
 #include <sstream>
 
 #include "epclutch/app/campaign.hpp"
@@ -29,6 +30,7 @@
 #include "epclutch/app/compare.hpp"
 #include "epclutch/app/report.hpp"
 #include "epclutch/sim/actuator.hpp"
+#include "epclutch/sim/any_estimator.hpp"
 #include "epclutch/io/csv.hpp"
 #include "epclutch/io/errors.hpp"
 #include "epclutch/io/output.hpp"
@@ -132,6 +134,7 @@ struct Run {
   sim::SimulationResult result;
   sim::Metrics metrics;
   std::vector<std::string> warnings;
+  std::span<const ModeName> modes;  //!< the controller kind's mode codes (static: its kModes)
 };
 
 //! Ctrl-C during a run from the main thread: the run stops, its output folder is removed on the
@@ -180,13 +183,20 @@ Run simulate_scenario(const io::Scenario& s, const std::optional<std::filesystem
   r.result = app::run_checked(s, progress ? progress : interrupt_check());
   r.metrics = dir ? app::write_run(s, r.result, *dir) : sim::run_metrics(s.config, r.result);
   r.warnings = app::run_warnings(s, r.result);
+  r.modes = modes_of(s.config.controller);
   return r;
 }
 
 py::dict run_dict(const Run& r) {
   py::dict d;
   d["trace"] = columns_dict(r.result.trace.names, r.result.trace.columns);
-  d["metrics"] = metrics_dict(r.metrics);
+  py::dict metrics = metrics_dict(r.metrics);
+  if (!r.modes.empty()) {
+    py::dict modes;  // as metrics.json writes them
+    for (const auto& mode : r.modes) modes[py::str(std::to_string(static_cast<int>(mode.code)))] = std::string(mode.name);
+    metrics["modes"] = modes;
+  }
+  d["metrics"] = metrics;
   d["wall_time_s"] = r.result.wall_time;
   d["warnings"] = r.warnings;
   return d;
@@ -560,6 +570,57 @@ PYBIND11_MODULE(_core, m) {
         return record_dict(a.record());
       },
       py::arg("preset"), "Stability analysis of Chapter 4 for a controller preset (the keys of analyze --json)");
+  py::class_<sim::AnyEstimator>(m, "Estimator", "The scenario's estimator, sample by sample (sim::AnyEstimator: the loop's types)")
+      .def(py::init([](const io::Scenario& s) { return sim::AnyEstimator(s.config.estimator); }), py::arg("scenario"))
+      .def(
+          "estimate",
+          [](sim::AnyEstimator& e, double t, double y, std::optional<double> p_a, std::optional<py::dict> truth) {
+            Measurement meas{t, y, p_a.has_value(), p_a.value_or(0.0)};
+            plant::PlantState x;
+            if (truth) {
+              x = {py::cast<double>((*truth)["y_m"]), py::cast<double>((*truth)["v_m_s"]), py::cast<double>((*truth)["p_a_pa"]),
+                   py::cast<double>((*truth)["p_b_pa"]), py::cast<double>((*truth)["z"])};
+            }
+            const StateEstimate est = e.estimate(meas, truth ? &x : nullptr);
+            py::dict d;
+            d["y_m"] = est.y;
+            d["v_m_s"] = est.v;
+            d["x3"] = est.x3;
+            d["p_a_pa"] = est.p_a;
+            d["p_b_pa"] = est.p_b;
+            d["z"] = est.z;
+            if (est.has_load) {
+              d["theta"] = std::vector<double>(est.theta.begin(), est.theta.end());
+              d["d_n_s_m"] = est.d;
+            }
+            d["flow_supply"] = est.flow_supply;
+            d["flow_exhaust"] = est.flow_exhaust;
+            return d;
+          },
+          py::arg("t_s"), py::arg("y_m"), py::arg("p_a_pa") = py::none(), py::arg("truth") = py::none())
+      .def(
+          "update",
+          [](sim::AnyEstimator& e, double t, double y, std::optional<double> p_a, double supply, double exhaust) {
+            const Measurement meas{t, y, p_a.has_value(), p_a.value_or(0.0)};
+            if (const auto st = e.update(meas, ValveCommand{supply, exhaust}); st != Status::Ok) {
+              throw io::SimulationFailure(fmt::format("the estimator stopped at t = {:.6g} s ({})", t, status_name(st)));
+            }
+          },
+          py::arg("t_s"), py::arg("y_m"), py::arg("p_a_pa"), py::arg("supply"), py::arg("exhaust"))
+      .def_property_readonly("columns",
+                             [](const sim::AnyEstimator& e) {
+                               const char* names[estimation::kMaxEstimatorColumns];
+                               const int n = e.columns(names);
+                               return std::vector<std::string>(names, names + n);
+                             })
+      .def("record", [](const sim::AnyEstimator& e) {
+        const char* names[estimation::kMaxEstimatorColumns];
+        double row[estimation::kMaxEstimatorColumns];
+        const int n = e.columns(names);
+        e.record(row);
+        return std::vector<double>(row, row + n);
+      });
+
   py::class_<sim::Actuator>(m, "Actuator", "The simulated actuator of a scenario, sample by sample (sim::Actuator)")
       .def(py::init([](const io::Scenario& s) {
              if (s.config.faults.enabled) throw io::InputError(s.file, 0, 0, "faults", "the step-wise actuator injects no faults: remove [faults]");

@@ -84,3 +84,36 @@ def test_identify_reports_its_iterations(appendix_a_log):
     fit = epclutch.identify(appendix_a_log, progress=lambda it, cost: seen.append((it, cost)))
     assert seen and seen[-1][0] <= fit["iterations"] + 1
     assert all(b[1] <= a[1] * (1 + 1e-12) for a, b in zip(seen, seen[1:]))  # accepted iterates: the cost does not grow
+
+
+def test_a_python_controller_sits_on_the_scenarios_kalman_filter(src):
+    """simulate(controller=fn) runs the scenario's EKF: the callback gets its estimate at t_k and the
+    trace records its columns; replaying the C++ predictive controller's commands gives the C++
+    loop's estimates bit for bit (one estimator, one recording instant)."""
+    ekf = "scenarios/epclutch-predictive-ekf.toml"
+    sets = ["reference.repeat=1"]
+    ref = epclutch.simulate(src / ekf, sets)
+    seen = []
+
+    def replay(m):
+        k = len(seen)
+        seen.append(m["estimate"])
+        return (ref.trace["u_supply"][k], ref.trace["u_exhaust"][k])
+
+    run = epclutch.simulate(src / ekf, sets, controller=replay)
+    assert np.array_equal(run.trace["y_m"], ref.trace["y_m"])
+    for column in ("y_hat_m", "v_hat_m_s", "p_a_hat_pa", "theta_hat_1", "d_hat"):
+        assert np.array_equal(run.trace[column], ref.trace[column]), column
+    assert [e["y_m"] for e in seen] == list(ref.trace["y_hat_m"])
+    assert seen[-1]["theta"][0] == ref.trace["theta_hat_1"][-1]
+    # the step API alone: the same estimates from the same measurements and commands
+    act, est = epclutch.Actuator(src / ekf, sets), epclutch.Estimator(src / ekf, sets)
+    assert est.columns[:2] == ["y_hat_m", "v_hat_m_s"]
+    p = []
+    for k in range(50):
+        m = act.sense()
+        p.append(est.estimate(m)["p_a_pa"])
+        u = (ref.trace["u_supply"][k], ref.trace["u_exhaust"][k])
+        est.update(m, u)
+        act.actuate(u)
+    assert np.array_equal(p, ref.trace["p_a_hat_pa"][:50])

@@ -40,6 +40,8 @@ set(EPCLUTCH_CORE_SOURCES
   src/control/presets.cpp
   src/estimation/observer.cpp
   src/estimation/kalman.cpp
+  src/estimation/unscented_kalman.cpp
+  src/estimation/kalman_model.cpp
   src/plant/presets.cpp
   src/plant/plant.cpp)
 add_library(epclutch_core STATIC ${EPCLUTCH_CORE_SOURCES})
@@ -90,16 +92,23 @@ add_library(epclutch
   src/identification/load_fit.cpp
   src/io/errors.cpp
   src/io/csv.cpp
+  src/io/log_plausibility.cpp
   src/io/log_reader.cpp
   src/io/toml_reader.cpp
   src/io/schema.cpp
   src/io/kind_keys.cpp
   src/io/observer_table.cpp
+  src/io/controller_table.cpp
   src/io/scenario.cpp
   src/io/scenario_writer.cpp
   src/io/campaign.cpp
+  src/io/campaign_vary.cpp
   src/app/campaign.cpp
+  src/app/campaign_results.cpp
   src/app/commands.cpp
+  src/app/analyze.cpp
+  src/app/observe.cpp
+  src/app/identify.cpp
   src/app/compare.cpp
   src/app/report.cpp
   src/io/output.cpp)

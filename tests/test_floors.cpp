@@ -3,6 +3,7 @@
 // and identification stands on plant alone. The scan reads include/epclutch and src.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -83,4 +84,15 @@ TEST(Floors, EveryIncludePointsToItsOwnFloorOrOneBelow) {
   }
   EXPECT_GT(files, 60);
   EXPECT_EQ(floors.size(), 9u);  // the ground and the eight floors
+}
+
+// a source file is one concept: none of src/ runs past 500 lines
+TEST(Floors, NoSourceFileIsLongerThan500Lines) {
+  const fs::path root = EPCLUTCH_SOURCE_DIR;
+  for (const auto& e : fs::recursive_directory_iterator(root / "src")) {
+    if (!e.is_regular_file()) continue;
+    const std::string text = slurp(e.path());
+    const auto lines = std::count(text.begin(), text.end(), '\n');
+    EXPECT_LE(lines, 500) << e.path();
+  }
 }

@@ -1,5 +1,6 @@
 #pragma once
-// The [observer] table's reader, shared by scenarios and `epclutch observe`: internal to io.
+// The readers of the [plant], [observer] and [controller] tables, shared by scenarios and
+// `epclutch observe`: internal to io.
 
 #include <filesystem>
 #include <string>
@@ -16,6 +17,12 @@ std::string scenario_file_text(const std::filesystem::path& path);
 //! The [plant] table of a scenario (its preset, keys, load and integrator) into s.config.plant,
 //! s.plant_preset and s.config.integrator, with the cross-checks.
 void read_plant(Reader r, Scenario& s);
+
+//! The load basis of a name the reader has already checked against the list.
+physics::LoadBasisKind basis_kind(const Reader& r, const std::string& key, const std::string& s);
+
+//! The [controller] table (controller_table.cpp): its kind and that kind's keys into s.config.controller.
+void read_controller(Reader r, Scenario& s);
 
 //! A design model key (observer.model, controller.model): a plant preset; "plant" (`fallback`,
 //! the scenario's plant); a scenario file whose [plant] table is the model (relative to the

@@ -32,6 +32,9 @@ struct CampaignRow {
 //! The metrics of metrics.json that a campaign leaves out of runs.csv: they measure the machine.
 bool wall_clock_metric(const std::string& name) noexcept;
 
+//! The order of runs.csv: by run, then by configuration.
+bool row_before(const CampaignRow& a, const CampaignRow& b) noexcept;
+
 //! A finished run whose floor ratio is above this, or whose position estimate stayed more than
 //! sim::kLostEstimateDistance from the position for kLostEstimateTime, lost track of the clutch:
 //! summary.json counts and lists it beside the failures, and it meets no engagement step in the

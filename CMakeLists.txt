@@ -40,8 +40,6 @@ set(EPCLUTCH_CORE_SOURCES
   src/control/presets.cpp
   src/estimation/observer.cpp
   src/estimation/kalman.cpp
-  src/estimation/unscented_kalman.cpp
-  src/estimation/kalman_model.cpp
   src/plant/presets.cpp
   src/plant/plant.cpp)
 add_library(epclutch_core STATIC ${EPCLUTCH_CORE_SOURCES})

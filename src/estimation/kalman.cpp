@@ -443,9 +443,19 @@ void KalmanFront<D, P, T>::record(double* out) const noexcept {
   out[k++] = static_cast<double>(this->x_.resets);
 }
 
+}  // namespace epclutch::estimation
+
+#include "kalman_model.hpp"  // the model step and the predictions, in this translation unit
+
+namespace epclutch::estimation {
+
 template class KalmanFront<BasicExtendedKalmanFilter<double>, ExtendedKalmanFilterParams, double>;
 template class KalmanFront<BasicExtendedKalmanFilter<float>, ExtendedKalmanFilterParams, float>;
 template class KalmanFront<BasicUnscentedKalmanFilter<double>, UnscentedKalmanFilterParams, double>;
 template class KalmanFront<BasicUnscentedKalmanFilter<float>, UnscentedKalmanFilterParams, float>;
+template class BasicExtendedKalmanFilter<double>;
+template class BasicExtendedKalmanFilter<float>;
+template class BasicUnscentedKalmanFilter<double>;
+template class BasicUnscentedKalmanFilter<float>;
 
 }  // namespace epclutch::estimation

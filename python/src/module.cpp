@@ -130,6 +130,17 @@ py::object record_object(const app::Value& x) {
       x.v);
 }
 
+//! The five states by their trace names.
+py::dict state_dict(const plant::PlantState& x) {
+  py::dict d;
+  d["y_m"] = x.y;
+  d["v_m_s"] = x.v;
+  d["p_a_pa"] = x.p_a;
+  d["p_b_pa"] = x.p_b;
+  d["z"] = x.z;
+  return d;
+}
+
 struct Run {
   sim::SimulationResult result;
   sim::Metrics metrics;
@@ -582,13 +593,8 @@ PYBIND11_MODULE(_core, m) {
                    py::cast<double>((*truth)["p_b_pa"]), py::cast<double>((*truth)["z"])};
             }
             const StateEstimate est = e.estimate(meas, truth ? &x : nullptr);
-            py::dict d;
-            d["y_m"] = est.y;
-            d["v_m_s"] = est.v;
+            py::dict d = state_dict({est.y, est.v, est.p_a, est.p_b, est.z});
             d["x3"] = est.x3;
-            d["p_a_pa"] = est.p_a;
-            d["p_b_pa"] = est.p_b;
-            d["z"] = est.z;
             if (est.has_load) {
               d["theta"] = std::vector<double>(est.theta.begin(), est.theta.end());
               d["d_n_s_m"] = est.d;
@@ -654,16 +660,7 @@ PYBIND11_MODULE(_core, m) {
            py::arg("supply"), py::arg("exhaust"))
       .def("reset", [](sim::Actuator& a, std::uint64_t seed) { a.reset(seed); }, py::arg("seed"))
       .def_property_readonly("state",
-                             [](const sim::Actuator& a) {
-                               const auto& x = a.state();
-                               py::dict d;
-                               d["y_m"] = x.y;
-                               d["v_m_s"] = x.v;
-                               d["p_a_pa"] = x.p_a;
-                               d["p_b_pa"] = x.p_b;
-                               d["z"] = x.z;
-                               return d;
-                             })
+                             [](const sim::Actuator& a) { return state_dict(a.state()); })
       .def_property_readonly("t", &sim::Actuator::time)
       .def_property_readonly("sample", &sim::Actuator::sample)
       .def_property_readonly("samples", &sim::Actuator::samples)

@@ -7,7 +7,6 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <regex>
 #include <set>
 #include <sstream>
 #include <string>
@@ -37,11 +36,14 @@ const std::map<std::string, std::set<std::string>>& allowed() {
 
 //! The includes of `text` (a file of floor `floor`) that go up or sideways.
 std::vector<std::string> violations(const std::string& floor, const std::string& text) {
-  static const std::regex include(R"re(#include\s+"epclutch/([^"]+)")re");
+  static const std::string include = "#include \"epclutch/";
   std::vector<std::string> out;
   const auto& ok = allowed().at(floor);
-  for (auto it = std::sregex_iterator(text.begin(), text.end(), include); it != std::sregex_iterator(); ++it) {
-    const std::string path = (*it)[1];
+  for (auto at = text.find(include); at != std::string::npos; at = text.find(include, at + 1)) {
+    const auto start = at + include.size();
+    const auto end = text.find('"', start);
+    if (end == std::string::npos) break;
+    const std::string path = text.substr(start, end - start);
     const auto slash = path.find('/');
     const std::string to = slash == std::string::npos ? "" : path.substr(0, slash);
     if (ok.count(to) == 0) out.push_back(path);

@@ -33,7 +33,10 @@ add_executable(epclutch_tests
   estimation/test_kalman.cpp
   identification/test_load_fit.cpp
   test_floors.cpp)
-target_link_libraries(epclutch_tests PRIVATE epclutch::epclutch epclutch_warnings GTest::gtest_main rapidcheck_gtest rapidcheck nlohmann_json::nlohmann_json)
+target_link_libraries(epclutch_tests PRIVATE epclutch::epclutch epclutch_warnings GTest::gtest_main rapidcheck_gtest rapidcheck nlohmann_json::nlohmann_json
+  tomlplusplus::tomlplusplus)
+# a kind declared only in a test goes through the io floor's generic reader and writer (src/io/kind_schema.hpp)
+target_include_directories(epclutch_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(epclutch_tests PRIVATE EPCLUTCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(epclutch_tests DISCOVERY_TIMEOUT 60)
 

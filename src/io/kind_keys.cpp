@@ -6,8 +6,9 @@
 #include <array>
 #include <sstream>
 
+#include "controller_kinds.hpp"
 #include "epclutch/kinds.hpp"
-#include "schema.hpp"
+#include "kind_schema.hpp"
 
 namespace epclutch::io::schema {
 namespace {
@@ -32,13 +33,6 @@ constexpr std::array<std::string_view, 2> kPositionFilter = {"full-order", "full
 constexpr std::array<std::string_view, 2> kKalman = {"ekf", "ukf"};
 static_assert(all_kinds_of<estimation::EstimatorParams>(kObservers));
 static_assert(all_kinds_of<estimation::EstimatorParams>(kAdaptive));
-
-constexpr std::array<std::string_view, 3> kSwitched = {"local", "global", "dual-mode"};
-constexpr std::array<std::string_view, 4> kDeadband = {"local", "global", "dual-mode", "pd-pwm"};
-constexpr std::array<std::string_view, 2> kLocal = {"local", "dual-mode"};
-constexpr std::array<std::string_view, 2> kGlobal = {"global", "dual-mode"};
-static_assert(all_kinds_of<control::ControllerParams>(kDeadband));
-static_assert(all_kinds_of<control::ControllerParams>(std::array<std::string_view, 3>{"open-loop", "pd-pwm", "predictive"}));
 
 template <std::size_t N>
 std::vector<std::string_view> kinds(const std::array<std::string_view, N>& a) {
@@ -82,38 +76,6 @@ const std::vector<Block>& observer_blocks() {
   return b;
 }
 
-const std::vector<Block>& controller_blocks() {
-  static const std::vector<Block> b = [] {
-    std::vector<Block> v;
-    v.push_back(block("open-loop commands", {"open-loop"},
-                      {other("commands", "file", "COMMANDS.csv (t_s,u_supply,u_exhaust or t_s,u), required")}));
-    v.push_back(block("the switched design (Table 4.3)", kinds(kSwitched),
-                      {other("preset", "name", "required: the Table 4.3 tuning, one of the controller presets"),
-                       other("load_basis", "name", "the control model's load (the observer's basis to use its theta_hat)"),
-                       other("load_exp_k_n", "number", "exponential load K_l [N]"),
-                       other("load_exp_l_per_m", "number", "exponential load L_l [1/m]"),
-                       other("load_exp_m_n_per_m", "number", "exponential load M_l [N/m]"),
-                       other("theta", "array of numbers", "the control model's load weights (spline bases)")},
-                      rows(control_model(), "the controller preset")));
-    v.push_back(block("the deadband", kinds(kDeadband), {}, rows(deadband())));
-    v.push_back(block("the local controller (4.8)-(4.18)", kinds(kLocal), {}, rows(local_gains(), "the controller preset")));
-    v.push_back(block("the global controller (4.28)", kinds(kGlobal), {}, rows(global_gains(), "the controller preset")));
-    v.push_back(block("the dual-mode switch (4.41)", {"dual-mode"},
-                      {other("epsilon", "number > 0 or \"auto\"", "the attraction level of (4.41); auto (the default): from the analysis")}));
-    v.push_back(block("the production PD with PWM", {"pd-pwm"}, {}, rows(pd_pwm())));
-    v.push_back(block("the predictive controller", {"predictive"},
-                      {other("model", "name, file or table", "the prediction model, as observer.model (default: the observer's model, else the plant)"),
-                       other("theta", "array of numbers", "the prediction model's load weights"),
-                       other("position", "`estimate` or `measured`", "the position the prediction starts from (default `estimate`)"),
-                       other("corrections", "`from-rest` or `any-time`", "after a step's move, open again only from rest (default `from-rest`)"),
-                       other("closing", "`sub-sample` or `on-sample`",
-                             "the last sample of an opening may be a PWM duty, the valve closing within it where the predicted end position meets the aim (default `on-sample`)")},
-                      rows(predictive_valves()), rows(predictive())));
-    return v;
-  }();
-  return b;
-}
-
 bool has(const std::vector<std::string_view>& v, std::string_view x) { return std::find(v.begin(), v.end(), x) != v.end(); }
 
 }  // namespace
@@ -121,13 +83,16 @@ bool has(const std::vector<std::string_view>& v, std::string_view x) { return st
 const std::vector<Block>& blocks(std::string_view table) {
   static const std::vector<Block> none;
   if (table == "observer") return observer_blocks();
-  if (table == "controller") return controller_blocks();
+  static const std::vector<Block> controllers = blocks_of<control::ControllerParams>();
+  if (table == "controller") return controllers;
   return none;
 }
 
-std::vector<std::string_view> kinds_of(std::string_view table, std::string_view key) {
+std::vector<std::string_view> kinds_of(std::string_view table, std::string_view key) { return kinds_of(blocks(table), key); }
+
+std::vector<std::string_view> kinds_of(const std::vector<Block>& blocks, std::string_view key) {
   std::vector<std::string_view> out;
-  for (const auto& b : blocks(table)) {
+  for (const auto& b : blocks) {
     if (std::none_of(b.rows.begin(), b.rows.end(), [&](const Row& r) { return r.key == key; })) continue;
     for (auto k : b.kinds) {
       if (!has(out, k)) out.push_back(k);
@@ -144,23 +109,47 @@ std::string quoted_list(const std::vector<std::string_view>& kinds) {
   return s;
 }
 
-void refuse_other_kinds(detail::Reader& r, std::string_view table, std::string_view kind) {
+void refuse_other_kinds(detail::Reader& r, std::string_view table, std::string_view kind) { refuse_other_kinds(r, blocks(table), kind); }
+
+void refuse_other_kinds(detail::Reader& r, const std::vector<Block>& blocks, std::string_view kind) {
   for (const auto& key : r.keys()) {
-    const auto k = kinds_of(table, key);
+    const auto k = kinds_of(blocks, key);
     if (k.empty() || has(k, kind)) continue;  // this kind's, or unknown (finish() says so)
     r.fail(key, "applies only to kind = " + quoted_list(k) + " (this table's kind is \"" + std::string(kind) + "\")");
   }
 }
 
 std::vector<std::string> drop_other_kinds(toml::table& t, std::string_view table, std::string_view kind, const std::set<std::string>& keep) {
+  return drop_other_kinds(t, table, blocks(table), kind, keep);
+}
+
+std::vector<std::string> drop_other_kinds(toml::table& t, std::string_view table, const std::vector<Block>& blocks, std::string_view kind,
+                                          const std::set<std::string>& keep) {
   std::vector<std::string> dropped;
   for (const auto& [key, value] : t) {
     const std::string k(key.str());
-    const auto ks = kinds_of(table, k);
+    const auto ks = kinds_of(blocks, k);
     if (!ks.empty() && !has(ks, kind) && keep.count(std::string(table) + "." + k) == 0) dropped.push_back(k);
   }
   for (const auto& k : dropped) t.erase(k);
   return dropped;
+}
+
+void kind_table_markdown(std::ostream& o, std::string_view table, const std::vector<std::string_view>& names, const std::vector<Block>& blocks,
+                         std::string_view only_kind) {
+  o << "\n### [" << table << "]" << (only_kind.empty() ? "" : " kind = \"" + std::string(only_kind) + "\"") << "\n\n";
+  o << "Each kind has its own keys; a key of another kind is an error, and `--set " << table
+    << ".kind=...` drops the keys the new kind does not have (naming them on stderr).\n\n";
+  o << "| key | kinds | type, range | default | meaning |\n|---|---|---|---|---|\n";
+  std::string all;
+  for (auto n : names) all += (all.empty() ? "`" : ", `") + std::string(n) + "`";
+  o << "| `kind` | every kind | name | - | required: " << all << " |\n";
+  for (const auto& b : blocks) {
+    if (!only_kind.empty() && !has(b.kinds, only_kind)) continue;
+    std::string ks;
+    for (auto k : b.kinds) ks += (ks.empty() ? "" : ", ") + std::string(k);
+    for (const auto& r : b.rows) o << "| `" << r.key << "` | " << ks << " | " << r.type << " | " << r.deflt << " | " << r.doc << " |\n";
+  }
 }
 
 void kind_tables_markdown(std::ostream& o, std::string_view only) {
@@ -170,26 +159,11 @@ void kind_tables_markdown(std::ostream& o, std::string_view only) {
     only_table = only.substr(0, dot);
     only_kind = dot == std::string_view::npos ? std::string_view{} : only.substr(dot + 1);
   }
-  for (std::string_view table : {"observer", "controller"}) {
-    if (!only_table.empty() && table != only_table) continue;
-    o << "\n### [" << table << "]" << (only_kind.empty() ? "" : " kind = \"" + std::string(only_kind) + "\"") << "\n\n";
-    o << "Each kind has its own keys; a key of another kind is an error, and `--set " << table
-      << ".kind=...` drops the keys the new kind does not have (naming them on stderr).\n\n";
-    o << "| key | kinds | type, range | default | meaning |\n|---|---|---|---|---|\n";
-    constexpr auto observers = kind_names<estimation::EstimatorParams>();
-    constexpr auto controllers = kind_names<control::ControllerParams>();
-    const std::vector<std::string_view> names = table == "observer" ? std::vector<std::string_view>(observers.begin(), observers.end())
-                                                                    : std::vector<std::string_view>(controllers.begin(), controllers.end());
-    std::string all;
-    for (auto n : names) all += (all.empty() ? "`" : ", `") + std::string(n) + "`";
-    o << "| `kind` | every kind | name | - | required: " << all << " |\n";
-    for (const auto& b : blocks(table)) {
-      if (!only_kind.empty() && !has(b.kinds, only_kind)) continue;
-      std::string ks;
-      for (auto k : b.kinds) ks += (ks.empty() ? "" : ", ") + std::string(k);
-      for (const auto& r : b.rows) o << "| `" << r.key << "` | " << ks << " | " << r.type << " | " << r.deflt << " | " << r.doc << " |\n";
-    }
+  if (only_table.empty() || only_table == "observer") {
+    constexpr auto names = kind_names<estimation::EstimatorParams>();
+    kind_table_markdown(o, "observer", {names.begin(), names.end()}, blocks("observer"), only_kind);
   }
+  if (only_table.empty() || only_table == "controller") kind_table_markdown<control::ControllerParams>(o, "controller", blocks("controller"), only_kind);
 }
 
 }  // namespace epclutch::io::schema

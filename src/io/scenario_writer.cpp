@@ -6,7 +6,8 @@
 #include <variant>
 
 #include "epclutch/io/scenario.hpp"
-#include "schema.hpp"
+#include "controller_kinds.hpp"
+#include "kind_schema.hpp"
 
 namespace epclutch::io {
 
@@ -27,9 +28,9 @@ std::string toml_quoted(std::string_view s) {
   return out + "\"";
 }
 
-namespace {
+namespace schema {
 
-using schema::toml_number;
+void Lines::ks(std::string_view k, std::string_view v) const { kv(k, toml_quoted(v)); }
 
 std::string array(const double* v, std::size_t n) {
   std::string s = "[";
@@ -40,14 +41,6 @@ std::string pair(double a, double b) {
   const double v[2] = {a, b};
   return array(v, 2);
 }
-
-//! `key = value` lines.
-struct Lines {
-  std::ostream& o;
-  void kv(std::string_view k, const std::string& v) const { o << k << " = " << v << "\n"; }
-  void kd(std::string_view k, double v) const { kv(k, toml_number(v)); }
-  void ks(std::string_view k, std::string_view v) const { kv(k, toml_quoted(v)); }
-};
 
 void write_load(const Lines& w, const physics::LoadModel& load, bool knots) {
   w.ks("load_basis", load.basis.name());
@@ -81,38 +74,20 @@ void write_model_table(const Lines& w, std::string_view table, const std::string
   write_plant_keys(w, preset, model);
 }
 
-void write_controller(const Lines& w, const Scenario& s, const std::string& commands_name) {
-  std::visit(
-      [&](const auto& p) {
-        using P = std::decay_t<decltype(p)>;
-        if constexpr (std::is_same_v<P, control::OpenLoopParams>) {
-          w.ks("commands", commands_name);
-        } else if constexpr (std::is_same_v<P, control::PdPwmParams>) {
-          schema::write(w.o, schema::pd_pwm(), p);
-          schema::write(w.o, schema::deadband(), p.deadband);
-        } else if constexpr (std::is_same_v<P, control::PredictiveControllerParams>) {
-          write_model_name(w, s.controller_model);
-          w.ks("position", p.settings.measured_position ? "measured" : "estimate");
-          w.ks("corrections", p.settings.corrections_from_rest ? "from-rest" : "any-time");
-          w.ks("closing", p.settings.sub_sample_closing ? "sub-sample" : "on-sample");
-          w.kv("theta", array(p.prediction_model.load.theta.data(), static_cast<std::size_t>(p.prediction_model.load.basis.size())));
-          schema::write(w.o, schema::predictive_valves(), p.prediction_valves);
-          schema::write(w.o, schema::predictive(), p.settings);
-          write_model_table(w, "controller", s.controller_model, s.controller_model_preset, p.prediction_model);
-        } else if constexpr (requires { p.model; }) {
-          w.ks("preset", s.controller_preset);
-          schema::write(w.o, schema::deadband(), p.deadband);
-          if constexpr (std::is_same_v<P, control::DualModeControllerParams>) {
-            if (s.epsilon_auto) w.o << "# epsilon computed by the attraction analysis (epsilon = \"auto\")\n";
-            w.kd("epsilon", p.epsilon);
-          }
-          if constexpr (requires { p.local; }) schema::write(w.o, schema::local_gains(), p.local);
-          if constexpr (requires { p.global; }) schema::write(w.o, schema::global_gains(), p.global);
-          schema::write(w.o, schema::control_model(), p.model);
-          write_load(w, p.model.load, false);
-        }
-      },
-      s.config.controller);
+}  // namespace schema
+
+namespace {
+
+using schema::array;
+using schema::Lines;
+using schema::pair;
+using schema::toml_number;
+using schema::write_model_name;
+using schema::write_model_table;
+using schema::write_plant_keys;
+
+void write_controller(const Lines& w, const Scenario& s, std::string_view commands_name) {
+  schema::write_kind(w, schema::WriteContext{s, commands_name}, s.config.controller);
 }
 
 }  // namespace

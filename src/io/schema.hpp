@@ -143,6 +143,7 @@ const std::vector<Block>& blocks(std::string_view table);
 
 //! The kinds of `table` that have `key` (empty: no kind has it; `kind` itself is every kind's).
 std::vector<std::string_view> kinds_of(std::string_view table, std::string_view key);
+std::vector<std::string_view> kinds_of(const std::vector<Block>& blocks, std::string_view key);
 
 //! Whether the kind `kind` of `table` has `key`.
 bool owns(std::string_view table, std::string_view kind, std::string_view key);
@@ -152,15 +153,23 @@ std::string quoted_list(const std::vector<std::string_view>& kinds);
 
 //! Refuses every key of the table that belongs to other kinds only, naming the kinds that have it.
 void refuse_other_kinds(detail::Reader& r, std::string_view table, std::string_view kind);
+void refuse_other_kinds(detail::Reader& r, const std::vector<Block>& blocks, std::string_view kind);
 
 //! Removes the keys of `t` (the [table] of a scenario) that other kinds have and `kind` has not,
 //! except those in `keep`; returns their names.
 std::vector<std::string> drop_other_kinds(toml::table& t, std::string_view table, std::string_view kind,
                                           const std::set<std::string>& keep);
+std::vector<std::string> drop_other_kinds(toml::table& t, std::string_view table, const std::vector<Block>& blocks, std::string_view kind,
+                                          const std::set<std::string>& keep);
 
 //! The [observer] and [controller] tables as markdown, each key with the kinds that have it; with
 //! `only` ("observer.ekf"), the keys of that one kind.
 void kind_tables_markdown(std::ostream& o, std::string_view only = {});
+
+//! One [table] of kinds as markdown: `kind` with the kinds' names, then every block's keys (with
+//! `only_kind`, that kind's).
+void kind_table_markdown(std::ostream& o, std::string_view table, const std::vector<std::string_view>& names, const std::vector<Block>& blocks,
+                         std::string_view only_kind = {});
 
 //! The whole schema as markdown: per table, every key with its type or unit, range and meaning.
 std::string markdown();

@@ -1,0 +1,77 @@
+#pragma once
+// The schema of [controller] kind = "predictive": its prediction model (the observer's, else the
+// plant, or a preset, a file, a table), the delays it assumes and its tuning.
+#include <algorithm>
+#include <cmath>
+
+#include "epclutch/control/predictive.hpp"
+#include "../observer_table.hpp"
+#include "../kind_schema.hpp"
+
+namespace epclutch::io::schema {
+
+template <>
+struct KindSchema<control::PredictiveControllerParams> {
+  using P = control::PredictiveControllerParams;
+
+  static const KeyBlock& keys() {
+    static const KeyBlock b = [] {
+      KeyBlock k{"the predictive controller",
+                 {{"model", "name, file or table", "-", "the prediction model, as observer.model (default: the observer's model, else the plant)"},
+                  {"theta", "array of numbers", "-", "the prediction model's load weights"},
+                  {"position", "`estimate` or `measured`", "-", "the position the prediction starts from (default `estimate`)"},
+                  {"corrections", "`from-rest` or `any-time`", "-", "after a step's move, open again only from rest (default `from-rest`)"},
+                  {"closing", "`sub-sample` or `on-sample`", "-",
+                   "the last sample of an opening may be a PWM duty, the valve closing within it where the predicted end position meets the aim (default `on-sample`)"}}};
+      for (auto part : {rows(predictive_valves()), rows(predictive())}) {
+        for (auto& row : part) k.rows.push_back(std::move(row));
+      }
+      return k;
+    }();
+    return b;
+  }
+  static std::vector<const KeyBlock*> blocks() { return {&keys()}; }
+
+  static void read(detail::Reader& r, Scenario& s, P& p) {
+    p.prediction_model = s.observer ? s.observer->model : s.config.plant;
+    p.prediction_valves = s.observer ? s.observer->valves : s.config.valves;
+    p.prediction_model = detail::read_design_model(r, "model", p.prediction_model, s.controller_model, s.controller_model_preset);
+    const auto n = static_cast<std::size_t>(p.prediction_model.load.basis.size());
+    if (auto th = r.numbers("theta", n, n)) {
+      p.prediction_model.load.theta = {};
+      std::copy(th->begin(), th->end(), p.prediction_model.load.theta.begin());
+    }
+    schema::read(r, predictive_valves(), p.prediction_valves);
+    auto& st = p.settings;
+    st.sample_period = s.config.sensors.sample_period;
+    if (auto pos = r.string("position", kPredictivePositions)) st.measured_position = *pos == "measured";
+    if (auto c = r.string("corrections", kPredictiveCorrections)) st.corrections_from_rest = *c == "from-rest";
+    if (auto c = r.string("closing", kPredictiveClosings)) st.sub_sample_closing = *c == "sub-sample";
+    schema::read(r, predictive(), st);
+    using detail::show;
+    if (!(st.max_hold < st.horizon)) r.fail("max_hold_s", "must be shorter than horizon_s = " + show(st.horizon) + " s");
+    const double steps = st.horizon / st.step;
+    if (steps > control::PredictiveController::kMaxSteps + 1e-9) {
+      r.fail("horizon_s", "spans " + show(std::round(steps)) + " prediction steps; at most " +
+                              std::to_string(control::PredictiveController::kMaxSteps) + " (prediction_step_s = " + show(st.step) + " s)");
+    }
+    if (st.max_hold < st.sample_period) r.fail("max_hold_s", "must be at least one sample period (" + show(st.sample_period) + " s)");
+    if (st.budget < std::round(steps)) {
+      r.fail("budget_steps", "must allow one prediction over the horizon: at least " + show(std::round(steps)));
+    }
+    st.budget = std::floor(st.budget);
+  }
+
+  static void write(const Lines& w, const WriteContext& c, const P& p) {
+    write_model_name(w, c.scenario.controller_model);
+    w.ks("position", p.settings.measured_position ? "measured" : "estimate");
+    w.ks("corrections", p.settings.corrections_from_rest ? "from-rest" : "any-time");
+    w.ks("closing", p.settings.sub_sample_closing ? "sub-sample" : "on-sample");
+    w.kv("theta", array(p.prediction_model.load.theta.data(), static_cast<std::size_t>(p.prediction_model.load.basis.size())));
+    schema::write(w.o, predictive_valves(), p.prediction_valves);
+    schema::write(w.o, predictive(), p.settings);
+    write_model_table(w, "controller", c.scenario.controller_model, c.scenario.controller_model_preset, p.prediction_model);
+  }
+};
+
+}  // namespace epclutch::io::schema

@@ -78,46 +78,57 @@ if(PkgConfig_FOUND)
   pkg_check_modules(MATIO IMPORTED_TARGET matio)
 endif()
 
-# The library: the core plus the off-line floors (analysis, identification, sim, io).
-add_library(epclutch
-  src/control/analysis.cpp
-  src/sim/reference.cpp
-  src/sim/simulation.cpp
-  src/sim/metrics.cpp
-  src/sim/observe.cpp
-  src/sim/bound.cpp
-  src/sim/sampler.cpp
-  src/identification/load_fit.cpp
-  src/io/errors.cpp
-  src/io/csv.cpp
-  src/io/log_plausibility.cpp
-  src/io/log_reader.cpp
-  src/io/toml_reader.cpp
-  src/io/schema.cpp
-  src/io/kind_keys.cpp
-  src/io/observer_table.cpp
-  src/io/controller_table.cpp
-  src/io/scenario.cpp
-  src/io/scenario_writer.cpp
-  src/io/campaign.cpp
-  src/io/campaign_vary.cpp
-  src/app/campaign.cpp
-  src/app/campaign_results.cpp
-  src/app/commands.cpp
-  src/app/analyze.cpp
-  src/app/observe.cpp
-  src/app/identify.cpp
-  src/app/compare.cpp
-  src/app/report.cpp
-  src/io/output.cpp)
+# The off-line floors, one library each, each linking only the floors below it (ARCHITECTURE.md:
+# a floor that calls up or sideways does not link; test Floors.* scans the includes):
+#   core (physics, plant, control, estimation: the real-time path) <- sim <- io <- epclutch (app:
+#   the commands), which also links analysis (control, off-line) and identification, both on core.
+function(epclutch_floor name)
+  cmake_parse_arguments(F "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
+  add_library(${name} STATIC ${F_SOURCES})
+  target_compile_features(${name} PUBLIC cxx_std_20)
+  target_include_directories(${name} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(${name} PUBLIC ${F_PUBLIC} PRIVATE $<BUILD_INTERFACE:epclutch_warnings> ${F_PRIVATE})
+  set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endfunction()
+epclutch_floor(epclutch_analysis SOURCES src/control/analysis.cpp PUBLIC epclutch_core Eigen3::Eigen)
+epclutch_floor(epclutch_identification SOURCES src/identification/load_fit.cpp PUBLIC epclutch_core Eigen3::Eigen PRIVATE Ceres::ceres)
+epclutch_floor(epclutch_sim
+  SOURCES src/sim/reference.cpp src/sim/simulation.cpp src/sim/metrics.cpp src/sim/observe.cpp src/sim/bound.cpp src/sim/sampler.cpp
+  PUBLIC epclutch_core Eigen3::Eigen Boost::headers Threads::Threads)
+epclutch_floor(epclutch_io
+  SOURCES
+    src/io/errors.cpp
+    src/io/csv.cpp
+    src/io/log_plausibility.cpp
+    src/io/log_reader.cpp
+    src/io/toml_reader.cpp
+    src/io/schema.cpp
+    src/io/kind_keys.cpp
+    src/io/observer_table.cpp
+    src/io/controller_table.cpp
+    src/io/scenario.cpp
+    src/io/scenario_writer.cpp
+    src/io/campaign.cpp
+    src/io/campaign_vary.cpp
+    src/io/output.cpp
+  PUBLIC epclutch_sim
+  PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt)
+# the commands (app): the library users and the front-ends link
+epclutch_floor(epclutch
+  SOURCES
+    src/app/campaign.cpp
+    src/app/campaign_results.cpp
+    src/app/commands.cpp
+    src/app/analyze.cpp
+    src/app/observe.cpp
+    src/app/identify.cpp
+    src/app/compare.cpp
+    src/app/report.cpp
+  PUBLIC epclutch_io epclutch_analysis epclutch_identification
+  PRIVATE nlohmann_json::nlohmann_json fmt::fmt Ceres::ceres)
 add_library(epclutch::epclutch ALIAS epclutch)
-target_compile_features(epclutch PUBLIC cxx_std_20)
-target_include_directories(epclutch PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(epclutch
-  PUBLIC epclutch_core Eigen3::Eigen Boost::headers Threads::Threads
-  PRIVATE $<BUILD_INTERFACE:epclutch_warnings> tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt Ceres::ceres)
 set_target_properties(epclutch PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME epclutch)
 # compare finds the thesis experiments' scenario files here (or in $EPCLUTCH_SCENARIOS)
 set_source_files_properties(src/app/compare.cpp PROPERTIES COMPILE_DEFINITIONS
@@ -128,8 +139,8 @@ if(EPCLUTCH_PLOTLY_JS_FILE)
   set_property(SOURCE src/app/report.cpp APPEND PROPERTY COMPILE_DEFINITIONS "EPCLUTCH_PLOTLY_JS=\"${EPCLUTCH_PLOTLY_JS_FILE}\"")
 endif()
 if(MATIO_FOUND)
-  target_link_libraries(epclutch PRIVATE PkgConfig::MATIO)
-  target_compile_definitions(epclutch PRIVATE EPCLUTCH_HAVE_MATIO)
+  target_link_libraries(epclutch_io PRIVATE PkgConfig::MATIO)
+  target_compile_definitions(epclutch_io PRIVATE EPCLUTCH_HAVE_MATIO)
   message(STATUS "epclutch: .mat logs through libmatio ${MATIO_VERSION}")
 else()
   message(WARNING "epclutch: libmatio not found (apt-get install libmatio-dev): .mat logs will be refused")
@@ -158,7 +169,7 @@ endif()
 
 # ---------------------------------------------------------------------------
 # Install and package config: find_package(epclutch) gives epclutch::epclutch.
-install(TARGETS epclutch_core epclutch EXPORT epclutchTargets
+install(TARGETS epclutch_core epclutch_analysis epclutch_identification epclutch_sim epclutch_io epclutch EXPORT epclutchTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -82,3 +82,11 @@ if(EPCLUTCH_BUILD_APPS AND CMAKE_BUILD_TYPE STREQUAL "Release")
            COMMAND ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/golden.py $<TARGET_FILE:epclutch_cli>)
   set_tests_properties(golden.scenarios PROPERTIES LABELS acceptance TIMEOUT 600)
 endif()
+
+# The floors link only downward: each floor's library linked whole (every object, not only those
+# something calls) into an empty program beside the floors below it. An upward or sideways call
+# is an undefined reference, and the build fails.
+foreach(floor epclutch_analysis epclutch_identification epclutch_sim epclutch_io epclutch)
+  add_executable(floor_link_${floor} floors/empty_main.cpp)
+  target_link_libraries(floor_link_${floor} PRIVATE "$<LINK_LIBRARY:WHOLE_ARCHIVE,${floor}>")
+endforeach()

@@ -120,30 +120,40 @@ void check_budget(const Scenario& s, sim::Recording recording, double memory) {
   check_steps(s);
 }
 
+//! Why the estimator's estimates went wrong, with the figures of its kind that likely caused it.
+std::string observer_failure(const Scenario& s, const sim::SimulationResult& r) {
+  const std::string head = fmt::format("{}: the run stopped at t = {:.6g} s: the ", s.file.empty() ? "scenario" : s.file, r.fail_time);
+  const std::string plant = fmt::format("the plant was fine (y = {:.6g} m, p_A = {:.6g} Pa)", r.fail_state.y, r.fail_state.p_a);
+  return std::visit(
+      [&](const auto& q) -> std::string {
+        using P = std::decay_t<decltype(q)>;
+        if constexpr (requires { q.noise; }) {
+          const auto& k = q.noise;
+          return head + fmt::format(
+                            "{} filter's estimates became non-finite or left the pressure range ({}); {}. Likely cause: its noise figures "
+                            "far from the run's (measurement_std_m = {:.3g}, process_force_std_n = {:.3g}, process_flow_relative_std = "
+                            "{:.3g}) or an observer model far from the plant. Nothing was written.",
+                            std::is_same_v<P, estimation::ExtendedKalmanFilterParams> ? "extended Kalman" : "unscented Kalman",
+                            status_name(r.status), plant, k.measurement_std, k.force_std, k.flow_relative_std);
+        } else if constexpr (requires { q.base; }) {
+          std::string gains = fmt::format("l_v = {:.3g}, l_m = {:.3g}", q.base.l_v, q.base.l_m);
+          if constexpr (requires { q.l_y; }) gains += fmt::format(", l_y = {:.3g}", q.l_y);
+          if constexpr (requires { q.adaptation; }) gains += fmt::format(", gamma = {:.3g}, gamma_d = {:.3g}", q.adaptation.gamma, q.adaptation.gamma_d);
+          return head + fmt::format(
+                            "observer's estimates became non-finite ({}); {}. Likely cause: observer gains too high for its Euler step "
+                            "{:.3g} s ({}; Table 5.2 has l_v = 2000, l_m = 1e-5, l_y = 10, gamma = 0.1, gamma_d = 1e6). Nothing was written.",
+                            status_name(r.status), plant, q.base.step, gains);
+        } else {
+          return head + fmt::format("estimator's estimates became non-finite ({}); {}. Nothing was written.", status_name(r.status), plant);
+        }
+      },
+      s.config.estimator);
+}
+
 sim::SimulationResult run_checked(const Scenario& s, const sim::ProgressFn& progress, sim::Recording recording) {
   check_budget(s, recording, available_memory());
   sim::SimulationResult r = sim::simulate(s.config, progress, recording);
-  const bool kalman = std::holds_alternative<estimation::ExtendedKalmanFilterParams>(s.config.estimator) ||
-                      std::holds_alternative<estimation::UnscentedKalmanFilterParams>(s.config.estimator);
-  if (r.status != Status::Ok && r.fail_in_observer && kalman && s.observer) {
-    const auto& k = s.observer->kalman;
-    throw SimulationFailure(fmt::format(
-        "{}: the run stopped at t = {:.6g} s: the {} filter's estimates became non-finite or left the pressure range ({}); the plant "
-        "was fine (y = {:.6g} m, p_A = {:.6g} Pa). Likely cause: its noise figures far from the run's (measurement_std_m = {:.3g}, "
-        "process_force_std_n = {:.3g}, process_flow_relative_std = {:.3g}) or an observer model far from the plant. Nothing was "
-        "written.",
-        s.file.empty() ? "scenario" : s.file, r.fail_time, std::holds_alternative<estimation::ExtendedKalmanFilterParams>(s.config.estimator) ? "extended Kalman" : "unscented Kalman",
-        status_name(r.status), r.fail_state.y, r.fail_state.p_a, k.measurement_std, k.force_std, k.flow_relative_std));
-  }
-  if (r.status != Status::Ok && r.fail_in_observer) {
-    const ObserverSettings o = s.observer.value_or(ObserverSettings{});
-    throw SimulationFailure(fmt::format(
-        "{}: the run stopped at t = {:.6g} s: the observer's estimates became non-finite ({}); the plant was fine (y = {:.6g} m, "
-        "p_A = {:.6g} Pa). Likely cause: observer gains too high for its Euler step {:.3g} s (l_v = {:.3g}, l_m = {:.3g}, l_y = "
-        "{:.3g}, gamma = {:.3g}, gamma_d = {:.3g}; Table 5.2 has 2000, 1e-5, 10, 0.1, 1e6). Nothing was written.",
-        s.file.empty() ? "scenario" : s.file, r.fail_time, status_name(r.status), r.fail_state.y, r.fail_state.p_a, o.step,
-        o.gains.l_v, o.gains.l_m, o.gains.l_y, o.gains.gamma, o.gains.gamma_d));
-  }
+  if (r.status != Status::Ok && r.fail_in_observer) throw SimulationFailure(observer_failure(s, r));
   if (r.status != Status::Ok) {
     const auto& x = r.fail_state;
     throw SimulationFailure(fmt::format(

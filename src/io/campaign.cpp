@@ -323,11 +323,11 @@ std::vector<std::string> nominal_ecu_overrides(const Scenario& s, const std::vec
   const auto delay = [&](const char* key, double v) {
     if (!set(key)) o.push_back(std::string(key) + "=" + schema::toml_number(v));
   };
-  if (s.observer) {
+  if (const estimation::ObserverModel* observer = estimation::observer_model(s.config.estimator)) {
     // a model named by a preset or a table is the calibration already; "" follows the plant
-    if (!set("observer.model") && s.observer_model.empty()) o.push_back("observer.model=" + model_inline_table(s.plant_preset, s.observer->model));
-    delay("observer.supply_delay_s", s.observer->valves.supply_delay);
-    delay("observer.exhaust_delay_s", s.observer->valves.exhaust_delay);
+    if (!set("observer.model") && s.observer_model.empty()) o.push_back("observer.model=" + model_inline_table(s.plant_preset, observer->model));
+    delay("observer.supply_delay_s", observer->valves.supply_delay);
+    delay("observer.exhaust_delay_s", observer->valves.exhaust_delay);
   } else if (const auto* p = std::get_if<control::PredictiveControllerParams>(&s.config.controller)) {
     if (!set("controller.model") && s.controller_model.empty()) {
       o.push_back("controller.model=" + model_inline_table(s.plant_preset, p->prediction_model));

@@ -1,80 +1,18 @@
-// Which kinds of the [observer] and [controller] tables have which keys: each block of keys is
-// described once (schema.cpp) and named here with the kinds it is spliced into. The reader refuses
-// a key of another kind, `--set TABLE.kind=...` drops them, the writer writes a kind's own, and
-// `epclutch keys` prints every key with its kinds.
+// Which kinds of the [observer] and [controller] tables have which keys: the blocks each kind's
+// schema lists (kinds/), each with the kinds that list it. The reader refuses a key of another
+// kind, `--set TABLE.kind=...` drops them, the writer writes a kind's own, and `epclutch keys`
+// prints every key with its kinds.
 #include <algorithm>
 #include <array>
 #include <sstream>
 
 #include "controller_kinds.hpp"
+#include "kinds/observers.hpp"
 #include "epclutch/kinds.hpp"
 #include "kind_schema.hpp"
 
 namespace epclutch::io::schema {
 namespace {
-
-// every name below must be a kind of the variant: a typo is a compile error
-template <class Variant, std::size_t N>
-constexpr bool all_kinds_of(const std::array<std::string_view, N>& names) {
-  constexpr auto kinds = kind_names<Variant>();
-  for (auto n : names) {
-    if (std::find(kinds.begin(), kinds.end(), n) == kinds.end()) return false;
-  }
-  return true;
-}
-
-constexpr std::array<std::string_view, 7> kObservers = {"reduced-order", "adaptive-reduced-order", "full-order", "gradient",
-                                                        "full-order-filtered", "ekf", "ukf"};
-constexpr std::array<std::string_view, 5> kChapter5 = {"reduced-order", "adaptive-reduced-order", "full-order", "gradient",
-                                                       "full-order-filtered"};
-constexpr std::array<std::string_view, 6> kAdaptive = {"adaptive-reduced-order", "full-order", "gradient", "full-order-filtered", "ekf", "ukf"};
-constexpr std::array<std::string_view, 3> kAdaptationLaw = {"adaptive-reduced-order", "full-order", "full-order-filtered"};
-constexpr std::array<std::string_view, 2> kPositionFilter = {"full-order", "full-order-filtered"};
-constexpr std::array<std::string_view, 2> kKalman = {"ekf", "ukf"};
-static_assert(all_kinds_of<estimation::EstimatorParams>(kObservers));
-static_assert(all_kinds_of<estimation::EstimatorParams>(kAdaptive));
-
-template <std::size_t N>
-std::vector<std::string_view> kinds(const std::array<std::string_view, N>& a) {
-  return {a.begin(), a.end()};
-}
-
-Row other(std::string_view key, std::string_view type, std::string_view doc) { return {key, std::string(type), "-", doc}; }
-
-//! A block: its name, its kinds, its rows (other keys first, then numbers).
-template <class... Parts>
-Block block(std::string_view name, std::vector<std::string_view> k, std::vector<Row> others, Parts... numbers) {
-  Block b{name, std::move(k), std::move(others)};
-  (b.rows.insert(b.rows.end(), numbers.begin(), numbers.end()), ...);
-  return b;
-}
-
-const std::vector<Block>& observer_blocks() {
-  static const std::vector<Block> b = [] {
-    std::vector<Block> v;
-    v.push_back(block("the observer-design model and timing", kinds(kObservers),
-                      {other("model", "name, file or table",
-                             "the observer-design model: a plant preset, \"plant\" (the default), a scenario file (its [plant]) or a table of [plant] keys"),
-                       other("theta0", "array of numbers", "initial theta_hat (reduced-order: the fixed theta)")},
-                      rows(observer_model())));
-    v.push_back(block("the injection gains (5.6)", kinds(kChapter5), {}, rows(injection())));
-    v.push_back(block("the position filter (5.23a)", kinds(kPositionFilter), {}, rows(position_filter())));
-    v.push_back(block("the load adaptation (5.14), (5.17)", kinds(kAdaptationLaw),
-                      {other("boost_zone_m", "[low, high]", "where Gamma is boosted (6.1.1)")}, rows(adaptation())));
-    v.push_back(block("the freeze rule (5.3.3)", kinds(kAdaptive),
-                      {other("freeze_debounce", "integer in [1, 1000]", "consecutive samples over the threshold before adaptation")},
-                      rows(freeze_rule())));
-    v.push_back(block("the projection", kinds(kAdaptive),
-                      {other("theta_bounds", "[low, high]", "projection of each theta_hat_i"),
-                       other("d_bounds", "[low, high]", "projection of D_hat")}));
-    v.push_back(block("the gradient method (Figure 5.7)", {"gradient"}, {other("f_bounds", "[low, high]", "projection of F_hat")},
-                      rows(gradient())));
-    v.push_back(block("the noise-robust adaptation (7.2)", {"full-order-filtered"}, {}, rows(robust())));
-    v.push_back(block("the Kalman noise", kinds(kKalman), {}, rows(kalman())));
-    return v;
-  }();
-  return b;
-}
 
 bool has(const std::vector<std::string_view>& v, std::string_view x) { return std::find(v.begin(), v.end(), x) != v.end(); }
 
@@ -82,8 +20,9 @@ bool has(const std::vector<std::string_view>& v, std::string_view x) { return st
 
 const std::vector<Block>& blocks(std::string_view table) {
   static const std::vector<Block> none;
-  if (table == "observer") return observer_blocks();
+  static const std::vector<Block> observers = blocks_of<estimation::EstimatorParams>();
   static const std::vector<Block> controllers = blocks_of<control::ControllerParams>();
+  if (table == "observer") return observers;
   if (table == "controller") return controllers;
   return none;
 }
@@ -159,10 +98,7 @@ void kind_tables_markdown(std::ostream& o, std::string_view only) {
     only_table = only.substr(0, dot);
     only_kind = dot == std::string_view::npos ? std::string_view{} : only.substr(dot + 1);
   }
-  if (only_table.empty() || only_table == "observer") {
-    constexpr auto names = kind_names<estimation::EstimatorParams>();
-    kind_table_markdown(o, "observer", {names.begin(), names.end()}, blocks("observer"), only_kind);
-  }
+  if (only_table.empty() || only_table == "observer") kind_table_markdown<estimation::EstimatorParams>(o, "observer", blocks("observer"), only_kind);
   if (only_table.empty() || only_table == "controller") kind_table_markdown<control::ControllerParams>(o, "controller", blocks("controller"), only_kind);
 }
 

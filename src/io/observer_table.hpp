@@ -31,9 +31,7 @@ void read_controller(Reader r, Scenario& s);
 plant::PlantParams read_design_model(Reader& r, std::string_view key, const plant::PlantParams& fallback, std::string& name,
                                      std::string& preset);
 
-//! The keys of an [observer] table other than kind; `model` is the default observer-design
-//! model, `model_name` receives observer.model where given.
-ObserverSettings read_observer_keys(Reader& r, const std::string& kind, plant::PlantParams model, const plant::ValveSetParams& valves,
-                                    double sample_period, std::string& model_name);
+//! The [observer] table (observer_table.cpp): its kind and that kind's keys into s.config.estimator.
+void read_observer(Reader r, Scenario& s);
 
 }  // namespace epclutch::io::detail

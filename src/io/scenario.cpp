@@ -119,21 +119,6 @@ void read_sensors(Reader r, Scenario& s) {
 }
 
 
-void read_observer(Reader r, Scenario& s) {
-  static constexpr auto names = kind_names<estimation::EstimatorParams>();
-  const auto given = r.string("kind", {names.begin(), names.end()});
-  if (!given) r.fail("kind", "required: one of " + kind_list<estimation::EstimatorParams>());
-  const std::string& kind = *given;
-  auto params = kind_by_name<estimation::EstimatorParams>(kind);
-  schema::refuse_other_kinds(r, "observer", kind);  // none and true-state have no keys
-  if (kind != "none" && kind != "true-state") {
-    s.observer = read_observer_keys(r, kind, s.config.plant, s.config.valves, s.config.sensors.sample_period, s.observer_model);
-    params = estimation::as_estimator(observer_params(*s.observer));
-  }
-  s.config.estimator = std::move(*params);
-  r.finish();
-}
-
 //! What the sensors and the true state need of the rest: the controller's x3 convention, and
 //! whether the velocity filter runs (the controller decides on the state).
 void complete_estimator(Scenario& s) {
@@ -251,15 +236,16 @@ void check_timing(Reader& root, const Scenario& s) {
   if (control::uses_state(c.controller) && sensors_only && !c.sensors.pressure) {
     root.fail("controller", "a switched controller needs the state: an [observer] (Chapter 6) or full-state feedback with [sensors] pressure = true (Chapter 4)");
   }
+  // a controller that reads theta_hat needs the load basis of the observer that adapts it
+  const estimation::ObserverModel* observer = estimation::adapts_load(c.estimator) ? estimation::observer_model(c.estimator) : nullptr;
   const auto* model = control::control_model(c.controller);
-  if (model != nullptr && s.observer && s.observer->kind != "reduced-order" &&
-      model->load.basis.kind() != s.observer->model.load.basis.kind()) {
-    root.fail("controller", "the controller's load_basis must be the observer's (" + std::string(s.observer->model.load.basis.name()) +
+  if (model != nullptr && observer != nullptr && model->load.basis.kind() != observer->model.load.basis.kind()) {
+    root.fail("controller", "the controller's load_basis must be the observer's (" + std::string(observer->model.load.basis.name()) +
                                 ") to use its theta_hat (Remark 6.1.1)");
   }
   if (const auto* pr = std::get_if<control::PredictiveControllerParams>(&c.controller);
-      pr && s.observer && s.observer->kind != "reduced-order" && pr->prediction_model.load.basis.kind() != s.observer->model.load.basis.kind()) {
-    root.fail("controller", "the prediction model's load basis must be the observer's (" + std::string(s.observer->model.load.basis.name()) +
+      pr && observer != nullptr && pr->prediction_model.load.basis.kind() != observer->model.load.basis.kind()) {
+    root.fail("controller", "the prediction model's load basis must be the observer's (" + std::string(observer->model.load.basis.name()) +
                                 ") to use its theta_hat (Remark 6.1.1)");
   }
   if (const auto* ol = std::get_if<control::OpenLoopParams>(&c.controller); ol && ol->commands.period < c.integrator.step * (1.0 - 1e-9)) {

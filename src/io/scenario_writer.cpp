@@ -7,6 +7,7 @@
 
 #include "epclutch/io/scenario.hpp"
 #include "controller_kinds.hpp"
+#include "kinds/observers.hpp"
 #include "kind_schema.hpp"
 
 namespace epclutch::io {
@@ -107,26 +108,11 @@ std::string model_inline_table(std::string_view preset, const plant::PlantParams
   return out + " }";
 }
 
-void write_observer_table(std::ostream& o, const ObserverSettings& p, const std::string& model_name) {
+void write_observer_table(std::ostream& o, const Scenario& s) {
   const Lines w{o};
   o << "[observer]\n";
-  w.ks("kind", p.kind);
-  // the kind's own keys only (kind_keys.cpp): reading them back gives the same observer
-  auto own = [&](std::string_view key) { return schema::owns("observer", p.kind, key); };
-  write_model_name(w, model_name);
-  w.kv("theta0", array(p.theta0.data(), static_cast<std::size_t>(p.model.load.basis.size())));
-  for (auto keys : {schema::observer_model(), schema::injection(), schema::position_filter(), schema::adaptation(),
-                    schema::freeze_rule(), schema::gradient(), schema::robust(), schema::kalman()}) {
-    for (const auto& k : keys) {
-      if (own(k.key)) w.kd(k.key, k.at(const_cast<ObserverSettings&>(p)));
-    }
-  }
-  if (own("boost_zone_m")) w.kv("boost_zone_m", pair(p.gains.boost_low, p.gains.boost_high));
-  if (own("freeze_debounce")) o << "freeze_debounce = " << p.gains.freeze_debounce << "\n";
-  if (own("theta_bounds")) w.kv("theta_bounds", pair(p.bounds.theta_min, p.bounds.theta_max));
-  if (own("d_bounds")) w.kv("d_bounds", pair(p.bounds.d_min, p.bounds.d_max));
-  if (own("f_bounds")) w.kv("f_bounds", pair(p.bounds.f_min, p.bounds.f_max));
-  write_model_table(w, "observer", model_name, p.model_preset, p.model);
+  w.ks("kind", s.observer_kind());
+  schema::write_kind(w, schema::WriteContext{s, ""}, s.config.estimator);  // the kind's own keys only
 }
 
 //! [plant] (with its integrator) and [valves].
@@ -203,12 +189,7 @@ void write_scenario(std::ostream& o, const Scenario& s, const std::string& comma
   w.kd("velocity_filter_pole_rad_s", s.velocity_filter_pole);
 
   o << "\n";
-  if (s.observer) {
-    write_observer_table(o, *s.observer, s.observer_model);
-  } else {
-    o << "[observer]\n";
-    w.ks("kind", s.observer_kind());
-  }
+  write_observer_table(o, s);
 
   o << "\n[controller]\n";
   w.ks("kind", s.controller_kind());

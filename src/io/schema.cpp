@@ -1,6 +1,8 @@
 // The scenario schema (schema.hpp): one line per key.
 #include "schema.hpp"
 
+#include "kinds/observer_blocks.hpp"
+
 #include <charconv>
 #include <memory>
 #include <sstream>
@@ -177,11 +179,19 @@ std::span<const NumberKey<plant::ValveSetParams>> predictive_valves() {
   return keys;
 }
 
-std::span<const NumberKey<ObserverSettings>> observer_model() {
-  // the observer-design model and its timing
-  using S = ObserverSettings;
+// the [observer] table's blocks (kinds/observer_blocks.hpp)
+std::span<const NumberKey<double>> ModelBlock::d0() {
+  using S = double;
   static const NumberKey<S> keys[] = {
-      EPCLUTCH_KEY_FROM("d0", d0, kNonNegative, "N s/m", "initial D_hat (reduced-order: the fixed D)", "the model's D"),
+      NumberKey<S>{"d0", [](S& s) -> double& { return s; }, kNonNegative, "N s/m", "initial D_hat (reduced-order: the fixed D)", "the model's D"},
+  };
+  return keys;
+}
+
+std::span<const NumberKey<estimation::ObserverModel>> ModelBlock::timing() {
+  // the observer-design model's timing and its copy of the valve delays
+  using S = estimation::ObserverModel;
+  static const NumberKey<S> keys[] = {
       EPCLUTCH_KEY("step_s", step, (Range{0.0, 1e-3, true, false}), "s", "Euler step of the observer; divides the sample period"),
       EPCLUTCH_KEY_FROM("supply_delay_s", valves.supply_delay, (Range{0.0, 0.1}), "s", "the observer's copy of the supply delay", "[valves]"),
       EPCLUTCH_KEY_FROM("exhaust_delay_s", valves.exhaust_delay, (Range{0.0, 0.1}), "s", "the observer's copy of the exhaust delay", "[valves]"),
@@ -190,92 +200,100 @@ std::span<const NumberKey<ObserverSettings>> observer_model() {
   return keys;
 }
 
-std::span<const NumberKey<ObserverSettings>> injection() {
+std::span<const NumberKey<estimation::ObserverModel>> InjectionBlock::numbers() {
   // the injection gains of (5.6)
-  using S = ObserverSettings;
+  using S = estimation::ObserverModel;
   static const NumberKey<S> keys[] = {
-      EPCLUTCH_KEY("l_v", gains.l_v, kNonNegative, "N s/m", "velocity injection (5.6a)"),
-      EPCLUTCH_KEY("l_m", gains.l_m, kNonNegative, "kg m", "mass injection (5.6d)"),
+      EPCLUTCH_KEY("l_v", l_v, kNonNegative, "N s/m", "velocity injection (5.6a)"),
+      EPCLUTCH_KEY("l_m", l_m, kNonNegative, "kg m", "mass injection (5.6d)"),
   };
   return keys;
 }
 
-std::span<const NumberKey<ObserverSettings>> position_filter() {
+std::span<const NumberKey<double>> PositionFilterBlock::numbers() {
   // the position filter of (5.23a)
-  using S = ObserverSettings;
+  using S = double;
+  static const std::string deflt = "`" + toml_number(estimation::FullOrderObserverParams{}.l_y) + "`";
   static const NumberKey<S> keys[] = {
-      EPCLUTCH_KEY("l_y", gains.l_y, kNonNegative, "1/s", "position filter gain (5.23a), full-order and full-order-filtered"),
+      NumberKey<S>{"l_y", [](S& s) -> double& { return s; }, kNonNegative, "1/s", "position filter gain (5.23a), full-order and full-order-filtered", deflt},
   };
   return keys;
 }
 
-std::span<const NumberKey<ObserverSettings>> adaptation() {
+std::span<const NumberKey<estimation::LoadAdaptation>> AdaptationBlock::numbers() {
   // the load adaptation (5.14), (5.17)
-  using S = ObserverSettings;
+  using S = estimation::LoadAdaptation;
   static const NumberKey<S> keys[] = {
-      EPCLUTCH_KEY("gamma", gains.gamma, kNonNegative, "-", "Gamma = gamma I of (5.14)"),
-      EPCLUTCH_KEY("gamma_boost", gains.gamma_boost, kPositive, "-", "Gamma times this inside boost_zone_m (6.1.1)"),
-      EPCLUTCH_KEY("gamma_d", gains.gamma_d, kNonNegative, "-", "gamma_D of (5.17)"),
+      EPCLUTCH_KEY("gamma", gamma, kNonNegative, "-", "Gamma = gamma I of (5.14)"),
+      EPCLUTCH_KEY("gamma_boost", gamma_boost, kPositive, "-", "Gamma times this inside boost_zone_m (6.1.1)"),
+      EPCLUTCH_KEY("gamma_d", gamma_d, kNonNegative, "-", "gamma_D of (5.17)"),
   };
   return keys;
 }
 
-std::span<const NumberKey<ObserverSettings>> freeze_rule() {
+std::span<const NumberKey<estimation::FreezeRule>> FreezeBlock::numbers() {
   // the freeze rule (5.3.3)
-  using S = ObserverSettings;
+  using S = estimation::FreezeRule;
   static const NumberKey<S> keys[] = {
-      EPCLUTCH_KEY("freeze_threshold_m", gains.freeze_threshold, (Range{0.0, 0.01}), "m", "adaptation only after the position moved this far over freeze_window_s (5.3.3)"),
-      EPCLUTCH_KEY("freeze_window_s", gains.freeze_window, (Range{0.0, 0.25, true, false}), "s", "window of the freeze rule (at most 255 samples)"),
+      EPCLUTCH_KEY("freeze_threshold_m", threshold, (Range{0.0, 0.01}), "m", "adaptation only after the position moved this far over freeze_window_s (5.3.3)"),
+      EPCLUTCH_KEY("freeze_window_s", window, (Range{0.0, 0.25, true, false}), "s", "window of the freeze rule (at most 255 samples)"),
   };
   return keys;
 }
 
-std::span<const NumberKey<ObserverSettings>> gradient() {
+std::span<const NumberKey<double>> GradientBlock::f0() {
+  using S = double;
+  static const NumberKey<S> keys[] = {
+      NumberKey<S>{"f0", [](S& s) -> double& { return s; }, kPositive, "N", "initial F_hat (gradient)", "the model's F"},
+  };
+  return keys;
+}
+
+std::span<const NumberKey<estimation::GradientGains>> GradientBlock::numbers() {
   // the gradient method (Figure 5.7)
-  using S = ObserverSettings;
+  using S = estimation::GradientGains;
   static const NumberKey<S> keys[] = {
-      EPCLUTCH_KEY_FROM("f0", f0, kPositive, "N", "initial F_hat (gradient)", "the model's F"),
-      EPCLUTCH_KEY("t_d_s", gains.t_d, (Range{0.0, 1.0, true, false}), "s", "filter time constant of the gradient method (Figure 5.7)"),
-      EPCLUTCH_KEY("lambda_theta", gains.lambda_theta, kNonNegative, "-", "lambda_1 of (5.20)"),
-      EPCLUTCH_KEY("lambda_d", gains.lambda_d, kNonNegative, "-", "lambda_2 of (5.21)"),
-      EPCLUTCH_KEY("lambda_f", gains.lambda_f, kNonNegative, "-", "lambda_3 of (5.22)"),
+      EPCLUTCH_KEY("t_d_s", t_d, (Range{0.0, 1.0, true, false}), "s", "filter time constant of the gradient method (Figure 5.7)"),
+      EPCLUTCH_KEY("lambda_theta", lambda_theta, kNonNegative, "-", "lambda_1 of (5.20)"),
+      EPCLUTCH_KEY("lambda_d", lambda_d, kNonNegative, "-", "lambda_2 of (5.21)"),
+      EPCLUTCH_KEY("lambda_f", lambda_f, kNonNegative, "-", "lambda_3 of (5.22)"),
   };
   return keys;
 }
 
-std::span<const NumberKey<ObserverSettings>> robust() {
+std::span<const NumberKey<estimation::NoiseRobustAdaptation>> RobustBlock::numbers() {
   // the noise-robust adaptation (full-order-filtered)
-  using S = ObserverSettings;
+  using S = estimation::NoiseRobustAdaptation;
   static const NumberKey<S> keys[] = {
-      EPCLUTCH_KEY("dead_zone_m", robust.dead_zone, (Range{0.0, 0.01}), "m", "no adaptation while |y - y_hat| is below it"),
-      EPCLUTCH_KEY("stop_band_m", robust.stop_band, (Range{0.0, 0.01}), "m", "within this of an end stop the position error drives neither the mass injection nor the adaptation"),
-      EPCLUTCH_KEY("leakage_per_s", robust.leakage, (Range{0.0, 1e3}), "1/s", "leakage of theta_hat and D_hat towards theta0, d0"),
+      EPCLUTCH_KEY("dead_zone_m", dead_zone, (Range{0.0, 0.01}), "m", "no adaptation while |y - y_hat| is below it"),
+      EPCLUTCH_KEY("stop_band_m", stop_band, (Range{0.0, 0.01}), "m", "within this of an end stop the position error drives neither the mass injection nor the adaptation"),
+      EPCLUTCH_KEY("leakage_per_s", leakage, (Range{0.0, 1e3}), "1/s", "leakage of theta_hat and D_hat towards theta0, d0"),
   };
   return keys;
 }
 
-std::span<const NumberKey<ObserverSettings>> kalman() {
+std::span<const NumberKey<estimation::KalmanNoise>> KalmanBlock::numbers() {
   // the noise the Kalman filters assume
-  using S = ObserverSettings;
+  using S = estimation::KalmanNoise;
   static const NumberKey<S> keys[] = {
-      EPCLUTCH_KEY("measurement_std_m", kalman.measurement_std, (Range{0.0, 0.01, true, false}), "m", "std of the position noise (2.2.4: variance 9.72e-3 mm^2)"),
-      EPCLUTCH_KEY("measurement_bias_m", kalman.measurement_bias, (Range{-1e-3, 1e-3}), "m", "mean of the position noise, subtracted (2.2.4)"),
-      EPCLUTCH_KEY("process_position_std_m", kalman.position_std, kNonNegative, "m", "unmodelled change of the position per sample"),
-      EPCLUTCH_KEY("process_force_std_n", kalman.force_std, kNonNegative, "N", "unmodelled force on the piston, std per sample"),
-      EPCLUTCH_KEY("process_flow_std_kg_s", kalman.flow_std, kNonNegative, "kg/s", "unmodelled mass flow into each chamber (a leak), std per sample"),
-      EPCLUTCH_KEY("process_flow_relative_std", kalman.flow_relative_std, kNonNegative, "-", "error of the modelled flow into each chamber, relative, std per sample"),
-      EPCLUTCH_KEY("process_deflection_std", kalman.deflection_std, kNonNegative, "-", "unmodelled change of the friction state z per sample, while the freeze rule says the position moves"),
-      EPCLUTCH_KEY("process_theta_std_per_sqrt_s", kalman.theta_rate_std, kNonNegative, "1/sqrt(s)", "random walk of each theta_i while the freeze rule lets it adapt"),
-      EPCLUTCH_KEY("process_d_std_per_sqrt_s", kalman.d_rate_std, kNonNegative, "N s/m/sqrt(s)", "random walk of D while the freeze rule lets it adapt"),
-      EPCLUTCH_KEY("theta0_std", kalman.theta0_std, kPositive, "-", "initial std of each theta_i, and the most it grows to"),
-      EPCLUTCH_KEY("d0_std", kalman.d0_std, kPositive, "N s/m", "initial std of D_hat, and the most it grows to"),
-      EPCLUTCH_KEY("innovation_gate", kalman.innovation_gate, (Range{0.0, 1e3}), "std", "a reading this many predicted stds off is an outlier, taken with its variance inflated onto the gate (0: none); 10 in a row re-initialise y and v from the readings"),
-      EPCLUTCH_KEY("adaptive_noise_max", kalman.adaptive_noise_max, (Range{1.0, 1e4}), "-", "most inflation of the process noise of v, m_A, m_B while the mean normalised innovation squared is above 2 (1: off)"),
-      EPCLUTCH_KEY("nis_window_s", kalman.nis_window, (Range{1e-3, 10.0}), "s", "averaging window of the normalised innovation squared"),
-      EPCLUTCH_KEY("flow_scale0_std", kalman.flow_scale0_std, (Range{0.0, 1.0}), "-", "initial std (and cap) of each valve's flow-capacity scale c_s, c_e (0: not estimated)"),
-      EPCLUTCH_KEY("process_flow_scale_std_per_sqrt_s", kalman.flow_scale_rate_std, kNonNegative, "1/sqrt(s)", "random walk of each flow scale while its valve is open"),
-      EPCLUTCH_KEY("flow_scale_min", kalman.flow_scale_min, (Range{0.05, 1.0}), "-", "lower bound of each flow scale"),
-      EPCLUTCH_KEY("flow_scale_max", kalman.flow_scale_max, (Range{1.0, 20.0}), "-", "upper bound of each flow scale"),
+      EPCLUTCH_KEY("measurement_std_m", measurement_std, (Range{0.0, 0.01, true, false}), "m", "std of the position noise (2.2.4: variance 9.72e-3 mm^2)"),
+      EPCLUTCH_KEY("measurement_bias_m", measurement_bias, (Range{-1e-3, 1e-3}), "m", "mean of the position noise, subtracted (2.2.4)"),
+      EPCLUTCH_KEY("process_position_std_m", position_std, kNonNegative, "m", "unmodelled change of the position per sample"),
+      EPCLUTCH_KEY("process_force_std_n", force_std, kNonNegative, "N", "unmodelled force on the piston, std per sample"),
+      EPCLUTCH_KEY("process_flow_std_kg_s", flow_std, kNonNegative, "kg/s", "unmodelled mass flow into each chamber (a leak), std per sample"),
+      EPCLUTCH_KEY("process_flow_relative_std", flow_relative_std, kNonNegative, "-", "error of the modelled flow into each chamber, relative, std per sample"),
+      EPCLUTCH_KEY("process_deflection_std", deflection_std, kNonNegative, "-", "unmodelled change of the friction state z per sample, while the freeze rule says the position moves"),
+      EPCLUTCH_KEY("process_theta_std_per_sqrt_s", theta_rate_std, kNonNegative, "1/sqrt(s)", "random walk of each theta_i while the freeze rule lets it adapt"),
+      EPCLUTCH_KEY("process_d_std_per_sqrt_s", d_rate_std, kNonNegative, "N s/m/sqrt(s)", "random walk of D while the freeze rule lets it adapt"),
+      EPCLUTCH_KEY("theta0_std", theta0_std, kPositive, "-", "initial std of each theta_i, and the most it grows to"),
+      EPCLUTCH_KEY("d0_std", d0_std, kPositive, "N s/m", "initial std of D_hat, and the most it grows to"),
+      EPCLUTCH_KEY("innovation_gate", innovation_gate, (Range{0.0, 1e3}), "std", "a reading this many predicted stds off is an outlier, taken with its variance inflated onto the gate (0: none); 10 in a row re-initialise y and v from the readings"),
+      EPCLUTCH_KEY("adaptive_noise_max", adaptive_noise_max, (Range{1.0, 1e4}), "-", "most inflation of the process noise of v, m_A, m_B while the mean normalised innovation squared is above 2 (1: off)"),
+      EPCLUTCH_KEY("nis_window_s", nis_window, (Range{1e-3, 10.0}), "s", "averaging window of the normalised innovation squared"),
+      EPCLUTCH_KEY("flow_scale0_std", flow_scale0_std, (Range{0.0, 1.0}), "-", "initial std (and cap) of each valve's flow-capacity scale c_s, c_e (0: not estimated)"),
+      EPCLUTCH_KEY("process_flow_scale_std_per_sqrt_s", flow_scale_rate_std, kNonNegative, "1/sqrt(s)", "random walk of each flow scale while its valve is open"),
+      EPCLUTCH_KEY("flow_scale_min", flow_scale_min, (Range{0.05, 1.0}), "-", "lower bound of each flow scale"),
+      EPCLUTCH_KEY("flow_scale_max", flow_scale_max, (Range{1.0, 20.0}), "-", "upper bound of each flow scale"),
   };
   return keys;
 }

@@ -49,15 +49,6 @@ std::span<const NumberKey<control::PdPwmParams>> pd_pwm();
 std::span<const NumberKey<double>> deadband();  //!< pd-pwm's and the switched kinds' deadband_m
 std::span<const NumberKey<control::PredictiveSettings>> predictive();
 std::span<const NumberKey<plant::ValveSetParams>> predictive_valves();
-// the [observer] table in its blocks (kind_keys.cpp says which kinds have which)
-std::span<const NumberKey<ObserverSettings>> observer_model();
-std::span<const NumberKey<ObserverSettings>> injection();
-std::span<const NumberKey<ObserverSettings>> position_filter();
-std::span<const NumberKey<ObserverSettings>> adaptation();
-std::span<const NumberKey<ObserverSettings>> freeze_rule();
-std::span<const NumberKey<ObserverSettings>> gradient();
-std::span<const NumberKey<ObserverSettings>> robust();
-std::span<const NumberKey<ObserverSettings>> kalman();
 std::span<const NumberKey<sim::MetricsSettings>> metrics();
 std::span<const NumberKey<sim::FaultSettings>> faults();
 

@@ -307,12 +307,15 @@ set = ["simulation.duration_s=0.2"]
     const io::Scenario nominal = r.scenario(run * 3), oracle = r.scenario(run * 3 + 1), truth = r.scenario(run * 3 + 2);
     SCOPED_TRACE("run " + std::to_string(run));
     EXPECT_LT(nominal.config.plant.chamber.temperature, 261.0) << "the clutch is sampled";
-    EXPECT_EQ(nominal.observer->model.chamber.temperature, 293.0) << "the ECU keeps Table 6.1's";
-    EXPECT_EQ(nominal.observer->valves.exhaust_delay, 0.0035);
+    const auto* ecu = estimation::observer_model(nominal.config.estimator);
+    const auto* follows = estimation::observer_model(oracle.config.estimator);
+    ASSERT_TRUE(ecu != nullptr && follows != nullptr);
+    EXPECT_EQ(ecu->model.chamber.temperature, 293.0) << "the ECU keeps Table 6.1's";
+    EXPECT_EQ(ecu->valves.exhaust_delay, 0.0035);
     const auto& pred = std::get<control::PredictiveControllerParams>(nominal.config.controller);
     EXPECT_EQ(pred.prediction_model.chamber.temperature, 293.0);
     EXPECT_EQ(pred.prediction_valves.exhaust_delay, 0.0035);
-    EXPECT_EQ(oracle.observer->model.chamber.temperature, oracle.config.plant.chamber.temperature) << "the oracle follows the clutch";
+    EXPECT_EQ(follows->model.chamber.temperature, oracle.config.plant.chamber.temperature) << "the oracle follows the clutch";
     const auto& tp = std::get<control::PredictiveControllerParams>(truth.config.controller);
     EXPECT_EQ(tp.prediction_model.chamber.temperature, 293.0) << "the true state's controller keeps the nominal model too";
     EXPECT_EQ(tp.prediction_valves.exhaust_delay, 0.0035);

@@ -44,15 +44,15 @@ sim::SimulationResult truck_log(double duration, double noise_std, double noise_
   return sim::simulate(c);
 }
 
+//! A Kalman filter's parameters over the observer chapter's model (Table 5.1, no D_z (5.1)).
 template <class P>
-P filter_params(const char* kind, std::array<double, 4> theta0 = {4, 5, 0, 0}, double d0 = 2500.0) {
-  io::ObserverSettings s;
-  s.kind = kind;
-  s.model = *plant::plant_preset("thesis-ch5");
-  s.model.friction.deflection_damping = 0.0;
-  s.theta0 = theta0;
-  s.d0 = d0;
-  return std::get<P>(io::observer_params(s));
+P filter_params(std::array<double, 4> theta0 = {4, 5, 0, 0}, double d0 = 2500.0) {
+  P p;
+  p.base.model = *plant::plant_preset("thesis-ch5");
+  p.base.model.friction.deflection_damping = 0.0;
+  p.theta0 = theta0;
+  p.d0 = d0;
+  return p;
 }
 
 ValveCommand command(const sim::Trace& t, std::size_t k) { return {(*t.column("u_supply"))[k], (*t.column("u_exhaust"))[k]}; }
@@ -110,7 +110,7 @@ double load_error(const plant::PlantParams& truth, const std::array<double, 4>& 
 }  // namespace
 
 TEST(Kalman, JacobianMatchesCentralDifferences) {
-  auto p = filter_params<ExtendedKalmanFilterParams>("ekf");
+  auto p = filter_params<ExtendedKalmanFilterParams>();
   ExtendedKalmanFilter f(p);
   const int n = f.states();
   ASSERT_EQ(n, 8);
@@ -160,11 +160,11 @@ TEST(Kalman, ConvergeOnNoiseFreeDataFromBothStarts) {
   ASSERT_EQ(run.status, Status::Ok);
   const auto truth = *plant::plant_preset("thesis-ch5");
   for (const auto& [theta0, d0] : {std::pair{std::array<double, 4>{10, 10, 0, 0}, 50.0}, std::pair{std::array<double, 4>{1, 1, 0, 0}, 5000.0}}) {
-    auto pe = filter_params<ExtendedKalmanFilterParams>("ekf", theta0, d0);
+    auto pe = filter_params<ExtendedKalmanFilterParams>(theta0, d0);
     pe.noise.measurement_bias = 0.0;
     ExtendedKalmanFilter ekf(pe);
     const double e_ekf = run_log(ekf, run.trace, 50, 60);
-    auto pu = filter_params<UnscentedKalmanFilterParams>("ukf", theta0, d0);
+    auto pu = filter_params<UnscentedKalmanFilterParams>(theta0, d0);
     pu.noise.measurement_bias = 0.0;
     UnscentedKalmanFilter ukf(pu);
     const double e_ukf = run_log(ukf, run.trace, 50, 60);
@@ -182,7 +182,7 @@ TEST(Kalman, ConvergeOnNoiseFreeDataFromBothStarts) {
 TEST(Kalman, WhiteProductionNoiseTargets) {
   const auto run = truck_log(60.0, 0.0986e-3, -0.0183e-3);
   ASSERT_EQ(run.status, Status::Ok);
-  auto pe = filter_params<ExtendedKalmanFilterParams>("ekf", {10, 10, 0, 0}, 50.0);
+  auto pe = filter_params<ExtendedKalmanFilterParams>({10, 10, 0, 0}, 50.0);
   ExtendedKalmanFilter ekf(pe);
   double mx = 0;
   const double mean = run_log(ekf, run.trace, 50, 60, &mx);
@@ -208,7 +208,7 @@ TEST(Kalman, NeesIsConsistentWithTheCovariance) {
   const char* names[] = {"EKF", "UKF", "EKF with flow capacities", "UKF with flow capacities"};
   for (int kind = 0; kind < 4; ++kind) {
     const char* name = names[kind];
-    auto p = filter_params<ExtendedKalmanFilterParams>("ekf");
+    auto p = filter_params<ExtendedKalmanFilterParams>();
     p.noise.flow_scale0_std = kind >= 2 ? 0.15 : 0.0;
     p.base.valves = {0.0, 0.0, 0.0};  // the truth below applies the commands at once too
     p.base.model.initial_position = 8e-3;
@@ -312,8 +312,8 @@ TEST(Kalman, CovarianceStaysSymmetricPositiveDefiniteForTenMinutes) {
       ASSERT_TRUE(f.covariance_positive_definite()) << name << " sample " << k;
     }
   };
-  const auto pe = filter_params<ExtendedKalmanFilterParams>("ekf", {10, 10, 0, 0}, 50.0);
-  const auto pu = filter_params<UnscentedKalmanFilterParams>("ukf", {10, 10, 0, 0}, 50.0);
+  const auto pe = filter_params<ExtendedKalmanFilterParams>({10, 10, 0, 0}, 50.0);
+  const auto pu = filter_params<UnscentedKalmanFilterParams>({10, 10, 0, 0}, 50.0);
   ExtendedKalmanFilter e(pe);
   ExtendedKalmanFilterF ef(pe);
   UnscentedKalmanFilter u(pu);
@@ -332,8 +332,8 @@ TEST(Kalman, FloatAgreesWithDouble) {
   const auto& tr = run.trace;
   const auto& y = *tr.column("y_meas_m");
   const auto& t = *tr.column("t_s");
-  const auto pe = filter_params<ExtendedKalmanFilterParams>("ekf", {10, 10, 0, 0}, 50.0);
-  const auto pu = filter_params<UnscentedKalmanFilterParams>("ukf", {10, 10, 0, 0}, 50.0);
+  const auto pe = filter_params<ExtendedKalmanFilterParams>({10, 10, 0, 0}, 50.0);
+  const auto pu = filter_params<UnscentedKalmanFilterParams>({10, 10, 0, 0}, 50.0);
   ExtendedKalmanFilter e(pe);
   ExtendedKalmanFilterF ef(pe);
   UnscentedKalmanFilter u(pu);
@@ -372,7 +372,7 @@ TEST(Kalman, NothingDriftsAtRestUnderNoise) {
   GTEST_SKIP() << "a ten-minute hold: release build only";
 #endif
   for (int kind = 0; kind < 2; ++kind) {
-    auto p = filter_params<ExtendedKalmanFilterParams>("ekf");
+    auto p = filter_params<ExtendedKalmanFilterParams>();
     std::mt19937 g(23);
     std::normal_distribution<double> noise(-0.0183e-3, 0.0986e-3);
     auto rest = [&](auto& f) {
@@ -400,7 +400,7 @@ TEST(Kalman, NothingDriftsAtRestUnderNoise) {
 // after which the filter follows the readings. Without the re-initialisation it would still be
 // walking the model towards 5 mm against the load with closed valves.
 TEST(Kalman, DeweightsOutliersAndReinitialisesAfterAJump) {
-  auto p = filter_params<ExtendedKalmanFilterParams>("ekf");
+  auto p = filter_params<ExtendedKalmanFilterParams>();
   p.base.model.initial_position = 0.0;
   ExtendedKalmanFilter f(p);
   Measurement m;

@@ -6,9 +6,10 @@
 
 #include <cmath>
 #include <random>
+#include <string>
+#include <tuple>
 
 #include "epclutch/estimation/estimators.hpp"
-#include "epclutch/io/scenario.hpp"
 #include "epclutch/physics/chamber.hpp"
 #include "epclutch/physics/valve_flow.hpp"
 #include "epclutch/plant/presets.hpp"
@@ -39,9 +40,63 @@ sim::SimulationResult plant_run(double duration, double period, double step = 1e
   return sim::simulate(c);
 }
 
-// The settings of an [observer] table (every kind's keys), made into the kind's parameters by
-// io::observer_params; `with_observer` runs a body on the observer of the kind they name.
-using Settings = io::ObserverSettings;
+// An observer design of any kind of Chapter 5, set field by field (Table 5.2 by default);
+// `observer_params` makes the parameters of the kind it names, `with_observer` runs a body on
+// the observer of that kind.
+struct Settings {
+  std::string kind;
+  plant::PlantParams model{};
+  double sample_period = 1e-3;
+  double step = 1e-4;
+  std::array<double, 4> theta0{};
+  double d0 = 2500.0;
+  struct {
+    double l_y = 10.0, l_v = 2000.0, l_m = 1e-5, gamma = 0.1, gamma_boost = 30.0, gamma_d = 1e6;
+    double freeze_threshold = estimation::FreezeRule{}.threshold, freeze_window = 10e-3;
+  } gains;
+  struct {
+    double theta_min = 0.0, theta_max = 1e3, d_min = 0.0, d_max = 1e5, f_min = 1.0, f_max = 1e4;
+  } bounds;
+  estimation::NoiseRobustAdaptation robust{};
+};
+estimation::ObserverParams observer_params(const Settings& s) {
+  auto p = *kind_by_name<estimation::ObserverParams>(s.kind);
+  std::visit(
+      [&](auto& q) {
+        q.base.model = s.model;
+        q.base.sample_period = s.sample_period;
+        q.base.step = s.step;
+        q.base.l_v = s.gains.l_v;
+        q.base.l_m = s.gains.l_m;
+        if constexpr (requires { q.theta0; }) {
+          q.theta0 = s.theta0;
+          q.d0 = s.d0;
+        } else {
+          q.theta = s.theta0;
+          q.d = s.d0;
+        }
+        if constexpr (requires { q.l_y; }) q.l_y = s.gains.l_y;
+        if constexpr (requires { q.freeze; }) {
+          q.freeze.threshold = s.gains.freeze_threshold;
+          q.freeze.window = s.gains.freeze_window;
+        }
+        const auto& b = s.bounds;
+        if constexpr (requires { q.adaptation; }) {
+          q.adaptation.gamma = s.gains.gamma;
+          q.adaptation.gamma_boost = s.gains.gamma_boost;
+          q.adaptation.gamma_d = s.gains.gamma_d;
+          std::tie(q.adaptation.theta_min, q.adaptation.theta_max, q.adaptation.d_min, q.adaptation.d_max) =
+              std::tie(b.theta_min, b.theta_max, b.d_min, b.d_max);
+        }
+        if constexpr (requires { q.gradient; }) {
+          std::tie(q.gradient.theta_min, q.gradient.theta_max, q.gradient.d_min, q.gradient.d_max, q.gradient.f_min, q.gradient.f_max) =
+              std::tie(b.theta_min, b.theta_max, b.d_min, b.d_max, b.f_min, b.f_max);
+        }
+        if constexpr (requires { q.robust; }) q.robust = s.robust;
+      },
+      p);
+  return p;
+}
 Settings params(const char* kind, double period, double step = 1e-4) {
   Settings p;
   p.kind = kind;
@@ -61,11 +116,11 @@ void with_observer(const Settings& s, Body&& body) {
       KindOf<P> obs(q);
       body(obs);
     }
-  }, io::observer_params(s));
+  }, observer_params(s));
 }
 template <class P>
 KindOf<P> make(const Settings& s) {
-  return KindOf<P>(std::get<P>(io::observer_params(s)));
+  return KindOf<P>(std::get<P>(observer_params(s)));
 }
 
 struct Truth {

@@ -20,11 +20,12 @@ TEST(Observe, AgreesWithSimulateRowForRowOnTheSameLogWithTheSameEstimator) {
     SCOPED_TRACE(kind);
     const auto s = app::load_scenario(kSrc + "/scenarios/thesis-ch6-observer-dual-mode.toml",
                                       {"reference.repeat=1", std::string("observer.kind=") + kind, "controller.epsilon=1.2e-6"});
-    ASSERT_TRUE(s.observer.has_value());
+    const auto observer = estimation::as_observer(s.config.estimator);
+    ASSERT_TRUE(observer.has_value());
     const auto sim_run = app::run_checked(s);
     const auto& tr = sim_run.trace;
     const Log log = app::log_from_columns(tr.names, tr.columns, "simulate trace");
-    const auto obs = sim::observe(io::observer_params(*s.observer), log);
+    const auto obs = sim::observe(*observer, log);
     ASSERT_EQ(obs.status, Status::Ok);
     ASSERT_EQ(obs.trace.rows(), tr.rows());
     int compared = 0;

@@ -34,7 +34,7 @@ void run_without_excitation(double ref, double max_theta_drift, double max_d_dri
   ASSERT_DOUBLE_EQ(sc.config.duration, 600.0);
   const auto r = sim::simulate(sc.config);
   ASSERT_EQ(r.status, Status::Ok);
-  const auto& obs = *sc.observer;
+  const auto& obs = std::get<estimation::FullOrderObserverParams>(sc.config.estimator);
   const auto& t1 = *r.trace.column("theta_hat_1");
   const auto& t2 = *r.trace.column("theta_hat_2");
   const auto& d = *r.trace.column("d_hat");

@@ -6,6 +6,8 @@
 //! schema in the io floor (docs/architecture.md).
 
 #include <concepts>
+#include <optional>
+#include <type_traits>
 #include <variant>
 
 #include "epclutch/estimation/kalman.hpp"
@@ -38,6 +40,40 @@ using ObserverParams = std::variant<ReducedOrderObserverParams, AdaptiveReducedO
 //! An observer's parameters as an estimator's.
 inline EstimatorParams as_estimator(const ObserverParams& p) {
   return std::visit([](const auto& q) { return EstimatorParams(q); }, p);
+}
+
+//! An estimator's parameters as an observer's (what `observe` runs over a log), or nothing for
+//! a kind that needs the simulated plant (the sensors, the true state).
+inline std::optional<ObserverParams> as_observer(const EstimatorParams& p) {
+  return std::visit(
+      [](const auto& q) -> std::optional<ObserverParams> {
+        if constexpr (std::is_constructible_v<ObserverParams, decltype(q)>) {
+          return ObserverParams(q);
+        } else {
+          return std::nullopt;
+        }
+      },
+      p);
+}
+
+//! The observer-design model, its valve delays and timing of a kind that has one (the observers
+//! of Chapter 5, the Kalman filters); nullptr for the sensors and the true state.
+inline const ObserverModel* observer_model(const EstimatorParams& p) noexcept {
+  return std::visit(
+      [](const auto& q) -> const ObserverModel* {
+        if constexpr (requires { q.base; }) {
+          return &q.base;
+        } else {
+          return nullptr;
+        }
+      },
+      p);
+}
+
+//! Whether the kind adapts the load weights (theta_hat from theta0): its design model's load
+//! basis is then the one a controller reading theta_hat must use.
+inline bool adapts_load(const EstimatorParams& p) noexcept {
+  return std::visit([](const auto& q) { return requires { q.theta0; }; }, p);
 }
 
 }  // namespace epclutch::estimation

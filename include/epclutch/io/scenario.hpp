@@ -18,57 +18,9 @@
 
 namespace epclutch::io {
 
-//! Gains of an [observer] table (Table 5.2 by default) and the adaptation switches of 5.3.3 /
-//! 6.1.1: the keys of every observer kind (docs/architecture.md).
-struct ObserverGains {
-  double l_y = 10.0;            //!< position filter gain of (5.23a) [1/s]
-  double l_v = 2000.0;          //!< velocity injection [N s/m]
-  double l_m = 1e-5;            //!< mass injection [kg m^2 / m]
-  double gamma = 0.1;           //!< Gamma = gamma I of (5.14)
-  double gamma_boost = 30.0;    //!< Gamma is this many times larger for boost_low <= y <= boost_high (6.1.1)
-  double boost_low = 3e-3;      //!< [m]
-  double boost_high = 6e-3;     //!< [m]
-  double gamma_d = 1e6;         //!< gamma_D of (5.17)
-  double freeze_threshold = estimation::FreezeRule{}.threshold;  //!< [m] (5.3.3)
-  double freeze_window = 10e-3;  //!< [s]
-  int freeze_debounce = 2;       //!< samples
-  double t_d = 20e-3;           //!< gradient method: filter time constant [s]
-  double lambda_theta = 2e-3;   //!< lambda_1 of (5.20)
-  double lambda_d = 2e5;        //!< lambda_2 of (5.21)
-  double lambda_f = 20.0;       //!< lambda_3 of (5.22)
-};
-
-//! Bounds the adaptation keeps its estimates in (parameter projection).
-struct AdaptationBounds {
-  double theta_min = 0.0, theta_max = 1e3;  //!< each theta_hat_i [-]
-  double d_min = 0.0, d_max = 1e5;          //!< D_hat [N s/m]
-  double f_min = 1.0, f_max = 1e4;          //!< F_hat (gradient method) [N]
-};
-
 //! The name a design model (observer.model, controller.model) read from a scenario file or given
 //! as a table of [plant] keys goes by: it is written back as that table, every key resolved.
 inline constexpr std::string_view kModelTable = "(table)";
-
-//! An [observer] table as read, every key resolved; observer_params() makes the kind's parameters.
-struct ObserverSettings {
-  std::string kind = "full-order";
-  plant::PlantParams model{};          //!< the observer-design model (Table 5.1 / 6.1); D_z is ignored (5.1)
-  std::string model_preset;            //!< the plant preset `model` starts from (written with a model table)
-  plant::ValveSetParams valves{};      //!< the observer's copy of the valve delays
-  ObserverGains gains{};
-  AdaptationBounds bounds{};
-  double step = 1e-4;                  //!< Euler step [s]
-  double sample_period = 1e-3;         //!< measurement period [s]
-  std::array<double, 4> theta0{};      //!< initial (or, reduced-order, fixed) theta_hat
-  double d0 = 2500.0;                  //!< initial D_hat [N s/m]
-  double f0 = 400.0;                   //!< initial F_hat [N] (gradient method)
-  double y_reject = 1e-3;              //!< rejection margin outside [0, stroke] [m]
-  estimation::KalmanNoise kalman{};    //!< the noise the Kalman filters assume (ekf, ukf)
-  estimation::NoiseRobustAdaptation robust{};  //!< dead zone and leakage (full-order-filtered)
-};
-
-//! The parameters of the observer kind the settings name (InputError for an unknown kind).
-estimation::ObserverParams observer_params(const ObserverSettings& o);
 
 struct Scenario {
   sim::SimulationConfig config;
@@ -82,7 +34,7 @@ struct Scenario {
   std::string controller_model;        //!< predictive: controller.model, the plant preset of its model ("" = the observer's, else the plant; kModelTable: a file's or a table)
   std::string controller_model_preset; //!< the preset a controller.model table starts from
   std::string observer_model;          //!< observer.model: the plant preset of its model ("" = the plant's; kModelTable: a file's or a table)
-  std::optional<ObserverSettings> observer;  //!< the [observer] table of an observer kind
+  std::string observer_model_preset;   //!< the preset an observer.model table starts from
   double velocity_filter_pole = 40.0;  //!< sensors.velocity_filter_pole_rad_s [rad/s] (4.1.1)
   //! What reading did beyond the file, for the user (one line each: the keys a `--set` of a
   //! table's kind dropped).
@@ -185,8 +137,8 @@ std::string toml_quoted(std::string_view s);
 //! }`): the value of observer.model or controller.model in an override that stands alone.
 std::string model_inline_table(std::string_view preset, const plant::PlantParams& model);
 
-//! Writes one fully resolved [observer] table.
-void write_observer_table(std::ostream& out, const ObserverSettings& p, const std::string& model_name);
+//! Writes the fully resolved [observer] table of a scenario: its kind and every key the kind has.
+void write_observer_table(std::ostream& out, const Scenario& s);
 
 //! Writes the resolved [plant] (with its integrator) and [valves] tables of a scenario: the
 //! actuator, a scenario file of its own (`--plant FILE`), the model beside an output.

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "epclutch/control/predictive.hpp"
+#include "epclutch/estimation/estimators.hpp"
 #include "../observer_table.hpp"
 #include "../kind_schema.hpp"
 
@@ -33,8 +34,9 @@ struct KindSchema<control::PredictiveControllerParams> {
   static std::vector<const KeyBlock*> blocks() { return {&keys()}; }
 
   static void read(detail::Reader& r, Scenario& s, P& p) {
-    p.prediction_model = s.observer ? s.observer->model : s.config.plant;
-    p.prediction_valves = s.observer ? s.observer->valves : s.config.valves;
+    const estimation::ObserverModel* observer = estimation::observer_model(s.config.estimator);
+    p.prediction_model = observer ? observer->model : s.config.plant;
+    p.prediction_valves = observer ? observer->valves : s.config.valves;
     p.prediction_model = detail::read_design_model(r, "model", p.prediction_model, s.controller_model, s.controller_model_preset);
     const auto n = static_cast<std::size_t>(p.prediction_model.load.basis.size());
     if (auto th = r.numbers("theta", n, n)) {

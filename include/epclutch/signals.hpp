@@ -104,6 +104,9 @@ struct ControlInput {
   //! The commands on their way through the valve delays, for a controller that asks for them
   //! (kUsesValvesInFlight = true); nullptr otherwise.
   const ValveCommandsInFlight* in_flight = nullptr;
+  //! The sample's raw readings (the position as sensed, the pressure where sensed), for a
+  //! controller that reads them itself; valid while the sample's stages run.
+  const Measurement* measurement = nullptr;
 };
 
 //! Which law produced a command (trace column `mode`, CONTRACT.md). Every controller kind

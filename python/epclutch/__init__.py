@@ -94,10 +94,11 @@ def simulate(scenario: Union[Scenario, PathLike], overrides: Iterable[str] = (),
     the end); an exception it raises stops the run. ``controller(measurement)`` replaces the
     scenario's controller by a Python one: called every sample with the measurement (``t_s``,
     ``y_m``, ``ref_m`` and ``p_a_pa`` where the scenario has them), it returns the valve command,
-    ``u`` in {-1, 0, 1} or the duties ``(supply, exhaust)``; the actuator is the scenario's plant,
-    valves and sensors (``Actuator``), the metrics those of simulate. The scenario's estimator runs
-    beside it (``Estimator``): ``measurement["estimate"]`` is its estimate at t_k (``y_m``,
-    ``v_m_s``, ``p_a_pa``, ...), and its columns (``y_hat_m``, ``p_a_hat_pa``, ...) are in the trace.
+    ``u`` in {-1, 0, 1} or the duties ``(supply, exhaust)``. It is a controller kind the loop of
+    simulate runs: the scenario's plant, valves, sensors and faults, its estimator
+    (``measurement["estimate"]`` is the estimate at t_k: ``y_m``, ``v_m_s``, ``p_a_pa``, ...; its
+    columns ``y_hat_m``, ``p_a_hat_pa``, ... are in the trace), its supervision, the trace's
+    columns (``mode`` 7 while a valve is commanded) and the metrics of simulate.
     """
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario, overrides, seed)
@@ -196,36 +197,11 @@ class Estimator:
 
 
 def _simulate_with(scenario: Scenario, controller: Callable[[dict], Any], progress: Optional[Callable[[float], Any]]) -> Run:
-    act = _core.Actuator(scenario)
-    est = _core.Estimator(scenario)  # the scenario's estimator runs beside the Python controller
-    n = act.samples
-    names = ["t_s"] + (["ref_m"] if scenario.has_reference else []) + ["y_m", "v_m_s", "p_a_pa", "p_b_pa", "z", "y_meas_m"]
-    sensed_p = scenario.pressure_sensor
-    if sensed_p:
-        names.append("p_a_meas_pa")
-    names += ["u_supply", "u_exhaust"] + est.columns
-    cols = np.empty((len(names), n + 1))
-    last = -1.0
-    for k in range(n + 1):
-        m = act.sense()
-        x = act.state
-        row = [m["t_s"]] + ([m["ref_m"]] if "ref_m" in names else []) + [x["y_m"], x["v_m_s"], x["p_a_pa"], x["p_b_pa"], x["z"], m["y_m"]]
-        if sensed_p:
-            row.append(m["p_a_pa"])
-        # the estimate at t_k, as the loop records it: what the controller decides on
-        m["estimate"] = est.estimate(m["t_s"], m["y_m"], m.get("p_a_pa"), x)
-        recorded = est.record()
-        u = _command(controller(m))
-        cols[:, k] = row + list(u) + recorded
-        if k < n:
-            est.update(m["t_s"], m["y_m"], m.get("p_a_pa"), *u)
-            act.actuate(*u)
-        if progress is not None and (k == n or k - last >= max(1, n // 50)):
-            last = k
-            progress(k / n if n else 1.0)
-    trace = {name: cols[i] for i, name in enumerate(names)}
-    metrics = _core.run_metrics(scenario, names, [c for c in cols], act.input_switches, act.valve_openings)
-    return Run(trace=trace, metrics=metrics, scenario=scenario, extra={"controller": getattr(controller, "__name__", "python")})
+    r = _core.simulate_with(scenario, lambda m: _command(controller(m)), progress)
+    for w in r["warnings"]:
+        warnings.warn(w, RuntimeWarning, stacklevel=3)
+    return Run(trace=r["trace"], metrics=r["metrics"], scenario=scenario,
+               extra={"controller": getattr(controller, "__name__", "python"), "wall_time_s": r["wall_time_s"], "warnings": r["warnings"]})
 
 
 def replay(commands: PathLike, plant: str, overrides: Iterable[str] = (), seed: Optional[int] = None,

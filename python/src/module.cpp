@@ -141,6 +141,20 @@ py::dict state_dict(const plant::PlantState& x) {
   return d;
 }
 
+//! An estimate as Python sees it: the five states, x3, the load and damping where adapted, the
+//! valves' flow scales.
+py::dict estimate_dict(const StateEstimate& est) {
+  py::dict d = state_dict({est.y, est.v, est.p_a, est.p_b, est.z});
+  d["x3"] = est.x3;
+  if (est.has_load) {
+    d["theta"] = std::vector<double>(est.theta.begin(), est.theta.end());
+    d["d_n_s_m"] = est.d;
+  }
+  d["flow_supply"] = est.flow_supply;
+  d["flow_exhaust"] = est.flow_exhaust;
+  return d;
+}
+
 struct Run {
   sim::SimulationResult result;
   sim::Metrics metrics;
@@ -482,6 +496,56 @@ PYBIND11_MODULE(_core, m) {
       "Runs a scenario; with `out`, writes trace.csv, metrics.json and scenario.toml there as the CLI does");
 
   m.def(
+      "simulate_with",
+      [](const io::Scenario& s, const py::function& controller, const py::object& progress) {
+        // the loop runs with the GIL held: it calls the Python controller at every sample
+        auto error = std::make_shared<std::optional<py::error_already_set>>();
+        std::optional<io::InputError> bad;
+        const bool has_reference = s.config.reference.has_value();
+        sim::CallbackControllerParams p;
+        p.decide = [&](const ControlInput& in, ValveCommand& u) noexcept {
+          try {
+            py::dict meas;
+            meas["t_s"] = in.t;
+            meas["y_m"] = in.measurement != nullptr ? in.measurement->y : in.y_measured;
+            if (in.measurement != nullptr && in.measurement->has_pressure) meas["p_a_pa"] = in.measurement->p_a;
+            if (has_reference) meas["ref_m"] = in.reference;
+            meas["estimate"] = estimate_dict(in.estimate);
+            const auto duties = controller(meas).cast<std::pair<double, double>>();
+            u = {duties.first, duties.second};
+            if (!sim::Actuator::valid(u)) {
+              bad.emplace("controller", 0, 0, fmt::format("({:g}, {:g}) at t = {:.6g} s", u.supply, u.exhaust, in.t),
+                          "duties must be finite and in [0, 1]");
+              return false;
+            }
+            return true;
+          } catch (py::error_already_set& e) {
+            error->emplace(std::move(e));
+          } catch (const std::exception& e) {
+            bad.emplace("controller", 0, 0, fmt::format("t = {:.6g} s", in.t), e.what());
+          }
+          return false;
+        };
+        Run r;
+        const sim::ProgressFn fn = with_progress(progress, error);
+        try {
+          r.result = app::run_checked_with(s, p, fn);
+        } catch (const Interrupted&) {
+          if (*error) throw std::move(**error);
+          throw py::error_already_set();
+        }
+        if (*error) throw std::move(**error);  // the controller's own exception
+        if (bad) throw *bad;
+        if (fn && r.result.status == Status::Ok) fn(1.0);
+        r.metrics = sim::run_metrics(s.config, r.result);
+        r.warnings = s.notes;
+        r.modes = sim::CallbackControllerParams::kModes;
+        return run_dict(r);
+      },
+      py::arg("scenario"), py::arg("controller"), py::arg("progress") = py::none(),
+      "Runs a scenario's world and estimator with a Python controller (the one loop: sim::simulate_with)");
+
+  m.def(
       "observe",
       [](const py::object& log, const std::string& kind, const std::vector<std::string>& overrides, double t0, double t1,
          std::optional<std::filesystem::path> out, bool force, const std::string& plant, const std::vector<std::string>& map,
@@ -592,16 +656,7 @@ PYBIND11_MODULE(_core, m) {
               x = {py::cast<double>((*truth)["y_m"]), py::cast<double>((*truth)["v_m_s"]), py::cast<double>((*truth)["p_a_pa"]),
                    py::cast<double>((*truth)["p_b_pa"]), py::cast<double>((*truth)["z"])};
             }
-            const StateEstimate est = e.estimate(meas, truth ? &x : nullptr);
-            py::dict d = state_dict({est.y, est.v, est.p_a, est.p_b, est.z});
-            d["x3"] = est.x3;
-            if (est.has_load) {
-              d["theta"] = std::vector<double>(est.theta.begin(), est.theta.end());
-              d["d_n_s_m"] = est.d;
-            }
-            d["flow_supply"] = est.flow_supply;
-            d["flow_exhaust"] = est.flow_exhaust;
-            return d;
+            return estimate_dict(e.estimate(meas, truth ? &x : nullptr));
           },
           py::arg("t_s"), py::arg("y_m"), py::arg("p_a_pa") = py::none(), py::arg("truth") = py::none())
       .def(

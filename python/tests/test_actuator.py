@@ -67,7 +67,8 @@ def test_progress_callbacks(src):
     assert seen and seen[-1] == 1.0 and all(0.0 <= a <= b <= 1.0 for a, b in zip(seen, seen[1:]))
     seen.clear()
     epclutch.simulate(src / SC, ["reference.repeat=2"], controller=lambda m: 0, progress=seen.append)
-    assert seen[-1] == 1.0 and len(seen) >= 10
+    # the documented throttle (at most 10 a second) applies: the first sample, the end, monotone
+    assert seen[0] == 0.0 and seen[-1] == 1.0 and all(a <= b for a, b in zip(seen, seen[1:]))
 
     class Stop(Exception):
         pass
@@ -117,3 +118,42 @@ def test_a_python_controller_sits_on_the_scenarios_kalman_filter(src):
         est.update(m, u)
         act.actuate(u)
     assert np.array_equal(p, ref.trace["p_a_hat_pa"][:50])
+
+
+def test_a_python_controller_runs_in_the_loop_of_simulate_faults_and_supervision_included(src):
+    """The Python controller is a kind of the one loop: the scenario's injected faults reach it,
+    the fault monitor latches and the safe action overrides it, the trace has simulate's columns
+    (mode 7 while it commands a valve, the fault column), and a Python exception stops the run."""
+    sc = "scenarios/faults/sensor-stuck.toml"
+    sets = ["reference.repeat=2"]
+    asked = []
+
+    def bang_bang(m):
+        asked.append(m["t_s"])
+        e = m["ref_m"] - m["y_m"]
+        return 0 if abs(e) < 0.5e-3 else (1 if e > 0 else -1)
+
+    run = epclutch.simulate(src / sc, sets, controller=bang_bang)
+    ref = epclutch.simulate(src / sc, sets)
+    assert list(run.trace) == [c for c in ref.trace if c != "u"] and "fault" in run.trace  # u: a switched law's
+    fault = run.trace["fault"]
+    assert fault[0] == 0 and fault[-1] != 0  # the monitor latched
+    latched = int(np.argmax(fault != 0))
+    assert run.trace["t_s"][latched] >= 2.0
+    after = slice(latched, None)
+    assert np.all(run.trace["u_supply"][after] == 0) and np.all(run.trace["mode"][after] == 0)  # the safe action
+    assert set(np.unique(run.trace["mode"][:latched])) <= {0.0, 7.0} and 7.0 in run.trace["mode"]
+    assert run.metrics["modes"] == {"0": "off", "7": "callback"}
+    assert len(asked) == len(run.trace["t_s"])
+
+    class Broken(Exception):
+        pass
+
+    def broken(m):
+        if m["t_s"] > 0.5:
+            raise Broken("mine")
+        return 0
+    with pytest.raises(Broken, match="mine"):
+        epclutch.simulate(src / sc, sets, controller=broken)
+    with pytest.raises(epclutch.InputError, match="duties must be finite"):
+        epclutch.simulate(src / sc, sets, controller=lambda m: (2.0, 0.0))

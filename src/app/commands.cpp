@@ -150,9 +150,8 @@ std::string observer_failure(const Scenario& s, const sim::SimulationResult& r) 
       s.config.estimator);
 }
 
-sim::SimulationResult run_checked(const Scenario& s, const sim::ProgressFn& progress, sim::Recording recording) {
-  check_budget(s, recording, available_memory());
-  sim::SimulationResult r = sim::simulate(s.config, progress, recording);
+//! The result of a run, or SimulationFailure naming the time, the state and the likely cause.
+sim::SimulationResult checked(const Scenario& s, sim::SimulationResult r) {
   if (r.status != Status::Ok && r.fail_in_observer) throw SimulationFailure(observer_failure(s, r));
   if (r.status != Status::Ok) {
     const auto& x = r.fail_state;
@@ -164,6 +163,16 @@ sim::SimulationResult run_checked(const Scenario& s, const sim::ProgressFn& prog
         s.config.integrator.step, s.config.integrator.kind == plant::Integrator::Euler ? "Euler" : "chosen"));
   }
   return r;
+}
+
+sim::SimulationResult run_checked(const Scenario& s, const sim::ProgressFn& progress, sim::Recording recording) {
+  check_budget(s, recording, available_memory());
+  return checked(s, sim::simulate(s.config, progress, recording));
+}
+
+sim::SimulationResult run_checked_with(const Scenario& s, const sim::CallbackControllerParams& controller, const sim::ProgressFn& progress) {
+  check_budget(s, sim::Recording::Trace, available_memory());
+  return checked(s, sim::simulate_with(s.config, controller, progress));
 }
 
 std::vector<std::string> run_warnings(const Scenario& s, const sim::SimulationResult& r) {

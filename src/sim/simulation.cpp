@@ -6,6 +6,7 @@
 #include <memory>
 #include <type_traits>
 
+#include "epclutch/sim/callback.hpp"
 #include "epclutch/sim/loop.hpp"
 
 namespace epclutch::sim {
@@ -36,15 +37,18 @@ namespace {
 
 template <class Estimator, class Controller>
 SimulationResult run(const SimulationConfig& c, const typename Estimator::Params& ep, const typename Controller::Params& cp,
-                     const ProgressFn& progress, Recording recording) {
+                     const ProgressFn& progress, Recording recording, long every = 0) {
   SimulationResult r;
   TraceRecorder rec(r.trace, recording == Recording::MetricsOnly);
   Loop<Estimator, Controller, TraceRecorder> loop(c, ep, cp, rec);
   const auto t0 = std::chrono::steady_clock::now();
-  const long every = std::max(1L, 50000L / std::max(1, steps_per_sample(c)));  // about 50 000 plant steps apart
+  if (every <= 0) every = std::max(1L, 50000L / std::max(1, steps_per_sample(c)));  // about 50 000 plant steps apart
   while (loop.step()) {
     const long k = loop.sample() - 1;
     if (progress && (k % every) == 0) progress(static_cast<double>(k) / static_cast<double>(loop.samples()));
+    if constexpr (std::is_same_v<Controller, CallbackController>) {
+      if (loop.ecu().controller().stopped()) break;
+    }
   }
   r.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const LoopFailure& f = loop.failure();
@@ -65,22 +69,14 @@ RunCost estimate_cost(const SimulationConfig& c) {
   RunCost r;
   r.samples = std::lround(c.duration / c.sensors.sample_period) + 1;
   r.plant_steps = static_cast<double>(r.samples - 1) * steps_per_sample(c);
-  // the columns as the loop names them: the fixed ones and the estimator's
-  const char* names[64] = {};
-  int n = 0;
-  names[n++] = "t_s";
-  if (c.reference) names[n++] = "ref_m";
-  for (const char* x : {"y_m", "v_m_s", "p_a_pa", "p_b_pa", "z", "y_meas_m", "u_supply", "u_exhaust", "mode"}) names[n++] = x;
-  if (c.sensors.pressure) names[n++] = "p_a_meas_pa";
-  if (c.faults.enabled) names[n++] = "fault";
-  n += std::visit(
+  // the columns as the loop names them
+  const char* names[kMaxTraceColumns] = {};
+  const int n = std::visit(
       [&](const auto& ep, const auto& cp) {
         using E = KindOf<std::decay_t<decltype(ep)>>;
         using C = KindOf<std::decay_t<decltype(cp)>>;
         const auto ecu = std::make_unique<Ecu<E, C>>(ep, cp, supervision_of(c), c.plant.initial_position);
-        int k = ecu->estimator().columns(names + n);
-        if (ecu->controller().switched_input()) names[n + k++] = "u";
-        return k;
+        return trace_columns(c, ecu->controller().switched_input(), ecu->estimator(), names, nullptr);
       },
       c.estimator, c.controller);
   r.columns = n;
@@ -97,6 +93,14 @@ SimulationResult simulate(const SimulationConfig& c, const ProgressFn& progress,
         return run<E, C>(c, ep, cp, progress, recording);
       },
       c.estimator, c.controller);
+}
+
+SimulationResult simulate_with(const SimulationConfig& c, const CallbackControllerParams& controller, const ProgressFn& progress,
+                               Recording recording) {
+  const long every = std::max(1L, std::lround(c.duration / c.sensors.sample_period) / 50);
+  return std::visit(
+      [&](const auto& ep) { return run<KindOf<std::decay_t<decltype(ep)>>, CallbackController>(c, ep, controller, progress, recording, every); },
+      c.estimator);
 }
 
 }  // namespace epclutch::sim

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "epclutch/sim/callback.hpp"
 #include "epclutch/control/analysis.hpp"
 #include "epclutch/identification/load_fit.hpp"
 #include "epclutch/io/output.hpp"
@@ -45,6 +46,12 @@ void complete_scenario(Scenario& s, bool epsilon = true);
 //! run stops on numerical trouble.
 sim::SimulationResult run_checked(const Scenario& s, const sim::ProgressFn& progress = {},
                                   sim::Recording recording = sim::Recording::Trace);
+
+//! Runs a scenario's world and estimator with a controller of one's own (sim::simulate_with:
+//! Python's `simulate(controller=fn)`), checked as run_checked. A run the callback stopped ends
+//! at that sample without an error: the callback's caller says why.
+sim::SimulationResult run_checked_with(const Scenario& s, const sim::CallbackControllerParams& controller,
+                                       const sim::ProgressFn& progress = {});
 
 //! What a finished run says about settings that could not act: e.g. a dual-mode controller that
 //! never entered its local mode (its local gains had no effect). Empty when there is nothing.

@@ -43,6 +43,7 @@ class Ecu {
     in.reference = reference;
     in.preview = preview;
     in.preview_count = preview_count;
+    in.measurement = &m;
     in.estimate = estimator_.estimate(m, truth);
     return in;
   }

@@ -1,8 +1,9 @@
 #pragma once
 //! The one staged loop (Figure 6.1): each sample
 //!   sense -> estimate -> decide -> supervise -> observe -> actuate -> (record) -> integrate,
-//! each stage a named function: the simulated world (plant with its valves and sensors, the
-//! injected faults) around the ECU's stages (ecu.hpp), with a recorder policy (recorder.hpp).
+//! each stage a named function: the simulated world (world.hpp: the plant with its valves and
+//! sensors, the injected faults) around the ECU's stages (ecu.hpp), with a recorder policy
+//! (recorder.hpp): Loop = World + Ecu + Recorder.
 //! The product (sim::simulate), the tests, the benchmarks and the examples run it. One estimator
 //! kind and one controller kind, fixed at compile time; allocation-free after construction.
 
@@ -10,12 +11,10 @@
 #include <string>
 #include <vector>
 
-#include "epclutch/plant/plant.hpp"
-#include "epclutch/plant/sensors.hpp"
-#include "epclutch/plant/valves.hpp"
 #include "epclutch/sim/ecu.hpp"
 #include "epclutch/sim/recorder.hpp"
 #include "epclutch/sim/simulation.hpp"
+#include "epclutch/sim/world.hpp"
 
 namespace epclutch::sim {
 
@@ -30,6 +29,28 @@ struct LoopFailure {
 //! Supervision of a configuration: the fault monitor over the plant's stroke and the sensor's noise.
 Supervision supervision_of(const SimulationConfig& c) noexcept;
 
+//! The most columns a trace has.
+inline constexpr int kMaxTraceColumns = 18 + estimation::kMaxEstimatorColumns;
+
+//! The trace columns of a run, in the order of CONTRACT.md, each present only where it applies:
+//! their names into `names` (kMaxTraceColumns at most), the index of the estimator's first one
+//! into `estimator_at`; returns how many. The loop records these; the work budget counts them.
+template <class Estimator>
+int trace_columns(const SimulationConfig& c, bool switched_input, const Estimator& estimator, const char** names, int* estimator_at) noexcept {
+  int n = 0;
+  auto add = [&](const char* name) { names[n++] = name; };
+  add("t_s");
+  if (c.reference) add("ref_m");
+  for (const char* name : {"y_m", "v_m_s", "p_a_pa", "p_b_pa", "z", "y_meas_m"}) add(name);
+  if (c.sensors.pressure) add("p_a_meas_pa");
+  if (switched_input) add("u");
+  for (const char* name : {"u_supply", "u_exhaust", "mode"}) add(name);
+  if (estimator_at != nullptr) *estimator_at = n;
+  n += estimator.columns(names + n);
+  if (c.faults.enabled) add("fault");
+  return n;
+}
+
 template <class Estimator, class Controller, class Recorder = NoRecorder>
 class Loop {
  public:
@@ -37,11 +58,7 @@ class Loop {
   //! alternatives the configuration's variants hold, or others for a test), and the recorder.
   Loop(const SimulationConfig& c, const typename Estimator::Params& ep, const typename Controller::Params& cp, Recorder& rec)
       : c_(c),
-        plant_(c.plant, c.integrator),
-        driver_(c.valves),
-        sensors_(c.sensors, c.seed),
-        faults_(c.faults, c.seed, c.sensors.position_noise_std, c.sensors.position_noise_correlation,
-                c.sensors.sample_period),
+        world_(c, c.seed),
         ecu_(ep, cp, supervision_of(c), c.plant.initial_position),
         rec_(rec),
         steps_(steps_per_sample(c)),
@@ -51,42 +68,18 @@ class Loop {
     if (c.reference) {
       for (long k = 0; k <= n_samples_; ++k) reference_[static_cast<std::size_t>(k)] = c.reference->value_at(time(k));
     }
-    // the columns in the order of CONTRACT.md, each present only where it applies
-    const bool has_u = ecu_.controller().switched_input();
-    auto add = [&](const char* n) { names_[n_columns_++] = n; };
-    add("t_s");
-    if (c.reference) add("ref_m");
-    for (const char* n : {"y_m", "v_m_s", "p_a_pa", "p_b_pa", "z", "y_meas_m"}) add(n);
-    if (c.sensors.pressure) add("p_a_meas_pa");
-    if (has_u) add("u");
-    for (const char* n : {"u_supply", "u_exhaust", "mode"}) add(n);
-    estimator_column_ = n_columns_;
-    n_columns_ += ecu_.estimator().columns(names_.data() + n_columns_);
-    if (c.faults.enabled) add("fault");
+    n_columns_ = trace_columns(c, ecu_.controller().switched_input(), ecu_.estimator(), names_.data(), &estimator_column_);
     rec_.columns(names_.data(), n_columns_, static_cast<std::size_t>(n_samples_ + 1));
   }
 
-  //! The measurement of sample k: the plant's position (and pressure) through the sensors and
-  //! the injected sensor faults; a supply-pressure fault reaches the plant here.
-  Measurement sense() noexcept {
-    const double tk = time(k_);
-    const plant::PlantState& x = plant_.state();
-    Measurement m;
-    m.t = tk;
-    m.y = faults_.position(k_, tk, sensors_.position(x.y));
-    if (c_.sensors.pressure) {
-      m.has_pressure = true;
-      m.p_a = sensors_.pressure(x.p_a);
-    }
-    if (const double ps = faults_.supply_pressure(tk); ps > 0.0) plant_.set_supply_pressure(ps);
-    return m;
-  }
+  //! sense: the measurement of sample k (the world's sensors and sensor faults).
+  Measurement sense() noexcept { return world_.sense(k_, time(k_)); }
   //! estimate: the estimator's state at t_k, the reference with its preview, the commands in flight.
   ControlInput estimate(const Measurement& m) noexcept {
     const auto k = static_cast<std::size_t>(k_);
-    ControlInput in = ecu_.estimate(m, &plant_.state(), reference_[k], reference_.data() + k, static_cast<int>(reference_.size() - k));
+    ControlInput in = ecu_.estimate(m, &world_.state(), reference_[k], reference_.data() + k, static_cast<int>(reference_.size() - k));
     if constexpr (control::UsesValvesInFlight<Controller>) {
-      driver_.in_flight(in_flight_);
+      world_.driver().in_flight(in_flight_);
       in.in_flight = &in_flight_;
     }
     if (rec_active()) ecu_.estimator().record(row_.data() + estimator_column_);
@@ -94,7 +87,7 @@ class Loop {
   }
   ControlDecision decide(const ControlInput& in) noexcept { return ecu_.decide(in); }
   int supervise(const Measurement& m, const ControlInput& in, ControlDecision& d) noexcept {
-    const int fault = ecu_.supervise(m, in, plant_.state().p_a, d);
+    const int fault = ecu_.supervise(m, in, world_.state().p_a, d);
     if (fault != 0 && fault_ == 0) {
       fault_ = fault;
       fault_time_ = m.t;
@@ -103,29 +96,22 @@ class Loop {
   }
   Status observe(const Measurement& m, const ControlDecision& d) noexcept { return ecu_.observe(m, d); }
   //! actuate: the command to the valve driver at t_k.
-  Status actuate(const ControlDecision& d) noexcept { return driver_.command(time(k_), d.duties); }
-  //! integrate: the plant over the sample period at its own step, the valves' delays and faults
-  //! applied; recorded commands between samples take effect at the plant step they fall on.
-  //! Then the loop is at the next sample.
+  Status actuate(const ControlDecision& d) noexcept { return world_.command(time(k_), d.duties); }
+  //! integrate: the world over the sample period, the commands a controller gives between
+  //! samples taking effect at the plant step they fall on. Then the loop is at the next sample.
   Status integrate() noexcept {
-    const double tk = time(k_), dt = c_.integrator.step, tol = 0.5 * dt;
-    for (int j = 0; j < steps_; ++j) {
-      const double t = tk + static_cast<double>(j) * dt;
+    double fail_time = 0.0;
+    const auto between = [this](double t, ValveCommand& u) noexcept {
       if constexpr (control::CommandsBetweenSamples<Controller>) {
-        ValveCommand u;
-        if (j > 0 && fault_ == 0 && ecu_.controller().between_samples(t, u)) {
-          if (const Status s = driver_.command(t, u); s != Status::Ok) {
-            fail(s, t, plant_.state(), false);
-            return s;
-          }
-        }
+        return fault_ == 0 && ecu_.controller().between_samples(t, u);
+      } else {
+        (void)t, (void)u;
+        return false;
       }
-      ValveCommand applied = driver_.applied(t, tol);
-      faults_.valves(t, applied);
-      if (const Status s = plant_.step(applied); s != Status::Ok) {
-        fail(s, t + dt, plant_.state(), false);
-        return s;
-      }
+    };
+    if (const Status s = world_.integrate(time(k_), between, fail_time); s != Status::Ok) {
+      fail(s, fail_time, world_.state(), false);
+      return s;
     }
     ++k_;
     return Status::Ok;
@@ -138,7 +124,7 @@ class Loop {
     const ControlInput in = estimate(m);
     ControlDecision d = decide(in);
     const int fault = supervise(m, in, d);
-    const plant::PlantState x = plant_.state();
+    const plant::PlantState x = world_.state();
     if (const Status s = observe(m, d); s != Status::Ok) return fail(s, m.t, x, true);
     if (const Status s = actuate(d); s != Status::Ok) return fail(s, m.t, x, false);
     last_ = d;
@@ -155,13 +141,14 @@ class Loop {
   const ControlDecision& last_decision() const noexcept { return last_; }
   int fault() const noexcept { return fault_; }
   double fault_time() const noexcept { return fault_time_; }
-  const plant::Plant& plant() const noexcept { return plant_; }
-  const plant::ValveDriver& driver() const noexcept { return driver_; }
+  const plant::Plant& plant() const noexcept { return world_.plant(); }
+  const plant::ValveDriver& driver() const noexcept { return world_.driver(); }
+  const World& world() const noexcept { return world_; }
   Ecu<Estimator, Controller>& ecu() noexcept { return ecu_; }
   const Estimator& estimator() const noexcept { return ecu_.estimator(); }
 
  private:
-  static constexpr int kMaxColumns = 18 + estimation::kMaxEstimatorColumns;
+  static constexpr int kMaxColumns = kMaxTraceColumns;
   static constexpr bool rec_active() noexcept { return !std::is_same_v<Recorder, NoRecorder>; }
 
   bool fail(Status s, double t, const plant::PlantState& x, bool in_observer) noexcept {
@@ -176,8 +163,8 @@ class Loop {
     for (double v : {x.y, x.v, x.p_a, x.p_b, x.z, m.y}) r[i++] = v;
     if (c_.sensors.pressure) r[i++] = m.p_a;
     if (ecu_.controller().switched_input()) r[i++] = static_cast<double>(d.u);
-    r[i++] = driver_.commanded().supply;
-    r[i++] = driver_.commanded().exhaust;
+    r[i++] = world_.driver().commanded().supply;
+    r[i++] = world_.driver().commanded().exhaust;
     r[i++] = static_cast<double>(static_cast<int>(d.mode));
     // the estimator's columns were written at the estimate stage (before its update): what the controller used
     if (c_.faults.enabled) r[n_columns_ - 1] = static_cast<double>(fault);
@@ -185,10 +172,7 @@ class Loop {
   }
 
   const SimulationConfig& c_;
-  plant::Plant plant_;
-  plant::ValveDriver driver_;
-  plant::Sensors sensors_;
-  FaultInjector faults_;
+  World world_;
   Ecu<Estimator, Controller> ecu_;
   Recorder& rec_;
   int steps_ = 10;

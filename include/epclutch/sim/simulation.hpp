@@ -88,4 +88,11 @@ RunCost estimate_cost(const SimulationConfig& c);
 //! Runs the configured experiment.
 SimulationResult simulate(const SimulationConfig& c, const ProgressFn& progress = {}, Recording recording = Recording::Trace);
 
+struct CallbackControllerParams;
+//! The configuration with the callback controller (callback.hpp) in place of its own: the same
+//! loop, world and estimator. Progress is reported every 2 % of the samples (the callback costs
+//! more than the loop); a run the callback stopped ends at that sample.
+SimulationResult simulate_with(const SimulationConfig& c, const CallbackControllerParams& controller, const ProgressFn& progress = {},
+                               Recording recording = Recording::Trace);
+
 }  // namespace epclutch::sim

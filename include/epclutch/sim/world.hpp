@@ -1,0 +1,92 @@
+#pragma once
+//! The simulated world around the ECU (Figure 6.1): the plant with its valves (their delays) and
+//! sensors (their noise), the injected faults, the commands a controller gives between two
+//! samples. The one loop's sense, actuate and integrate stages run it (loop.hpp), and so does the
+//! step-wise actuator of Python (actuator.hpp: a World with its faults off), so the two are one
+//! world bit for bit. Owns copies of what it needs; allocation-free after construction.
+
+#include <cmath>
+#include <cstdint>
+
+#include "epclutch/plant/plant.hpp"
+#include "epclutch/plant/sensors.hpp"
+#include "epclutch/plant/valves.hpp"
+#include "epclutch/signals.hpp"
+#include "epclutch/sim/faults.hpp"
+#include "epclutch/sim/simulation.hpp"
+
+namespace epclutch::sim {
+
+class World {
+ public:
+  //! The configuration's world, its noise from `seed` (the run's), its faults as configured.
+  World(const SimulationConfig& c, std::uint64_t seed) noexcept
+      : plant_(c.plant, c.integrator),
+        driver_(c.valves),
+        sensors_(c.sensors, seed),
+        faults_(c.faults, seed, c.sensors.position_noise_std, c.sensors.position_noise_correlation, c.sensors.sample_period),
+        pressure_(c.sensors.pressure),
+        step_(c.integrator.step),
+        steps_(steps_per_sample(c)) {}
+
+  //! The measurement of sample k at t_k: the plant's position (and pressure) through the sensors
+  //! and the injected sensor faults; a supply-pressure fault reaches the plant here.
+  Measurement sense(long k, double tk) noexcept {
+    const plant::PlantState& x = plant_.state();
+    Measurement m;
+    m.t = tk;
+    m.y = faults_.position(k, tk, sensors_.position(x.y));
+    if (pressure_) {
+      m.has_pressure = true;
+      m.p_a = sensors_.pressure(x.p_a);
+    }
+    if (const double ps = faults_.supply_pressure(tk); ps > 0.0) plant_.set_supply_pressure(ps);
+    return m;
+  }
+  //! The command to the valve driver at time t (their delays apply).
+  Status command(double t, const ValveCommand& duties) noexcept { return driver_.command(t, duties); }
+  //! The plant from t_k over one sample period at its own step, the valves' delays and faults
+  //! applied; `between(t, u)` gives a command at a plant step within the sample (a controller
+  //! with recorded commands faster than the sample period), taking effect at that step. Not Ok:
+  //! `fail_time` and state() say when and where.
+  template <class Between>
+  Status integrate(double tk, Between&& between, double& fail_time) noexcept {
+    const double dt = step_, tol = 0.5 * dt;
+    for (int j = 0; j < steps_; ++j) {
+      const double t = tk + static_cast<double>(j) * dt;
+      ValveCommand u;
+      if (j > 0 && between(t, u)) {
+        if (const Status s = driver_.command(t, u); s != Status::Ok) {
+          fail_time = t;
+          return s;
+        }
+      }
+      ValveCommand applied = driver_.applied(t, tol);
+      faults_.valves(t, applied);
+      if (const Status s = plant_.step(applied); s != Status::Ok) {
+        fail_time = t + dt;
+        return s;
+      }
+    }
+    return Status::Ok;
+  }
+  Status integrate(double tk, double& fail_time) noexcept {
+    return integrate(tk, [](double, ValveCommand&) noexcept { return false; }, fail_time);
+  }
+
+  const plant::PlantState& state() const noexcept { return plant_.state(); }
+  const plant::Plant& plant() const noexcept { return plant_; }
+  const plant::ValveDriver& driver() const noexcept { return driver_; }
+  plant::ValveDriver& driver() noexcept { return driver_; }
+
+ private:
+  plant::Plant plant_;
+  plant::ValveDriver driver_;
+  plant::Sensors sensors_;
+  FaultInjector faults_;
+  bool pressure_ = false;
+  double step_ = 1e-4;
+  int steps_ = 10;
+};
+
+}  // namespace epclutch::sim

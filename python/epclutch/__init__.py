@@ -32,7 +32,7 @@ from .campaigns import CampaignResult, campaign
 __all__ = [
     "InputError", "SimulationFailure", "Scenario", "Run", "Estimator", "load_scenario", "parse_scenario", "simulate", "replay", "compare", "report",
     "observe", "identify", "analyze", "bound", "load_curve", "flow_curves", "alpha_ratio_curve", "presets", "read_log",
-    "read_csv", "campaign", "CampaignResult", "Actuator",
+    "read_csv", "campaign", "CampaignResult", "Actuator", "Controller",
 ]
 
 PathLike = Union[str, "os.PathLike[str]"]
@@ -194,6 +194,42 @@ class Estimator:
 
     def record(self) -> list[float]:
         return self._e.record()
+
+
+class Controller:
+    """The scenario's controller (its ``[controller]``: dual-mode, predictive, the production PD, ...),
+    sample by sample, on an estimate of one's own or the toolkit's; the very types the loop of
+    ``simulate`` runs.
+
+        est, ctl = epclutch.Estimator(path), epclutch.Controller(path)
+        e = est.estimate(m)
+        d = ctl.decide(m["t_s"], m["ref_m"], e, y_m=m["y_m"])   # {"u_supply", "u_exhaust", "mode", "u"}
+        est.update(m, (d["u_supply"], d["u_exhaust"]))
+
+    ``estimate`` is a dict as ``Estimator.estimate`` gives it: ``y_m``, and for a controller that
+    decides on the state (``uses_state``) ``v_m_s``, ``x3``, ``p_a_pa``, ``p_b_pa``, ``z``; ``theta``
+    with ``d_n_s_m`` where a load is adapted. ``y_m`` (the measured position) defaults to the
+    estimate's; ``preview`` is r(t + i T_s) for i = 0, 1, ... where known. ``u`` is there for a
+    switched law (``switched_input``). The controller keeps its own state (hysteresis, plans):
+    call it once per sample, in order.
+    """
+
+    def __init__(self, scenario: Union[Scenario, PathLike], overrides: Iterable[str] = (), seed: Optional[int] = None):
+        if not isinstance(scenario, Scenario):
+            scenario = load_scenario(scenario, overrides, seed)
+        self.scenario = scenario
+        self._c = _core.Controller(scenario)
+
+    def decide(self, t_s: float, ref_m: float, estimate: Mapping[str, Any], y_m: Optional[float] = None,
+               preview: Optional[Iterable[float]] = None) -> dict[str, Any]:
+        return self._c.decide(float(t_s), float(ref_m), dict(estimate), None if y_m is None else float(y_m),
+                              None if preview is None else [float(r) for r in preview])
+
+    switched_input = property(lambda self: self._c.switched_input, doc="whether its command is u in {-1, 0, 1}")
+    uses_state = property(lambda self: self._c.uses_state, doc="whether it decides on the state estimate")
+
+    def __repr__(self) -> str:
+        return f"Controller({self.scenario.controller_kind})"
 
 
 def _simulate_with(scenario: Scenario, controller: Callable[[dict], Any], progress: Optional[Callable[[float], Any]]) -> Run:

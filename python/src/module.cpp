@@ -30,6 +30,7 @@
 #include "epclutch/app/compare.hpp"
 #include "epclutch/app/report.hpp"
 #include "epclutch/sim/actuator.hpp"
+#include "epclutch/sim/any_controller.hpp"
 #include "epclutch/sim/any_estimator.hpp"
 #include "epclutch/io/csv.hpp"
 #include "epclutch/io/errors.hpp"
@@ -681,6 +682,56 @@ PYBIND11_MODULE(_core, m) {
         e.record(row);
         return std::vector<double>(row, row + n);
       });
+
+  py::class_<sim::AnyController>(m, "Controller", "The scenario's controller, sample by sample (sim::AnyController: the loop's types)")
+      .def(py::init([](const io::Scenario& s) { return std::make_unique<sim::AnyController>(s.config.controller); }), py::arg("scenario"))
+      .def(
+          "decide",
+          [](sim::AnyController& c, double t, double ref, const py::dict& estimate, std::optional<double> y_measured,
+             std::optional<std::vector<double>> preview) {
+            auto number = [&](const char* key) -> double {
+              if (!estimate.contains(key)) {
+                throw io::InputError("decide", 0, 0, std::string("estimate.") + key, "missing: the controller decides on the state (y_m, v_m_s, x3, p_a_pa, p_b_pa, z)");
+              }
+              return py::cast<double>(estimate[key]);
+            };
+            ControlInput in;
+            in.t = t;
+            in.reference = ref;
+            StateEstimate& e = in.estimate;
+            e.y = number("y_m");
+            if (c.uses_state()) {
+              e.v = number("v_m_s");
+              e.x3 = number("x3");
+              e.p_a = number("p_a_pa");
+              e.p_b = number("p_b_pa");
+              e.z = number("z");
+            }
+            if (estimate.contains("theta")) {
+              const auto theta = py::cast<std::vector<double>>(estimate["theta"]);
+              if (theta.size() > e.theta.size()) throw io::InputError("decide", 0, 0, "estimate.theta", "at most 4 load weights");
+              std::copy(theta.begin(), theta.end(), e.theta.begin());
+              e.has_load = true;
+              e.d = number("d_n_s_m");
+            }
+            if (estimate.contains("flow_supply")) e.flow_supply = number("flow_supply");
+            if (estimate.contains("flow_exhaust")) e.flow_exhaust = number("flow_exhaust");
+            in.y_measured = y_measured.value_or(e.y);
+            if (preview && !preview->empty()) {
+              in.preview = preview->data();
+              in.preview_count = static_cast<int>(preview->size());
+            }
+            const ControlDecision d = c.decide(in);
+            py::dict out;
+            if (c.switched_input()) out["u"] = d.u;
+            out["u_supply"] = d.duties.supply;
+            out["u_exhaust"] = d.duties.exhaust;
+            out["mode"] = static_cast<int>(d.mode);
+            return out;
+          },
+          py::arg("t_s"), py::arg("ref_m"), py::arg("estimate"), py::arg("y_m") = py::none(), py::arg("preview") = py::none())
+      .def_property_readonly("switched_input", &sim::AnyController::switched_input)
+      .def_property_readonly("uses_state", &sim::AnyController::uses_state);
 
   py::class_<sim::Actuator>(m, "Actuator", "The simulated actuator of a scenario, sample by sample (sim::Actuator)")
       .def(py::init([](const io::Scenario& s) {

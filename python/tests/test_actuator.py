@@ -157,3 +157,33 @@ def test_a_python_controller_runs_in_the_loop_of_simulate_faults_and_supervision
         epclutch.simulate(src / sc, sets, controller=broken)
     with pytest.raises(epclutch.InputError, match="duties must be finite"):
         epclutch.simulate(src / sc, sets, controller=lambda m: (2.0, 0.0))
+
+
+@pytest.mark.parametrize("sc", ["scenarios/thesis-ch6-observer-dual-mode.toml", "scenarios/epclutch-predictive-ekf.toml"])
+def test_the_step_apis_by_hand_are_simulate_bit_for_bit(src, sc):
+    """Actuator, Estimator and Controller by hand, in the loop's order (sense, estimate, decide,
+    update, actuate), give simulate's run bit for bit: the same types, the same instants. A user's
+    controller can sit on the toolkit's estimator, and the toolkit's controller on a user's."""
+    sets = ["simulation.duration_s=1.5"]
+    ref = epclutch.simulate(src / sc, sets)
+    act, est, ctl = epclutch.Actuator(src / sc, sets), epclutch.Estimator(src / sc, sets), epclutch.Controller(src / sc, sets)
+    assert ctl.uses_state and "Controller(" in repr(ctl)
+    y, y_hat, supply, mode = [], [], [], []
+    for k in range(act.samples + 1):
+        m = act.sense()
+        y.append(act.state["y_m"])
+        e = est.estimate(m)
+        y_hat.append(e["y_m"])
+        d = ctl.decide(m["t_s"], m["ref_m"], e, y_m=m["y_m"])
+        assert ("u" in d) == ctl.switched_input
+        u = (d["u_supply"], d["u_exhaust"])
+        supply.append(u[0])
+        mode.append(d["mode"])
+        if k < act.samples:
+            est.update(m, u)
+            act.actuate(u)
+    assert np.array_equal(y, ref.trace["y_m"]) and np.array_equal(y_hat, ref.trace["y_hat_m"])
+    assert np.array_equal(supply, ref.trace["u_supply"]) and np.array_equal(mode, ref.trace["mode"])
+    assert max(supply) > 0.0  # it did move
+    with pytest.raises(epclutch.InputError, match="estimate.v_m_s"):
+        epclutch.Controller(src / sc, sets).decide(0.0, 1e-3, {"y_m": 0.0})

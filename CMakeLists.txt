@@ -121,6 +121,9 @@ epclutch_floor(epclutch
     src/app/campaign.cpp
     src/app/campaign_results.cpp
     src/app/commands.cpp
+    src/app/simulate.cpp
+    src/app/curves.cpp
+    src/app/presets.cpp
     src/app/analyze.cpp
     src/app/observe.cpp
     src/app/identify.cpp

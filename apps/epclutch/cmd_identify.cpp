@@ -58,20 +58,19 @@ std::function<int()> register_identify(CLI::App& app) {
     a->o.lower = parse_numbers("--lower", a->lower);
     a->o.upper = parse_numbers("--upper", a->upper);
     const Log log = io::read_log(a->log, io::parse_log_options(a->map, a->scale));
-    io::OutputDir out(a->out, a->force, {a->log, a->o.plant});
     // on a terminal, from 2 s on: the solver's iteration and cost
     const auto start = std::chrono::steady_clock::now();
     bool shown = false;
     if (!a->quiet && ::isatty(STDERR_FILENO) != 0) {
       a->o.progress = [&](int it, double cost) {
-        if (std::chrono::steady_clock::now() - start < std::chrono::seconds(2)) return;
+        if (std::chrono::steady_clock::now() - start < std::chrono::seconds(2)) return true;
         shown = true;
         fmt::print(stderr, "\ridentify: iteration {} of at most {}, cost {:.6g}   ", it, identification::FitSettings{}.max_iterations, cost);
+        return true;
       };
     }
-    const auto r = app::identify_log(log, a->log, a->o);
+    const auto r = app::identify(log, a->log, a->o, a->out, a->force);
     if (shown) fmt::print(stderr, "\n");
-    app::write_identify(r, log, out);
     const auto& f = r.fit;
     if (!a->quiet) {
       std::string th;

@@ -41,11 +41,9 @@ std::function<int()> register_observe(CLI::App& app) {
     if (!c->parsed()) return -1;
     const auto [t0, t1] = parse_window(a->window);
     const Log log = io::read_log(a->log, io::parse_log_options(a->map, a->scale));
-    io::OutputDir out(a->out, a->force, {a->log, a->plant});
-    const auto o = app::observe_log(log, a->log, a->kind, a->sets, t0, t1, a->plant);
+    const auto o = app::observe(log, a->log, {a->kind, a->sets, t0, t1, a->plant, a->out, a->force});
     const auto& r = o.result;
     const auto& m = o.metrics;
-    app::write_observe(o, a->kind, out);
     if (!a->quiet) {
       fmt::print("observe: {} samples, {} observer", r.trace.rows(), a->kind);
       if (m.find("mean_abs_pressure_error_pa")) {

@@ -27,15 +27,14 @@ std::string progress_bar(double f, double elapsed) {
 }
 
 int run_scenario(const io::Scenario& s, const RunOptions& o) {
-  io::OutputDir out(o.out, o.force, s.inputs());  // a bad --out fails before the run
   const bool show_progress = !o.quiet && ::isatty(STDERR_FILENO) != 0;
   const auto start = std::chrono::steady_clock::now();
   double shown_at = -1.0;
   bool shown = false;
-  sim::ProgressFn progress;
+  app::SimulateRequest request{o.out, o.force, !o.no_trace, {}};
   if (show_progress) {
     // from 2 s on, at most 5 times a second: a bar, the share done and the time left
-    progress = [&](double f) {
+    request.progress = [&](double f) {
       const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       if (t < 2.0 || t - shown_at < 0.2) return;
       shown_at = t;
@@ -43,13 +42,12 @@ int run_scenario(const io::Scenario& s, const RunOptions& o) {
       fmt::print(stderr, "\r{}: {}  ", o.command, progress_bar(f, t));
     };
   }
-  const sim::SimulationResult r = app::run_checked(s, progress, o.no_trace ? sim::Recording::MetricsOnly : sim::Recording::Trace);
+  const app::SimulateOutput r = app::simulate(s, request);
   if (shown) fmt::print(stderr, "\r{}: [{}] 100.0 %{:12}\n", o.command, std::string(30, '#'), "");
-  const sim::Metrics m = app::write_run(s, r, out, !o.no_trace);
-  for (const auto& w : app::run_warnings(s, r)) fmt::print(stderr, "epclutch: warning: {}\n", w);
+  for (const auto& w : r.warnings) fmt::print(stderr, "epclutch: warning: {}\n", w);
   if (!o.quiet) {
     fmt::print("{}: {} samples, {:.3g} s simulated in {:.3g} s (real-time factor {:.0f}) -> {}\n", o.command,
-               r.trace.rows(), m.number("duration_s"), r.wall_time, m.number("realtime_factor"), o.out.string());
+               r.result.trace.rows(), r.metrics.number("duration_s"), r.result.wall_time, r.metrics.number("realtime_factor"), o.out.string());
   }
   return 0;
 }

@@ -203,14 +203,8 @@ sim::ProgressFn with_progress(const py::object& progress, std::shared_ptr<std::o
 
 Run simulate_scenario(const io::Scenario& s, const std::optional<std::filesystem::path>& out, bool force,
                       const sim::ProgressFn& progress = {}) {
-  Run r;
-  std::optional<io::OutputDir> dir;
-  if (out) dir.emplace(*out, force, s.inputs());  // a bad out fails before the run
-  r.result = app::run_checked(s, progress ? progress : interrupt_check());
-  r.metrics = dir ? app::write_run(s, r.result, *dir) : sim::run_metrics(s.config, r.result);
-  r.warnings = app::run_warnings(s, r.result);
-  r.modes = modes_of(s.config.controller);
-  return r;
+  app::SimulateOutput o = app::simulate(s, {out, force, true, progress ? progress : interrupt_check()});
+  return Run{std::move(o.result), std::move(o.metrics), std::move(o.warnings), o.modes};
 }
 
 py::dict run_dict(const Run& r) {
@@ -556,10 +550,7 @@ PYBIND11_MODULE(_core, m) {
         app::ObserveOutput o;
         {
           py::gil_scoped_release release;
-          std::optional<io::OutputDir> dir;
-          if (out) dir.emplace(*out, force, std::vector<std::filesystem::path>{name, plant});
-          o = app::observe_log(l, name, kind, overrides, t0, t1, plant);
-          if (dir) app::write_observe(o, kind, *dir);
+          o = app::observe(l, name, {kind, overrides, t0, t1, plant, out, force});
         }
         py::dict d;
         d["trace"] = columns_dict(o.result.trace.names, o.result.trace.columns);
@@ -585,15 +576,18 @@ PYBIND11_MODULE(_core, m) {
         app::IdentifyOptions o;
         std::optional<py::error_already_set> callback_error;
         if (!progress.is_none()) {
-          // after every accepted solver iterate: (iteration, cost); an exception is raised after the fit
+          // after every accepted solver iterate: (iteration, cost); an exception stops the fit, is
+          // raised again, and nothing is written
           o.progress = [&progress, &callback_error](int it, double cost) {
             py::gil_scoped_acquire gil;
-            if (callback_error) return;
+            if (callback_error) return false;
             try {
               progress(it, cost);
             } catch (py::error_already_set& e) {
               callback_error.emplace(std::move(e));
+              return false;
             }
+            return true;
           };
         }
         o.method = method;
@@ -611,10 +605,7 @@ PYBIND11_MODULE(_core, m) {
         app::IdentifyOutput r;
         {
           py::gil_scoped_release release;
-          std::optional<io::OutputDir> dir;
-          if (out) dir.emplace(*out, force, std::vector<std::filesystem::path>{name, plant});
-          r = app::identify_log(l, name, o);
-          if (dir && !callback_error) app::write_identify(r, l, *dir);
+          r = app::identify(l, name, o, out, force);
         }
         if (callback_error) throw std::move(*callback_error);
         py::dict d;

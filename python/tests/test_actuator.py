@@ -87,6 +87,21 @@ def test_identify_reports_its_iterations(appendix_a_log):
     assert all(b[1] <= a[1] * (1 + 1e-12) for a, b in zip(seen, seen[1:]))  # accepted iterates: the cost does not grow
 
 
+def test_an_exception_in_identifys_progress_stops_the_fit_and_nothing_is_written(appendix_a_log, tmp_path):
+    class Enough(Exception):
+        pass
+    calls = []
+
+    def stop(it, cost):
+        calls.append(it)
+        if len(calls) == 2:
+            raise Enough()
+    with pytest.raises(Enough):
+        epclutch.identify(appendix_a_log, out=tmp_path / "fit", progress=stop)
+    assert len(calls) == 2  # stopped at once, not after the fit
+    assert not (tmp_path / "fit").exists()
+
+
 def test_a_python_controller_sits_on_the_scenarios_kalman_filter(src):
     """simulate(controller=fn) runs the scenario's EKF: the callback gets its estimate at t_k and the
     trace records its columns; replaying the C++ predictive controller's commands gives the C++

@@ -150,6 +150,15 @@ IdentifyOutput identify_log(const Log& log, const std::string& log_name, const I
   return r;
 }
 
+IdentifyOutput identify(const Log& log, const std::string& log_name, const IdentifyOptions& o, const std::optional<std::filesystem::path>& out,
+                        bool force) {
+  std::optional<OutputDir> dir;
+  if (out) dir.emplace(*out, force, std::vector<std::filesystem::path>{log_name, o.plant});
+  IdentifyOutput r = identify_log(log, log_name, o);
+  if (dir && !r.fit.stopped) write_identify(r, log, *dir);
+  return r;
+}
+
 void write_identify(const IdentifyOutput& r, const Log& log, const std::filesystem::path& target, bool force) {
   OutputDir out(target, force);
   write_identify(r, log, out);

@@ -76,6 +76,14 @@ void write_observe(const ObserveOutput& o, const std::string& kind, OutputDir& o
   out.commit();
 }
 
+ObserveOutput observe(const Log& log, const std::string& log_name, const ObserveRequest& request) {
+  std::optional<OutputDir> out;
+  if (request.out) out.emplace(*request.out, request.force, std::vector<std::filesystem::path>{log_name, request.plant});
+  ObserveOutput o = observe_log(log, log_name, request.kind, request.overrides, request.t0, request.t1, request.plant);
+  if (out) write_observe(o, request.kind, *out);
+  return o;
+}
+
 Log log_from_columns(const std::vector<std::string>& names, const std::vector<std::vector<double>>& columns, const std::string& name) {
   if (names.size() != columns.size()) throw InputError(name, 0, 0, "", "as many column names as columns are needed");
   CsvTable t;

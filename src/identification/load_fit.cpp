@@ -127,7 +127,7 @@ struct Residuals {
 
 template <int N>
 int solve(const plant::PlantParams& p, const Openings& o, const Log& log, const FitSettings& s, std::size_t rows,
-          double* theta, double* offset, std::string& report, double& cost, bool& converged) {
+          double* theta, double* offset, std::string& report, double& cost, bool& converged, bool& stopped) {
   const bool with_p = s.pressure_weight > 0.0 && !log.p_a.empty();
   auto* functor = new Residuals<N>{p, o, log, s.step, s.method == Method::Partitioned ? s.partitions : 1, rows, with_p ? s.pressure_weight : 0.0};
   const int residuals = static_cast<int>(with_p ? 2 * rows : rows);
@@ -160,7 +160,8 @@ int solve(const plant::PlantParams& p, const Openings& o, const Log& log, const 
   struct Progress : ceres::IterationCallback {
     const FitSettings* s = nullptr;
     ceres::CallbackReturnType operator()(const ceres::IterationSummary& it) override {
-      if (it.iteration == 0 || it.step_is_successful) s->progress(it.iteration, it.cost);  // the accepted iterates
+      // the accepted iterates; false: the caller stops the fit
+      if ((it.iteration == 0 || it.step_is_successful) && !s->progress(it.iteration, it.cost)) return ceres::SOLVER_ABORT;
       return ceres::SOLVER_CONTINUE;
     }
   } progress;
@@ -171,6 +172,7 @@ int solve(const plant::PlantParams& p, const Openings& o, const Log& log, const 
   report = sum.BriefReport();
   cost = sum.final_cost;
   converged = sum.termination_type == ceres::CONVERGENCE;
+  stopped = sum.termination_type == ceres::USER_FAILURE;
   return static_cast<int>(sum.iterations.size());
 }
 
@@ -409,8 +411,8 @@ FitResult fit_load(const plant::PlantParams& model, const plant::ValveSetParams&
   for (int i = 0; i < n; ++i) r.theta_start[static_cast<std::size_t>(i)] = theta[i];
   {
     bool conv = false;
-    const int it = n == 2 ? solve<2>(model, o, log, s, rows, theta, &r.offset, r.report, r.cost, conv)
-                          : solve<3>(model, o, log, s, rows, theta, &r.offset, r.report, r.cost, conv);
+    const int it = n == 2 ? solve<2>(model, o, log, s, rows, theta, &r.offset, r.report, r.cost, conv, r.stopped)
+                          : solve<3>(model, o, log, s, rows, theta, &r.offset, r.report, r.cost, conv, r.stopped);
     r.iterations = it;
     r.converged = conv;
   }

@@ -252,8 +252,12 @@ TEST(LoadFit, ProgressSeesTheAcceptedIteratesWithANonIncreasingCost) {
   const auto f = make_log(10.0, kNoiseFree);
   auto s = settings_from(f, 1.5, false);
   std::vector<std::pair<int, double>> seen;
-  s.progress = [&](int it, double cost) { seen.emplace_back(it, cost); };
+  s.progress = [&](int it, double cost) {
+    seen.emplace_back(it, cost);
+    return true;
+  };
   const auto r = identification::fit_load(f.s.config.plant, f.s.config.valves, f.log, s);
+  EXPECT_FALSE(r.stopped);
   ASSERT_GE(seen.size(), 2u);
   ASSERT_LE(static_cast<int>(seen.size()), r.iterations);
   for (std::size_t i = 0; i < seen.size(); ++i) {
@@ -265,4 +269,13 @@ TEST(LoadFit, ProgressSeesTheAcceptedIteratesWithANonIncreasingCost) {
     }
   }
   EXPECT_DOUBLE_EQ(seen.back().second, r.cost);
+  // false stops the fit at that iterate: stopped, not converged, the cost of that iterate
+  auto stop = s;
+  int calls = 0;
+  stop.progress = [&](int, double) { return ++calls < 2; };
+  const auto halted = identification::fit_load(f.s.config.plant, f.s.config.valves, f.log, stop);
+  EXPECT_TRUE(halted.stopped);
+  EXPECT_FALSE(halted.converged);
+  EXPECT_EQ(calls, 2);
+  EXPECT_GT(halted.cost, r.cost);
 }

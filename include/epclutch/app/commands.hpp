@@ -5,6 +5,8 @@
 //! Everything here may throw io::InputError (bad input, exit 2) or io::SimulationFailure (exit 1).
 
 #include <array>
+#include <optional>
+#include <span>
 #include <utility>
 #include <variant>
 #include <filesystem>
@@ -52,6 +54,25 @@ sim::SimulationResult run_checked(const Scenario& s, const sim::ProgressFn& prog
 //! at that sample without an error: the callback's caller says why.
 sim::SimulationResult run_checked_with(const Scenario& s, const sim::CallbackControllerParams& controller,
                                        const sim::ProgressFn& progress = {});
+
+//! `epclutch simulate` as one call: where its files go (none: the run alone), whether the trace
+//! is kept, the progress callback.
+struct SimulateRequest {
+  std::optional<std::filesystem::path> out;  //!< the output folder (created; replaced only with `force`)
+  bool force = false;
+  bool with_trace = true;                    //!< false: metrics only, no trace.csv (a fraction of the memory)
+  sim::ProgressFn progress;
+};
+struct SimulateOutput {
+  sim::SimulationResult result;
+  sim::Metrics metrics;
+  std::vector<std::string> warnings;         //!< run_warnings: the notes of reading, settings that could not act
+  std::span<const ModeName> modes;           //!< the controller kind's mode codes
+};
+//! Opens the output folder (a bad one fails before the run), runs the scenario checked
+//! (run_checked), writes trace.csv, metrics.json and scenario.toml (write_run) and collects the
+//! warnings: what the CLI and Python call.
+SimulateOutput simulate(const Scenario& s, const SimulateRequest& request = {});
 
 //! What a finished run says about settings that could not act: e.g. a dual-mode controller that
 //! never entered its local mode (its local gains had no effect). Empty when there is nothing.
@@ -176,6 +197,19 @@ ObserveOutput observe_log(const Log& log, const std::string& log_name, const std
                           const std::vector<std::string>& overrides, double t0, double t1, const std::string& plant = {});
 //! Writes trace.csv, metrics.json and observer.toml of an observe run into `out` and commits it.
 void write_observe(const ObserveOutput& o, const std::string& kind, OutputDir& out);
+//! `epclutch observe` as one call: the observer, its overrides, the error window, the actuator,
+//! where its files go (none: the run alone).
+struct ObserveRequest {
+  std::string kind;
+  std::vector<std::string> overrides;
+  double t0 = -1e300, t1 = 1e300;
+  std::string plant;
+  std::optional<std::filesystem::path> out;  //!< the output folder (created; replaced only with `force`)
+  bool force = false;
+};
+//! Opens the output folder (a bad one fails before the run), runs observe_log and writes it:
+//! what the CLI and Python call.
+ObserveOutput observe(const Log& log, const std::string& log_name, const ObserveRequest& request);
 
 //! `epclutch identify`: the options of the command line.
 struct IdentifyOptions {
@@ -189,7 +223,7 @@ struct IdentifyOptions {
   double step = 1e-4;
   bool single_stage = false;
   bool fit_offset = false;
-  std::function<void(int iterations, double cost)> progress;  //!< after every accepted solver iterate
+  std::function<bool(int iterations, double cost)> progress;  //!< after every accepted solver iterate; false stops the fit
 };
 struct IdentifyOutput {
   identification::FitResult fit;
@@ -203,6 +237,11 @@ IdentifyOutput identify_log(const Log& log, const std::string& log_name, const I
 //! Writes fit.json and trace.csv into `out`, atomically.
 void write_identify(const IdentifyOutput& r, const Log& log, const std::filesystem::path& out, bool force);
 void write_identify(const IdentifyOutput& r, const Log& log, OutputDir& out);
+//! `epclutch identify` as one call: opens the output folder `out` where given (a bad one fails
+//! before the fit), fits (identify_log) and writes fit.json and trace.csv, unless the progress
+//! callback stopped the fit (fit.stopped: nothing is written). What the CLI and Python call.
+IdentifyOutput identify(const Log& log, const std::string& log_name, const IdentifyOptions& o,
+                        const std::optional<std::filesystem::path>& out = {}, bool force = false);
 
 //! A log from named columns (the Python module's numpy arrays): the columns of LOG.csv.
 Log log_from_columns(const std::vector<std::string>& names, const std::vector<std::vector<double>>& columns,

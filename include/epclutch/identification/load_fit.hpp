@@ -35,8 +35,9 @@ struct FitSettings {
   //! relative (7e-6 for 150 s at 1 ms): 1e-6 stops within a fraction of a sigma.
   double function_tolerance = 1e-6;
   //! Called at the start and after every accepted iterate of the solver (the fine stage) with the
-  //! iteration number and the cost (a progress display); empty: none.
-  std::function<void(int iterations, double cost)> progress;
+  //! iteration number and the cost (a progress display); false stops the fit (FitResult::stopped).
+  //! Empty: none.
+  std::function<bool(int iterations, double cost)> progress;
 };
 
 struct FitResult {
@@ -59,6 +60,7 @@ struct FitResult {
   double regressor_condition = 0.0;     //!< condition of the coarse stage's column-scaled regressor
   double condition = 0.0;               //!< smallest over largest singular value of the column-normalised position Jacobian
   bool converged = false;
+  bool stopped = false;                 //!< the progress callback stopped the fit
   std::string report;                   //!< Ceres' brief report of the last stage
   double wall_time = 0.0;               //!< [s]
   std::vector<double> y_sim, p_a_sim, p_a_est;  //!< the fitted simulation and (A.26), per log row

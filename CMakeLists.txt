@@ -101,6 +101,7 @@ epclutch_floor(epclutch_io
   SOURCES
     src/io/errors.cpp
     src/io/csv.cpp
+    src/io/csv_tokenizer.cpp
     src/io/log_plausibility.cpp
     src/io/log_reader.cpp
     src/io/toml_reader.cpp
@@ -112,6 +113,7 @@ epclutch_floor(epclutch_io
     src/io/scenario_writer.cpp
     src/io/campaign.cpp
     src/io/campaign_vary.cpp
+    src/io/runs_csv.cpp
     src/io/output.cpp
   PUBLIC epclutch_sim
   PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt)

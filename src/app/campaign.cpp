@@ -197,7 +197,6 @@ CampaignRow CampaignRunner::run(long task) const {
   return row;
 }
 
-bool row_before(const CampaignRow& a, const CampaignRow& b) noexcept { return a.run != b.run ? a.run < b.run : a.config < b.config; }
 
 std::vector<CampaignRow> run_campaign(const CampaignRunner& r, std::vector<CampaignRow> done, const CampaignRunOptions& o) {
   const long n = r.tasks();

@@ -1,4 +1,5 @@
 #include "epclutch/io/csv.hpp"
+#include "csv_text.hpp"
 
 #include <fmt/core.h>
 
@@ -14,23 +15,8 @@
 namespace epclutch::io {
 namespace {
 
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
-  return s;
-}
+using detail::trim;
 
-//! Splits a line at commas into `cells` (reused between lines: no allocation per row).
-void split(std::string_view line, std::vector<std::string_view>& cells) {
-  cells.clear();
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t comma = line.find(',', start);
-    cells.push_back(trim(line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
-    if (comma == std::string_view::npos) break;
-    start = comma + 1;
-  }
-}
 
 std::string printable(std::string_view s) {
   std::string out;
@@ -133,7 +119,7 @@ class CsvParser {
       if (last) return;  // a final newline
       throw InputError(t_.file, line_no_, 0, "", "empty line");
     }
-    split(line, cells_);
+    split_csv_line(line, cells_, scratch_);
     if (!have_header_) {
       header(line_no_);
       return;
@@ -215,6 +201,7 @@ class CsvParser {
   long line_no_ = 0;
   bool have_header_ = false;
   std::vector<std::string_view> cells_;
+  std::string scratch_;  //!< the unquoted text of quoted cells
 };
 }  // namespace
 

@@ -1,6 +1,7 @@
 // Strict CSV: each kind of bad log gives an InputError naming file, line and column.
 #include <fmt/core.h>
 #include <gtest/gtest.h>
+#include <rapidcheck/gtest.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -201,4 +202,41 @@ TEST(Errors, EngineeringNotationAndEcho) {
   EXPECT_EQ(io::echo(std::string(1 << 20, 'a')).size(), 60u + std::string("... (1048576 bytes)").size());
   EXPECT_EQ(io::echo("a\nb"), "a\\x0ab");
   EXPECT_LT(std::string(InputError("--set", 0, 0, std::string(1 << 20, 'k'), "unknown key").what()).size(), 200u);
+}
+
+// The one tokenizer (logs, commands, references, runs.csv): RFC 4180 quotes, fields trimmed of
+// spaces outside quotes, and csv_field its inverse.
+TEST(CsvTokenizer, QuotedFieldsHoldCommasAndQuotes) {
+  std::vector<std::string_view> cells;
+  std::string scratch;
+  auto split = [&](std::string_view line) {
+    io::split_csv_line(line, cells, scratch);
+    return std::vector<std::string>(cells.begin(), cells.end());
+  };
+  EXPECT_EQ(split("1, 2 ,3"), (std::vector<std::string>{"1", "2", "3"}));
+  EXPECT_EQ(split("a,\"b,c\",d"), (std::vector<std::string>{"a", "b,c", "d"}));
+  EXPECT_EQ(split(" \"say \"\"hi\"\"\" , x"), (std::vector<std::string>{"say \"hi\"", "x"}));
+  EXPECT_EQ(split("\" keep \",,"), (std::vector<std::string>{" keep ", "", ""}));
+  EXPECT_EQ(split("\"Model Root/Pos,filtered [mm]\""), (std::vector<std::string>{"Model Root/Pos,filtered [mm]"}));
+  EXPECT_EQ(split(""), (std::vector<std::string>{""}));
+  // a quoted number is a number in a log
+  const auto t = io::parse_csv("t_s,y_m\n\"0.0\",\"1e-3\"\n0.001,2e-3\n", "q.csv");
+  EXPECT_EQ(t.columns[1][0], 1e-3);
+}
+
+RC_GTEST_PROP(CsvTokenizer, SplittingTheFieldsJoinedGivesThemBack, (std::vector<std::string> fields)) {
+  RC_PRE(!fields.empty());
+  std::string line;
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    std::string f;
+    for (const char c : fields[i]) {
+      if (c != '\n' && c != '\r' && c != '\t') f += c;  // a line holds no line break; tabs are trimmed like spaces
+    }
+    fields[i] = f;
+    line += (i ? "," : "") + io::csv_field(f);
+  }
+  std::vector<std::string_view> cells;
+  std::string scratch;
+  io::split_csv_line(line, cells, scratch);
+  RC_ASSERT(std::vector<std::string>(cells.begin(), cells.end()) == fields);
 }

@@ -15,25 +15,18 @@
 
 #include "epclutch/io/campaign.hpp"
 #include "epclutch/io/output.hpp"
+#include "epclutch/io/runs_csv.hpp"
 
 namespace epclutch::app {
 
-//! One run of one configuration: a row of runs.csv.
-struct CampaignRow {
-  int config = 0;
-  long run = 0;
-  std::uint64_t seed = 0;
-  std::vector<std::vector<double>> values;              //!< the sampled values, one vector per [vary] key
-  std::vector<std::pair<std::string, double>> metrics;  //!< metrics.json's numbers (arrays as NAME_1..), wall-clock ones left out
-  std::string status = "ok";                            //!< ok | failed
-  std::string reason;                                   //!< why a failed run stopped
-};
+//! One run of one configuration: a row of runs.csv (io/runs_csv.hpp, with its reader and writer).
+using io::CampaignRow;
+using io::parse_runs_csv;
+using io::row_before;
+using io::runs_csv;
 
 //! The metrics of metrics.json that a campaign leaves out of runs.csv: they measure the machine.
 bool wall_clock_metric(const std::string& name) noexcept;
-
-//! The order of runs.csv: by run, then by configuration.
-bool row_before(const CampaignRow& a, const CampaignRow& b) noexcept;
 
 //! A finished run whose floor ratio is above this, or whose position estimate stayed more than
 //! sim::kLostEstimateDistance from the position for kLostEstimateTime, lost track of the clutch:
@@ -84,13 +77,6 @@ struct CampaignRunOptions {
 //! Runs every task not already in `done` (a resumed campaign's rows); returns all rows, sorted
 //! by run then configuration. Interrupted by `stop`, the rows of the tasks that finished.
 std::vector<CampaignRow> run_campaign(const CampaignRunner& r, std::vector<CampaignRow> done, const CampaignRunOptions& o);
-
-//! runs.csv: run, configuration, seed, the sampled columns, status, reason, then every metric
-//! any row has (first seen in run order). Shortest round-trip numbers; rows sorted.
-std::string runs_csv(const io::Campaign& c, std::vector<CampaignRow> rows);
-//! The rows of a runs.csv written for this campaign (--resume); InputError naming the file and
-//! line where it does not fit.
-std::vector<CampaignRow> parse_runs_csv(const io::Campaign& c, const std::string& text, const std::string& file);
 
 //! summary.json: per configuration, the count of runs and failures by reason, the share of runs
 //! meeting 2.2.1 on every engagement step, mean, min, P5, P50, P95 and max of every metric over

@@ -52,6 +52,15 @@ std::string known_units();
 //! content, on a line longer than kMaxCsvLine or more than kMaxCsvRows rows. A second row of units
 //! (every cell a unit of parse_unit, at least one not a number) converts its columns to SI.
 CsvTable read_csv(const std::filesystem::path& path);
+
+//! One CSV line into its fields (the one tokenizer of logs, commands, references and runs.csv):
+//! split at commas, each trimmed of spaces and tabs; RFC 4180 quotes: a field in quotes may hold
+//! commas, and "" inside it is a quote. The views point into `line` or, for quoted fields, into
+//! `scratch` (both must outlive them); a line without quotes allocates nothing.
+void split_csv_line(std::string_view line, std::vector<std::string_view>& cells, std::string& scratch);
+//! A field as split_csv_line reads it back: quoted where it holds a comma, a quote, a line break
+//! or leading or trailing spaces.
+std::string csv_field(std::string_view s);
 //! Parses CSV text (the file name is used in messages).
 CsvTable parse_csv(const std::string& text, const std::string& file);
 

@@ -1,4 +1,5 @@
 #include "epclutch/io/campaign.hpp"
+#include "epclutch/plant/seeds.hpp"
 
 #include <fmt/core.h>
 
@@ -60,13 +61,7 @@ std::string key_of(const std::string& kv) {
 
 }  // namespace
 
-std::uint64_t Campaign::run_seed(long run) const noexcept {
-  // splitmix64 of (seed, run): unrelated seeds for neighbouring runs and campaigns, < 2^63
-  std::uint64_t z = seed * 0x9E3779B97F4A7C15ULL + static_cast<std::uint64_t>(run) + 0x632BE59BD9B4E019ULL;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return (z ^ (z >> 31)) >> 1;
-}
+std::uint64_t Campaign::run_seed(long run) const noexcept { return plant::run_seed(seed, static_cast<std::uint64_t>(run)); }
 
 std::vector<std::string> Campaign::value_overrides(const std::vector<std::vector<double>>& values) const {
   std::vector<std::string> o;

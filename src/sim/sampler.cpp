@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "epclutch/plant/sensors.hpp"
+#include "epclutch/plant/seeds.hpp"
 
 namespace epclutch::sim {
 
@@ -64,10 +64,9 @@ std::vector<std::vector<double>> sample_run(const std::vector<VariedKey>& keys, 
       v = k.values[static_cast<std::size_t>(k.grid ? digit[i] : run % n)];
       continue;
     }
-    // one stream per (run, key name): a key draws the same values whatever other keys there are
-    std::uint64_t h = 0xcbf29ce484222325ULL;
-    for (unsigned char ch : k.key) h = (h ^ ch) * 0x100000001b3ULL;
-    plant::Rng rng(seed, h ^ (static_cast<std::uint64_t>(run) * 0x9E3779B97F4A7C15ULL));
+    // the stream of (run, key name) of the one seed sequence (plant/seeds.hpp): a key draws the
+    // same values whatever other keys there are
+    plant::Rng rng(seed, plant::key_stream(k.key, static_cast<std::uint64_t>(run)));
     const std::size_t dim = k.dimension();
     v.resize(dim);
     for (std::size_t e = 0; e < dim; ++e) {

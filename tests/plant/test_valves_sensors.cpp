@@ -1,6 +1,7 @@
 // Valve delays, the opening restriction and wear counters; seeded sensor noise.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -137,4 +138,52 @@ TEST(Sensors, NoTwoSeedStreamPairsShareNoise) {
   int equal = 0;
   for (int k = 0; k < 1000; ++k) equal += (s0.position(0.0) - p.position_noise_mean) == s3.pressure(0.0);
   EXPECT_EQ(equal, 0);
+}
+
+// The one seed sequence (plant/seeds.hpp): the generators of the runs of two populations, of
+// each run's noise streams and of its sampled keys are distinct and uncorrelated, and a run's
+// seed is what `simulate --seed` takes (below 2^63).
+TEST(Seeds, GeneratorsOfRunsStreamsAndKeysAreIndependent) {
+  const std::uint64_t noise[] = {static_cast<std::uint64_t>(NoiseStream::Position), static_cast<std::uint64_t>(NoiseStream::Pressure),
+                                 static_cast<std::uint64_t>(NoiseStream::FaultPosition)};
+  const char* keys[] = {"plant.mass_kg", "plant.temperature_k", "valves.supply_delay_s"};
+  constexpr int kRuns = 20, kDraws = 4000;
+  std::vector<std::vector<double>> draws;
+  std::vector<std::uint64_t> first;
+  auto draw = [&](Rng r) {
+    first.push_back(r.next());
+    std::vector<double> x(kDraws);
+    for (double& v : x) v = r.normal();
+    draws.push_back(std::move(x));
+  };
+  for (std::uint64_t seed : {1ULL, 2ULL}) {
+    for (std::uint64_t run = 0; run < kRuns; ++run) {
+      const std::uint64_t rs = run_seed(seed, run);
+      EXPECT_LT(rs, std::uint64_t{1} << 63);
+      for (std::uint64_t stream : noise) draw(Rng(rs, stream));
+      for (const char* key : keys) draw(Rng(seed, key_stream(key, run)));
+    }
+  }
+  std::sort(first.begin(), first.end());
+  EXPECT_EQ(std::adjacent_find(first.begin(), first.end()), first.end()) << "two generators start alike";
+  // pairwise correlation: 240 streams of 4000 normals, |r| ~ 1/sqrt(4000) = 0.016 each; the
+  // largest of 28 680 pairs stays under 0.085 (5.4 standard errors)
+  double worst = 0.0;
+  for (std::size_t a = 0; a < draws.size(); ++a) {
+    for (std::size_t b = a + 1; b < draws.size(); ++b) {
+      double sab = 0.0, saa = 0.0, sbb = 0.0;
+      for (int i = 0; i < kDraws; ++i) {
+        sab += draws[a][i] * draws[b][i];
+        saa += draws[a][i] * draws[a][i];
+        sbb += draws[b][i] * draws[b][i];
+      }
+      worst = std::max(worst, std::abs(sab) / std::sqrt(saa * sbb));
+    }
+  }
+  EXPECT_LT(worst, 0.085);
+  // neighbouring runs and populations get unrelated seeds
+  EXPECT_NE(run_seed(1, 0), run_seed(0, 1));
+  EXPECT_NE(run_seed(1, 1), run_seed(2, 0));
+  EXPECT_NE(key_stream("a", 0), key_stream("b", 0));
+  EXPECT_NE(key_stream("a", 0), key_stream("a", 1));
 }

@@ -67,30 +67,33 @@ concept HasKindSchema = requires(detail::Reader& r, Scenario& s, P& p, const Lin
   KindSchema<P>::write(w, c, std::as_const(p));
 };
 
+//! Adds the blocks of the kind P to `out` (a block seen before gets P's name among its kinds).
+template <class P>
+void add_blocks_of(std::vector<const KeyBlock*>& seen, std::vector<Block>& out) {
+  static_assert(HasKindSchema<P>, "a kind without its schema (src/io/kinds/)");
+  for (const KeyBlock* b : KindSchema<P>::blocks()) {
+    const auto at = std::find(seen.begin(), seen.end(), b);
+    if (at == seen.end()) {
+      seen.push_back(b);
+      out.push_back({b->name, {P::kName}, b->rows});
+    } else {
+      out[static_cast<std::size_t>(at - seen.begin())].kinds.push_back(P::kName);
+    }
+  }
+}
+template <class... P>
+std::vector<Block> blocks_of_kinds(std::variant<P...>*) {
+  std::vector<const KeyBlock*> seen;
+  std::vector<Block> out;
+  (add_blocks_of<P>(seen, out), ...);
+  return out;
+}
+
 //! The blocks of the kinds of a variant, each with the kinds that list it, in the order first
 //! listed.
 template <class Variant>
 std::vector<Block> blocks_of() {
-  std::vector<const KeyBlock*> seen;
-  std::vector<Block> out;
-  [&]<std::size_t... I>(std::index_sequence<I...>) {
-    (
-        [&] {
-          using P = std::variant_alternative_t<I, Variant>;
-          static_assert(HasKindSchema<P>, "a kind without its schema (src/io/kinds/)");
-          for (const KeyBlock* b : KindSchema<P>::blocks()) {
-            const auto at = std::find(seen.begin(), seen.end(), b);
-            if (at == seen.end()) {
-              seen.push_back(b);
-              out.push_back({b->name, {P::kName}, b->rows});
-            } else {
-              out[static_cast<std::size_t>(at - seen.begin())].kinds.push_back(P::kName);
-            }
-          }
-        }(),
-        ...);
-  }(std::make_index_sequence<std::variant_size_v<Variant>>{});
-  return out;
+  return blocks_of_kinds(static_cast<Variant*>(nullptr));
 }
 
 //! The [table] of a variant of kinds: `kind` (required, one of the variant's), a key another kind

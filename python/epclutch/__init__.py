@@ -282,7 +282,8 @@ def identify(log: LogLike, method: str = "ballistic", partitions: int = 0, basis
     a dict, plus the fitted simulation as arrays under ``"trace"`` (t_s, y_meas_m, y_sim_m,
     p_a_sim_pa, p_a_est_pa, p_a_meas_pa where the log has it) and the fit's model (model.toml)
     under ``"model_toml"``. ``map`` and ``scale`` as in ``read_log``. ``progress(iteration, cost)``
-    is called after every accepted iterate of the solver.
+    is called after every accepted iterate of the solver; an exception raised there stops the fit
+    at once, is raised again, and nothing is written.
     """
     r = _core.identify(_log(log), method, _integer("partitions", partitions), basis, os.fspath(plant), _overrides(sets), [float(x) for x in theta0],
                        [float(x) for x in lower], [float(x) for x in upper], float(pressure_weight), float(step),

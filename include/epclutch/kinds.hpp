@@ -18,6 +18,17 @@ namespace epclutch {
 template <class P, class T = double>
 using KindOf = typename P::template Kind<T>;
 
+//! The variant of the types that run the kinds of a variant of parameter structs, in the scalar T
+//! (one estimator or controller of any kind chosen at run time).
+template <class Variant, class T = double>
+struct KindsVariantOf;
+template <class... P, class T>
+struct KindsVariantOf<std::variant<P...>, T> {
+  using type = std::variant<KindOf<P, T>...>;
+};
+template <class Variant, class T = double>
+using KindsVariant = typename KindsVariantOf<Variant, T>::type;
+
 //! Every kind name of a variant of parameter structs, in the order of its alternatives.
 template <class Variant>
 constexpr auto kind_names() noexcept {

@@ -31,9 +31,7 @@ class AnyController {
   }
 
  private:
-  template <class... P>
-  static auto kinds_of(std::variant<P...>*) -> std::variant<KindOf<P>...>;
-  using Kinds = decltype(kinds_of(static_cast<control::ControllerParams*>(nullptr)));
+  using Kinds = KindsVariant<control::ControllerParams>;
   std::unique_ptr<Kinds> c_;
 };
 

@@ -34,9 +34,7 @@ class AnyEstimator {
   }
 
  private:
-  template <class... P>
-  static auto kinds_of(std::variant<P...>*) -> std::variant<KindOf<P>...>;
-  using Kinds = decltype(kinds_of(static_cast<estimation::EstimatorParams*>(nullptr)));
+  using Kinds = KindsVariant<estimation::EstimatorParams>;
   std::unique_ptr<Kinds> e_;
 };
 

@@ -14,7 +14,8 @@
 
 namespace epclutch::io::schema {
 
-//! The initial (or, reduced-order, fixed) load weights and viscous friction of a kind.
+//! The initial (or, reduced-order, fixed) load weights and viscous friction of a kind (const
+//! where P is).
 template <class P>
 auto& theta0_of(P& p) {
   if constexpr (requires { p.theta0; }) {
@@ -104,9 +105,9 @@ struct ModelBlock {
   template <class P>
   static void write(const Lines& w, const WriteContext& c, const P& p) {
     write_model_name(w, c.scenario.observer_model);
-    const auto& theta = theta0_of(const_cast<P&>(p));
+    const auto& theta = theta0_of(p);
     w.kv("theta0", array(theta.data(), static_cast<std::size_t>(p.base.model.load.basis.size())));
-    for (const auto& k : d0()) w.kd(k.key, d0_of(const_cast<P&>(p)));
+    for (const auto& k : d0()) w.kd(k.key, d0_of(p));
     schema::write(w.o, timing(), p.base);
   }
 };
@@ -198,7 +199,7 @@ struct ProjectionBlock {
   }
   template <class P>
   static void write(const Lines& w, const WriteContext&, const P& p) {
-    const auto& b = projection_of(const_cast<P&>(p));
+    const auto& b = projection_of(p);
     w.kv("theta_bounds", pair(b.theta_min, b.theta_max));
     w.kv("d_bounds", pair(b.d_min, b.d_max));
   }

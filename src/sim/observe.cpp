@@ -1,5 +1,8 @@
 #include "epclutch/sim/observe.hpp"
 
+#include "epclutch/sim/log_world.hpp"
+#include "epclutch/sim/loop.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <string>
@@ -12,57 +15,18 @@ namespace {
 template <class Observer>
 ObserveResult run_observer(const typename Observer::Params& p, const Log& log) {
   ObserveResult r;
-  Observer obs(p);
-  const std::size_t n = log.t.size();
-  Trace& tr = r.trace;
-  auto add = [&](const std::string& name) {
-    tr.names.push_back(name);
-    tr.columns.emplace_back();
-    tr.columns.back().reserve(n);
-    return tr.columns.size() - 1;
-  };
-  const std::size_t c_t = add("t_s");
-  const std::size_t c_ref = log.ref.empty() ? 0 : add("ref_m");
-  const std::size_t c_y = add("y_meas_m");
-  const std::size_t c_pa = log.p_a.empty() ? 0 : add("p_a_pa");
-  const std::size_t c_v = log.v.empty() ? 0 : add("v_m_s");
-  const std::size_t c_us = add("u_supply"), c_ue = add("u_exhaust");
-  // the observer's own columns (y_hat_m, v_hat_m_s, p_a_hat_pa, p_b_hat_pa, z_hat, theta_hat_i, d_hat[, f_hat])
-  const char* names[estimation::kMaxEstimatorColumns];
-  const int n_obs = obs.columns(names);
-  const std::size_t c_obs = tr.columns.size();
-  for (int i = 0; i < n_obs; ++i) add(names[i]);
-  const std::size_t c_ad = add("adapting");
-
-  double row[estimation::kMaxEstimatorColumns];
+  TraceRecorder rec(r.trace);
+  const SimulationConfig none{};  // no supervision: the log's commands are what the valves had
+  Loop<Observer, LoggedCommands, TraceRecorder, LogWorld> loop(LogWorld(log), none, p, LoggedCommandsParams{&log}, rec);
   const auto t0 = std::chrono::steady_clock::now();
-  for (std::size_t k = 0; k < n; ++k) {
-    Measurement m;
-    m.t = log.t[k];
-    m.y = log.y[k];
-    // the estimates at t_k, before this sample's update (which carries them to t_k+1): what the
-    // loop of simulate records, so that an estimate column means the same instant in both
-    obs.record(row);
-    const bool adapting = obs.adapting();
-    const Status s = obs.update(m, log.u[k]);
-    if (s != Status::Ok) {
-      r.status = s;
-      r.fail_time = log.t[k];
-      break;
+  if (!log.t.empty()) {
+    while (loop.step()) {
     }
-    auto& col = tr.columns;
-    col[c_t].push_back(log.t[k]);
-    if (!log.ref.empty()) col[c_ref].push_back(log.ref[k]);
-    col[c_y].push_back(log.y[k]);
-    if (!log.p_a.empty()) col[c_pa].push_back(log.p_a[k]);
-    if (!log.v.empty()) col[c_v].push_back(log.v[k]);
-    col[c_us].push_back(log.u[k].supply);
-    col[c_ue].push_back(log.u[k].exhaust);
-    for (int i = 0; i < n_obs; ++i) col[c_obs + static_cast<std::size_t>(i)].push_back(row[i]);
-    col[c_ad].push_back(adapting ? 1.0 : 0.0);
   }
   r.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  r.rejected = obs.rejected();
+  r.status = loop.failure().status;
+  r.fail_time = loop.failure().time;
+  r.rejected = loop.estimator().rejected();
   return r;
 }
 

@@ -76,7 +76,7 @@ RunCost estimate_cost(const SimulationConfig& c) {
         using E = KindOf<std::decay_t<decltype(ep)>>;
         using C = KindOf<std::decay_t<decltype(cp)>>;
         const auto ecu = std::make_unique<Ecu<E, C>>(ep, cp, supervision_of(c), c.plant.initial_position);
-        return trace_columns(c, ecu->controller().switched_input(), ecu->estimator(), names, nullptr);
+        return trace_columns(World(c, c.seed), ecu->controller().switched_input(), ecu->estimator(), names, nullptr);
       },
       c.estimator, c.controller);
   r.columns = n;

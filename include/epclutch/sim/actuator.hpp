@@ -20,7 +20,7 @@ class Actuator {
   explicit Actuator(const SimulationConfig& c) : c_(without_faults(c)), world_(c_, c_.seed) {}
 
   //! Back to t = 0 and the initial state, the noise from `seed`.
-  void reset(std::uint64_t seed) noexcept {
+  void reset(std::uint64_t seed) {
     c_.seed = seed;
     world_ = World(c_, seed);
     k_ = 0;

@@ -7,7 +7,12 @@
 //! The product (sim::simulate), the tests, the benchmarks and the examples run it. One estimator
 //! kind and one controller kind, fixed at compile time; allocation-free after construction.
 
+#include <algorithm>
 #include <cmath>
+#include <concepts>
+#include <limits>
+#include <type_traits>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -33,43 +38,56 @@ Supervision supervision_of(const SimulationConfig& c) noexcept;
 inline constexpr int kMaxTraceColumns = 18 + estimation::kMaxEstimatorColumns;
 
 //! The trace columns of a run, in the order of CONTRACT.md, each present only where it applies:
-//! their names into `names` (kMaxTraceColumns at most), the index of the estimator's first one
+//! the time, the reference, the world's own (the plant's state and the readings, or a log's
+//! reading and what it validates with), the commands, the controller's mode (not in a log-driven
+//! world: nothing decided), the estimator's, its adaptation flag (only there), the fault code.
+//! Their names into `names` (kMaxTraceColumns at most), the index of the estimator's first one
 //! into `estimator_at`; returns how many. The loop records these; the work budget counts them.
-template <class Estimator>
-int trace_columns(const SimulationConfig& c, bool switched_input, const Estimator& estimator, const char** names, int* estimator_at) noexcept {
+template <class WorldT, class Estimator>
+int trace_columns(const WorldT& w, bool switched_input, const Estimator& estimator, const char** names, int* estimator_at) noexcept {
   int n = 0;
   auto add = [&](const char* name) { names[n++] = name; };
   add("t_s");
-  if (c.reference) add("ref_m");
-  for (const char* name : {"y_m", "v_m_s", "p_a_pa", "p_b_pa", "z", "y_meas_m"}) add(name);
-  if (c.sensors.pressure) add("p_a_meas_pa");
+  if (w.has_reference()) add("ref_m");
+  n += w.columns(names + n);
   if (switched_input) add("u");
-  for (const char* name : {"u_supply", "u_exhaust", "mode"}) add(name);
+  add("u_supply");
+  add("u_exhaust");
+  if constexpr (!WorldT::kLogDriven) add("mode");
   if (estimator_at != nullptr) *estimator_at = n;
   n += estimator.columns(names + n);
-  if (c.faults.enabled) add("fault");
+  if constexpr (WorldT::kLogDriven) add("adapting");
+  if (w.faults_enabled()) add("fault");
   return n;
 }
 
-template <class Estimator, class Controller, class Recorder = NoRecorder>
+//! Whether an estimator kind has the freeze rule's flag (the observers of Chapter 5, the filters).
+template <class E>
+concept HasAdaptationFlag = requires(const E& e) {
+  { e.adapting() } noexcept -> std::same_as<bool>;
+};
+
+//! `WorldT` is the simulated world (world.hpp) or a log-driven one (log_world.hpp: observe).
+template <class Estimator, class Controller, class Recorder = NoRecorder, class WorldT = World>
 class Loop {
  public:
   //! The parts of the configuration, the given estimator and controller parameters (the
-  //! alternatives the configuration's variants hold, or others for a test), and the recorder.
+  //! alternatives the configuration's variants hold, or others for a test), and the recorder;
+  //! the configuration's simulated world.
   Loop(const SimulationConfig& c, const typename Estimator::Params& ep, const typename Controller::Params& cp, Recorder& rec)
-      : c_(c),
-        world_(c, c.seed),
+    requires std::is_same_v<WorldT, World>
+      : Loop(World(c, c.seed), c, ep, cp, rec) {}
+  //! The same in the given world (the configuration supplies the supervision).
+  Loop(WorldT world, const SimulationConfig& c, const typename Estimator::Params& ep, const typename Controller::Params& cp, Recorder& rec)
+      : world_(std::move(world)),
         ecu_(ep, cp, supervision_of(c), c.plant.initial_position),
         rec_(rec),
-        steps_(steps_per_sample(c)),
-        n_samples_(std::lround(c.duration / c.sensors.sample_period)) {
+        n_samples_(world_.samples()) {
     // the reference at every sample, for the preview
-    reference_.resize(static_cast<std::size_t>(n_samples_ + 1), 0.0);
-    if (c.reference) {
-      for (long k = 0; k <= n_samples_; ++k) reference_[static_cast<std::size_t>(k)] = c.reference->value_at(time(k));
-    }
-    n_columns_ = trace_columns(c, ecu_.controller().switched_input(), ecu_.estimator(), names_.data(), &estimator_column_);
-    rec_.columns(names_.data(), n_columns_, static_cast<std::size_t>(n_samples_ + 1));
+    reference_.resize(static_cast<std::size_t>(std::max(0L, n_samples_ + 1)), 0.0);
+    for (long k = 0; k <= n_samples_; ++k) reference_[static_cast<std::size_t>(k)] = world_.reference(k);
+    n_columns_ = trace_columns(world_, ecu_.controller().switched_input(), ecu_.estimator(), names_.data(), &estimator_column_);
+    rec_.columns(names_.data(), n_columns_, static_cast<std::size_t>(std::max(0L, n_samples_ + 1)));
   }
 
   //! sense: the measurement of sample k (the world's sensors and sensor faults).
@@ -77,17 +95,23 @@ class Loop {
   //! estimate: the estimator's state at t_k, the reference with its preview, the commands in flight.
   ControlInput estimate(const Measurement& m) noexcept {
     const auto k = static_cast<std::size_t>(k_);
-    ControlInput in = ecu_.estimate(m, &world_.state(), reference_[k], reference_.data() + k, static_cast<int>(reference_.size() - k));
+    ControlInput in = ecu_.estimate(m, world_.truth(), reference_[k], reference_.data() + k, static_cast<int>(reference_.size() - k));
     if constexpr (control::UsesValvesInFlight<Controller>) {
       world_.driver().in_flight(in_flight_);
       in.in_flight = &in_flight_;
     }
-    if (rec_active()) ecu_.estimator().record(row_.data() + estimator_column_);
+    if (rec_active()) {
+      ecu_.estimator().record(row_.data() + estimator_column_);
+      if constexpr (WorldT::kLogDriven && HasAdaptationFlag<Estimator>) {
+        adapting_ = ecu_.estimator().adapting();
+      }
+    }
     return in;
   }
   ControlDecision decide(const ControlInput& in) noexcept { return ecu_.decide(in); }
   int supervise(const Measurement& m, const ControlInput& in, ControlDecision& d) noexcept {
-    const int fault = ecu_.supervise(m, in, world_.state().p_a, d);
+    const plant::PlantState* x = world_.truth();
+    const int fault = ecu_.supervise(m, in, x != nullptr ? x->p_a : std::numeric_limits<double>::quiet_NaN(), d);
     if (fault != 0 && fault_ == 0) {
       fault_ = fault;
       fault_time_ = m.t;
@@ -110,7 +134,7 @@ class Loop {
       }
     };
     if (const Status s = world_.integrate(time(k_), between, fail_time); s != Status::Ok) {
-      fail(s, fail_time, world_.state(), false);
+      fail(s, fail_time, truth(), false);
       return s;
     }
     ++k_;
@@ -124,16 +148,16 @@ class Loop {
     const ControlInput in = estimate(m);
     ControlDecision d = decide(in);
     const int fault = supervise(m, in, d);
-    const plant::PlantState x = world_.state();
+    const plant::PlantState x = truth();
     if (const Status s = observe(m, d); s != Status::Ok) return fail(s, m.t, x, true);
     if (const Status s = actuate(d); s != Status::Ok) return fail(s, m.t, x, false);
     last_ = d;
-    if (rec_active()) record(m, x, d, fault);
+    if (rec_active()) record(m, d, fault);
     if (k_ == n_samples_) return false;
     return integrate() == Status::Ok;
   }
 
-  double time(long k) const noexcept { return static_cast<double>(k) * c_.sensors.sample_period; }
+  double time(long k) const noexcept { return world_.time(k); }
   double time() const noexcept { return time(k_); }
   long sample() const noexcept { return k_; }
   long samples() const noexcept { return n_samples_; }
@@ -143,7 +167,7 @@ class Loop {
   double fault_time() const noexcept { return fault_time_; }
   const plant::Plant& plant() const noexcept { return world_.plant(); }
   const plant::ValveDriver& driver() const noexcept { return world_.driver(); }
-  const World& world() const noexcept { return world_; }
+  const WorldT& world() const noexcept { return world_; }
   Ecu<Estimator, Controller>& ecu() noexcept { return ecu_; }
   const Estimator& estimator() const noexcept { return ecu_.estimator(); }
 
@@ -151,37 +175,39 @@ class Loop {
   static constexpr int kMaxColumns = kMaxTraceColumns;
   static constexpr bool rec_active() noexcept { return !std::is_same_v<Recorder, NoRecorder>; }
 
+  //! The world's state now (none in a log-driven world).
+  plant::PlantState truth() const noexcept { return world_.truth() != nullptr ? *world_.truth() : plant::PlantState{}; }
   bool fail(Status s, double t, const plant::PlantState& x, bool in_observer) noexcept {
     failure_ = {s, t, x, in_observer};
     return false;
   }
-  void record(const Measurement& m, const plant::PlantState& x, const ControlDecision& d, int fault) noexcept {
+  //! The row of trace_columns (the estimator's columns were written at the estimate stage,
+  //! before its update: what the controller used).
+  void record(const Measurement& m, const ControlDecision& d, int fault) noexcept {
     int i = 0;
     double* r = row_.data();
     r[i++] = m.t;
-    if (c_.reference) r[i++] = reference_[static_cast<std::size_t>(k_)];
-    for (double v : {x.y, x.v, x.p_a, x.p_b, x.z, m.y}) r[i++] = v;
-    if (c_.sensors.pressure) r[i++] = m.p_a;
+    if (world_.has_reference()) r[i++] = reference_[static_cast<std::size_t>(k_)];
+    i += world_.record(k_, m, r + i);
     if (ecu_.controller().switched_input()) r[i++] = static_cast<double>(d.u);
-    r[i++] = world_.driver().commanded().supply;
-    r[i++] = world_.driver().commanded().exhaust;
-    r[i++] = static_cast<double>(static_cast<int>(d.mode));
-    // the estimator's columns were written at the estimate stage (before its update): what the controller used
-    if (c_.faults.enabled) r[n_columns_ - 1] = static_cast<double>(fault);
+    r[i++] = world_.commanded().supply;
+    r[i++] = world_.commanded().exhaust;
+    if constexpr (!WorldT::kLogDriven) r[i++] = static_cast<double>(static_cast<int>(d.mode));
+    if constexpr (WorldT::kLogDriven) r[n_columns_ - 1 - (world_.faults_enabled() ? 1 : 0)] = adapting_ ? 1.0 : 0.0;
+    if (world_.faults_enabled()) r[n_columns_ - 1] = static_cast<double>(fault);
     rec_.row(r);
   }
 
-  const SimulationConfig& c_;
-  World world_;
+  WorldT world_;
   Ecu<Estimator, Controller> ecu_;
   Recorder& rec_;
-  int steps_ = 10;
   long n_samples_ = 0;
   long k_ = 0;
   std::vector<double> reference_;
   std::array<const char*, kMaxColumns> names_{};
   std::array<double, kMaxColumns> row_{};
   int n_columns_ = 0, estimator_column_ = 0;
+  bool adapting_ = false;
   ControlDecision last_{};
   ValveCommandsInFlight in_flight_{};
   LoopFailure failure_{};

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <optional>
 
 #include "epclutch/plant/plant.hpp"
 #include "epclutch/plant/sensors.hpp"
@@ -19,15 +20,22 @@ namespace epclutch::sim {
 
 class World {
  public:
+  //! Not a log-driven world (log_world.hpp): the loop records the controller's mode.
+  static constexpr bool kLogDriven = false;
+
   //! The configuration's world, its noise from `seed` (the run's), its faults as configured.
-  World(const SimulationConfig& c, std::uint64_t seed) noexcept
+  World(const SimulationConfig& c, std::uint64_t seed)
       : plant_(c.plant, c.integrator),
         driver_(c.valves),
         sensors_(c.sensors, seed),
         faults_(c.faults, seed, c.sensors.position_noise_std, c.sensors.position_noise_correlation, c.sensors.sample_period),
+        reference_(c.reference),
         pressure_(c.sensors.pressure),
+        faults_enabled_(c.faults.enabled),
         step_(c.integrator.step),
-        steps_(steps_per_sample(c)) {}
+        period_(c.sensors.sample_period),
+        steps_(steps_per_sample(c)),
+        samples_(std::lround(c.duration / c.sensors.sample_period)) {}
 
   //! The measurement of sample k at t_k: the plant's position (and pressure) through the sensors
   //! and the injected sensor faults; a supply-pressure fault reaches the plant here.
@@ -74,6 +82,36 @@ class World {
     return integrate(tk, [](double, ValveCommand&) noexcept { return false; }, fail_time);
   }
 
+  //! t_k of sample k.
+  double time(long k) const noexcept { return static_cast<double>(k) * period_; }
+  //! The index of the run's last sample (the loop records samples 0 .. samples()).
+  long samples() const noexcept { return samples_; }
+  bool has_reference() const noexcept { return reference_.has_value(); }
+  //! The reference at sample k (0 without one).
+  double reference(long k) const noexcept { return reference_ ? reference_->value_at(time(k)) : 0.0; }
+  bool faults_enabled() const noexcept { return faults_enabled_; }
+  //! The plant's state: what the true-state run reads and the trace records as the truth.
+  const plant::PlantState* truth() const noexcept { return &plant_.state(); }
+  //! The duties last commanded to the valve driver.
+  const ValveCommand& commanded() const noexcept { return driver_.commanded(); }
+
+  //! The world's columns of the trace (CONTRACT.md): the plant's state, the readings.
+  int columns(const char** names) const noexcept {
+    int n = 0;
+    for (const char* name : {"y_m", "v_m_s", "p_a_pa", "p_b_pa", "z", "y_meas_m"}) names[n++] = name;
+    if (pressure_) names[n++] = "p_a_meas_pa";
+    return n;
+  }
+  //! Their values at sample k (before it is integrated): the state at t_k and its measurement m;
+  //! returns how many.
+  int record(long, const Measurement& m, double* r) const noexcept {
+    const plant::PlantState& x = plant_.state();
+    int n = 0;
+    for (double v : {x.y, x.v, x.p_a, x.p_b, x.z, m.y}) r[n++] = v;
+    if (pressure_) r[n++] = m.p_a;
+    return n;
+  }
+
   const plant::PlantState& state() const noexcept { return plant_.state(); }
   const plant::Plant& plant() const noexcept { return plant_; }
   const plant::ValveDriver& driver() const noexcept { return driver_; }
@@ -84,9 +122,13 @@ class World {
   plant::ValveDriver driver_;
   plant::Sensors sensors_;
   FaultInjector faults_;
+  std::optional<ReferenceProfile> reference_;
   bool pressure_ = false;
+  bool faults_enabled_ = false;
   double step_ = 1e-4;
+  double period_ = 1e-3;
   int steps_ = 10;
+  long samples_ = 0;
 };
 
 }  // namespace epclutch::sim

@@ -12,11 +12,11 @@ int main(int argc, char** argv) {
   try {
     const io::Scenario s = app::load_scenario(path);
     const sim::SimulationResult r = app::run_checked(s);
-    const sim::Metrics m = sim::run_metrics(s.config, r);
+    const sim::RunMetrics m = sim::run_metrics(s.config, r);
     std::printf("%s: %zu samples\n", path, r.trace.rows());
-    std::printf("  mean |y - ref|        %.4f mm (floor ratio %.2f)\n", 1e3 * m.number("mean_abs_position_error_m"), m.number("floor_ratio"));
-    std::printf("  pressure estimate     %.2f kPa mean error\n", 1e-3 * m.number("mean_abs_pressure_error_pa"));
-    std::printf("  real-time factor      %.0f\n", m.number("realtime_factor"));
+    std::printf("  mean |y - ref|        %.4f mm (floor ratio %.2f)\n", 1e3 * m.mean_abs_position_error_m.value(), m.floor_ratio.value());
+    std::printf("  pressure estimate     %.2f kPa mean error\n", 1e-3 * m.mean_abs_pressure_error_pa.value());
+    std::printf("  real-time factor      %.0f\n", m.realtime_factor);
   } catch (const io::InputError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return 2;

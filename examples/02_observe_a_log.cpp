@@ -19,7 +19,7 @@ int main(int argc, char** argv) {
     const double end = log.t.back();
     const auto o = app::observe_log(log, argv[1], "full-order", {"observer.theta0=[10,10]", "observer.d0=50"}, end - 10.0, end);
     std::printf("%s: full-order observer, pressure error over the last 10 s: mean %.2f kPa, max %.2f kPa\n", argv[1],
-                1e-3 * o.metrics.number("mean_abs_pressure_error_pa"), 1e-3 * o.metrics.number("max_abs_pressure_error_pa"));
+                1e-3 * o.metrics.mean_abs_pressure_error_pa.value(), 1e-3 * o.metrics.max_abs_pressure_error_pa.value());
   } catch (const io::InputError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return 2;

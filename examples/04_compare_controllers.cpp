@@ -15,8 +15,8 @@ int main() {
       const auto s = app::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/" + name + ".toml", {"reference.repeat=4"});
       const auto r = app::run_checked(s);
       const auto m = sim::run_metrics(s.config, r);
-      std::printf("%-44s mean |e| %.3f mm, reach %.0f ms mean, %ld switches\n", name, 1e3 * m.number("mean_abs_position_error_m"),
-                  1e3 * m.number("reach_time_mean_s"), static_cast<long>(m.number("input_switches")));
+      std::printf("%-44s mean |e| %.3f mm, reach %.0f ms mean, %ld switches\n", name, 1e3 * m.mean_abs_position_error_m.value(),
+                  1e3 * m.reach_time_mean_s.value(), m.input_switches);
     }
   } catch (const io::InputError& e) {
     std::fprintf(stderr, "%s\n", e.what());

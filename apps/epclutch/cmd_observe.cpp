@@ -46,11 +46,11 @@ std::function<int()> register_observe(CLI::App& app) {
     const auto& m = o.metrics;
     if (!a->quiet) {
       fmt::print("observe: {} samples, {} observer", r.trace.rows(), a->kind);
-      if (m.find("mean_abs_pressure_error_pa")) {
-        fmt::print(", pressure error mean {:.2f} kPa / max {:.2f} kPa", 1e-3 * m.number("mean_abs_pressure_error_pa"),
-                   1e-3 * m.number("max_abs_pressure_error_pa"));
+      if (m.mean_abs_pressure_error_pa) {
+        fmt::print(", pressure error mean {:.2f} kPa / max {:.2f} kPa", 1e-3 * *m.mean_abs_pressure_error_pa,
+                   1e-3 * m.max_abs_pressure_error_pa.value_or(0.0));
       }
-      fmt::print(", real-time factor {:.0f} -> {}\n", m.number("realtime_factor"), a->out.string());
+      fmt::print(", real-time factor {:.0f} -> {}\n", m.realtime_factor, a->out.string());
     }
     return 0;
   };

@@ -47,7 +47,7 @@ int run_scenario(const io::Scenario& s, const RunOptions& o) {
   for (const auto& w : r.warnings) fmt::print(stderr, "epclutch: warning: {}\n", w);
   if (!o.quiet) {
     fmt::print("{}: {} samples, {:.3g} s simulated in {:.3g} s (real-time factor {:.0f}) -> {}\n", o.command,
-               r.result.trace.rows(), r.metrics.number("duration_s"), r.result.wall_time, r.metrics.number("realtime_factor"), o.out.string());
+               r.result.trace.rows(), r.metrics.duration_s, r.result.wall_time, r.metrics.realtime_factor, o.out.string());
   }
   return 0;
 }

@@ -158,7 +158,7 @@ py::dict estimate_dict(const StateEstimate& est) {
 
 struct Run {
   sim::SimulationResult result;
-  sim::Metrics metrics;
+  sim::RunMetrics metrics;
   std::vector<std::string> warnings;
   std::span<const ModeName> modes;  //!< the controller kind's mode codes (static: its kModes)
 };
@@ -210,7 +210,7 @@ Run simulate_scenario(const io::Scenario& s, const std::optional<std::filesystem
 py::dict run_dict(const Run& r) {
   py::dict d;
   d["trace"] = columns_dict(r.result.trace.names, r.result.trace.columns);
-  py::dict metrics = metrics_dict(r.metrics);
+  py::dict metrics = metrics_dict(r.metrics.record());
   if (!r.modes.empty()) {
     py::dict modes;  // as metrics.json writes them
     for (const auto& mode : r.modes) modes[py::str(std::to_string(static_cast<int>(mode.code)))] = std::string(mode.name);
@@ -554,7 +554,7 @@ PYBIND11_MODULE(_core, m) {
         }
         py::dict d;
         d["trace"] = columns_dict(o.result.trace.names, o.result.trace.columns);
-        d["metrics"] = metrics_dict(o.metrics);
+        d["metrics"] = metrics_dict(o.metrics.record());
         d["observer_toml"] = o.resolved;
         d["model_toml"] = o.model;
         return d;
@@ -775,12 +775,12 @@ PYBIND11_MODULE(_core, m) {
         r.trace.columns = columns;
         r.input_switches = switches;
         r.valve_openings = openings;
-        sim::Metrics metrics;
+        sim::RunMetrics metrics;
         {
           py::gil_scoped_release release;
           metrics = sim::run_metrics(s.config, r);
         }
-        return metrics_dict(metrics);
+        return metrics_dict(metrics.record());
       },
       py::arg("scenario"), py::arg("names"), py::arg("columns"), py::arg("input_switches"), py::arg("valve_openings"),
       "The metrics of simulate for a trace with its columns (a run driven from Python)");

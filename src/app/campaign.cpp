@@ -180,19 +180,21 @@ CampaignRow CampaignRunner::run(long task) const {
     }
     floor = *cached;
   }
-  const sim::Metrics m = sim::run_metrics(s.config, r, floor);
-  for (const auto& [name, v] : m.items) {
-    if (wall_clock_metric(name)) continue;
+  const sim::RunMetrics m = sim::run_metrics(s.config, r, floor);
+  m.walk([&](const std::string& name, const sim::MetricValue* present) {
+    if (present == nullptr || wall_clock_metric(name)) return;
+    const sim::MetricValue& v = *present;
     if (const auto* d = std::get_if<double>(&v)) row.metrics.emplace_back(name, *d);
     if (const auto* l = std::get_if<long>(&v)) row.metrics.emplace_back(name, static_cast<double>(*l));
     if (const auto* a = std::get_if<std::vector<double>>(&v)) {
       for (std::size_t i = 0; i < a->size(); ++i) row.metrics.emplace_back(fmt::format("{}_{}", name, i + 1), (*a)[i]);
     }
-  }
+  });
   // per reference step: what wears the valves
-  if (const auto* steps = m.find("steps"); steps != nullptr && m.number("steps") > 0.0) {
-    row.metrics.emplace_back("valve_openings_per_step", m.number("valve_openings") / m.number("steps"));
-    row.metrics.emplace_back("input_switches_per_step", m.number("input_switches") / m.number("steps"));
+  if (m.steps && *m.steps > 0) {
+    const auto steps = static_cast<double>(*m.steps);
+    row.metrics.emplace_back("valve_openings_per_step", static_cast<double>(m.valve_openings) / steps);
+    row.metrics.emplace_back("input_switches_per_step", static_cast<double>(m.input_switches) / steps);
   }
   return row;
 }

@@ -67,7 +67,7 @@ ObserveOutput observe_log(const Log& log, const std::string& log_name, const std
 
 void write_observe(const ObserveOutput& o, const std::string& kind, OutputDir& out) {
   write_trace_csv(out.path() / "trace.csv", o.result.trace);
-  write_metrics_json(out.path() / "metrics.json", o.metrics);
+  write_metrics_json(out.path() / "metrics.json", o.metrics.record());
   {
     write_text_file(out.path() / "observer.toml",
                     "# Fully resolved observer settings of this run (observe with the " + kind + " observer)\n" + o.resolved);

@@ -117,7 +117,7 @@ std::vector<std::string> run_warnings(const Scenario& s, const sim::SimulationRe
   return w;
 }
 
-sim::Metrics write_run(const Scenario& s, const sim::SimulationResult& r, const std::filesystem::path& target, bool force) {
+sim::RunMetrics write_run(const Scenario& s, const sim::SimulationResult& r, const std::filesystem::path& target, bool force) {
   OutputDir out(target, force);
   return write_run(s, r, out);
 }
@@ -131,16 +131,16 @@ void copy_checked(const std::filesystem::path& from, const std::filesystem::path
 }
 }  // namespace
 
-sim::Metrics write_run(const Scenario& s, const sim::SimulationResult& r, OutputDir& out, bool with_trace) {
-  sim::Metrics m = write_run_files(s, r, out.path(), with_trace);
+sim::RunMetrics write_run(const Scenario& s, const sim::SimulationResult& r, OutputDir& out, bool with_trace) {
+  sim::RunMetrics m = write_run_files(s, r, out.path(), with_trace);
   out.commit();
   return m;
 }
 
-sim::Metrics write_run_files(const Scenario& s, const sim::SimulationResult& r, const std::filesystem::path& dir, bool with_trace) {
+sim::RunMetrics write_run_files(const Scenario& s, const sim::SimulationResult& r, const std::filesystem::path& dir, bool with_trace) {
   if (with_trace) write_trace_csv(dir / "trace.csv", r.trace);
-  sim::Metrics m = sim::run_metrics(s.config, r);
-  write_metrics_json(dir / "metrics.json", m, modes_of(s.config.controller));
+  const sim::RunMetrics m = sim::run_metrics(s.config, r);
+  write_metrics_json(dir / "metrics.json", m.record(), modes_of(s.config.controller));
   std::string commands_name, reference_name;
   if (!s.commands_file.empty()) {
     commands_name = "commands.csv";

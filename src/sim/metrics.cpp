@@ -95,18 +95,18 @@ std::vector<StepResponse> step_responses(const MetricsSettings& s, const Trace& 
   return out;
 }
 
-Metrics compute_metrics(const MetricsSettings& s, const SimulationResult& r) {
-  Metrics m;
+RunMetrics compute_metrics(const MetricsSettings& s, const SimulationResult& r) {
+  RunMetrics m;
   const std::size_t n = r.trace.rows();
   const double duration = n > 0 ? r.trace.columns.front().back() : 0.0;
-  m.set("duration_s", duration);
-  m.set("samples", static_cast<long>(n));
+  m.duration_s = duration;
+  m.samples = static_cast<long>(n);
   const auto* ref = r.trace.column("ref_m");
   const auto* y = r.trace.column("y_m");
   if (ref != nullptr && y != nullptr && n > 0) {
     const auto [mean, mx] = mean_max_abs_difference(*y, *ref);
-    m.set("mean_abs_position_error_m", mean);
-    m.set("max_abs_position_error_m", mx);
+    m.mean_abs_position_error_m = mean;
+    m.max_abs_position_error_m = mx;
     const auto steps = step_responses(s, r.trace);
     double reach_sum = 0.0, reach_max = 0.0, settle_sum = 0.0, ss_sum = 0.0;
     long reached = 0, settled = 0, zone = 0, meeting = 0;
@@ -126,21 +126,21 @@ Metrics compute_metrics(const MetricsSettings& s, const SimulationResult& r) {
         if (st.reached && st.reach_time <= 0.1 && st.steady_error < s.tolerance_engage) ++meeting;
       }
     }
-    m.set("steps", static_cast<long>(steps.size()));
+    m.steps = static_cast<long>(steps.size());
     if (reached > 0) {
-      m.set("reach_time_mean_s", reach_sum / static_cast<double>(reached));
-      m.set("reach_time_max_s", reach_max);
+      m.reach_time_mean_s = reach_sum / static_cast<double>(reached);
+      m.reach_time_max_s = reach_max;
     }
-    m.set("unreached_steps", static_cast<long>(steps.size()) - reached);
-    if (settled > 0) m.set("settle_time_mean_s", settle_sum / static_cast<double>(settled));
-    m.set("unsettled_steps", static_cast<long>(steps.size()) - settled);
+    m.unreached_steps = static_cast<long>(steps.size()) - reached;
+    if (settled > 0) m.settle_time_mean_s = settle_sum / static_cast<double>(settled);
+    m.unsettled_steps = static_cast<long>(steps.size()) - settled;
     if (zone > 0) {
-      m.set("steady_state_error_mean_m", ss_sum / static_cast<double>(zone));
-      m.set("engagement_steps_meeting_requirement", static_cast<double>(meeting) / static_cast<double>(zone));
+      m.steady_state_error_mean_m = ss_sum / static_cast<double>(zone);
+      m.engagement_steps_meeting_requirement = static_cast<double>(meeting) / static_cast<double>(zone);
     }
   }
-  m.set("input_switches", r.input_switches);
-  m.set("valve_openings", r.valve_openings);
+  m.input_switches = r.input_switches;
+  m.valve_openings = r.valve_openings;
   if (const auto* mode = r.trace.column("mode")) {
     long switches = 0;
     int last = 0;
@@ -151,7 +151,7 @@ Metrics compute_metrics(const MetricsSettings& s, const SimulationResult& r) {
       last = md;
     }
     if (std::any_of(mode->begin(), mode->end(), [](double v) { return v == 1.0 || v == 2.0; })) {
-      m.set("controller_switches", switches);
+      m.controller_switches = switches;
     }
   }
   // an observer in the loop: its pressure estimate against the plant, final parameters (Table 6.2)
@@ -159,14 +159,14 @@ Metrics compute_metrics(const MetricsSettings& s, const SimulationResult& r) {
   const auto* ph = r.trace.column("p_a_hat_pa");
   if (pa != nullptr && ph != nullptr && n > 0) {
     const auto [mean, mx] = mean_max_abs_difference(*ph, *pa);
-    m.set("mean_abs_pressure_error_pa", mean);
-    m.set("max_abs_pressure_error_pa", mx);
+    m.mean_abs_pressure_error_pa = mean;
+    m.max_abs_pressure_error_pa = mx;
     std::vector<double> theta;
     for (const char* k : {"theta_hat_1", "theta_hat_2", "theta_hat_3", "theta_hat_4"}) {
       if (const auto* col = r.trace.column(k)) theta.push_back(col->back());
     }
-    m.set("theta_hat_final", theta);
-    if (const auto* d = r.trace.column("d_hat")) m.set("d_hat_final", d->back());
+    m.theta_hat_final = theta;
+    if (const auto* d = r.trace.column("d_hat")) m.d_hat_final = d->back();
   }
   // an estimator that lost the piston: the longest stretch its position estimate stayed more
   // than kLostEstimateDistance from the position (present only when one lasted kLostEstimateReport)
@@ -183,27 +183,27 @@ Metrics compute_metrics(const MetricsSettings& s, const SimulationResult& r) {
       if (from >= 0.0) longest = std::max(longest, (*tt)[k] - from);
       if (!off) from = -1.0;
     }
-    if (ever && longest >= kLostEstimateReport) m.set("longest_estimate_loss_s", longest);
+    if (ever && longest >= kLostEstimateReport) m.longest_estimate_loss_s = longest;
   }
-  m.set("wall_time_s", r.wall_time);
-  m.set("realtime_factor", r.wall_time > 0.0 ? duration / r.wall_time : 0.0);
+  m.wall_time_s = r.wall_time;
+  m.realtime_factor = r.wall_time > 0.0 ? duration / r.wall_time : 0.0;
   return m;
 }
 
-Metrics run_metrics(const SimulationConfig& c, const SimulationResult& r) {
+RunMetrics run_metrics(const SimulationConfig& c, const SimulationResult& r) {
   return run_metrics(c, r, c.reference ? physical_floor(c).floor_mean_abs_error : 0.0);
 }
 
-Metrics run_metrics(const SimulationConfig& c, const SimulationResult& r, double floor) {
-  Metrics m = compute_metrics(c.metrics, r);
-  if (c.reference && m.find("mean_abs_position_error_m") != nullptr) {
-    m.set("floor_mean_abs_position_error_m", floor);
-    if (floor > 0.0) m.set("floor_ratio", m.number("mean_abs_position_error_m") / floor);
+RunMetrics run_metrics(const SimulationConfig& c, const SimulationResult& r, double floor) {
+  RunMetrics m = compute_metrics(c.metrics, r);
+  if (c.reference && m.mean_abs_position_error_m) {
+    m.floor_mean_abs_position_error_m = floor;
+    if (floor > 0.0) m.floor_ratio = *m.mean_abs_position_error_m / floor;
   }
   if (c.faults.enabled) {
-    m.set("fault", static_cast<long>(r.fault));
-    m.set("fault_time_s", r.fault_time);
-    m.set("fault_detection_delay_s", r.fault != 0 ? r.fault_time - c.faults.start : -1.0);
+    m.fault = static_cast<long>(r.fault);
+    m.fault_time_s = r.fault_time;
+    m.fault_detection_delay_s = r.fault != 0 ? r.fault_time - c.faults.start : -1.0;
   }
   return m;
 }

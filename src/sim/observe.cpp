@@ -36,15 +36,15 @@ ObserveResult observe(const estimation::ObserverParams& p, const Log& log) {
   return std::visit([&](const auto& q) { return run_observer<KindOf<std::decay_t<decltype(q)>>>(q, log); }, p);
 }
 
-Metrics observe_metrics(const ObserveResult& r, double t0, double t1) {
-  Metrics m;
+ObserveMetrics observe_metrics(const ObserveResult& r, double t0, double t1) {
+  ObserveMetrics m;
   const auto& tr = r.trace;
   const std::size_t n = tr.rows();
   const auto& t = *tr.column("t_s");
   const double duration = n > 0 ? t.back() - t.front() : 0.0;
-  m.set("duration_s", duration);
-  m.set("samples", static_cast<long>(n));
-  auto window_errors = [&](const char* truth, const char* est, const char* mean_key, const char* max_key) {
+  m.duration_s = duration;
+  m.samples = static_cast<long>(n);
+  auto window_errors = [&](const char* truth, const char* est, std::optional<double>& mean_out, std::optional<double>& max_out) {
     const auto* a = tr.column(truth);
     const auto* b = tr.column(est);
     if (a == nullptr || b == nullptr) return;
@@ -58,24 +58,24 @@ Metrics observe_metrics(const ObserveResult& r, double t0, double t1) {
       ++cnt;
     }
     if (cnt == 0) return;
-    m.set(mean_key, sum / static_cast<double>(cnt));
-    m.set(max_key, mx);
+    mean_out = sum / static_cast<double>(cnt);
+    max_out = mx;
   };
-  window_errors("p_a_pa", "p_a_hat_pa", "mean_abs_pressure_error_pa", "max_abs_pressure_error_pa");
-  window_errors("v_m_s", "v_hat_m_s", "mean_abs_velocity_error_m_s", "max_abs_velocity_error_m_s");
-  if (tr.column("p_a_pa") != nullptr) m.set("error_window_s", std::vector<double>{std::max(t0, t.front()), std::min(t1, t.back())});
+  window_errors("p_a_pa", "p_a_hat_pa", m.mean_abs_pressure_error_pa, m.max_abs_pressure_error_pa);
+  window_errors("v_m_s", "v_hat_m_s", m.mean_abs_velocity_error_m_s, m.max_abs_velocity_error_m_s);
+  if (tr.column("p_a_pa") != nullptr) m.error_window_s = std::vector<double>{std::max(t0, t.front()), std::min(t1, t.back())};
   std::vector<double> theta;
   for (int i = 1;; ++i) {
     const auto* c = tr.column("theta_hat_" + std::to_string(i));
     if (c == nullptr) break;
     theta.push_back(c->empty() ? 0.0 : c->back());
   }
-  m.set("theta_hat_final", theta);
-  if (const auto* d = tr.column("d_hat"); d != nullptr && !d->empty()) m.set("d_hat_final", d->back());
-  if (const auto* f = tr.column("f_hat"); f != nullptr && !f->empty()) m.set("f_hat_final", f->back());
-  m.set("rejected_measurements", r.rejected);
-  m.set("wall_time_s", r.wall_time);
-  m.set("realtime_factor", r.wall_time > 0.0 ? duration / r.wall_time : 0.0);
+  m.theta_hat_final = theta;
+  if (const auto* d = tr.column("d_hat"); d != nullptr && !d->empty()) m.d_hat_final = d->back();
+  if (const auto* f = tr.column("f_hat"); f != nullptr && !f->empty()) m.f_hat_final = f->back();
+  m.rejected_measurements = r.rejected;
+  m.wall_time_s = r.wall_time;
+  m.realtime_factor = r.wall_time > 0.0 ? duration / r.wall_time : 0.0;
   return m;
 }
 

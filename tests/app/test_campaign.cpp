@@ -73,7 +73,7 @@ TEST(CampaignRunner, ARunIsItsReproduceCommandBitForBit) {
     EXPECT_EQ(seed, row.seed);
     // what `epclutch simulate BASE --set ... --seed S` runs
     const io::Scenario s = app::load_scenario(c.configurations[static_cast<std::size_t>(row.config)].base, sets, seed);
-    const sim::Metrics m = sim::run_metrics(s.config, app::run_checked(s));
+    const sim::Metrics m = sim::run_metrics(s.config, app::run_checked(s)).record();
     for (const auto& [name, v] : row.metrics) {
       if (name.find("_per_step") != std::string::npos || name.rfind("theta_hat_final_", 0) == 0) continue;
       EXPECT_EQ(m.number(name), v) << name;

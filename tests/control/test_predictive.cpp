@@ -33,7 +33,7 @@ io::Scenario true_state(std::vector<std::string> overrides) {
 
 struct Outcome {
   sim::SimulationResult result;
-  sim::Metrics metrics;
+  sim::RunMetrics metrics;
   std::vector<sim::StepResponse> steps;
 };
 
@@ -184,7 +184,7 @@ TEST(Predictive, OnItsOwnModelEveryStepIsReachedAndHeldWithOneOpening) {
   EXPECT_LE(o.result.valve_openings, static_cast<long>(o.steps.size()));
   EXPECT_GE(o.result.valve_openings, static_cast<long>(o.steps.size()) - 4);  // the steps to 0 mm: 4 of them may start at the stop
   // near the floor: only the delays and the coast to rest above it
-  EXPECT_LT(o.metrics.number("floor_ratio"), 1.10);
+  EXPECT_LT(o.metrics.floor_ratio.value(), 1.10);
 }
 
 // It commands nothing while the prediction stays within the hold band, and opens the right
@@ -287,7 +287,7 @@ TEST(Predictive, TheSameLawSurvivesModelErrorsWithoutALimitCycle) {
     overrides.insert(overrides.end(), c.overrides.begin(), c.overrides.end());
     const auto o = run(app::load_scenario(kDir + c.scenario, overrides));
     ASSERT_FALSE(o.steps.empty());
-    EXPECT_LE(o.metrics.number("floor_ratio"), c.floor_ratio);
+    EXPECT_LE(o.metrics.floor_ratio.value(), c.floor_ratio);
     EXPECT_LE(o.result.valve_openings, 3 * static_cast<long>(o.steps.size()));
     for (const auto& st : o.steps) {
       const auto a = static_cast<std::size_t>(std::lround(st.t_start / 1e-3));

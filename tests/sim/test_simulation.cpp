@@ -2,6 +2,11 @@
 // done-when check of the foundation issue (a 1.2 s replay with thesis-ch6 is physically sound).
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
 #include "epclutch/app/commands.hpp"
 #include "epclutch/io/csv.hpp"
 #include "epclutch/io/errors.hpp"
@@ -96,11 +101,11 @@ TEST(Metrics, PositionErrorAndCountsOnAHandMadeTrace) {
   r.valve_openings = 2;
   r.wall_time = 0.001;
   const auto m = sim::compute_metrics({}, r);
-  EXPECT_DOUBLE_EQ(m.number("mean_abs_position_error_m"), (0 + 1e-3 + 0.5e-3 + 0.5e-3) / 4);
-  EXPECT_DOUBLE_EQ(m.number("max_abs_position_error_m"), 1e-3);
-  EXPECT_EQ(m.number("samples"), 4);
-  EXPECT_EQ(m.number("input_switches"), 3);
-  EXPECT_DOUBLE_EQ(m.number("realtime_factor"), 3.0);
+  EXPECT_DOUBLE_EQ(m.mean_abs_position_error_m.value(), (0 + 1e-3 + 0.5e-3 + 0.5e-3) / 4);
+  EXPECT_DOUBLE_EQ(m.max_abs_position_error_m.value(), 1e-3);
+  EXPECT_EQ(m.samples, 4);
+  EXPECT_EQ(m.input_switches, 3);
+  EXPECT_DOUBLE_EQ(m.realtime_factor, 3.0);
 }
 
 namespace {
@@ -146,19 +151,19 @@ TEST(Metrics, CountsAndShares) {
   r.input_switches = 7;
   r.valve_openings = 4;
   const auto m = sim::compute_metrics({}, r);
-  EXPECT_EQ(m.number("steps"), 2);
-  EXPECT_EQ(m.number("unsettled_steps"), 0);
-  EXPECT_NEAR(m.number("reach_time_mean_s"), 0.125, 1e-12);
-  EXPECT_NEAR(m.number("reach_time_max_s"), 0.2, 1e-12);
-  EXPECT_NEAR(m.number("steady_state_error_mean_m"), 0.05e-3, 1e-12);
-  EXPECT_EQ(m.number("engagement_steps_meeting_requirement"), 1.0);
-  EXPECT_EQ(m.number("controller_switches"), 2);  // global -> (off) -> local -> global
+  EXPECT_EQ(m.steps.value(), 2);
+  EXPECT_EQ(m.unsettled_steps.value(), 0);
+  EXPECT_NEAR(m.reach_time_mean_s.value(), 0.125, 1e-12);
+  EXPECT_NEAR(m.reach_time_max_s.value(), 0.2, 1e-12);
+  EXPECT_NEAR(m.steady_state_error_mean_m.value(), 0.05e-3, 1e-12);
+  EXPECT_EQ(m.engagement_steps_meeting_requirement.value(), 1.0);
+  EXPECT_EQ(m.controller_switches.value(), 2);  // global -> (off) -> local -> global
   // an unsettled step: keep the last 20 mm samples outside the band
   auto u = hand_made();
   u.trace.columns[2].back() = 18e-3;
   const auto mu = sim::compute_metrics({}, u);
-  EXPECT_EQ(mu.number("unsettled_steps"), 1);
-  EXPECT_NEAR(mu.number("settle_time_mean_s"), 0.15, 1e-12);  // only the settled step is averaged
+  EXPECT_EQ(mu.unsettled_steps.value(), 1);
+  EXPECT_NEAR(mu.settle_time_mean_s.value(), 0.15, 1e-12);  // only the settled step is averaged
 }
 
 // The recorder policies: keeping only the metrics' columns (campaigns) gives the same metrics as
@@ -172,8 +177,8 @@ TEST(Simulation, MetricsOnlyRecordingGivesTheSameMetrics) {
   ASSERT_EQ(lean.status, Status::Ok);
   EXPECT_LE(2 * lean.trace.names.size(), full.trace.names.size()) << "at most half the columns";
   EXPECT_EQ(lean.trace.rows(), full.trace.rows());
-  const auto a = sim::compute_metrics(sc.config.metrics, full);
-  const auto b = sim::compute_metrics(sc.config.metrics, lean);
+  const auto a = sim::compute_metrics(sc.config.metrics, full).record();
+  const auto b = sim::compute_metrics(sc.config.metrics, lean).record();
   int compared = 0;
   for (const auto& [key, value] : a.items) {
     if (key == "wall_time_s" || key == "realtime_factor") continue;
@@ -213,4 +218,44 @@ TEST(Budget, TheEstimateIsTheRunAndTooLargeIsRefusedUpFront) {
     }
     EXPECT_NO_THROW(app::check_budget(s, sim::Recording::MetricsOnly, 1e6));
   }
+}
+
+// The metrics are structs walked into the record: each walks every key once, the record of a run
+// holds the present ones in the walk's order, and every key is in docs/metrics.md.
+TEST(Metrics, EveryKeyIsDocumented) {
+  std::ifstream in(std::string(EPCLUTCH_SOURCE_DIR) + "/docs/metrics.md");
+  std::ostringstream text;
+  text << in.rdbuf();
+  const std::string doc = text.str();
+  ASSERT_FALSE(doc.empty());
+  auto keys_of = [](const auto& m) {
+    std::vector<std::string> keys;
+    m.walk([&](const char* key, const sim::MetricValue*) { keys.emplace_back(key); });
+    return keys;
+  };
+  const auto run_keys = keys_of(sim::RunMetrics{});
+  const auto observe_keys = keys_of(sim::ObserveMetrics{});
+  EXPECT_GE(run_keys.size(), 27u);
+  EXPECT_GE(observe_keys.size(), 13u);
+  for (const auto* keys : {&run_keys, &observe_keys}) {
+    for (std::size_t i = 0; i < keys->size(); ++i) {
+      const std::string& k = (*keys)[i];
+      EXPECT_NE(doc.find("| `" + k + "` |"), std::string::npos) << k << " is not in docs/metrics.md";
+      for (std::size_t j = 0; j < i; ++j) EXPECT_NE((*keys)[j], k) << "walked twice";
+    }
+  }
+  // a run with a reference, an observer and faults: its record is the walk's present keys, in order
+  const auto sc = app::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/faults/supply-6-bar.toml", {"reference.repeat=1"});
+  const auto m = sim::run_metrics(sc.config, app::run_checked(sc));
+  const auto record = m.record();
+  std::size_t at = 0;
+  for (const auto& [key, value] : record.items) {
+    while (at < run_keys.size() && run_keys[at] != key) ++at;
+    ASSERT_LT(at, run_keys.size()) << key << " out of the walk's order";
+  }
+  for (const char* k : {"floor_ratio", "theta_hat_final", "fault_detection_delay_s", "engagement_steps_meeting_requirement"}) {
+    EXPECT_NE(record.find(k), nullptr) << k;
+  }
+  EXPECT_EQ(record.number("floor_ratio"), m.floor_ratio.value());
+  EXPECT_EQ(record.number("valve_openings"), static_cast<double>(m.valve_openings));
 }

@@ -65,7 +65,7 @@ struct SimulateRequest {
 };
 struct SimulateOutput {
   sim::SimulationResult result;
-  sim::Metrics metrics;
+  sim::RunMetrics metrics;
   std::vector<std::string> warnings;         //!< run_warnings: the notes of reading, settings that could not act
   std::span<const ModeName> modes;           //!< the controller kind's mode codes
 };
@@ -88,13 +88,13 @@ void check_budget(const Scenario& s, sim::Recording recording, double memory);
 
 //! Writes trace.csv (with `with_trace`), metrics.json and scenario.toml (and copies of the files
 //! it refers to) of a run into the folder `dir`, which exists. Returns the metrics.
-sim::Metrics write_run_files(const Scenario& s, const sim::SimulationResult& r, const std::filesystem::path& dir, bool with_trace);
+sim::RunMetrics write_run_files(const Scenario& s, const sim::SimulationResult& r, const std::filesystem::path& dir, bool with_trace);
 //! Writes a run as simulate does: trace.csv, metrics.json, scenario.toml (and copies of the
 //! files it refers to) into `out`, atomically. Returns the metrics.
-sim::Metrics write_run(const Scenario& s, const sim::SimulationResult& r, const std::filesystem::path& out, bool force);
+sim::RunMetrics write_run(const Scenario& s, const sim::SimulationResult& r, const std::filesystem::path& out, bool force);
 //! The same into an OutputDir opened before the run (so that a bad --out fails first); commits it.
 //! Without `with_trace` (a run recorded metrics-only) there is no trace.csv.
-sim::Metrics write_run(const Scenario& s, const sim::SimulationResult& r, OutputDir& out, bool with_trace = true);
+sim::RunMetrics write_run(const Scenario& s, const sim::SimulationResult& r, OutputDir& out, bool with_trace = true);
 
 //! The actuator named by `--plant` (observe, identify, bound): a plant preset with every other
 //! table at its default, or a scenario file (its [plant] and [valves] are the actuator; the other
@@ -187,7 +187,7 @@ std::vector<PresetRow> preset_rows();
 //! `epclutch observe`: the observer over a log, checked; metrics over [t0, t1].
 struct ObserveOutput {
   sim::ObserveResult result;
-  sim::Metrics metrics;
+  sim::ObserveMetrics metrics;
   std::string resolved;  //!< the resolved [observer] table
   std::string model;     //!< model.toml: the actuator's [plant] and [valves] ("" without --plant or plant.* overrides)
 };

@@ -6,6 +6,8 @@
 // kind) and `epclutch keys` are generic visits over a variant of kinds. Internal to the io floor.
 
 #include <algorithm>
+#include <array>
+#include <span>
 #include <ostream>
 #include <string>
 #include <string_view>
@@ -25,9 +27,6 @@ struct Lines {
   void ks(std::string_view k, std::string_view v) const;
 };
 
-//! A TOML array of numbers, and a [low, high] pair.
-std::string array(const double* v, std::size_t n);
-std::string pair(double a, double b);
 
 //! The load keys of a model (its basis, exponential parameters, knots where `knots`, theta).
 void write_load(const Lines& w, const physics::LoadModel& load, bool knots);

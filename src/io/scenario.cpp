@@ -55,15 +55,13 @@ void detail::read_plant(Reader r, Scenario& s) {
   }
   {
     physics::ExponentialLoadParams e = p.load.basis.exponential_params();
-    bool any = false;
-    if (auto v = r.number("load_exp_k_n")) { e.k = *v; any = true; }
-    if (auto v = r.number("load_exp_l_per_m", kPositive)) { e.l = *v; any = true; }
-    if (auto v = r.number("load_exp_m_n_per_m")) { e.m = *v; any = true; }
-    if (any) {
-      if (p.load.basis.kind() != physics::LoadBasisKind::Exponential) {
-        r.fail(r.has("load_exp_k_n") ? "load_exp_k_n" : (r.has("load_exp_l_per_m") ? "load_exp_l_per_m" : "load_exp_m_n_per_m"),
-               "applies only to load_basis = \"exponential\"");
+    for (const auto& k : schema::exponential_load()) {
+      if (r.has(k.key) && p.load.basis.kind() != physics::LoadBasisKind::Exponential) {
+        r.fail(k.key, "applies only to load_basis = \"exponential\"");
       }
+    }
+    if (p.load.basis.kind() == physics::LoadBasisKind::Exponential) {
+      schema::read(r, schema::exponential_load(), e);
       p.load.basis = physics::LoadBasis::exponential(e);
     }
   }
@@ -188,11 +186,7 @@ void read_reference(Reader r, Scenario& s) {
 
 void read_metrics(Reader r, Scenario& s) {
   auto& m = s.config.metrics;
-  if (auto z = r.numbers("engage_zone_m", 2, 2, kNonNegative)) {
-    if (!((*z)[1] > (*z)[0])) r.fail("engage_zone_m", "must be [low, high] with low < high");
-    m.engage_zone_low = (*z)[0];
-    m.engage_zone_high = (*z)[1];
-  }
+  schema::read(r, schema::metrics_pairs(), m);
   schema::read(r, schema::metrics(), m);
   r.finish();
 }

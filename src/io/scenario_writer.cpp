@@ -46,10 +46,7 @@ std::string pair(double a, double b) {
 void write_load(const Lines& w, const physics::LoadModel& load, bool knots) {
   w.ks("load_basis", load.basis.name());
   if (load.basis.kind() == physics::LoadBasisKind::Exponential) {
-    const auto e = load.basis.exponential_params();
-    w.kd("load_exp_k_n", e.k);
-    w.kd("load_exp_l_per_m", e.l);
-    w.kd("load_exp_m_n_per_m", e.m);
+    schema::write(w.o, exponential_load(), load.basis.exponential_params());
   } else if (knots) {
     w.kv("load_knots_m", array(load.basis.knots().data(), load.basis.knots().size()));
   }
@@ -151,7 +148,7 @@ void write_reference_table(std::ostream& o, const Scenario& s, const std::string
 void write_metrics_table(std::ostream& o, const Scenario& s) {
   const auto& c = s.config;
   o << "\n[metrics]\n";
-  Lines{o}.kv("engage_zone_m", pair(c.metrics.engage_zone_low, c.metrics.engage_zone_high));
+  schema::write(o, schema::metrics_pairs(), c.metrics);
   schema::write(o, schema::metrics(), c.metrics);
 }
 }  // namespace

@@ -138,6 +138,25 @@ std::span<const NumberKey<control::PdPwmParams>> pd_pwm() {
   return keys;
 }
 
+std::span<const NumberKey<physics::ExponentialLoadParams>> exponential_load() {
+  using E = physics::ExponentialLoadParams;
+  static const NumberKey<E> keys[] = {
+      {"load_exp_k_n", [](E& e) -> double& { return e.k; }, Range{}, "N", "K_l of the exponential load (4.2)"},
+      {"load_exp_l_per_m", [](E& e) -> double& { return e.l; }, kPositive, "1/m", "L_l of the exponential load (4.2)"},
+      {"load_exp_m_n_per_m", [](E& e) -> double& { return e.m; }, Range{}, "N/m", "M_l of the exponential load (4.2)"},
+  };
+  return keys;
+}
+
+std::span<const PairKey<sim::MetricsSettings>> metrics_pairs() {
+  using S = sim::MetricsSettings;
+  static const PairKey<S> keys[] = {
+      {"engage_zone_m", [](S& m) -> double& { return m.engage_zone_low; }, [](S& m) -> double& { return m.engage_zone_high; }, false,
+       kNonNegative, "m", "the engagement zone of 2.2.1"},
+  };
+  return keys;
+}
+
 std::span<const NumberKey<double>> deadband() {
   using S = double;
   static const NumberKey<S> keys[] = {
@@ -351,9 +370,6 @@ const std::vector<Table>& tables() {
        {{"preset", "name", "required: the parameter set"},
         {"load_basis", "name", "the load model; its defaults come with it"},
         {"load_knots_m", "array of numbers", "knots of a spline basis (3.25), (A.14)"},
-        {"load_exp_k_n", "number", "K_l of the exponential load (4.2) [N]"},
-        {"load_exp_l_per_m", "number", "L_l of the exponential load [1/m]"},
-        {"load_exp_m_n_per_m", "number", "M_l of the exponential load [N/m]"},
         {"theta", "array of numbers", "the load weights, one per basis function"},
         {"integrator", "name", "the plant's integration method"}}},
       {"valves", {{"preset", "name", "a valve set (Tables 2.1/2.2); without one the delays of 6.1.1"}}},
@@ -366,7 +382,7 @@ const std::vector<Table>& tables() {
         {"steps", "[[t_s, ref_m], ...]", "kind = steps: the steps of one cycle"},
         {"length_s", "number", "kind = steps or csv: the length of one cycle [s]"},
         {"file", "file", "kind = csv: t_s,ref_m"}}},
-      {"metrics", {{"engage_zone_m", "[low, high]", "the engagement zone of 2.2.1 [m]"}}},
+      {"metrics", {}},
       {"faults",
        {{"sensor", "name", "the sensor fault"},
         {"valve", "name", "the valve fault"},
@@ -396,6 +412,7 @@ std::string markdown() {
     o << "\n### [" << t.name << "]\n\n| key | type, range | default | meaning |\n|---|---|---|---|\n";
     for (const auto& k : t.others) o << "| `" << k.key << "` | " << k.type << " | - | " << k.doc << " |\n";
     if (t.name == "plant") {
+      numbers_markdown(o, exponential_load(), "the plant preset (load_basis = \"exponential\")");
       numbers_markdown(o, plant(), "the plant preset");
       numbers_markdown(o, integrator());
     }
@@ -404,7 +421,10 @@ std::string markdown() {
       numbers_markdown(o, sensors());
       kind_tables_markdown(o);  // [observer] and [controller] follow [sensors]
     }
-    if (t.name == "metrics") numbers_markdown(o, metrics());
+    if (t.name == "metrics") {
+      for (const auto& row : rows(metrics_pairs())) o << "| `" << row.key << "` | " << row.type << " | " << row.deflt << " | " << row.doc << " |\n";
+      numbers_markdown(o, metrics());
+    }
     if (t.name == "faults") numbers_markdown(o, faults());
   }
   return o.str();
@@ -423,11 +443,11 @@ bool describes(std::string_view table, std::string_view key) {
     }
     return false;
   };
-  if (table == "plant") return in(plant()) || in(integrator());
+  if (table == "plant") return in(plant()) || in(integrator()) || in(exponential_load());
   if (table == "valves") return in(valves());
   if (table == "sensors") return in(sensors());
   if (table == "observer" || table == "controller") return !kinds_of(table, key).empty() || key == "kind";
-  if (table == "metrics") return in(metrics());
+  if (table == "metrics") return in(metrics()) || in(metrics_pairs());
   if (table == "faults") return in(faults());
   return false;
 }

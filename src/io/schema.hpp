@@ -37,6 +37,9 @@ struct OtherKey {
   std::string_view doc;
 };
 
+template <class S>
+struct PairKey;
+
 //! The numeric keys of each table (or part of one).
 std::span<const NumberKey<plant::PlantParams>> plant();
 std::span<const NumberKey<plant::IntegratorSettings>> integrator();
@@ -51,6 +54,10 @@ std::span<const NumberKey<control::PredictiveSettings>> predictive();
 std::span<const NumberKey<plant::ValveSetParams>> predictive_valves();
 std::span<const NumberKey<sim::MetricsSettings>> metrics();
 std::span<const NumberKey<sim::FaultSettings>> faults();
+//! The exponential load (4.2): [plant] and the switched controllers' control model.
+std::span<const NumberKey<physics::ExponentialLoadParams>> exponential_load();
+//! [metrics] engage_zone_m.
+std::span<const PairKey<sim::MetricsSettings>> metrics_pairs();
 
 //! The names of each choice, in the order of its enum (or its presets).
 inline constexpr std::array<std::string_view, 4> kPlantPresets = {"thesis-ch4", "thesis-ch5", "thesis-ch6", "thesis-appendix-a"};
@@ -116,9 +123,117 @@ std::vector<Row> rows(std::span<const NumberKey<S>> keys, std::string_view prese
     std::string d = !preset.empty() ? std::string(preset)
                     : !k.default_from.empty() ? std::string(k.default_from)
                                               : "`" + toml_number(k.at(defaults)) + "`";
-    out.push_back({k.key, "number [" + std::string(k.unit) + "], " + k.range.describe(), std::move(d), k.doc});
+    std::string type = "number [" + std::string(k.unit) + "]";
+    if (k.range.lo > -detail::kInf || k.range.hi < detail::kInf) type += ", " + k.range.describe();
+    out.push_back({k.key, std::move(type), std::move(d), k.doc});
   }
   return out;
+}
+
+//! A TOML array of numbers, and a [low, high] pair.
+std::string array(const double* v, std::size_t n);
+std::string pair(double a, double b);
+
+//! A [low, high] pair of numbers: the key, the two members it sets, whether low = high is allowed,
+//! the range of each, the unit and the meaning. Read, written and described from this one entry.
+template <class S>
+struct PairKey {
+  std::string_view key;
+  double& (*low)(S&);
+  double& (*high)(S&);
+  bool equal;  //!< low <= high (else low < high)
+  detail::Range range;
+  std::string_view unit;
+  std::string_view doc;
+};
+//! An integer in [lo, hi].
+template <class S>
+struct IntegerKey {
+  std::string_view key;
+  int& (*at)(S&);
+  int lo, hi;
+  std::string_view doc;
+};
+//! A choice of two names that sets a flag: `set_by` (one of `names`) sets it, the other clears it.
+template <class S>
+struct FlagKey {
+  std::string_view key;
+  bool& (*at)(S&);
+  std::array<std::string_view, 2> names;
+  std::string_view set_by;
+  std::string_view doc;
+  std::string_view name(bool on) const noexcept { return on ? set_by : (names[0] == set_by ? names[1] : names[0]); }
+};
+
+template <class S>
+void read(detail::Reader& r, std::span<const PairKey<S>> keys, S& s) {
+  for (const auto& k : keys) {
+    if (auto b = r.numbers(k.key, 2, 2, k.range)) {
+      if (k.equal ? !((*b)[1] >= (*b)[0]) : !((*b)[1] > (*b)[0])) {
+        r.fail(k.key, k.equal ? "must be [low, high] with low <= high" : "must be [low, high] with low < high");
+      }
+      k.low(s) = (*b)[0];
+      k.high(s) = (*b)[1];
+    }
+  }
+}
+template <class S>
+void read(detail::Reader& r, std::span<const IntegerKey<S>> keys, S& s) {
+  for (const auto& k : keys) {
+    if (auto v = r.integer(k.key, k.lo, k.hi)) k.at(s) = static_cast<int>(*v);
+  }
+}
+template <class S>
+void read(detail::Reader& r, std::span<const FlagKey<S>> keys, S& s) {
+  for (const auto& k : keys) {
+    if (auto v = r.string(k.key, std::span<const std::string_view>(k.names.data(), 2))) k.at(s) = *v == k.set_by;
+  }
+}
+template <class S>
+void write(std::ostream& o, std::span<const PairKey<S>> keys, const S& s) {
+  for (const auto& k : keys) o << k.key << " = " << pair(k.low(const_cast<S&>(s)), k.high(const_cast<S&>(s))) << "\n";
+}
+template <class S>
+void write(std::ostream& o, std::span<const IntegerKey<S>> keys, const S& s) {
+  for (const auto& k : keys) o << k.key << " = " << k.at(const_cast<S&>(s)) << "\n";
+}
+template <class S>
+void write(std::ostream& o, std::span<const FlagKey<S>> keys, const S& s) {
+  for (const auto& k : keys) o << k.key << " = " << toml_quoted(k.name(k.at(const_cast<S&>(s)))) << "\n";
+}
+//! Their rows of the keys' table, the defaults those of S{}.
+template <class S>
+std::vector<Row> rows(std::span<const PairKey<S>> keys) {
+  S d{};
+  std::vector<Row> out;
+  for (const auto& k : keys) {
+    std::string type = "[low, high] [" + std::string(k.unit) + "]";
+    if (k.range.lo > -detail::kInf || k.range.hi < detail::kInf) type += ", each " + k.range.describe();
+    out.push_back({k.key, std::move(type), "`" + pair(k.low(d), k.high(d)) + "`", k.doc});
+  }
+  return out;
+}
+template <class S>
+std::vector<Row> rows(std::span<const IntegerKey<S>> keys) {
+  S d{};
+  std::vector<Row> out;
+  for (const auto& k : keys) {
+    out.push_back({k.key, "integer in [" + std::to_string(k.lo) + ", " + std::to_string(k.hi) + "]", "`" + std::to_string(k.at(d)) + "`", k.doc});
+  }
+  return out;
+}
+template <class S>
+std::vector<Row> rows(std::span<const FlagKey<S>> keys) {
+  S d{};
+  std::vector<Row> out;
+  for (const auto& k : keys) {
+    out.push_back({k.key, "`" + std::string(k.names[0]) + "` or `" + std::string(k.names[1]) + "`", "`" + std::string(k.name(k.at(d))) + "`", k.doc});
+  }
+  return out;
+}
+//! Rows of several parts of a block, in order.
+inline void append_rows(std::vector<Row>& to, std::vector<Row> part) {
+  for (auto& row : part) to.push_back(std::move(row));
 }
 
 //! A block of keys of the [observer] or [controller] table, described once and spliced into every

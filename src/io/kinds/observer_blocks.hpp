@@ -44,16 +44,16 @@ auto& projection_of(P& p) {
   }
 }
 
-//! A [low, high] pair of bounds (low < high, or low <= high where `equal`).
-inline void read_bounds(detail::Reader& r, std::string_view key, double& lo, double& hi, bool equal = false,
-                        const detail::Range& range = {}) {
-  if (auto b = r.numbers(key, 2, 2, range)) {
-    if (equal ? !((*b)[1] >= (*b)[0]) : !((*b)[1] > (*b)[0])) {
-      r.fail(key, equal ? "must be [low, high] with low <= high" : "must be [low, high] with low < high");
-    }
-    lo = (*b)[0];
-    hi = (*b)[1];
-  }
+//! The projection bounds of a kind's projection part B (LoadAdaptation, GradientGains, the
+//! Kalman filters' bounds: the same members, the same defaults).
+template <class B>
+std::span<const PairKey<B>> projection_keys() {
+  static constexpr std::array<PairKey<B>, 2> k = {{
+      {"theta_bounds", [](B& b) -> double& { return b.theta_min; }, [](B& b) -> double& { return b.theta_max; }, false, {}, "-",
+       "projection of each theta_hat_i"},
+      {"d_bounds", [](B& b) -> double& { return b.d_min; }, [](B& b) -> double& { return b.d_max; }, false, {}, "N s/m", "projection of D_hat"},
+  }};
+  return k;
 }
 
 struct ModelBlock {
@@ -137,41 +137,53 @@ struct PositionFilterBlock {
 };
 
 struct AdaptationBlock {
-  static std::span<const NumberKey<estimation::LoadAdaptation>> numbers();
+  using A = estimation::LoadAdaptation;
+  static std::span<const NumberKey<A>> numbers();
+  static std::span<const PairKey<A>> pairs() {
+    static constexpr std::array<PairKey<A>, 1> k = {{{"boost_zone_m", [](A& a) -> double& { return a.boost_low; },
+                                                      [](A& a) -> double& { return a.boost_high; }, true, detail::kNonNegative, "m",
+                                                      "where Gamma is boosted (6.1.1)"}}};
+    return k;
+  }
   static const KeyBlock& block() {
     static const KeyBlock b = [] {
-      KeyBlock k{"the load adaptation (5.14), (5.17)", {{"boost_zone_m", "[low, high]", "-", "where Gamma is boosted (6.1.1)"}}};
-      for (auto& row : rows(numbers())) k.rows.push_back(std::move(row));
+      KeyBlock k{"the load adaptation (5.14), (5.17)", rows(pairs())};
+      append_rows(k.rows, rows(numbers()));
       return k;
     }();
     return b;
   }
   template <class P>
   static void read(detail::Reader& r, Scenario&, P& p) {
-    read_bounds(r, "boost_zone_m", p.adaptation.boost_low, p.adaptation.boost_high, true, detail::kNonNegative);
+    schema::read(r, pairs(), p.adaptation);
     schema::read(r, numbers(), p.adaptation);
   }
   template <class P>
   static void write(const Lines& w, const WriteContext&, const P& p) {
-    w.kv("boost_zone_m", pair(p.adaptation.boost_low, p.adaptation.boost_high));
+    schema::write(w.o, pairs(), p.adaptation);
     schema::write(w.o, numbers(), p.adaptation);
   }
 };
 
 struct FreezeBlock {
-  static std::span<const NumberKey<estimation::FreezeRule>> numbers();
+  using F = estimation::FreezeRule;
+  static std::span<const NumberKey<F>> numbers();
+  static std::span<const IntegerKey<F>> integers() {
+    static constexpr std::array<IntegerKey<F>, 1> k = {
+        {{"freeze_debounce", [](F& f) -> int& { return f.debounce; }, 1, 1000, "consecutive samples over the threshold before adaptation"}}};
+    return k;
+  }
   static const KeyBlock& block() {
     static const KeyBlock b = [] {
-      KeyBlock k{"the freeze rule (5.3.3)",
-                 {{"freeze_debounce", "integer in [1, 1000]", "-", "consecutive samples over the threshold before adaptation"}}};
-      for (auto& row : rows(numbers())) k.rows.push_back(std::move(row));
+      KeyBlock k{"the freeze rule (5.3.3)", rows(integers())};
+      append_rows(k.rows, rows(numbers()));
       return k;
     }();
     return b;
   }
   template <class P>
   static void read(detail::Reader& r, Scenario&, P& p) {
-    if (auto d = r.integer("freeze_debounce", 1, 1000)) p.freeze.debounce = static_cast<int>(*d);
+    schema::read(r, integers(), p.freeze);
     schema::read(r, numbers(), p.freeze);
     if (std::lround(p.freeze.window / p.base.sample_period) > estimation::FreezeRule::kMaxWindow) {
       r.fail("freeze_window_s", "spans more than " + std::to_string(estimation::FreezeRule::kMaxWindow) + " samples");
@@ -179,52 +191,55 @@ struct FreezeBlock {
   }
   template <class P>
   static void write(const Lines& w, const WriteContext&, const P& p) {
-    w.o << "freeze_debounce = " << p.freeze.debounce << "\n";
+    schema::write(w.o, integers(), p.freeze);
     schema::write(w.o, numbers(), p.freeze);
   }
 };
 
 struct ProjectionBlock {
   static const KeyBlock& block() {
-    static const KeyBlock b{"the projection",
-                            {{"theta_bounds", "[low, high]", "-", "projection of each theta_hat_i"},
-                             {"d_bounds", "[low, high]", "-", "projection of D_hat"}}};
+    static const KeyBlock b{"the projection", rows(projection_keys<estimation::LoadAdaptation>())};
     return b;
   }
   template <class P>
   static void read(detail::Reader& r, Scenario&, P& p) {
     auto& b = projection_of(p);
-    read_bounds(r, "theta_bounds", b.theta_min, b.theta_max);
-    read_bounds(r, "d_bounds", b.d_min, b.d_max);
+    schema::read(r, projection_keys<std::decay_t<decltype(b)>>(), b);
   }
   template <class P>
   static void write(const Lines& w, const WriteContext&, const P& p) {
     const auto& b = projection_of(p);
-    w.kv("theta_bounds", pair(b.theta_min, b.theta_max));
-    w.kv("d_bounds", pair(b.d_min, b.d_max));
+    schema::write(w.o, projection_keys<std::decay_t<decltype(b)>>(), b);
   }
 };
 
 struct GradientBlock {
+  using G = estimation::GradientGains;
   static std::span<const NumberKey<double>> f0();
-  static std::span<const NumberKey<estimation::GradientGains>> numbers();
+  static std::span<const NumberKey<G>> numbers();
+  static std::span<const PairKey<G>> pairs() {
+    static constexpr std::array<PairKey<G>, 1> k = {
+        {{"f_bounds", [](G& g) -> double& { return g.f_min; }, [](G& g) -> double& { return g.f_max; }, false, {}, "N", "projection of F_hat"}}};
+    return k;
+  }
   static const KeyBlock& block() {
     static const KeyBlock b = [] {
-      KeyBlock k{"the gradient method (Figure 5.7)", {{"f_bounds", "[low, high]", "-", "projection of F_hat"}}};
-      for (auto part : {rows(f0()), rows(numbers())}) k.rows.insert(k.rows.end(), part.begin(), part.end());
+      KeyBlock k{"the gradient method (Figure 5.7)", rows(pairs())};
+      append_rows(k.rows, rows(f0()));
+      append_rows(k.rows, rows(numbers()));
       return k;
     }();
     return b;
   }
   template <class P>
   static void read(detail::Reader& r, Scenario&, P& p) {
-    read_bounds(r, "f_bounds", p.gradient.f_min, p.gradient.f_max);
+    schema::read(r, pairs(), p.gradient);
     schema::read(r, f0(), p.f0);
     schema::read(r, numbers(), p.gradient);
   }
   template <class P>
   static void write(const Lines& w, const WriteContext&, const P& p) {
-    w.kv("f_bounds", pair(p.gradient.f_min, p.gradient.f_max));
+    schema::write(w.o, pairs(), p.gradient);
     schema::write(w.o, f0(), p.f0);
     schema::write(w.o, numbers(), p.gradient);
   }

@@ -14,19 +14,28 @@ namespace epclutch::io::schema {
 template <>
 struct KindSchema<control::PredictiveControllerParams> {
   using P = control::PredictiveControllerParams;
+  using S = control::PredictiveSettings;
+
+  static std::span<const FlagKey<S>> flags() {
+    static constexpr std::array<FlagKey<S>, 3> k = {{
+        {"position", [](S& s) -> bool& { return s.measured_position; }, kPredictivePositions, "measured",
+         "the position the prediction starts from"},
+        {"corrections", [](S& s) -> bool& { return s.corrections_from_rest; }, kPredictiveCorrections, "from-rest",
+         "after a step's move, open again only from rest"},
+        {"closing", [](S& s) -> bool& { return s.sub_sample_closing; }, kPredictiveClosings, "sub-sample",
+         "the last sample of an opening may be a PWM duty, the valve closing within it where the predicted end position meets the aim"},
+    }};
+    return k;
+  }
 
   static const KeyBlock& keys() {
     static const KeyBlock b = [] {
       KeyBlock k{"the predictive controller",
                  {{"model", "name, file or table", "-", "the prediction model, as observer.model (default: the observer's model, else the plant)"},
-                  {"theta", "array of numbers", "-", "the prediction model's load weights"},
-                  {"position", "`estimate` or `measured`", "-", "the position the prediction starts from (default `estimate`)"},
-                  {"corrections", "`from-rest` or `any-time`", "-", "after a step's move, open again only from rest (default `from-rest`)"},
-                  {"closing", "`sub-sample` or `on-sample`", "-",
-                   "the last sample of an opening may be a PWM duty, the valve closing within it where the predicted end position meets the aim (default `on-sample`)"}}};
-      for (auto part : {rows(predictive_valves()), rows(predictive())}) {
-        for (auto& row : part) k.rows.push_back(std::move(row));
-      }
+                  {"theta", "array of numbers", "-", "the prediction model's load weights"}}};
+      append_rows(k.rows, rows(flags()));
+      append_rows(k.rows, rows(predictive_valves()));
+      append_rows(k.rows, rows(predictive()));
       return k;
     }();
     return b;
@@ -46,9 +55,7 @@ struct KindSchema<control::PredictiveControllerParams> {
     schema::read(r, predictive_valves(), p.prediction_valves);
     auto& st = p.settings;
     st.sample_period = s.config.sensors.sample_period;
-    if (auto pos = r.string("position", kPredictivePositions)) st.measured_position = *pos == "measured";
-    if (auto c = r.string("corrections", kPredictiveCorrections)) st.corrections_from_rest = *c == "from-rest";
-    if (auto c = r.string("closing", kPredictiveClosings)) st.sub_sample_closing = *c == "sub-sample";
+    schema::read(r, flags(), st);
     schema::read(r, predictive(), st);
     using detail::show;
     if (!(st.max_hold < st.horizon)) r.fail("max_hold_s", "must be shorter than horizon_s = " + show(st.horizon) + " s");
@@ -66,9 +73,7 @@ struct KindSchema<control::PredictiveControllerParams> {
 
   static void write(const Lines& w, const WriteContext& c, const P& p) {
     write_model_name(w, c.scenario.controller_model);
-    w.ks("position", p.settings.measured_position ? "measured" : "estimate");
-    w.ks("corrections", p.settings.corrections_from_rest ? "from-rest" : "any-time");
-    w.ks("closing", p.settings.sub_sample_closing ? "sub-sample" : "on-sample");
+    schema::write(w.o, flags(), p.settings);
     w.kv("theta", array(p.prediction_model.load.theta.data(), static_cast<std::size_t>(p.prediction_model.load.basis.size())));
     schema::write(w.o, predictive_valves(), p.prediction_valves);
     schema::write(w.o, predictive(), p.settings);

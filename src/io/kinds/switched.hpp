@@ -16,12 +16,10 @@ inline const KeyBlock& switched_design_block() {
   static const KeyBlock b = [] {
     KeyBlock k{"the switched design (Table 4.3)",
                {{"preset", "name", "-", "required: the Table 4.3 tuning, one of the controller presets"},
-                {"load_basis", "name", "-", "the control model's load (the observer's basis to use its theta_hat)"},
-                {"load_exp_k_n", "number", "-", "exponential load K_l [N]"},
-                {"load_exp_l_per_m", "number", "-", "exponential load L_l [1/m]"},
-                {"load_exp_m_n_per_m", "number", "-", "exponential load M_l [N/m]"},
-                {"theta", "array of numbers", "-", "the control model's load weights (spline bases)"}}};
-    for (auto& row : rows(control_model(), "the controller preset")) k.rows.push_back(std::move(row));
+                {"load_basis", "name", "the preset's (`exponential`)", "the control model's load (the observer's basis to use its theta_hat)"}}};
+    append_rows(k.rows, rows(exponential_load(), "the controller preset"));
+    k.rows.push_back({"theta", "array of numbers", "the basis's (the plant's where it has that basis)", "the control model's load weights (spline bases)"});
+    append_rows(k.rows, rows(control_model(), "the controller preset"));
     return k;
   }();
   return b;
@@ -96,13 +94,11 @@ struct SwitchedSchema {
     }
     if (load.basis.kind() == physics::LoadBasisKind::Exponential) {
       physics::ExponentialLoadParams e = load.basis.exponential_params();
-      r.number_into("load_exp_k_n", e.k);
-      r.number_into("load_exp_l_per_m", e.l, detail::kPositive);
-      r.number_into("load_exp_m_n_per_m", e.m);
+      schema::read(r, exponential_load(), e);
       load.basis = physics::LoadBasis::exponential(e);
     } else {
-      for (const char* k : {"load_exp_k_n", "load_exp_l_per_m", "load_exp_m_n_per_m"}) {
-        if (r.has(k)) r.fail(k, "applies only to load_basis = \"exponential\"");
+      for (const auto& k : exponential_load()) {
+        if (r.has(k.key)) r.fail(k.key, "applies only to load_basis = \"exponential\"");
       }
     }
     const auto nth = static_cast<std::size_t>(load.basis.size());

@@ -139,3 +139,51 @@ TEST(KindKeys, EveryKindWritesItsOwnKeysAndReadsBack) {
     }
   }
 }
+
+// The keys that are pairs, integers or a choice of two names are typed entries of the schema:
+// checked, read into their members, written back and described (with the default) from one entry.
+TEST(KindKeys, PairsIntegersAndChoicesAreCheckedReadWrittenAndDescribedFromOneEntry) {
+  const std::string observer = kBase + "[observer]\nkind = \"full-order\"\n";
+  auto message = [](const std::string& text, const std::vector<std::string>& sets) { return std::string(scenario_error(text, sets).what()); };
+  EXPECT_TRUE(contains(message(observer, {"observer.theta_bounds=[2.0, 1.0]"}), "observer.theta_bounds: must be [low, high] with low < high"));
+  EXPECT_TRUE(contains(message(observer, {"observer.d_bounds=[1.0, 1.0]"}), "observer.d_bounds: must be [low, high] with low < high"));
+  EXPECT_TRUE(contains(message(observer, {"observer.boost_zone_m=[-1e-3, 4e-3]"}), "observer.boost_zone_m"));
+  EXPECT_TRUE(contains(message(observer, {"observer.freeze_debounce=0"}), "observer.freeze_debounce"));
+  EXPECT_TRUE(contains(message(observer, {"observer.freeze_debounce=2.5"}), "must be an integer"));
+  EXPECT_TRUE(contains(message(kBase, {"metrics.engage_zone_m=[8e-3, 3e-3]"}), "metrics.engage_zone_m: must be [low, high] with low < high"));
+
+  const auto s = app::parse_scenario(observer, "s.toml",
+                                     {"observer.boost_zone_m=[4e-3, 4e-3]", "observer.freeze_debounce=7", "observer.d_bounds=[10.0, 2e4]",
+                                      "metrics.engage_zone_m=[2e-3, 9e-3]"});
+  const auto& p = std::get<estimation::FullOrderObserverParams>(s.config.estimator);
+  EXPECT_EQ(p.adaptation.boost_low, 4e-3);  // equal ends allowed: an empty boost zone
+  EXPECT_EQ(p.adaptation.boost_high, 4e-3);
+  EXPECT_EQ(p.freeze.debounce, 7);
+  EXPECT_EQ(p.adaptation.d_min, 10.0);
+  EXPECT_EQ(p.adaptation.d_max, 2e4);
+  EXPECT_EQ(s.config.metrics.engage_zone_high, 9e-3);
+  std::ostringstream out;
+  io::write_scenario(out, s);
+  for (const char* line : {"\nboost_zone_m = [0.004, 0.004]\n", "\nfreeze_debounce = 7\n", "\nd_bounds = [10.0, 20000.0]\n",
+                           "\nengage_zone_m = [0.002, 0.009]\n"}) {
+    EXPECT_TRUE(contains(out.str(), line)) << line << out.str();
+  }
+
+  const std::string predictive = kBase + "[sensors]\npressure = true\n[reference]\nkind = \"clutch-sequence\"\n[controller]\nkind = \"predictive\"\n";
+  EXPECT_TRUE(contains(message(predictive, {"controller.corrections=\"sometimes\""}), "\"from-rest\", \"any-time\""));
+  const auto q = app::parse_scenario(predictive, "s.toml", {"controller.corrections=\"any-time\"", "controller.position=\"measured\""});
+  const auto& st = std::get<control::PredictiveControllerParams>(q.config.controller).settings;
+  EXPECT_FALSE(st.corrections_from_rest);
+  EXPECT_TRUE(st.measured_position);
+  EXPECT_FALSE(st.sub_sample_closing);  // the default, as the key table says
+  std::ostringstream written;
+  io::write_scenario(written, q);
+  EXPECT_TRUE(contains(written.str(), "\ncorrections = \"any-time\"\n")) << written.str();
+  EXPECT_TRUE(contains(written.str(), "\nposition = \"measured\"\n")) << written.str();
+
+  const std::string keys = io::scenario_keys_markdown();
+  EXPECT_TRUE(contains(keys, "| `freeze_debounce` | adaptive-reduced-order, full-order, gradient, full-order-filtered, ekf, ukf | integer in [1, 1000] | `" +
+                                 std::to_string(estimation::FreezeRule{}.debounce) + "` |"));
+  EXPECT_TRUE(contains(keys, "| `closing` | predictive | `sub-sample` or `on-sample` | `on-sample` |"));
+  EXPECT_TRUE(contains(keys, "| `engage_zone_m` | [low, high] [m], each >= 0 | `[0.003, 0.008]` |"));
+}

@@ -48,7 +48,7 @@ auto& projection_of(P& p) {
 //! Kalman filters' bounds: the same members, the same defaults).
 template <class B>
 std::span<const PairKey<B>> projection_keys() {
-  static constexpr std::array<PairKey<B>, 2> k = {{
+  static const std::array<PairKey<B>, 2> k = {{
       {"theta_bounds", [](B& b) -> double& { return b.theta_min; }, [](B& b) -> double& { return b.theta_max; }, false, {}, "-",
        "projection of each theta_hat_i"},
       {"d_bounds", [](B& b) -> double& { return b.d_min; }, [](B& b) -> double& { return b.d_max; }, false, {}, "N s/m", "projection of D_hat"},
@@ -140,7 +140,7 @@ struct AdaptationBlock {
   using A = estimation::LoadAdaptation;
   static std::span<const NumberKey<A>> numbers();
   static std::span<const PairKey<A>> pairs() {
-    static constexpr std::array<PairKey<A>, 1> k = {{{"boost_zone_m", [](A& a) -> double& { return a.boost_low; },
+    static const std::array<PairKey<A>, 1> k = {{{"boost_zone_m", [](A& a) -> double& { return a.boost_low; },
                                                       [](A& a) -> double& { return a.boost_high; }, true, detail::kNonNegative, "m",
                                                       "where Gamma is boosted (6.1.1)"}}};
     return k;
@@ -169,7 +169,7 @@ struct FreezeBlock {
   using F = estimation::FreezeRule;
   static std::span<const NumberKey<F>> numbers();
   static std::span<const IntegerKey<F>> integers() {
-    static constexpr std::array<IntegerKey<F>, 1> k = {
+    static const std::array<IntegerKey<F>, 1> k = {
         {{"freeze_debounce", [](F& f) -> int& { return f.debounce; }, 1, 1000, "consecutive samples over the threshold before adaptation"}}};
     return k;
   }
@@ -218,7 +218,7 @@ struct GradientBlock {
   static std::span<const NumberKey<double>> f0();
   static std::span<const NumberKey<G>> numbers();
   static std::span<const PairKey<G>> pairs() {
-    static constexpr std::array<PairKey<G>, 1> k = {
+    static const std::array<PairKey<G>, 1> k = {
         {{"f_bounds", [](G& g) -> double& { return g.f_min; }, [](G& g) -> double& { return g.f_max; }, false, {}, "N", "projection of F_hat"}}};
     return k;
   }

@@ -17,7 +17,7 @@ struct KindSchema<control::PredictiveControllerParams> {
   using S = control::PredictiveSettings;
 
   static std::span<const FlagKey<S>> flags() {
-    static constexpr std::array<FlagKey<S>, 3> k = {{
+    static const std::array<FlagKey<S>, 3> k = {{
         {"position", [](S& s) -> bool& { return s.measured_position; }, kPredictivePositions, "measured",
          "the position the prediction starts from"},
         {"corrections", [](S& s) -> bool& { return s.corrections_from_rest; }, kPredictiveCorrections, "from-rest",

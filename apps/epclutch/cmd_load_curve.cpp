@@ -42,10 +42,16 @@ std::function<int()> register_load_curve(CLI::App& app) {
     const std::vector<double> th = parse_numbers("--theta", a->theta);
     const auto curve = app::load_curve(a->basis, th, a->from, a->to, a->step);
     std::string out;
-    for (std::size_t i = 0; i < curve.names.size(); ++i) out += (i > 0 ? "," : "") + curve.names[i];
+    for (std::size_t i = 0; i < curve.names.size(); ++i) {
+      if (i > 0) out += ',';
+      out += curve.names[i];
+    }
     out += "\n";
     for (std::size_t k = 0; k < curve.columns.front().size(); ++k) {
-      for (std::size_t i = 0; i < curve.columns.size(); ++i) out += (i > 0 ? "," : "") + num(curve.columns[i][k]);
+      for (std::size_t i = 0; i < curve.columns.size(); ++i) {
+        if (i > 0) out += ',';
+        out += num(curve.columns[i][k]);
+      }
       out += "\n";
     }
     fmt::print("{}", out);

@@ -106,6 +106,7 @@ epclutch_floor(epclutch_io
     src/io/log_reader.cpp
     src/io/toml_reader.cpp
     src/io/schema.cpp
+    src/io/requirements.cpp
     src/io/kind_keys.cpp
     src/io/observer_table.cpp
     src/io/controller_table.cpp
@@ -115,6 +116,7 @@ epclutch_floor(epclutch_io
     src/io/campaign_vary.cpp
     src/io/runs_csv.cpp
     src/io/output.cpp
+    src/io/steps_csv.cpp
   PUBLIC epclutch_sim
   PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt)
 # the commands (app): the library users and the front-ends link

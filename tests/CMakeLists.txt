@@ -18,6 +18,7 @@ add_executable(epclutch_tests
   sim/test_new_kind.cpp
   sim/test_actuator.cpp
   sim/test_observe.cpp
+  sim/test_requirements.cpp
   io/test_csv.cpp
   io/test_scenario.cpp
   io/test_kind_keys.cpp

@@ -34,14 +34,23 @@ std::function<int()> register_bound(CLI::App& app) {
     }
     fmt::print("physical floor of tracking: {} (plant {}{}, valve delays {:.3g} / {:.3g} ms)\n", a->scenario, a->plant.empty() ? s.plant_preset : a->plant,
                a->plant.empty() || !app::names_a_file(a->plant) ? "" : " (preset " + s.plant_preset + ")", 1e3 * s.config.valves.supply_delay, 1e3 * s.config.valves.exhaust_delay);
-    fmt::print("  {:>8} {:>8} {:>8} {:>10} {:>14} {:>16}\n", "t [s]", "from", "to [mm]", "tol [mm]", "min reach [ms]", "error int [mm s]");
+    fmt::print("  {:>8} {:>8} {:>8} {:>10} {:>14} {:>16} {:>14}\n", "t [s]", "from", "to [mm]", "tol [mm]", "min reach [ms]", "error int [mm s]",
+               "required [ms]");
     for (const auto& st : r.bound.steps) {
       if (st.t_start >= r.cycle_length) continue;  // one cycle's steps
-      fmt::print("  {:8.3f} {:8.2f} {:8.2f} {:10.2f} {:>14} {:16.4f}\n", st.t_start, 1e3 * st.from, 1e3 * st.to, 1e3 * st.tolerance,
-                 st.reached ? fmt::format("{:.1f}", 1e3 * st.reach_time) : std::string("not reached"), 1e3 * st.error_integral);
+      const std::string required = r.requirement.judged(st.to)
+                                       ? fmt::format("{:.1f}{}", 1e3 * r.requirement.required_reach_time(std::abs(st.to - st.from)),
+                                                     r.impossible(st) ? " impossible" : "")
+                                       : std::string("-");
+      fmt::print("  {:8.3f} {:8.2f} {:8.2f} {:10.2f} {:>14} {:16.4f} {:>14}\n", st.t_start, 1e3 * st.from, 1e3 * st.to, 1e3 * st.tolerance,
+                 st.reached ? fmt::format("{:.1f}", 1e3 * st.reach_time) : std::string("not reached"), 1e3 * st.error_integral, required);
     }
     fmt::print("  floor of the mean absolute position error over {:.1f} s: {:.4f} mm\n", r.bound.duration,
                1e3 * r.bound.floor_mean_abs_error);
+    if (const long n = r.impossible_steps(); n > 0) {
+      fmt::print("  {} judged step{} cannot meet the requirement's reach time on this actuator (its minimum reach time is longer)\n", n,
+                 n == 1 ? "" : "s");
+    }
     return 0;
   };
 }

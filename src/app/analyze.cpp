@@ -125,7 +125,19 @@ BoundReport bound(const Scenario& s, const std::string& name) {
   b.exhaust_delay = s.config.valves.exhaust_delay;
   b.bound = sim::physical_floor(s.config);
   b.cycle_length = s.config.reference->length;
+  b.requirement = s.config.metrics;
   return b;
+}
+
+bool BoundReport::impossible(const sim::StepBound& st) const noexcept {
+  const double required = requirement.required_reach_time(std::abs(st.to - st.from));
+  return requirement.judged(st.to) && !(st.reached && st.reach_time <= required);
+}
+
+long BoundReport::impossible_steps() const noexcept {
+  long n = 0;
+  for (const auto& st : bound.steps) n += (st.t_start < cycle_length && impossible(st)) ? 1 : 0;
+  return n;
 }
 
 Record BoundReport::record() const {
@@ -133,7 +145,10 @@ Record BoundReport::record() const {
   for (const auto& st : bound.steps) {
     if (st.t_start >= cycle_length) continue;  // one cycle's steps (the cycles repeat)
     steps.push_back({{"t_start_s", {st.t_start}}, {"from_m", {st.from}}, {"to_m", {st.to}}, {"tolerance_m", {st.tolerance}},
-                     {"reached", {st.reached}}, {"min_reach_time_s", {st.reach_time}}, {"error_integral_m_s", {st.error_integral}}});
+                     {"reached", {st.reached}}, {"min_reach_time_s", {st.reach_time}}, {"error_integral_m_s", {st.error_integral}},
+                     {"judged", {requirement.judged(st.to)}},
+                     {"required_reach_time_s", {requirement.required_reach_time(std::abs(st.to - st.from))}},
+                     {"impossible", {impossible(st)}}});
   }
   return {{"scenario", {scenario}},
           {"plant", {plant}},
@@ -141,6 +156,7 @@ Record BoundReport::record() const {
           {"exhaust_delay_s", {exhaust_delay}},
           {"duration_s", {bound.duration}},
           {"floor_mean_abs_position_error_m", {bound.floor_mean_abs_error}},
+          {"impossible_steps", {impossible_steps()}},
           {"steps", {steps}}};
 }
 

@@ -73,6 +73,9 @@ std::string summary_json(const io::Campaign& c, const std::vector<CampaignRow>& 
     cj["set"] = conf.sets;
     long done = 0, failed = 0, meeting = 0, with_steps = 0, lost = 0;
     double steps_share = 0.0, steps_share_finished = 0.0;
+    // the scenario's own requirement ([requirements]; 2.2.1 by default): a failed or lost run meets none
+    double judged_share = 0.0;
+    long judged_runs = 0, runs_met = 0, runs_judged = 0;
     long steps_runs = 0, steps_finished = 0;
     nlohmann::ordered_json reasons = nlohmann::ordered_json::object();
     nlohmann::ordered_json failed_runs = nlohmann::ordered_json::array();
@@ -88,6 +91,14 @@ std::string summary_json(const io::Campaign& c, const std::vector<CampaignRow>& 
         ++steps_finished;
       }
       const bool is_lost = r.status == "ok" && lost_track(r);
+      if (const double* share = r.metric("steps_meeting_requirement"); r.status != "ok" || share != nullptr) {
+        judged_share += (r.status == "ok" && !is_lost && share != nullptr) ? *share : 0.0;
+        ++judged_runs;
+      }
+      if (const double* met = r.metric("requirement_met"); r.status != "ok" || met != nullptr) {
+        runs_met += (r.status == "ok" && !is_lost && met != nullptr && *met >= 1.0) ? 1 : 0;
+        ++runs_judged;
+      }
       if (r.status != "ok" || steps != nullptr) {
         steps_share += (r.status == "ok" && !is_lost && steps != nullptr) ? *steps : 0.0;
         ++steps_runs;
@@ -130,6 +141,8 @@ std::string summary_json(const io::Campaign& c, const std::vector<CampaignRow>& 
     } else {
       cj["share_meeting_2_2_1_on_every_engagement_step"] = nullptr;
     }
+    cj["steps_meeting_requirement"] = share_or_null(judged_share, judged_runs);
+    cj["runs_meeting_requirement"] = share_or_null(static_cast<double>(runs_met), runs_judged);
     // every metric's values over the finished runs, in one pass over the rows
     std::map<std::string, std::vector<double>> values;
     for (const auto& r : rows) {

@@ -141,6 +141,7 @@ sim::RunMetrics write_run_files(const Scenario& s, const sim::SimulationResult& 
   if (with_trace) write_trace_csv(dir / "trace.csv", r.trace);
   const sim::RunMetrics m = sim::run_metrics(s.config, r);
   write_metrics_json(dir / "metrics.json", m.record(), modes_of(s.config.controller));
+  if (s.config.reference) write_text_file(dir / "steps.csv", io::steps_csv(sim::step_responses(s.config.metrics, r.trace)));
   std::string commands_name, reference_name;
   if (!s.commands_file.empty()) {
     commands_name = "commands.csv";

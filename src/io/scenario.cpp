@@ -18,6 +18,7 @@
 #include "epclutch/kinds.hpp"
 #include "epclutch/plant/presets.hpp"
 #include "observer_table.hpp"
+#include "requirements.hpp"
 #include "schema.hpp"
 #include "toml_reader.hpp"
 
@@ -298,6 +299,7 @@ Scenario parse_document(toml::table doc, Context ctx, const std::vector<std::str
   if (auto t = root.table("controller")) read_controller(*t, s);
   if (auto t = root.table("reference")) read_reference(*t, s);
   if (auto t = root.table("metrics")) read_metrics(*t, s);
+  if (auto t = root.table("requirements")) schema::read_requirements(*t, s);
   if (auto t = root.table("faults")) read_faults(*t, s);
   auto sim_table = root.table("simulation");
   root.finish();  // unknown tables are reported before what they might have supplied

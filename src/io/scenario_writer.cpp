@@ -9,6 +9,7 @@
 #include "controller_kinds.hpp"
 #include "kinds/observers.hpp"
 #include "kind_schema.hpp"
+#include "requirements.hpp"
 
 namespace epclutch::io {
 
@@ -194,6 +195,7 @@ void write_scenario(std::ostream& o, const Scenario& s, const std::string& comma
 
   write_reference_table(o, s, reference_name);
   write_metrics_table(o, s);
+  schema::write_requirements_table(o, s);
 
   if (c.faults.enabled) {
     const auto& f = c.faults;

@@ -1,4 +1,5 @@
 // The scenario schema (schema.hpp): one line per key.
+#include "requirements.hpp"
 #include "schema.hpp"
 
 #include "kinds/observer_blocks.hpp"
@@ -383,6 +384,7 @@ const std::vector<Table>& tables() {
         {"length_s", "number", "kind = steps or csv: the length of one cycle [s]"},
         {"file", "file", "kind = csv: t_s,ref_m"}}},
       {"metrics", {}},
+      {"requirements", {}},
       {"faults",
        {{"sensor", "name", "the sensor fault"},
         {"valve", "name", "the valve fault"},
@@ -425,6 +427,9 @@ std::string markdown() {
       for (const auto& row : rows(metrics_pairs())) o << "| `" << row.key << "` | " << row.type << " | " << row.deflt << " | " << row.doc << " |\n";
       numbers_markdown(o, metrics());
     }
+    if (t.name == "requirements") {
+      for (const auto& row : requirement_rows()) o << "| `" << row.key << "` | " << row.type << " | " << row.deflt << " | " << row.doc << " |\n";
+    }
     if (t.name == "faults") numbers_markdown(o, faults());
   }
   return o.str();
@@ -449,6 +454,7 @@ bool describes(std::string_view table, std::string_view key) {
   if (table == "observer" || table == "controller") return !kinds_of(table, key).empty() || key == "kind";
   if (table == "metrics") return in(metrics()) || in(metrics_pairs());
   if (table == "faults") return in(faults());
+  if (table == "requirements") return in(requirement_numbers()) || in(requirement_flags()) || key == "reach_time_by_step";
   return false;
 }
 

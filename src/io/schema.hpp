@@ -39,6 +39,8 @@ struct OtherKey {
 
 template <class S>
 struct PairKey;
+template <class S>
+struct FlagKey;
 
 //! The numeric keys of each table (or part of one).
 std::span<const NumberKey<plant::PlantParams>> plant();

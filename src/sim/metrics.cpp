@@ -46,12 +46,31 @@ std::pair<double, double> mean_max_abs_difference(const std::vector<double>& a, 
 }
 }  // namespace
 
+namespace {
+//! Whether duty column `u` opens a valve at sample j (closed at the sample before, or at the start).
+bool opens(const std::vector<double>& u, std::size_t j) noexcept { return u[j] > 0.0 && (j == 0 || u[j - 1] == 0.0); }
+
+//! The requirement's verdict on a step: the first criterion it fails, nullptr where it meets all.
+const char* verdict(const MetricsSettings& s, const StepResponse& st) noexcept {
+  if (!(st.reached && st.reach_time <= st.required_reach_time)) return "reach";
+  if (!(st.steady_error < st.tolerance)) return "steady-state";
+  if (std::isfinite(s.overshoot) && !(st.overshoot <= s.overshoot)) return "overshoot";
+  if (std::isfinite(s.openings_per_step) && st.openings >= 0 && !(static_cast<double>(st.openings) <= s.openings_per_step)) return "openings";
+  if (std::isfinite(s.pressure_error) && st.pressure_error >= 0.0 && !(st.pressure_error <= s.pressure_error)) return "pressure";
+  return nullptr;
+}
+}  // namespace
+
 std::vector<StepResponse> step_responses(const MetricsSettings& s, const Trace& t) {
   std::vector<StepResponse> out;
   const auto* time = t.column("t_s");
   const auto* ref = t.column("ref_m");
   const auto* y = t.column("y_m");
   if (time == nullptr || ref == nullptr || y == nullptr || time->empty()) return out;
+  const auto* us = t.column("u_supply");
+  const auto* ue = t.column("u_exhaust");
+  const auto* pa = t.column("p_a_pa");
+  const auto* ph = t.column("p_a_hat_pa");
   const std::size_t n = time->size();
   const double dt = n > 1 ? (*time)[1] - (*time)[0] : 0.0;
   std::size_t start = 0;
@@ -63,13 +82,17 @@ std::vector<StepResponse> step_responses(const MetricsSettings& s, const Trace& 
       StepResponse st;
       st.t_start = (*time)[start];
       st.t_end = i < n ? (*time)[i] : (*time)[n - 1] + dt;
+      st.from = start > 0 ? (*ref)[start - 1] : (*y)[0];
       st.ref = (*ref)[start];
       st.in_zone = s.in_zone(st.ref);
       st.tolerance = s.tolerance(st.ref);
+      const double direction = st.ref >= st.from ? 1.0 : -1.0;
       std::size_t last_out = start;  // last sample outside the band
       bool any_out = false;
       double sum = 0.0;
       long cnt = 0;
+      if (us != nullptr && ue != nullptr) st.openings = 0;
+      if (pa != nullptr && ph != nullptr) st.pressure_error = 0.0;
       for (std::size_t j = start; j < i; ++j) {
         const double e = std::abs((*y)[j] - st.ref);
         if (e <= st.tolerance && !st.reached) {
@@ -84,10 +107,16 @@ std::vector<StepResponse> step_responses(const MetricsSettings& s, const Trace& 
           sum += e;
           ++cnt;
         }
+        st.overshoot = std::max(st.overshoot, direction * ((*y)[j] - st.ref));
+        if (st.openings >= 0) st.openings += (opens(*us, j) ? 1 : 0) + (opens(*ue, j) ? 1 : 0);
+        if (st.pressure_error >= 0.0) st.pressure_error = std::max(st.pressure_error, std::abs((*ph)[j] - (*pa)[j]));
       }
       st.settled = !any_out || last_out + 1 < i;
       st.settle_time = any_out ? (*time)[std::min(last_out + 1, i - 1)] - st.t_start : 0.0;
       st.steady_error = cnt > 0 ? sum / static_cast<double>(cnt) : 0.0;
+      st.judged = s.judged(st.ref);
+      st.required_reach_time = s.required_reach_time(std::abs(st.ref - st.from));
+      st.failed = verdict(s, st);
       out.push_back(st);
     }
     start = i;
@@ -109,7 +138,7 @@ RunMetrics compute_metrics(const MetricsSettings& s, const SimulationResult& r) 
     m.max_abs_position_error_m = mx;
     const auto steps = step_responses(s, r.trace);
     double reach_sum = 0.0, reach_max = 0.0, settle_sum = 0.0, ss_sum = 0.0;
-    long reached = 0, settled = 0, zone = 0, meeting = 0;
+    long reached = 0, settled = 0, zone = 0, meeting = 0, judged = 0, judged_meeting = 0;
     for (const auto& st : steps) {
       if (st.reached) {
         ++reached;
@@ -123,7 +152,11 @@ RunMetrics compute_metrics(const MetricsSettings& s, const SimulationResult& r) 
       if (st.in_zone) {
         ++zone;
         ss_sum += st.steady_error;
-        if (st.reached && st.reach_time <= 0.1 && st.steady_error < s.tolerance_engage) ++meeting;
+        if (st.meets()) ++meeting;
+      }
+      if (st.judged) {
+        ++judged;
+        if (st.meets()) ++judged_meeting;
       }
     }
     m.steps = static_cast<long>(steps.size());
@@ -138,9 +171,14 @@ RunMetrics compute_metrics(const MetricsSettings& s, const SimulationResult& r) 
       m.steady_state_error_mean_m = ss_sum / static_cast<double>(zone);
       m.engagement_steps_meeting_requirement = static_cast<double>(meeting) / static_cast<double>(zone);
     }
+    if (judged > 0) m.steps_meeting_requirement = static_cast<double>(judged_meeting) / static_cast<double>(judged);
+    m.steps_failing_requirement = judged - judged_meeting;
+    const double per_s = duration > 0.0 ? static_cast<double>(r.valve_openings) / duration : 0.0;
+    m.requirement_met = (judged == judged_meeting && per_s <= s.openings_per_s) ? 1L : 0L;
   }
   m.input_switches = r.input_switches;
   m.valve_openings = r.valve_openings;
+  if (duration > 0.0) m.valve_openings_per_s = static_cast<double>(r.valve_openings) / duration;
   if (const auto* mode = r.trace.column("mode")) {
     long switches = 0;
     int last = 0;

@@ -39,7 +39,7 @@ template <class Estimator, class Controller>
 SimulationResult run(const SimulationConfig& c, const typename Estimator::Params& ep, const typename Controller::Params& cp,
                      const ProgressFn& progress, Recording recording, long every = 0) {
   SimulationResult r;
-  TraceRecorder rec(r.trace, recording == Recording::MetricsOnly);
+  TraceRecorder rec(r.trace, recording == Recording::MetricsOnly, std::isfinite(c.metrics.openings_per_step));
   Loop<Estimator, Controller, TraceRecorder> loop(c, ep, cp, rec);
   const auto t0 = std::chrono::steady_clock::now();
   if (every <= 0) every = std::max(1L, 50000L / std::max(1, steps_per_sample(c)));  // about 50 000 plant steps apart
@@ -80,7 +80,7 @@ RunCost estimate_cost(const SimulationConfig& c) {
       },
       c.estimator, c.controller);
   r.columns = n;
-  for (int i = 0; i < n; ++i) r.metrics_columns += TraceRecorder::read_by_metrics(names[i]) ? 1 : 0;
+  for (int i = 0; i < n; ++i) r.metrics_columns += TraceRecorder::read_by_metrics(names[i], std::isfinite(c.metrics.openings_per_step)) ? 1 : 0;
   return r;
 }
 

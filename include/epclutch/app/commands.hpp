@@ -155,6 +155,11 @@ struct BoundReport {
   double supply_delay = 0.0, exhaust_delay = 0.0;  //!< [s]
   sim::Bound bound{};                              //!< the floor, every step of the run
   double cycle_length = 0.0;                       //!< steps of the first cycle are reported [s]
+  sim::MetricsSettings requirement{};              //!< the scenario's requirement ([requirements])
+  //! Whether the requirement judges a step and its required reach time is shorter than the
+  //! step's minimum: no controller can meet it on this actuator.
+  bool impossible(const sim::StepBound& st) const noexcept;
+  long impossible_steps() const noexcept;          //!< of the reported (first cycle's) steps
   Record record() const;                           //!< the fields of `epclutch bound --json`
 };
 BoundReport bound(const Scenario& s, const std::string& name);

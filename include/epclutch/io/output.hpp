@@ -79,4 +79,7 @@ void write_trace_csv(const std::filesystem::path& path, const sim::Trace& t);
 std::string metrics_json(const sim::Metrics& m, std::span<const ModeName> modes = {});
 void write_metrics_json(const std::filesystem::path& path, const sim::Metrics& m, std::span<const ModeName> modes = {});
 
+//! steps.csv: one row per reference step with the requirement's verdict (docs/metrics.md).
+std::string steps_csv(const std::vector<sim::StepResponse>& steps);
+
 }  // namespace epclutch::io

@@ -67,9 +67,13 @@ struct RunMetrics {
   std::optional<double> settle_time_mean_s;                                  //!< over the settled steps
   std::optional<long> unsettled_steps;
   std::optional<double> steady_state_error_mean_m;                           //!< engagement steps
-  std::optional<double> engagement_steps_meeting_requirement;                //!< share meeting 2.2.1
+  std::optional<double> engagement_steps_meeting_requirement;                //!< share meeting the requirement (2.2.1)
+  std::optional<double> steps_meeting_requirement;                           //!< share of the judged steps
+  std::optional<long> steps_failing_requirement;                             //!< judged steps that fail it
+  std::optional<long> requirement_met;                                       //!< 1: every judged step and the openings per second
   long input_switches = 0;
   long valve_openings = 0;
+  std::optional<double> valve_openings_per_s;
   std::optional<long> controller_switches;                                   //!< local/global changes
   std::optional<double> mean_abs_pressure_error_pa, max_abs_pressure_error_pa;  //!< an observer in the loop
   std::optional<std::vector<double>> theta_hat_final;
@@ -97,8 +101,12 @@ struct RunMetrics {
     metric(f, "unsettled_steps", unsettled_steps);
     metric(f, "steady_state_error_mean_m", steady_state_error_mean_m);
     metric(f, "engagement_steps_meeting_requirement", engagement_steps_meeting_requirement);
+    metric(f, "steps_meeting_requirement", steps_meeting_requirement);
+    metric(f, "steps_failing_requirement", steps_failing_requirement);
+    metric(f, "requirement_met", requirement_met);
     metric(f, "input_switches", input_switches);
     metric(f, "valve_openings", valve_openings);
+    metric(f, "valve_openings_per_s", valve_openings_per_s);
     metric(f, "controller_switches", controller_switches);
     metric(f, "mean_abs_pressure_error_pa", mean_abs_pressure_error_pa);
     metric(f, "max_abs_pressure_error_pa", max_abs_pressure_error_pa);
@@ -120,6 +128,7 @@ struct RunMetrics {
 struct StepResponse {
   double t_start = 0.0;      //!< time of the reference change [s]
   double t_end = 0.0;        //!< end of the hold (next change or end of run) [s]
+  double from = 0.0;         //!< the set point before (the position, for a first step) [m]
   double ref = 0.0;          //!< set point [m]
   double tolerance = 0.0;    //!< tolerance band: engage or other [m]
   bool in_zone = false;      //!< set point inside the engagement zone
@@ -128,9 +137,21 @@ struct StepResponse {
   bool settled = false;      //!< within tolerance at the end of the hold
   double settle_time = 0.0;  //!< from t_start until it stays within tolerance to the end [s]
   double steady_error = 0.0; //!< mean |y - ref| over the last 100 ms of the hold [m]
+  double overshoot = 0.0;    //!< largest excursion past the set point, away from `from` [m]
+  long openings = -1;        //!< valve openings during the hold (-1: the trace has no duties)
+  double pressure_error = -1.0;  //!< largest |p_a_hat - p_a| during the hold [Pa] (-1: no estimate)
+  // the requirement (MetricsSettings)
+  bool judged = false;           //!< the requirement judges this step
+  double required_reach_time = 0.0;  //!< [s]
+  const char* failed = nullptr;  //!< the first criterion it fails (nullptr: it meets the requirement)
+  bool meets() const noexcept { return failed == nullptr; }
 };
 
-//! The step responses of a trace with columns t_s, ref_m, y_m (true position).
+//! The step responses of a trace with columns t_s, ref_m, y_m (true position), each judged
+//! against the requirement: reached within its required reach time, a steady-state error under
+//! its band, and, where the trace has them, overshoot, valve openings (u_supply, u_exhaust) and
+//! pressure error (p_a_pa, p_a_hat_pa) within their bounds. `failed` names the first one missed:
+//! "reach", "steady-state", "overshoot", "openings", "pressure".
 std::vector<StepResponse> step_responses(const MetricsSettings& s, const Trace& t);
 
 //! Metrics of a simulate/replay run: duration, samples; with a reference the position errors,

@@ -30,11 +30,13 @@ struct NoRecorder {
 //! reserved for the run's rows up front: no allocation per sample.
 class TraceRecorder {
  public:
-  explicit TraceRecorder(Trace& t, bool metrics_only = false) noexcept : t_(t), metrics_only_(metrics_only) {}
+  //! `duties`: with metrics_only, the valve duties too (a requirement that counts each step's openings).
+  explicit TraceRecorder(Trace& t, bool metrics_only = false, bool duties = false) noexcept
+      : t_(t), metrics_only_(metrics_only), duties_(duties) {}
   void columns(const char* const* names, int n, std::size_t rows) {
     keep_.clear();
     for (int i = 0; i < n; ++i) {
-      if (metrics_only_ && !read_by_metrics(names[i])) continue;
+      if (metrics_only_ && !read_by_metrics(names[i], duties_)) continue;
       keep_.push_back(i);
       t_.names.emplace_back(names[i]);
       t_.columns.emplace_back();
@@ -49,17 +51,19 @@ class TraceRecorder {
       for (std::size_t j = 0; j < keep_.size(); ++j) col[j].push_back(v[keep_[j]]);
     }
   }
-  //! The columns the metrics read (metrics.cpp).
-  static bool read_by_metrics(std::string_view name) noexcept {
+  //! The columns the metrics read (metrics.cpp); the duties only where asked.
+  static bool read_by_metrics(std::string_view name, bool duties = false) noexcept {
     for (std::string_view k : {"t_s", "ref_m", "y_m", "mode", "p_a_pa", "p_a_hat_pa", "d_hat", "y_hat_m"}) {
       if (name == k) return true;
     }
+    if (duties && (name == "u_supply" || name == "u_exhaust")) return true;
     return name.substr(0, 10) == "theta_hat_";
   }
 
  private:
   Trace& t_;
   bool metrics_only_;
+  bool duties_;
   std::vector<int> keep_;
 };
 

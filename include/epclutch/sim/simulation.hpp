@@ -2,7 +2,9 @@
 //! A simulation: its configuration and result; the run is the one staged loop of loop.hpp over
 //! the configuration's estimator and controller kinds, visited once per run.
 
+#include <array>
 #include <cstdint>
+#include <limits>
 #include <functional>
 #include <optional>
 #include <string>
@@ -21,17 +23,43 @@ namespace epclutch::sim {
 
 using CommandSchedule = control::CommandSchedule;
 
-//! Settings of the metrics (CONTRACT.md [metrics]).
+//! Settings of the metrics (CONTRACT.md [metrics]) and the requirement every reference step is
+//! judged against ([requirements]); the defaults are the requirement of 2.2.1: an engagement step
+//! reaches its band within 0.1 s and ends (its last 100 ms) under the engagement tolerance.
 struct MetricsSettings {
   double engage_zone_low = 3e-3;       //!< lower end of the engagement zone [m]
   double engage_zone_high = 8e-3;      //!< upper end [m]
   double tolerance_engage = 2e-4;      //!< position tolerance inside the zone [m] (2.2.1)
   double tolerance_other = 5e-4;       //!< position tolerance elsewhere [m]
+
+  static constexpr double kNone = std::numeric_limits<double>::infinity();  //!< no bound
+  static constexpr int kMaxReachSizes = 8;
+  double reach_time = 0.1;             //!< a step reaches its band this soon [s] (2.2.1)
+  //! reach times by step size: (least |to - from| [m], reach time [s]), sizes increasing; a step
+  //! at least that large gets that time (the first `reach_sizes` entries; none: reach_time)
+  std::array<std::array<double, 2>, kMaxReachSizes> reach_by_size{};
+  int reach_sizes = 0;
+  double overshoot = kNone;            //!< largest excursion past the set point [m]
+  double openings_per_step = kNone;    //!< valve openings during a step's hold
+  double openings_per_s = kNone;       //!< valve openings per second over the run
+  double pressure_error = kNone;       //!< largest |p_a_hat - p_a| during a step [Pa] (an estimator in the loop)
+  bool judge_all_steps = false;        //!< every step is judged, else the engagement steps (2.2.1)
+
   //! Whether a set point lies in the engagement zone (2.2.1, its ends included).
   constexpr bool in_zone(double ref) const noexcept { return ref >= engage_zone_low && ref <= engage_zone_high; }
   //! The tolerance of 2.2.1 around a set point: the one rule of the metrics, the floor, the
   //! report's band and Python's plots (`epclutch.tolerance_band`).
   constexpr double tolerance(double ref) const noexcept { return in_zone(ref) ? tolerance_engage : tolerance_other; }
+  //! The reach time required of a step of this size [m].
+  constexpr double required_reach_time(double size) const noexcept {
+    double t = reach_time;
+    for (int i = 0; i < reach_sizes; ++i) {
+      if (size >= reach_by_size[static_cast<std::size_t>(i)][0]) t = reach_by_size[static_cast<std::size_t>(i)][1];
+    }
+    return t;
+  }
+  //! Whether a step to this set point is judged.
+  constexpr bool judged(double ref) const noexcept { return judge_all_steps || in_zone(ref); }
 };
 
 //! One experiment: the simulated world (plant, valves, sensors, faults), the reference, and the

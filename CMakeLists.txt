@@ -124,6 +124,7 @@ epclutch_floor(epclutch
   SOURCES
     src/app/campaign.cpp
     src/app/campaign_results.cpp
+    src/app/sensitivity.cpp
     src/app/commands.cpp
     src/app/simulate.cpp
     src/app/curves.cpp

@@ -18,6 +18,7 @@ import argparse
 import json
 import os
 import pathlib
+import re
 import sys
 import tomllib
 from typing import Any, Mapping, Optional, Sequence
@@ -516,15 +517,78 @@ def campaign(campaign_dir: os.PathLike | str, ax=None) -> plt.Figure:
     return fig
 
 
+#: The metric the sensitivity figure ranks the sampled keys by, the first a campaign has.
+SENSITIVITY_METRICS = ("floor_ratio", "steps_meeting_requirement", "engagement_steps_meeting_requirement",
+                       "mean_abs_position_error_m", "valve_openings_per_step", "failed")
+
+
+def sensitivity(campaign_dir: os.PathLike | str, metric: Optional[str] = None, configuration: Optional[str] = None,
+                keys: int = 3) -> plt.Figure:
+    """What drives a campaign's metric (sensitivity.json, runs.csv): a tornado of every sampled key's
+    rank correlation with it (and its first-order variance share), and the metric against the
+    `keys` strongest keys run by run, with the binned means."""
+    from .campaigns import _columns
+
+    d = pathlib.Path(campaign_dir)
+    sens = json.loads((d / "sensitivity.json").read_text())
+    runs = _columns((d / "runs.csv").read_text())
+    conf = configuration or next(iter(sens))
+    if conf not in sens:
+        raise ValueError(f"{d / 'sensitivity.json'}: no configuration {conf!r}; one of {', '.join(sens)}")
+    by_metric = sens[conf]
+    metric = metric or next((m for m in SENSITIVITY_METRICS if m in by_metric), next(iter(by_metric), None))
+    if metric is None or metric not in by_metric:
+        raise ValueError(f"{d / 'sensitivity.json'}: configuration {conf!r} has no sensitivity of {metric!r}")
+    entries = by_metric[metric]
+    top = entries[:keys]
+    fig, axes = plt.subplots(1, 1 + len(top), figsize=(4.2 * (1 + len(top)), 3.6), squeeze=False)
+    fig.suptitle(f"{conf}: what drives {metric}", fontsize=10)
+    a = axes[0, 0]
+    names = [e["key"] for e in entries][::-1]
+    rho = [e["rank_correlation"] for e in entries][::-1]
+    a.barh(names, rho, color=["#c0392b" if r > 0 else "#2471a3" for r in rho])
+    for i, e in enumerate(entries[::-1]):
+        if e.get("variance_share") is not None:
+            a.text(rho[i], i, f" {100 * e['variance_share']:.0f} %", va="center", fontsize=7)
+    a.axvline(0.0, color="k", linewidth=0.8)
+    a.set_xlim(-1, 1)
+    a.set_xlabel("rank correlation (variance share)")
+    a.tick_params(axis="y", labelsize=7)
+    ok = (runs["configuration"] == conf) & (runs["status"] == "ok")
+    for e, ax in zip(top, axes[0, 1:]):
+        if e["key"] in runs and metric in runs:
+            ax.plot(runs[e["key"]][ok], runs[metric][ok], ".", markersize=3, alpha=0.6)
+        centres = [0.5 * (b["low"] + b["high"]) for b in e["bins"]]
+        ax.plot(centres, [b["mean"] for b in e["bins"]], "o-", color="k", linewidth=1.2, label="binned mean")
+        ax.set_xlabel(e["key"], fontsize=8)
+        ax.set_ylabel(metric, fontsize=8)
+        ax.set_title(f"rho = {e['rank_correlation']:+.2f}", fontsize=9)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
 def plot_campaign(campaign_dir: os.PathLike | str) -> list[pathlib.Path]:
-    """Writes campaign.png (the distributions per configuration) into a campaign folder."""
+    """Writes campaign.png (the distributions per configuration) and, where the campaign has its
+    sensitivity.json, sensitivity-CONFIGURATION.png (what drives its headline metric) into a
+    campaign folder."""
     d = pathlib.Path(campaign_dir)
     fig = campaign(d)
     path = d / "campaign.png"
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
-    register(d, [path])
-    return [path]
+    written = [path]
+    if (d / "sensitivity.json").exists():
+        for conf, by_metric in json.loads((d / "sensitivity.json").read_text()).items():
+            if not by_metric:
+                continue
+            fig = sensitivity(d, configuration=conf)
+            p = d / f"sensitivity-{re.sub(r'[^A-Za-z0-9_.-]', '_', conf)}.png"
+            fig.savefig(p, dpi=DPI)
+            plt.close(fig)
+            written.append(p)
+    register(d, written)
+    return written
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:

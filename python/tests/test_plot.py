@@ -75,6 +75,17 @@ def test_a_campaign_folder_gets_its_distributions(src, tmp_path):
     plt.close(fig)
     # the figure is listed as an epclutch file: a later --force may replace the folder
     assert "campaign.png" in (tmp_path / "c" / ".epclutch-output").read_text().split()
+    # what drives the headline metric: a tornado of every sampled column, then its strongest ones
+    for conf in ("thesis", "ours"):
+        assert png_size(tmp_path / "c" / f"sensitivity-{conf}.png")[0] > 400
+        assert f"sensitivity-{conf}.png" in (tmp_path / "c" / ".epclutch-output").read_text().split()
+    fig = plot.sensitivity(tmp_path / "c", configuration="thesis", metric="floor_ratio")
+    tornado = fig.axes[0]
+    assert sorted(t.get_text() for t in tornado.get_yticklabels()) == ["plant.theta_1", "plant.theta_2"]
+    assert fig.axes[1].get_xlabel() in ("plant.theta_1", "plant.theta_2")
+    plt.close(fig)
+    with pytest.raises(ValueError, match="no configuration 'x'"):
+        plot.sensitivity(tmp_path / "c", configuration="x")
 
 
 # ---- the figures draw the run's own truths, fit folders, long runs, titles, axes of one's own, several runs

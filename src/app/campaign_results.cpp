@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "epclutch/app/commands.hpp"
+#include "epclutch/app/sensitivity.hpp"
 #include "epclutch/io/csv.hpp"
 #include "epclutch/io/errors.hpp"
 #include "epclutch/sim/metrics.hpp"
@@ -171,6 +172,23 @@ std::string summary_json(const io::Campaign& c, const std::vector<CampaignRow>& 
                     {"command", c.reproduce_command(static_cast<int>(k), r->run, r->values, fmt::format("run-{}-{}", conf.name, r->run))}});
     }
     cj["worst"] = wj;
+    // what drives each metric (the full bins: sensitivity.json), what the worst runs share
+    nlohmann::ordered_json sj = nlohmann::ordered_json::object();
+    for (const auto& ms : sensitivities(c, rows, static_cast<int>(k))) {
+      nlohmann::ordered_json keys = nlohmann::ordered_json::array();
+      for (const auto& ks : ms.keys) {
+        keys.push_back({{"key", ks.key},
+                        {"rank_correlation", ks.rank_correlation},
+                        {"variance_share", ks.variance_share >= 0.0 ? nlohmann::ordered_json(ks.variance_share) : nlohmann::ordered_json(nullptr)}});
+      }
+      sj[ms.metric] = keys;
+    }
+    cj["sensitivity"] = sj;
+    nlohmann::ordered_json common = nlohmann::ordered_json::array();
+    for (const auto& w : worst_in_common(c, rows, static_cast<int>(k), worst_rows(rows, static_cast<int>(k), worst))) {
+      common.push_back({{"key", w.key}, {"mean_percentile", w.mean_percentile}, {"worst_mean", w.worst_mean}, {"fleet_mean", w.fleet_mean}});
+    }
+    cj["worst_in_common"] = common;
     cj["failed_runs"] = failed_runs;
     cj["lost_runs"] = lost_runs;
     confs.push_back(cj);
@@ -213,12 +231,35 @@ std::string summary_text(const io::Campaign& c, const std::vector<CampaignRow>& 
   return out;
 }
 
+std::string sensitivity_json(const io::Campaign& c, const std::vector<CampaignRow>& rows) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::object();
+  for (std::size_t k = 0; k < c.configurations.size(); ++k) {
+    nlohmann::ordered_json cj = nlohmann::ordered_json::object();
+    for (const auto& ms : sensitivities(c, rows, static_cast<int>(k))) {
+      nlohmann::ordered_json keys = nlohmann::ordered_json::array();
+      for (const auto& ks : ms.keys) {
+        nlohmann::ordered_json bins = nlohmann::ordered_json::array();
+        for (const auto& b : ks.bins) bins.push_back({{"low", b.low}, {"high", b.high}, {"mean", b.mean}, {"n", b.n}});
+        keys.push_back({{"key", ks.key},
+                        {"rank_correlation", ks.rank_correlation},
+                        {"variance_share", ks.variance_share >= 0.0 ? nlohmann::ordered_json(ks.variance_share) : nlohmann::ordered_json(nullptr)},
+                        {"n", ks.n},
+                        {"bins", bins}});
+      }
+      cj[ms.metric] = keys;
+    }
+    j[c.configurations[k].name] = cj;
+  }
+  return j.dump(1) + "\n";
+}
+
 void write_campaign(const CampaignRunner& r, const std::vector<CampaignRow>& rows, bool complete, int keep_traces, double wall_time,
                     io::OutputDir& out) {
   const io::Campaign& c = r.campaign();
   io::write_text_file(out.path() / "runs.csv", runs_csv(c, rows));
   io::write_text_file(out.path() / "summary.json", summary_json(c, rows, complete, std::max(keep_traces, 5), wall_time));
   io::write_text_file(out.path() / "campaign.toml", c.text);
+  io::write_text_file(out.path() / "sensitivity.json", sensitivity_json(c, rows));
   if (complete && keep_traces > 0) {
     const auto nc = static_cast<long>(c.configurations.size());
     for (std::size_t k = 0; k < c.configurations.size(); ++k) {

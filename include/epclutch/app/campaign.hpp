@@ -86,6 +86,9 @@ std::string summary_json(const io::Campaign& c, const std::vector<CampaignRow>& 
 //! What the command prints per configuration: runs, failures, the 2.2.1 share, floor ratio and
 //! openings per step (P50, P95).
 std::string summary_text(const io::Campaign& c, const std::vector<CampaignRow>& rows);
+//! sensitivity.json: per configuration, per metric, every sampled key's rank correlation,
+//! variance share and binned means (app/sensitivity.hpp).
+std::string sensitivity_json(const io::Campaign& c, const std::vector<CampaignRow>& rows);
 
 //! Writes runs.csv, summary.json and campaign.toml (the campaign's text) into `out`; with
 //! `keep_traces` > 0 (and a complete campaign) the worst runs of each configuration again with

@@ -505,6 +505,12 @@ TEST(Cli, BadInputCatalogue) {
       {"a table without kind", "s.toml", P + "[observer]\nd0 = 4500.0\n", "simulate FILE", "s.toml:3", "observer.kind"},
       {"a switched controller without preset", "s.toml", P + "[controller]\nkind = \"dual-mode\"\n", "simulate FILE", "s.toml:3", "controller.preset"},
       {"--set of a key the new kind lacks", "s.toml", sc, "simulate FILE --set controller.kind=predictive --set controller.kp=900", "--set", "controller.kp"},
+      {"requirement reach times by step size not increasing", "s.toml", sc + "[requirements]\nreach_time_by_step = [[0.01, 0.1], [0.005, 0.2]]\n",
+       "simulate FILE", "s.toml:8", "requirements.reach_time_by_step"},
+      {"requirement with a negative bound", "s.toml", sc + "[requirements]\nopenings_per_step = -1.0\n", "simulate FILE", "s.toml:8",
+       "requirements.openings_per_step"},
+      {"requirement judging unknown steps", "s.toml", sc + "[requirements]\nsteps = \"engagment\"\n", "simulate FILE", "s.toml:8", "requirements.steps"},
+      {"unknown requirement key", "s.toml", sc + "[requirements]\nreach_s = 0.1\n", "simulate FILE", "s.toml:8", "requirements.reach_s"},
   };
   EXPECT_GE(cases.size(), 30u);
   int i = 0;

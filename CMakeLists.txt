@@ -114,6 +114,7 @@ epclutch_floor(epclutch_io
     src/io/scenario_writer.cpp
     src/io/campaign.cpp
     src/io/campaign_vary.cpp
+    src/io/tune_file.cpp
     src/io/runs_csv.cpp
     src/io/output.cpp
     src/io/steps_csv.cpp
@@ -134,8 +135,26 @@ epclutch_floor(epclutch
     src/app/identify.cpp
     src/app/compare.cpp
     src/app/report.cpp
+    src/app/tune.cpp
+    src/app/tune_output.cpp
   PUBLIC epclutch_io epclutch_analysis epclutch_identification
   PRIVATE nlohmann_json::nlohmann_json fmt::fmt Ceres::ceres)
+# the optimisers of `epclutch tune`: pagmo (CMA-ES) and NLopt (Nelder-Mead), Debian's
+# libpagmo-dev and libnlopt-cxx-dev; a build without one refuses its method with that name
+find_package(Pagmo QUIET)
+find_package(NLopt QUIET)
+if(Pagmo_FOUND)
+  target_link_libraries(epclutch PRIVATE Pagmo::pagmo)
+  target_compile_definitions(epclutch PRIVATE EPCLUTCH_HAVE_PAGMO)
+else()
+  message(STATUS "pagmo not found (libpagmo-dev): epclutch tune without method = \"cmaes\"")
+endif()
+if(NLopt_FOUND)
+  target_link_libraries(epclutch PRIVATE NLopt::nlopt)
+  target_compile_definitions(epclutch PRIVATE EPCLUTCH_HAVE_NLOPT)
+else()
+  message(STATUS "NLopt not found (libnlopt-cxx-dev): epclutch tune without method = \"nelder-mead\"")
+endif()
 add_library(epclutch::epclutch ALIAS epclutch)
 set_target_properties(epclutch PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME epclutch)
 # compare finds the thesis experiments' scenario files here (or in $EPCLUTCH_SCENARIOS)

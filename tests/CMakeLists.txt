@@ -26,6 +26,7 @@ add_executable(epclutch_tests
   io/test_campaign.cpp
   app/test_campaign.cpp
   app/test_sensitivity.cpp
+  app/test_tune.cpp
   control/test_switched.cpp
   control/test_analysis.cpp
   control/test_pd_pwm.cpp

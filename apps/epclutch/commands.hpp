@@ -19,6 +19,7 @@ std::function<int()> register_observe(CLI::App& app);
 std::function<int()> register_bound(CLI::App& app);
 std::function<int()> register_identify(CLI::App& app);
 std::function<int()> register_campaign(CLI::App& app);
+std::function<int()> register_tune(CLI::App& app);
 std::function<int()> register_compare(CLI::App& app);
 std::function<int()> register_report(CLI::App& app);
 

@@ -69,6 +69,7 @@ int main(int argc, char** argv) {
       epclutch::cli::register_bound(app),
       epclutch::cli::register_identify(app),
       epclutch::cli::register_campaign(app),
+      epclutch::cli::register_tune(app),
       epclutch::cli::register_compare(app),
       epclutch::cli::register_report(app),
   };

@@ -47,8 +47,9 @@ def main(argv):
         return 2
     cli, update = argv[1], "--update" in argv
     jobs = int(argv[argv.index("--jobs") + 1]) if "--jobs" in argv else 2
-    # scenarios/campaigns/ holds campaign files, not scenarios (their runs are tested in tests/app)
-    scenarios = sorted(p.relative_to(ROOT) for p in (ROOT / "scenarios").rglob("*.toml") if p.parent.name != "campaigns")
+    # scenarios/campaigns/ and scenarios/tuning/ hold campaign and tune files, not scenarios (their
+    # runs are tested in tests/app)
+    scenarios = sorted(p.relative_to(ROOT) for p in (ROOT / "scenarios").rglob("*.toml") if p.parent.name not in ("campaigns", "tuning"))
     with tempfile.TemporaryDirectory() as tmp, concurrent.futures.ThreadPoolExecutor(jobs) as pool:
         tmp = pathlib.Path(tmp)
         now = {TRUCK_LOG: digest(cli, ROOT / TRUCK_LOG, tmp / "truck")}

@@ -5,6 +5,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <filesystem>
@@ -14,6 +15,7 @@
 
 #include "epclutch/app/tune.hpp"
 #include "epclutch/io/errors.hpp"
+#include "epclutch/io/campaign.hpp"
 #include "epclutch/io/tune.hpp"
 
 using namespace epclutch;
@@ -174,4 +176,18 @@ TEST(Tune, ConstraintsAreMetOrTheOneNoCandidateMetIsNamed) {
   } catch (const io::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("objective: \"floor_ratoi\" is not a metric of these runs"), std::string::npos) << e.what();
   }
+}
+
+// The project's tune files read, their campaign and configuration exist.
+TEST(Tune, TheProjectsTuneFilesRead) {
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(kSrc + "/scenarios/tuning")) {
+    if (entry.path().extension() != ".toml") continue;
+    SCOPED_TRACE(entry.path().string());
+    const auto t = io::read_tune(entry.path());
+    const auto c = io::read_campaign(t.campaign);
+    EXPECT_TRUE(std::any_of(c.configurations.begin(), c.configurations.end(), [&](const auto& k) { return k.name == t.configuration; }));
+    ++files;
+  }
+  EXPECT_GE(files, 1);
 }

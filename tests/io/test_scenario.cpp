@@ -181,7 +181,8 @@ TEST(Scenario, EveryWrittenKeyIsDescribedByTheSchema) {
   int keys = 0, files = 0;
   for (const auto& entry : std::filesystem::recursive_directory_iterator(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios")) {
     if (entry.path().extension() != ".toml") continue;
-    if (entry.path().parent_path().filename() == "campaigns") continue;  // campaign files, not scenarios
+    const auto folder = entry.path().parent_path().filename();
+    if (folder == "campaigns" || folder == "tuning") continue;  // campaign and tune files, not scenarios
     // a dual-mode epsilon given, not "auto" (the analysis takes a second); other kinds refuse it
     io::Scenario s;
     try {

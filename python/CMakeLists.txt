@@ -3,7 +3,7 @@
 find_package(Python 3.11 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 2.10 CONFIG REQUIRED)
 
-pybind11_add_module(epclutch_python MODULE NO_EXTRAS src/module.cpp)
+pybind11_add_module(epclutch_python MODULE NO_EXTRAS src/module.cpp src/tune.cpp)
 set_target_properties(epclutch_python PROPERTIES OUTPUT_NAME _core
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/epclutch)
 target_link_libraries(epclutch_python PRIVATE epclutch::epclutch epclutch_warnings fmt::fmt)

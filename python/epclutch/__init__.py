@@ -28,11 +28,12 @@ import numpy as np
 from . import _core
 from ._core import InputError, Scenario, SimulationFailure
 from .campaigns import CampaignResult, campaign
+from .tuning import TuneResult, tune
 
 __all__ = [
     "InputError", "SimulationFailure", "Scenario", "Run", "Estimator", "load_scenario", "parse_scenario", "simulate", "replay", "compare", "report",
     "observe", "identify", "analyze", "bound", "load_curve", "flow_curves", "alpha_ratio_curve", "presets", "read_log",
-    "read_csv", "campaign", "CampaignResult", "Actuator", "Controller",
+    "read_csv", "campaign", "CampaignResult", "tune", "TuneResult", "Actuator", "Controller",
 ]
 
 PathLike = Union[str, "os.PathLike[str]"]

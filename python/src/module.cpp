@@ -278,6 +278,8 @@ PyCampaign campaign_from_state(const py::tuple& t) {
 
 }  // namespace
 
+void bind_tune(py::module_& m);  // tune.cpp
+
 PYBIND11_MODULE(_core, m) {
   {
     const sim::MetricsSettings d{};
@@ -309,6 +311,7 @@ PYBIND11_MODULE(_core, m) {
   // the CLI's messages, as exceptions: bad input (exit 2 there) and numerical trouble (exit 1)
   py::register_exception<io::InputError>(m, "InputError", PyExc_ValueError);
   py::register_exception<io::SimulationFailure>(m, "SimulationFailure", PyExc_RuntimeError);
+  bind_tune(m);
 
   py::class_<io::Scenario>(m, "Scenario", "A validated scenario (CONTRACT.md): load, parse or build from a plant preset, then run")
       .def_static(

@@ -1,0 +1,89 @@
+"""A design tuned on a fleet (docs/tuning.md), as ``epclutch tune`` does::
+
+    res = epclutch.tune("scenarios/tuning/recommended-on-the-fleet.toml", overrides=["budget=10"], out="out/tune")
+    res.summary["best"]["parameters"], res.history["feasible"]
+
+or from a dict with the tune file's keys (its campaign relative to the current folder)::
+
+    epclutch.tune({"campaign": "fleet.toml", "objective": "mean(floor_ratio)", "budget": 20,
+                   "parameters": {"controller.kp": {"low": 200.0, "high": 5000.0, "scale": "log"}},
+                   "constraint": [{"expr": "p50(valve_openings_per_step) <= 30"}]})
+"""
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+from dataclasses import dataclass
+from typing import Any, Iterable, Mapping, Optional, Union
+
+import numpy as np
+
+from . import _core
+from .campaigns import _toml_value
+
+PathLike = Union[str, os.PathLike]
+
+
+@dataclass
+class TuneResult:
+    """summary.json as a dict, history.csv as columns (numbers as arrays), best.toml's text ("" where none was feasible)."""
+    summary: dict
+    history: dict
+    best_scenario: str
+
+
+def tune_toml(spec: Mapping[str, Any]) -> str:
+    """The tune file of a dict with the file's keys: campaign, objective, ..., parameters (key -> dict), constraint (list of dicts)."""
+    lines = []
+    for k, v in spec.items():
+        if k not in ("parameters", "constraint"):
+            lines.append(f"{json.dumps(str(k))} = {_toml_value(v, k)}")
+    if "parameters" in spec:
+        if not isinstance(spec["parameters"], Mapping):
+            raise _core.InputError(f"parameters: {spec['parameters']!r}: a dict of scenario key -> {{low, high}} or {{choices}}")
+        lines.append("[parameters]")
+        for k, v in spec["parameters"].items():
+            lines.append(f"{json.dumps(str(k))} = {_toml_value(v, f'parameters.{k}')}")
+    for entry in spec.get("constraint", []) or []:
+        if not isinstance(entry, Mapping):
+            raise _core.InputError(f"constraint: {entry!r}: each constraint is a dict with expr")
+        lines.append("[[constraint]]")
+        lines.extend(f"{json.dumps(str(k))} = {_toml_value(v, f'constraint.{k}')}" for k, v in entry.items())
+    return "\n".join(lines) + "\n"
+
+
+def _history(text: str) -> dict:
+    rows = list(csv.reader(io.StringIO(text)))
+    header, body = rows[0], rows[1:]
+    out = {}
+    for j, name in enumerate(header):
+        cells = [r[j] for r in body]
+        try:
+            out[name] = np.array([float(c) if c != "" else np.nan for c in cells])
+        except ValueError:
+            out[name] = np.array(cells, dtype=object)  # a choice that is a name
+    return out
+
+
+def tune(path_or_dict: Union[PathLike, Mapping[str, Any]], overrides: Iterable[str] = (), jobs: Optional[int] = None,
+         out: Optional[PathLike] = None, force: bool = False) -> TuneResult:
+    """Tunes as ``epclutch tune`` does: a tune file (or a dict with its keys), ``overrides`` as --set
+    (runs=N, seed=N, budget=N or scenario keys of the tuned configuration), each candidate's runs on
+    ``jobs`` threads (default: the machine's cores); with ``out`` writes history.csv, summary.json,
+    best.toml there. Bad input raises InputError naming the file, line and key."""
+    if isinstance(overrides, str):
+        raise TypeError("overrides: a list of 'KEY=VALUE' strings, not one string")
+    if isinstance(path_or_dict, Mapping):
+        text, file = tune_toml(path_or_dict), os.path.join(os.getcwd(), "<dict>")
+    else:
+        file = os.fspath(path_or_dict)
+        try:
+            with open(file, encoding="utf-8") as f:
+                text = f.read()
+        except OSError as e:
+            raise _core.InputError(f"{file}: {e.strerror}") from None
+    summary, history, best = _core.tune(text, file, [str(o) for o in overrides], int(jobs or os.cpu_count() or 1),
+                                        None if out is None else os.fspath(out), force)
+    return TuneResult(json.loads(summary), _history(history), best)

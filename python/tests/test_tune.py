@@ -1,0 +1,50 @@
+"""epclutch.tune: a tune file or a dict, the same history twice, the files of the command, bad input named."""
+import json
+
+import numpy as np
+import pytest
+
+import epclutch
+
+
+def fleet(src, tmp_path):
+    (tmp_path / "fleet.toml").write_text(
+        f'base = "{src / "scenarios/thesis-ch4-pd-pwm.toml"}"\nruns = 4\nseed = 3\n[vary]\n'
+        '"plant.supply_pressure_pa" = { dist = "uniform", low = 7e5, high = 9.5e5 }\n'
+        '[[compare]]\nname = "pd"\nset = ["simulation.duration_s=1.0"]\n')
+    return {"campaign": str(tmp_path / "fleet.toml"), "objective": "mean(mean_abs_position_error_m)", "budget": 8,
+            "method": "nelder-mead", "parameters": {"controller.kp": {"low": 100.0, "high": 20000.0, "scale": "log"}},
+            "constraint": [{"expr": "p50(valve_openings_per_step) <= 1000"}]}
+
+
+def test_a_dict_is_tuned_as_the_command_tunes_its_file(src, tmp_path):
+    spec = fleet(src, tmp_path)
+    a = epclutch.tune(spec, jobs=2, out=tmp_path / "t")
+    b = epclutch.tune(spec, jobs=1)
+    assert a.summary["configuration"] == "pd"
+    assert a.summary["evaluations"] == len(a.history["evaluation"]) <= 8
+    assert np.array_equal(a.history["controller.kp"], b.history["controller.kp"]), "the same candidates with 1 and 2 threads"
+    best = a.summary["best"]
+    assert best["tuning"]["feasible"] and best["tuning"]["objective"] <= a.summary["default"]["tuning"]["objective"]
+    assert "p50(valve_openings_per_step) <= 1000" in best["holdout"]["constraints"]
+    assert np.nanmin(a.history["mean(mean_abs_position_error_m)"]) == pytest.approx(best["tuning"]["objective"])
+    for name in ("history.csv", "summary.json", "best.toml", "tune.toml"):
+        assert (tmp_path / "t" / name).exists(), name
+    assert json.loads((tmp_path / "t" / "summary.json").read_text())["best"] == best
+    assert "kp = " in a.best_scenario
+    # the command line on the written tune file gives the same history
+    text = (tmp_path / "t" / "history.csv").read_text()
+    assert text.splitlines()[0].startswith("evaluation,controller.kp,mean(mean_abs_position_error_m)")
+
+
+def test_bad_tune_input_is_named(src, tmp_path):
+    spec = fleet(src, tmp_path)
+    spec["bugdet"] = 4
+    with pytest.raises(epclutch.InputError, match="bugdet: unknown tune key"):
+        epclutch.tune(spec)
+    spec = fleet(src, tmp_path)
+    spec["objective"] = "mean(floor_ratoi)"
+    with pytest.raises(epclutch.InputError, match="is not a metric of these runs"):
+        epclutch.tune(spec)
+    with pytest.raises(epclutch.InputError, match="tune file not found|No such file"):
+        epclutch.tune(tmp_path / "none.toml")

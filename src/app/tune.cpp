@@ -109,7 +109,7 @@ class Evaluator {
     FleetFigures f;
     f.runs = static_cast<long>(rows.size());
     for (const auto& r : rows) f.failed += r.status != "ok" ? 1 : 0;
-    check_metric(spec_.objective, "objective", 0, rows);
+    check_metric(spec_.objective, "objective", spec_.objective_line, rows);
     f.objective = statistic(spec_.objective, rows);
     f.feasible = f.failed == 0 && std::isfinite(f.objective);
     for (const auto& con : spec_.constraints) {

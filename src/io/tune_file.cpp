@@ -161,7 +161,8 @@ TuneSpec read_tune_text(const std::string& text, const std::string& file, const 
   if (auto v = r.integer("holdout_seed", 0, std::numeric_limits<std::int64_t>::max())) t.holdout_seed = static_cast<std::uint64_t>(*v);
   const auto objective = r.string("objective");
   if (!objective) r.fail("objective", "required: STAT(METRIC), e.g. \"mean(floor_ratio)\" or \"p5(steps_meeting_requirement)\"");
-  t.objective = parse_statistic(*objective, file, line_of(*doc.get("objective")), "objective");
+  t.objective_line = line_of(*doc.get("objective"));
+  t.objective = parse_statistic(*objective, file, t.objective_line, "objective");
   t.maximize = r.string("sense", {"minimize", "maximize"}).value_or("minimize") == "maximize";
   t.method = r.string("method", {"cmaes", "nelder-mead"}).value_or("cmaes");
   if (auto v = r.integer("budget", 4, 100'000)) t.budget = static_cast<long>(*v);

@@ -437,6 +437,11 @@ TEST(Cli, BadInputCatalogue) {
   const std::string sc = "[plant]\npreset = \"thesis-ch6\"\n[controller]\nkind = \"pd-pwm\"\n[reference]\nkind = \"clutch-sequence\"\n";
   const std::string log = "t_s,y_m,u_supply,u_exhaust\n0,0,0,0\n0.001,0.0001,1,0\n0.002,0.0002,1,0\n";
   const std::string P = "[plant]\npreset = \"thesis-ch6\"\n";
+  // a tune file of the PD + PWM baseline's kp on a campaign of two clutches
+  write(d / "fleet.toml", "base = \"" + kSrc + "/scenarios/thesis-ch4-pd-pwm.toml\"\nruns = 2\n[vary]\n"
+                          "\"plant.supply_pressure_pa\" = { values = [8e5, 9e5] }\n[[compare]]\nname = \"pd\"\nset = [\"simulation.duration_s=0.5\"]\n");
+  const std::string tune = "campaign = \"" + (d / "fleet.toml").string() + "\"\nobjective = \"mean(mean_abs_position_error_m)\"\nbudget = 4\n"
+                           "method = \"nelder-mead\"\n";
   const std::vector<BadCase> cases = {
       {"truncated table header", "s.toml", "[plant\npreset = \"thesis-ch6\"\n", "simulate FILE", "s.toml:1", "expected ']'"},
       {"wrong type", "s.toml", sc + "[sensors]\nsample_period_s = \"fast\"\n", "simulate FILE", "s.toml:8", "sample_period_s"},
@@ -511,6 +516,12 @@ TEST(Cli, BadInputCatalogue) {
        "requirements.openings_per_step"},
       {"requirement judging unknown steps", "s.toml", sc + "[requirements]\nsteps = \"engagment\"\n", "simulate FILE", "s.toml:8", "requirements.steps"},
       {"unknown requirement key", "s.toml", sc + "[requirements]\nreach_s = 0.1\n", "simulate FILE", "s.toml:8", "requirements.reach_s"},
+      {"unknown tune key", "t.toml", tune + "bugdet = 3\n", "tune FILE", "t.toml:5", "bugdet"},
+      {"tune objective not a statistic", "t.toml", replace_all(tune, "mean(mean_abs", "median(mean_abs"), "tune FILE", "t.toml:2", "objective"},
+      {"tune parameter range empty", "t.toml", tune + "[parameters]\n\"controller.kp\" = { low = 2.0, high = 1.0 }\n", "tune FILE", "t.toml:6",
+       "parameters.controller.kp.high"},
+      {"tune metric the runs lack", "t.toml", replace_all(tune, "mean(mean_abs_position_error_m)", "mean(floor_ratoi)") +
+       "[parameters]\n\"controller.kp\" = { low = 200.0, high = 2000.0 }\n", "tune FILE", "t.toml:2", "objective"},
   };
   EXPECT_GE(cases.size(), 30u);
   int i = 0;

@@ -59,6 +59,7 @@ struct TuneSpec {
   std::optional<std::uint64_t> holdout_seed;  //!< the holdout fleet's (none: the tuning seed + 1)
   std::vector<TuneParameter> parameters;
   FleetStatistic objective;
+  long objective_line = 0;
   bool maximize = false;
   std::vector<TuneConstraint> constraints;
   std::string method = "cmaes";          //!< cmaes | nelder-mead

@@ -141,13 +141,20 @@ epclutch_floor(epclutch
   PRIVATE nlohmann_json::nlohmann_json fmt::fmt Ceres::ceres)
 # the optimisers of `epclutch tune`: pagmo (CMA-ES) and NLopt (Nelder-Mead), Debian's
 # libpagmo-dev and libnlopt-cxx-dev; a build without one refuses its method with that name
-find_package(Pagmo QUIET)
+# The sanitizer build leaves pagmo out: its CMA-ES holds Eigen matrices that libpagmo allocates
+# with glibc's malloc and that the code inlined here frees, which Eigen under AddressSanitizer
+# frees as its own aligned blocks (Eigen turns off its malloc-is-aligned assumption there): a
+# report of the mismatch, not of a fault. The release build is consistent and tests it.
+option(EPCLUTCH_WITH_PAGMO "Link pagmo for tune's CMA-ES" ON)
+if(EPCLUTCH_WITH_PAGMO)
+  find_package(Pagmo QUIET)
+endif()
 find_package(NLopt QUIET)
 if(Pagmo_FOUND)
   target_link_libraries(epclutch PRIVATE Pagmo::pagmo)
   target_compile_definitions(epclutch PRIVATE EPCLUTCH_HAVE_PAGMO)
 else()
-  message(STATUS "pagmo not found (libpagmo-dev): epclutch tune without method = \"cmaes\"")
+  message(STATUS "pagmo not found (libpagmo-dev) or EPCLUTCH_WITH_PAGMO off: epclutch tune without method = \"cmaes\"")
 endif()
 if(NLopt_FOUND)
   target_link_libraries(epclutch PRIVATE NLopt::nlopt)

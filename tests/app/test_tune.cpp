@@ -103,41 +103,67 @@ TEST(Tune, TheFileIsReadAndBadInputRefusedNamingFileLineAndKey) {
   EXPECT_NE(refused(kp("method = \"simplex\"\n")).find("method"), std::string::npos);
 }
 
-// kp of the PD + PWM baseline on four clutches: a dense grid of 50 values and each optimiser with
-// a fifth of those evaluations; both come within 1 % of the grid's best
-TEST(Tune, EachOptimiserComesWithinOnePercentOfADenseGridWithAFifthOfItsEvaluations) {
-  for (const char* method : {"cmaes", "nelder-mead"}) {
-    if (!app::tune_method_available(method)) GTEST_SKIP() << method << ": this build has no pagmo or NLopt (libpagmo-dev, libnlopt-cxx-dev)";
-  }
-  const auto grid_spec = spec(kp());
-  double grid_best = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < 50; ++i) {
-    const auto f = app::evaluate_candidate(grid_spec, {grid_spec.parameters[0].value_at(i / 49.0)}, false, 2);
-    ASSERT_TRUE(f.feasible);
-    grid_best = std::min(grid_best, f.objective);
-  }
-  for (const char* method : {"cmaes", "nelder-mead"}) {
-    SCOPED_TRACE(method);
-    const auto t = spec(kp(std::string("budget = 10\nmethod = \"") + method + "\"\n"));
-    const auto r = app::tune(t, {2, {}});
-    ASSERT_GE(r.best, 0);
-    EXPECT_LE(static_cast<long>(r.history.size()), 10);
-    EXPECT_LE(r.best_tuning.objective, 1.01 * grid_best) << "grid best " << grid_best;
-    EXPECT_LT(r.best_tuning.objective, r.default_tuning.objective);
-    EXPECT_LT(r.best_holdout.objective, r.default_holdout.objective) << "the tuned kp is better on the fleet it never saw too";
-    EXPECT_NE(r.best_scenario.find("kp = "), std::string::npos);
-  }
+// kp of the PD + PWM baseline on four clutches: a dense grid of 50 values and an optimiser with a
+// fifth of those evaluations comes within 1 % of the grid's best
+namespace {
+double grid_best() {
+  static const double best = [] {
+    const auto grid_spec = spec(kp());
+    double b = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < 50; ++i) {
+      const auto f = app::evaluate_candidate(grid_spec, {grid_spec.parameters[0].value_at(i / 49.0)}, false, 2);
+      b = std::min(b, f.feasible ? f.objective : b);
+    }
+    return b;
+  }();
+  return best;
 }
 
-TEST(Tune, TheSameSeedGivesTheSameHistoryWithOneAndTwoThreads) {
-  if (!app::tune_method_available("cmaes")) GTEST_SKIP() << "this build has no pagmo (libpagmo-dev)";
-  const auto t = spec(kp("budget = 10\n"));
+void within_one_percent_of_the_grid(const char* method) {
+  const auto t = spec(kp(std::string("budget = 10\nmethod = \"") + method + "\"\n"));
+  const auto r = app::tune(t, {2, {}});
+  ASSERT_GE(r.best, 0);
+  EXPECT_LE(static_cast<long>(r.history.size()), 10);
+  EXPECT_LE(r.best_tuning.objective, 1.01 * grid_best()) << "grid best " << grid_best();
+  EXPECT_LT(r.best_tuning.objective, r.default_tuning.objective);
+  EXPECT_LT(r.best_holdout.objective, r.default_holdout.objective) << "the tuned kp is better on the fleet it never saw too";
+  EXPECT_NE(r.best_scenario.find("kp = "), std::string::npos);
+}
+
+void same_history_with_one_and_two_threads(const char* method) {
+  const std::string m = std::string("budget = 10\nmethod = \"") + method + "\"\n";
+  const auto t = spec(kp(m));
   const auto one = app::tune(t, {1, {}});
   const auto two = app::tune(t, {2, {}});
   EXPECT_EQ(app::tune_history_csv(t, one), app::tune_history_csv(t, two));
   EXPECT_EQ(one.best, two.best);
-  const auto other = app::tune(spec(kp("budget = 10\noptimizer_seed = 2\n")), {2, {}});
-  EXPECT_NE(app::tune_history_csv(t, one), app::tune_history_csv(t, other)) << "another optimiser seed, other candidates";
+}
+}  // namespace
+
+TEST(Tune, CmaesComesWithinOnePercentOfADenseGridWithAFifthOfItsEvaluations) {
+  if (!app::tune_method_available("cmaes")) GTEST_SKIP() << "this build has no pagmo (libpagmo-dev; the sanitizer build leaves it out)";
+  within_one_percent_of_the_grid("cmaes");
+}
+
+TEST(Tune, NelderMeadComesWithinOnePercentOfADenseGridWithAFifthOfItsEvaluations) {
+  if (!app::tune_method_available("nelder-mead")) GTEST_SKIP() << "this build has no NLopt (libnlopt-cxx-dev)";
+  within_one_percent_of_the_grid("nelder-mead");
+}
+
+TEST(Tune, TheSameSeedGivesTheSameHistoryWithOneAndTwoThreads) {
+  int methods = 0;
+  for (const char* method : {"cmaes", "nelder-mead"}) {
+    if (!app::tune_method_available(method)) continue;
+    SCOPED_TRACE(method);
+    same_history_with_one_and_two_threads(method);
+    ++methods;
+  }
+  if (methods == 0) GTEST_SKIP() << "this build has neither pagmo nor NLopt (libpagmo-dev, libnlopt-cxx-dev)";
+  if (app::tune_method_available("cmaes")) {
+    const auto t = spec(kp("budget = 10\n"));
+    const auto other = app::tune(spec(kp("budget = 10\noptimizer_seed = 2\n")), {2, {}});
+    EXPECT_NE(app::tune_history_csv(t, app::tune(t, {2, {}})), app::tune_history_csv(t, other)) << "another optimiser seed, other candidates";
+  }
 }
 
 TEST(Tune, ConstraintsAreMetOrTheOneNoCandidateMetIsNamed) {

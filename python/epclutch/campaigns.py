@@ -78,24 +78,31 @@ def _toml_value(v: Any, where: str) -> str:
     raise _core.InputError(f"{where}: {v!r}: not a value a campaign file can hold")
 
 
-def campaign_toml(spec: Mapping[str, Any]) -> str:
-    """The campaign file of a dict with the file's keys: base, runs, seed, vary (key -> dict), compare (list of dicts)."""
+def toml_file(spec: Mapping[str, Any], table: str, array: str, what: str, entry_what: str) -> str:
+    """A TOML file of a dict: its plain keys, then `table` (key -> value) as [table], then each dict
+    of the list `array` as [[array]]."""
     lines = []
     for k, v in spec.items():
-        if k not in ("vary", "compare"):
+        if k not in (table, array):
             lines.append(f"{json.dumps(str(k))} = {_toml_value(v, k)}")
-    if "vary" in spec:
-        if not isinstance(spec["vary"], Mapping):
-            raise _core.InputError(f"vary: {spec['vary']!r}: a dict of scenario key -> distribution or list")
-        lines.append("[vary]")
-        for k, v in spec["vary"].items():
-            lines.append(f"{json.dumps(str(k))} = {_toml_value(v, f'vary.{k}')}")
-    for entry in spec.get("compare", []) or []:
+    if table in spec:
+        if not isinstance(spec[table], Mapping):
+            raise _core.InputError(f"{table}: {spec[table]!r}: {what}")
+        lines.append(f"[{table}]")
+        for k, v in spec[table].items():
+            lines.append(f"{json.dumps(str(k))} = {_toml_value(v, f'{table}.{k}')}")
+    for entry in spec.get(array, []) or []:
         if not isinstance(entry, Mapping):
-            raise _core.InputError(f"compare: {entry!r}: each configuration is a dict with name and set")
-        lines.append("[[compare]]")
-        lines.extend(f"{json.dumps(str(k))} = {_toml_value(v, f'compare.{k}')}" for k, v in entry.items())
+            raise _core.InputError(f"{array}: {entry!r}: {entry_what}")
+        lines.append(f"[[{array}]]")
+        lines.extend(f"{json.dumps(str(k))} = {_toml_value(v, f'{array}.{k}')}" for k, v in entry.items())
     return "\n".join(lines) + "\n"
+
+
+def campaign_toml(spec: Mapping[str, Any]) -> str:
+    """The campaign file of a dict with the file's keys: base, runs, seed, vary (key -> dict), compare (list of dicts)."""
+    return toml_file(spec, "vary", "compare", "a dict of scenario key -> distribution or list",
+                     "each configuration is a dict with name and set")
 
 
 def load(path_or_dict: Union[PathLike, Mapping[str, Any]], overrides: Iterable[str] = ()) -> _core.Campaign:

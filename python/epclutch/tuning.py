@@ -21,7 +21,7 @@ from typing import Any, Iterable, Mapping, Optional, Union
 import numpy as np
 
 from . import _core
-from .campaigns import _toml_value
+from .campaigns import toml_file
 
 PathLike = Union[str, os.PathLike]
 
@@ -36,22 +36,8 @@ class TuneResult:
 
 def tune_toml(spec: Mapping[str, Any]) -> str:
     """The tune file of a dict with the file's keys: campaign, objective, ..., parameters (key -> dict), constraint (list of dicts)."""
-    lines = []
-    for k, v in spec.items():
-        if k not in ("parameters", "constraint"):
-            lines.append(f"{json.dumps(str(k))} = {_toml_value(v, k)}")
-    if "parameters" in spec:
-        if not isinstance(spec["parameters"], Mapping):
-            raise _core.InputError(f"parameters: {spec['parameters']!r}: a dict of scenario key -> {{low, high}} or {{choices}}")
-        lines.append("[parameters]")
-        for k, v in spec["parameters"].items():
-            lines.append(f"{json.dumps(str(k))} = {_toml_value(v, f'parameters.{k}')}")
-    for entry in spec.get("constraint", []) or []:
-        if not isinstance(entry, Mapping):
-            raise _core.InputError(f"constraint: {entry!r}: each constraint is a dict with expr")
-        lines.append("[[constraint]]")
-        lines.extend(f"{json.dumps(str(k))} = {_toml_value(v, f'constraint.{k}')}" for k, v in entry.items())
-    return "\n".join(lines) + "\n"
+    return toml_file(spec, "parameters", "constraint", "a dict of scenario key -> {low, high} or {choices}",
+                     "each constraint is a dict with expr")
 
 
 def _history(text: str) -> dict:

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <toml++/toml.h>
 
@@ -101,18 +102,14 @@ std::string TuneParameter::value_at(double u) const {
   return key + "=" + fmt::format("{}", std::clamp(v, low, high));
 }
 
-double TuneParameter::coordinate_of(double value) const {
-  if (!choices.empty()) return 0.5;
-  const double u = log ? (std::log(std::max(value, low)) - std::log(low)) / (std::log(high) - std::log(low)) : (value - low) / (high - low);
-  return std::clamp(u, 0.0, 1.0);
-}
-
 std::string TuneConstraint::text() const { return lhs.text() + " " + op + " " + fmt::format("{}", bound); }
 
 double TuneConstraint::violation(double value) const noexcept {
   if (std::isnan(value)) return std::numeric_limits<double>::infinity();
-  if (op == "<=" || op == "<") return value > bound || (op == "<" && value == bound) ? value - bound + (op == "<" ? 1e-300 : 0.0) : 0.0;
-  return value < bound || (op == ">" && value == bound) ? bound - value + (op == ">" ? 1e-300 : 0.0) : 0.0;
+  const double excess = op[0] == '<' ? value - bound : bound - value;
+  if (excess > 0.0) return excess;
+  // a strict inequality met with equality: violated, by the least amount there is
+  return op.size() == 1 && excess == 0.0 ? std::numeric_limits<double>::min() : 0.0;
 }
 
 FleetStatistic parse_statistic(const std::string& text, const std::string& file, long line, const std::string& key) {

@@ -26,8 +26,6 @@ struct TuneParameter {
   long line = 0;
   //! The value at u in [0, 1] of the search space: KEY=VALUE for the scenario.
   std::string value_at(double u) const;
-  //! The search coordinate of a value given (the default's where the key has one), clamped.
-  double coordinate_of(double value) const;
 };
 
 //! STAT(METRIC) over a fleet's runs: mean, p5, p50, p95, min, max of the finished runs' metric,

@@ -21,9 +21,6 @@ namespace epclutch::app {
 
 using io::InputError;
 
-namespace {
-
-//! The linear-interpolation percentile of sorted values (numpy's default).
 double percentile(const std::vector<double>& sorted, double p) {
   if (sorted.empty()) return std::numeric_limits<double>::quiet_NaN();
   const double h = (static_cast<double>(sorted.size()) - 1.0) * p;
@@ -31,8 +28,6 @@ double percentile(const std::vector<double>& sorted, double p) {
   const std::size_t hi = std::min(lo + 1, sorted.size() - 1);
   return sorted[lo] + (h - static_cast<double>(lo)) * (sorted[hi] - sorted[lo]);
 }
-
-}  // namespace
 
 std::vector<const CampaignRow*> worst_rows(const std::vector<CampaignRow>& rows, int config, int n) {
   std::vector<std::pair<double, const CampaignRow*>> v;

@@ -56,18 +56,15 @@ double statistic(const io::FleetStatistic& s, const std::vector<CampaignRow>& ro
   }
   if (s.stat == "min") return v.front();
   if (s.stat == "max") return v.back();
-  const double p = s.stat == "p5" ? 0.05 : s.stat == "p50" ? 0.5 : 0.95;
-  const double h = (static_cast<double>(v.size()) - 1.0) * p;
-  const auto lo = static_cast<std::size_t>(std::floor(h));
-  const std::size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (h - static_cast<double>(lo)) * (v[hi] - v[lo]);
+  return percentile(v, s.stat == "p5" ? 0.05 : s.stat == "p50" ? 0.5 : 0.95);
 }
 
 class Evaluator {
  public:
   Evaluator(const io::TuneSpec& spec, const TuneOptions& o) : spec_(spec), o_(o) {
-    // the campaign as the tune file names it: its runs and seed, unless the tune file sets them
-    const io::Campaign c = io::read_campaign(spec.campaign);
+    // the campaign as the tune file names it, read once: its runs and seed, unless the tune file sets them
+    campaign_ = io::read_campaign(spec.campaign);
+    const io::Campaign& c = campaign_;
     runs_ = spec.runs > 0 ? spec.runs : c.runs;
     seed_ = spec.seed.value_or(c.seed);
     holdout_ = spec.holdout_seed.value_or(seed_ + 1);
@@ -82,7 +79,9 @@ class Evaluator {
   //! The fleet run of the tuned configuration with `sets` on the fleet of `seed`.
   FleetFigures run(const std::vector<std::string>& sets, std::uint64_t seed) {
     const auto t0 = Clock::now();
-    io::Campaign c = io::read_campaign(spec_.campaign, {fmt::format("runs={}", runs_), fmt::format("seed={}", seed)});
+    io::Campaign c = campaign_;
+    c.runs = runs_;
+    c.seed = seed;
     for (std::size_t k = c.configurations.size(); k-- > 0;) {
       if (c.configurations[k].name == configuration_) continue;
       c.configurations.erase(c.configurations.begin() + static_cast<long>(k));
@@ -158,6 +157,7 @@ class Evaluator {
 
   const io::TuneSpec& spec_;
   TuneOptions o_;
+  io::Campaign campaign_;
   long runs_ = 0;
   std::uint64_t seed_ = 0, holdout_ = 0;
   std::string configuration_;
@@ -279,8 +279,7 @@ TuneResult tune(const io::TuneSpec& spec, const TuneOptions& o) {
     r.best_tuning = best.figures;
     r.best_holdout = e.run(best.sets, e.holdout_);
     // best.toml: the configuration's scenario with the best values, resolved
-    const io::Campaign c = io::read_campaign(spec.campaign);
-    for (const auto& conf : c.configurations) {
+    for (const auto& conf : e.campaign_.configurations) {
       if (conf.name != r.configuration) continue;
       auto sets = conf.sets;
       sets.insert(sets.end(), spec.overrides.begin(), spec.overrides.end());

@@ -37,6 +37,9 @@ inline constexpr double kLostEstimateTime = 0.5;  //!< [s]
 //! Whether a finished run lost track.
 bool lost_track(const CampaignRow& r);
 
+//! The linear-interpolation percentile p in [0, 1] of sorted values (numpy's default); NaN of none.
+double percentile(const std::vector<double>& sorted, double p);
+
 class CampaignRunner {
  public:
   //! With `check`, reads and probes every run's scenario first (each configuration, the sampled

@@ -14,7 +14,7 @@ namespace epclutch::cli {
 
 std::function<int()> register_bound(CLI::App& app) {
   struct Args {
-    std::string scenario, plant;
+    std::string scenario, plant, requirements;
     std::vector<std::string> sets;
     bool json = false;
   };
@@ -23,10 +23,12 @@ std::function<int()> register_bound(CLI::App& app) {
   c->add_option("scenario", a->scenario, "Scenario TOML file")->required();
   c->add_option("--plant", a->plant, "The actuator: a plant preset or a scenario file whose [plant] and [valves] replace the scenario's");
   c->add_option("-s,--set", a->sets, "Override a scenario key: KEY=VALUE (plant.KEY and valves.KEY apply to --plant's actuator)");
+  add_requirements_option(c, a->requirements);
   c->add_flag("--json", a->json, "Print JSON");
   return [a, c]() -> int {
     if (!c->parsed()) return -1;
-    const auto s = a->plant.empty() ? app::load_scenario(a->scenario, a->sets) : app::load_scenario_on_actuator(a->scenario, a->plant, a->sets);
+    const auto sets = with_requirements(a->requirements, a->sets);
+    const auto s = a->plant.empty() ? app::load_scenario(a->scenario, sets) : app::load_scenario_on_actuator(a->scenario, a->plant, sets);
     const app::BoundReport r = app::bound(s, a->scenario);
     if (a->json) {
       fmt::print("{}\n", app::to_json(r.record()));

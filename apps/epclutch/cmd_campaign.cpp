@@ -21,7 +21,7 @@ namespace epclutch::cli {
 namespace {
 
 struct CampaignArgs {
-  std::string campaign;
+  std::string campaign, requirements;
   std::filesystem::path out;
   std::vector<std::string> sets;
   int jobs = 0;
@@ -69,13 +69,14 @@ std::function<int()> register_campaign(CLI::App& app) {
   c->add_option("-s,--set", a->sets, "runs=N, seed=N, or a scenario key of every configuration: KEY=VALUE (TOML value), repeatable");
   c->add_option("--keep-traces", a->keep_traces, "Run the N worst runs of each configuration again with their trace (worst/)")
       ->check(CLI::Range(0, 1000));
+  add_requirements_option(c, a->requirements);
   c->add_flag("--resume", a->resume, "Continue the stopped campaign in --out without repeating its runs");
   c->add_flag("-f,--force", a->force, "Replace an existing output folder");
   c->add_flag("-q,--quiet", a->quiet, "No progress or summary");
   return [a, c]() -> int {
     if (!c->parsed()) return -1;
     const auto start = std::chrono::steady_clock::now();
-    io::Campaign campaign = io::read_campaign(a->campaign, a->sets);
+    io::Campaign campaign = io::read_campaign(a->campaign, with_requirements(a->requirements, a->sets));
     std::vector<app::CampaignRow> done;
     if (a->resume) done = resumed_rows(campaign, a->out);
     std::vector<std::filesystem::path> inputs = {a->campaign};

@@ -19,6 +19,7 @@ struct SimulateArgs {
   std::optional<std::string> seed;
   RunOptions run;
   std::string plant;  // replay
+  std::string requirements;
 };
 
 void add_common(CLI::App* c, SimulateArgs& a) {
@@ -28,9 +29,17 @@ void add_common(CLI::App* c, SimulateArgs& a) {
   c->add_flag("--no-trace", a.run.no_trace, "Metrics only: no trace.csv (a fraction of the memory for long runs)");
   c->add_option("-s,--set", a.sets, "Override a scenario key: KEY=VALUE (TOML value), repeatable");
   c->add_option("--seed", a.seed, "Noise seed, an integer from 0 to 2^63 - 1 (overrides simulation.seed)");
+  add_requirements_option(c, a.requirements);
 }
 
 }  // namespace
+
+std::vector<std::string> with_requirements(const std::string& file, const std::vector<std::string>& sets) {
+  if (file.empty()) return sets;
+  std::vector<std::string> all = io::read_requirements_file(file);
+  all.insert(all.end(), sets.begin(), sets.end());
+  return all;
+}
 
 std::function<int()> register_simulate(CLI::App& app) {
   auto a = std::make_shared<SimulateArgs>();
@@ -40,7 +49,7 @@ std::function<int()> register_simulate(CLI::App& app) {
   return [a, c]() -> int {
     if (!c->parsed()) return -1;
     a->run.command = "simulate";
-    const io::Scenario s = app::load_scenario(a->scenario, a->sets, parse_seed(a->seed));
+    const io::Scenario s = app::load_scenario(a->scenario, with_requirements(a->requirements, a->sets), parse_seed(a->seed));
     return run_scenario(s, a->run);
   };
 }
@@ -54,7 +63,7 @@ std::function<int()> register_replay(CLI::App& app) {
   return [a, c]() -> int {
     if (!c->parsed()) return -1;
     a->run.command = "replay";
-    const io::Scenario s = app::replay_scenario(a->scenario, a->plant, a->sets, parse_seed(a->seed));
+    const io::Scenario s = app::replay_scenario(a->scenario, a->plant, with_requirements(a->requirements, a->sets), parse_seed(a->seed));
     return run_scenario(s, a->run);
   };
 }

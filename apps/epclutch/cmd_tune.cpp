@@ -16,7 +16,7 @@ namespace epclutch::cli {
 
 std::function<int()> register_tune(CLI::App& app) {
   struct Args {
-    std::string tune;
+    std::string tune, requirements;
     std::filesystem::path out;
     std::vector<std::string> sets;
     int jobs = 0;
@@ -28,11 +28,12 @@ std::function<int()> register_tune(CLI::App& app) {
   c->add_option("-o,--out", a->out, "Output folder: history.csv, summary.json, best.toml (created; replaced only with --force)")->required();
   c->add_option("-j,--jobs", a->jobs, "Threads of each fleet run (default: the machine's cores)")->check(CLI::Range(1, 1024));
   c->add_option("-s,--set", a->sets, "runs=N, seed=N, budget=N, or a scenario key of the tuned configuration: KEY=VALUE, repeatable");
+  add_requirements_option(c, a->requirements);
   c->add_flag("-f,--force", a->force, "Replace an existing output folder");
   c->add_flag("-q,--quiet", a->quiet, "No progress or summary");
   return [a, c]() -> int {
     if (!c->parsed()) return -1;
-    const io::TuneSpec spec = io::read_tune(a->tune, a->sets);
+    const io::TuneSpec spec = io::read_tune(a->tune, with_requirements(a->requirements, a->sets));
     io::OutputDir out(a->out, a->force, {a->tune, spec.campaign});  // a bad --out fails before the runs
     app::TuneOptions o;
     o.jobs = a->jobs > 0 ? a->jobs : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));

@@ -29,4 +29,11 @@ inline void add_log_options(CLI::App* c, std::vector<std::string>& map, std::vec
   c->add_option("--scale", scale, "factors to SI of the log's columns: y_m=1e-3,t_s=1e-3,... (repeatable; or a units row)");
 }
 
+//! --requirements FILE of the commands that judge steps (simulate, replay, bound, campaign, tune).
+inline void add_requirements_option(CLI::App* c, std::string& file) {
+  c->add_option("--requirements", file, "A TOML file of [requirements] (and [metrics] zone and bands) every step is judged by, before --set");
+}
+//! The requirements file's keys as overrides, then `sets` (the command line's own win).
+std::vector<std::string> with_requirements(const std::string& file, const std::vector<std::string>& sets);
+
 }  // namespace epclutch::cli

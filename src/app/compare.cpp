@@ -220,6 +220,10 @@ Comparison compare_runs(const std::vector<std::filesystem::path>& folders, std::
       }
     }
     if (fs::exists(f / "scenario.toml", ec)) r.thesis_scenario = thesis_experiment(flatten(read_text(f / "scenario.toml")));
+    // the requirement each step was judged by: the scenario's [requirements] and the zone and bands of [metrics]
+    for (const auto& [k, v] : r.scenario) {
+      if (k.rfind("requirements.", 0) == 0 || k.rfind("metrics.", 0) == 0) r.requirement += (r.requirement.empty() ? "" : ", ") + k + " = " + v;
+    }
     c.runs.push_back(std::move(r));
   }
   // rows: every metric of any run, in the first appearance's order; wall-clock figures last
@@ -276,7 +280,9 @@ Comparison compare_runs(const std::vector<std::filesystem::path>& folders, std::
 Record Comparison::record() const {
   std::vector<Record> run_records, row_records, diff_records;
   for (const auto& r : runs) {
-    run_records.push_back({{"folder", {r.folder}}, {"thesis_experiment", r.thesis_scenario.empty() ? Value{} : Value{r.thesis_scenario}}});
+    run_records.push_back({{"folder", {r.folder}},
+                           {"thesis_experiment", r.thesis_scenario.empty() ? Value{} : Value{r.thesis_scenario}},
+                           {"requirement", r.requirement.empty() ? Value{} : Value{r.requirement}}});
   }
   auto nullable = [](const std::vector<double>& v) {
     // NaN has no JSON: the record keeps the numbers, absent ones as NaN -> null by the writer
@@ -307,6 +313,7 @@ std::string Comparison::text() const {
   for (std::size_t i = 0; i < runs.size(); ++i) {
     out += fmt::format("{} = {}{}\n", letter(i), runs[i].folder,
                        runs[i].thesis_scenario.empty() ? "" : " (the thesis experiment " + runs[i].thesis_scenario + ", unchanged)");
+    if (!runs[i].requirement.empty()) out += "    requirement: " + runs[i].requirement + "\n";
   }
   // the table: metric, each run, then B/A ... (each against the first), then the thesis's figures
   std::size_t w = 6;

@@ -380,6 +380,39 @@ Scenario read_actuator(const std::filesystem::path& path, const std::vector<std:
   return parse_document(std::move(doc), std::move(ctx), overrides, std::nullopt);
 }
 
+std::vector<std::string> read_requirements_file(const std::filesystem::path& path) {
+  Context ctx;
+  ctx.file = path.string();
+  ctx.dir = path.parent_path();
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path.string(), 0, 0, "", "cannot open requirements file");
+  toml::table doc = parse_toml(scenario_file_text(path), path.string());
+  std::vector<std::string> sets;
+  {
+    Reader root(doc, "", ctx);
+    for (const char* t : {"requirements", "metrics"}) {
+      if (!root.table(t)) continue;  // a value that is not a table is refused here
+      for (const auto& [k, v] : *doc.get_as<toml::table>(t)) {
+        std::ostringstream value;
+        v.visit([&](const auto& x) { value << x; });
+        sets.push_back(std::string(t) + "." + std::string(k.str()) + "=" + value.str());
+      }
+    }
+    for (const auto& [k, v] : doc) {
+      if (k.str() == "requirements" || k.str() == "metrics") continue;
+      const auto& at = k.source().begin.line > 0 ? k.source() : v.source();
+      throw InputError(path.string(), static_cast<long>(at.begin.line), static_cast<long>(at.begin.column), std::string(k.str()),
+                       "not a requirement: a requirements file holds [requirements] and [metrics] only");
+    }
+  }
+  if (sets.empty()) throw InputError(path.string(), 0, 0, "", "holds no [requirements] or [metrics] keys: not a requirements file");
+  // checked as a scenario's tables are (the file's own nodes: messages keep their lines), on a default actuator
+  doc.insert_or_assign("plant", toml::table{{"preset", "thesis-ch6"}});
+  doc.insert_or_assign("simulation", toml::table{{"duration_s", 1.0}});
+  (void)parse_document(std::move(doc), std::move(ctx), {}, std::nullopt);
+  return sets;
+}
+
 Scenario read_scenario_with_actuator(const std::filesystem::path& path, const Scenario& actuator,
                                      const std::vector<std::string>& overrides, std::optional<std::uint64_t> seed) {
   Context ctx;

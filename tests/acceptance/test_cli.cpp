@@ -522,6 +522,10 @@ TEST(Cli, BadInputCatalogue) {
        "parameters.controller.kp.high"},
       {"tune metric the runs lack", "t.toml", replace_all(tune, "mean(mean_abs_position_error_m)", "mean(floor_ratoi)") +
        "[parameters]\n\"controller.kp\" = { low = 200.0, high = 2000.0 }\n", "tune FILE", "t.toml:2", "objective"},
+      {"requirements file with a bad bound", "r.toml", "[requirements]\nreach_time_s = -1.0\n",
+       "simulate " + kSrc + "/scenarios/thesis-ch4-pd-pwm.toml --requirements FILE", "r.toml:2", "requirements.reach_time_s"},
+      {"requirements file with a table not a requirement", "r.toml", "[requirements]\nreach_time_s = 0.2\n[plant]\npreset = \"thesis-ch4\"\n",
+       "simulate " + kSrc + "/scenarios/thesis-ch4-pd-pwm.toml --requirements FILE", "r.toml:3", "plant"},
   };
   EXPECT_GE(cases.size(), 30u);
   int i = 0;
@@ -539,6 +543,41 @@ TEST(Cli, BadInputCatalogue) {
     expect_bad_input(r, out, c.where, c.key);
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one message: " << r.err;
   }
+}
+
+// A requirements file gives simulate, bound and campaign one requirement (before --set), without
+// editing the scenario: the run's scenario.toml and steps.csv judge by it, bound names the steps it
+// makes impossible.
+TEST(Cli, ARequirementsFileJudgesTheStepsOfSimulateBoundAndCampaign) {
+  const auto d = work_dir();
+  write(d / "req.toml", "[requirements]\nsteps = \"all\"\nreach_time_by_step = [[0.0, 0.03], [0.01, 0.09]]\n[metrics]\ntolerance_other_m = 1e-3\n");
+  const std::string scenario = kSrc + "/scenarios/thesis-ch4-pd-pwm.toml";
+  const CliRun r = cli("simulate " + scenario + " -q --set simulation.duration_s=2 --requirements " + (d / "req.toml").string() +
+                       " --set requirements.overshoot_m=0.004 --out " + (d / "run").string(), d);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const std::string resolved = slurp(d / "run" / "scenario.toml");
+  EXPECT_NE(resolved.find("steps = \"all\""), std::string::npos) << resolved;
+  EXPECT_NE(resolved.find("reach_time_by_step = [[0.0, 0.03], [0.01, 0.09]]"), std::string::npos) << resolved;
+  EXPECT_NE(resolved.find("overshoot_m = 0.004"), std::string::npos) << "--set after the file: " << resolved;
+  EXPECT_NE(resolved.find("tolerance_other_m = 0.001"), std::string::npos) << resolved;
+  const std::string steps = slurp(d / "run" / "steps.csv");
+  EXPECT_NE(steps.find("0.03"), std::string::npos) << "a small step's required reach time: " << steps;
+  const CliRun b = cli("bound " + scenario + " --json --requirements " + (d / "req.toml").string(), d);
+  ASSERT_EQ(b.rc, 0) << b.err;
+  EXPECT_NE(b.out.find("\"impossible\": true"), std::string::npos) << "30 ms is below this actuator's minimum reach: " << b.out;
+  write(d / "fleet.toml", "base = \"" + kSrc + "/scenarios/epclutch-recommended.toml\"\nruns = 2\nseed = 3\n[vary]\n\"plant.supply_pressure_pa\" = { values = [8e5, 9e5] }\n");
+  const CliRun c = cli("campaign " + (d / "fleet.toml").string() + " -q --jobs 1 --set simulation.duration_s=2 --requirements " +
+                       (d / "req.toml").string() + " --out " + (d / "fleet").string(), d);
+  ASSERT_EQ(c.rc, 0) << c.err;
+  const CliRun c0 = cli("campaign " + (d / "fleet.toml").string() + " -q --jobs 1 --set simulation.duration_s=2 --out " + (d / "fleet0").string(), d);
+  ASSERT_EQ(c0.rc, 0) << c0.err;
+  auto share = [](const std::string& json) {
+    const auto at = json.find("\"steps_meeting_requirement\": ");
+    return at == std::string::npos ? -1.0 : std::stod(json.substr(at + 29));
+  };
+  const double strict = share(slurp(d / "fleet" / "summary.json")), default_share = share(slurp(d / "fleet0" / "summary.json"));
+  EXPECT_GE(strict, 0.0);
+  EXPECT_LT(strict, default_share) << "every step judged, 30 ms for the small ones: fewer steps meet it than 2.2.1's";
 }
 
 // One scenario file serves every design: switching the kinds with --set drops the file's keys the

@@ -36,6 +36,7 @@ struct CompareRun {
   std::string thesis_scenario;                 //!< the thesis experiment it is, unchanged ("" for none)
   std::vector<std::pair<std::string, std::string>> scenario;  //!< "table.key" -> value, as resolved
   sim::Metrics metrics;                        //!< metrics.json (numbers and booleans)
+  std::string requirement;                     //!< the steps' requirement: the scenario's requirements.* and metrics.* keys ("" without a scenario)
 };
 struct CompareRow {
   std::string metric;

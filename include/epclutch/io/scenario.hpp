@@ -75,6 +75,11 @@ Scenario read_scenario(const std::filesystem::path& path, const std::vector<std:
 //! then the overrides (plant.KEY, valves.KEY).
 Scenario read_actuator(const std::filesystem::path& path, const std::vector<std::string>& overrides = {});
 
+//! A requirements file (--requirements): its [requirements] and [metrics] tables, checked as a
+//! scenario's are (messages naming the file, the line and the key; any other table refused), as
+//! --set overrides (KEY=VALUE) that give any scenario that requirement.
+std::vector<std::string> read_requirements_file(const std::filesystem::path& path);
+
 //! Reads a scenario whose [plant] and [valves] tables are replaced by those of `actuator` (as
 //! resolved): the scenario's reference, metrics and duration on another actuator (`bound --plant`).
 Scenario read_scenario_with_actuator(const std::filesystem::path& path, const Scenario& actuator,

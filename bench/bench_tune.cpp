@@ -39,7 +39,9 @@ void BM_TuneThreads(benchmark::State& state) {
   long k = 0;
   for (auto _ : state) {
     auto timed = [&](int jobs) {
-      const auto r = app::tune(spec, {jobs, {}});
+      app::TuneOptions o;
+      o.jobs = jobs;
+      const auto r = app::tune(spec, o);
       outside += r.wall_time - r.evaluation_time;
       wall += r.wall_time;
       return r.wall_time;

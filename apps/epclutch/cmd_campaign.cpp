@@ -13,6 +13,7 @@
 
 #include "commands.hpp"
 #include "epclutch/app/campaign.hpp"
+#include "epclutch/app/compare.hpp"
 #include "epclutch/io/errors.hpp"
 #include "epclutch/io/output.hpp"
 #include "run.hpp"
@@ -29,13 +30,6 @@ struct CampaignArgs {
   bool force = false, resume = false, quiet = false;
 };
 
-std::string read_text(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 //! The rows a stopped campaign left in `out` (--resume), checked to be this campaign's.
 std::vector<app::CampaignRow> resumed_rows(const io::Campaign& c, const std::filesystem::path& out) {
   std::error_code ec;
@@ -46,7 +40,7 @@ std::vector<app::CampaignRow> resumed_rows(const io::Campaign& c, const std::fil
   }
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(read_text(summary));
+    j = nlohmann::json::parse(app::read_text(summary));
   } catch (const nlohmann::json::exception&) {
     throw io::InputError(summary.string(), 0, 0, "", "is not a campaign summary (not JSON)");
   }
@@ -55,7 +49,7 @@ std::vector<app::CampaignRow> resumed_rows(const io::Campaign& c, const std::fil
                          "holds another campaign (its campaign file, base scenario, runs, seed or --set differ): resume it with "
                          "what started it, or start this one in a new folder");
   }
-  return app::parse_runs_csv(c, read_text(runs), runs.string());
+  return app::parse_runs_csv(c, app::read_text(runs), runs.string());
 }
 
 }  // namespace

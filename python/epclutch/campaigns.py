@@ -129,6 +129,31 @@ def _chunks(n: int, parts: int) -> list[list[int]]:
     return [list(range(i, min(n, i + size))) for i in range(0, n, size)]
 
 
+def run_on(executor: Any, c: _core.Campaign, progress: Optional[Callable[[int, int], None]] = None,
+           chunks_per_worker: int = 4) -> list:
+    """Every task of ``c`` on a ``concurrent.futures`` executor or a ``dask.distributed.Client``,
+    in chunks: the rows, in the order they finished."""
+    n = c.tasks
+    if _is_dask_client(executor):
+        workers = max(1, len(executor.scheduler_info().get("workers", {})))
+        shared = executor.scatter(c, broadcast=True)
+        parts = _chunks(n, workers * chunks_per_worker)
+        futures = [executor.submit(_run_tasks, shared, p, pure=False) for p in parts]
+        from distributed import as_completed
+    else:
+        workers = getattr(executor, "_max_workers", None) or os.cpu_count() or 1
+        parts = _chunks(n, workers * chunks_per_worker)
+        futures = [executor.submit(_run_tasks, c, p) for p in parts]
+        from concurrent.futures import as_completed
+    rows: list = []
+    for f in as_completed(futures):
+        part = f.result()
+        rows.extend(part)
+        if progress is not None:
+            progress(len(rows), n)
+    return rows
+
+
 def _columns(text: str) -> dict[str, np.ndarray]:
     reader = csv.reader(io.StringIO(text))
     header = next(reader)
@@ -162,24 +187,7 @@ def campaign(path_or_dict: Union[PathLike, Mapping[str, Any]], overrides: Iterab
     if executor is None:
         rows = c.run_all(jobs if jobs is not None else (os.cpu_count() or 1), [], progress)
     else:
-        if _is_dask_client(executor):
-            workers = max(1, len(executor.scheduler_info().get("workers", {})))
-            shared = executor.scatter(c, broadcast=True)
-            parts = _chunks(n, workers * chunks_per_worker)
-            futures = [executor.submit(_run_tasks, shared, p, pure=False) for p in parts]
-            from distributed import as_completed
-        else:
-            workers = getattr(executor, "_max_workers", None) or os.cpu_count() or 1
-            parts = _chunks(n, workers * chunks_per_worker)
-            futures = [executor.submit(_run_tasks, c, p) for p in parts]
-            from concurrent.futures import as_completed
-        rows, done = [], 0
-        for f in as_completed(futures):
-            part = f.result()
-            rows.extend(part)
-            done += len(part)
-            if progress is not None:
-                progress(done, n)
+        rows = run_on(executor, c, progress, chunks_per_worker)
     wall = time.monotonic() - start
     text = c.runs_csv(rows)
     complete = len(rows) == n

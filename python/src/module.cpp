@@ -36,9 +36,12 @@
 #include "epclutch/io/errors.hpp"
 #include "epclutch/io/output.hpp"
 #include "epclutch/io/scenario.hpp"
+#include "epclutch/app/tune.hpp"
+#include "campaign_object.hpp"
 
 namespace py = pybind11;
 using namespace epclutch;
+using namespace epclutch::python;
 
 namespace {
 
@@ -166,7 +169,25 @@ struct Run {
 //! Ctrl-C during a run from the main thread: the run stops, its output folder is removed on the
 //! way out, and Python raises KeyboardInterrupt (the error PyErr_CheckSignals set).
 struct Interrupted {};
-std::thread::id g_main_thread;
+}  // namespace
+
+std::thread::id python::g_main_thread;
+
+python::RowTuple python::row_tuple(app::CampaignRow r) {
+  return {r.config, r.run, r.seed, std::move(r.values), std::move(r.metrics), std::move(r.status), std::move(r.reason)};
+}
+std::vector<app::CampaignRow> python::rows_of(std::vector<RowTuple> v) {
+  std::vector<app::CampaignRow> rows;
+  rows.reserve(v.size());
+  for (auto& t : v) {
+    app::CampaignRow r;
+    std::tie(r.config, r.run, r.seed, r.values, r.metrics, r.status, r.reason) = std::move(t);
+    rows.push_back(std::move(r));
+  }
+  return rows;
+}
+
+namespace {
 
 sim::ProgressFn interrupt_check() {
   if (std::this_thread::get_id() != g_main_thread) return {};  // signals reach the main thread only
@@ -228,31 +249,6 @@ std::optional<std::uint64_t> seed_of(const std::optional<std::int64_t>& seed) {
   return static_cast<std::uint64_t>(*seed);
 }
 
-//! A campaign row as a plain tuple (picklable, what an executor's task returns):
-//! (config, run, seed, values, metrics as (name, value) pairs, status, reason).
-using RowTuple = std::tuple<int, long, std::uint64_t, std::vector<std::vector<double>>, std::vector<std::pair<std::string, double>>,
-                            std::string, std::string>;
-RowTuple row_tuple(app::CampaignRow r) {
-  return {r.config, r.run, r.seed, std::move(r.values), std::move(r.metrics), std::move(r.status), std::move(r.reason)};
-}
-app::CampaignRow row_of(RowTuple t) {
-  app::CampaignRow r;
-  std::tie(r.config, r.run, r.seed, r.values, r.metrics, r.status, r.reason) = std::move(t);
-  return r;
-}
-std::vector<app::CampaignRow> rows_of(std::vector<RowTuple> v) {
-  std::vector<app::CampaignRow> rows;
-  rows.reserve(v.size());
-  for (auto& t : v) rows.push_back(row_of(std::move(t)));
-  return rows;
-}
-
-//! A campaign, read and checked, that runs its tasks: shared by copies (pickled to the workers
-//! as its texts and the calibration made here, so that a worker repeats neither).
-struct PyCampaign {
-  std::shared_ptr<const app::CampaignRunner> runner;
-};
-
 py::tuple campaign_state(const PyCampaign& c) {
   const io::Campaign& k = c.runner->campaign();
   std::map<std::string, std::string> bases;
@@ -261,7 +257,7 @@ py::tuple campaign_state(const PyCampaign& c) {
     bases[conf.base.string()] = conf.base_text;
     resolved.push_back(conf.resolved);
   }
-  return py::make_tuple(k.text, k.file, k.overrides, bases, resolved, k.runs, k.seed);
+  return py::make_tuple(k.text, k.file, k.overrides, bases, resolved, k.runs, k.seed, k.tuned_configuration, k.tuned_sets);
 }
 
 PyCampaign campaign_from_state(const py::tuple& t) {
@@ -271,6 +267,10 @@ PyCampaign campaign_from_state(const py::tuple& t) {
   overrides.push_back("seed=" + std::to_string(t[6].cast<std::uint64_t>()));
   io::Campaign c = io::read_campaign_text(t[0].cast<std::string>(), t[1].cast<std::string>(), overrides, &bases);
   c.overrides = t[2].cast<std::vector<std::string>>();
+  if (const auto tuned = t[7].cast<std::string>(); !tuned.empty()) {
+    // a tune candidate's campaign: its one configuration with the candidate's sets, as tune made it
+    c = app::tuned_campaign(std::move(c), tuned, t[8].cast<std::vector<std::string>>(), c.runs, c.seed);
+  }
   const auto resolved = t[4].cast<std::vector<std::vector<std::string>>>();
   for (std::size_t k = 0; k < c.configurations.size() && k < resolved.size(); ++k) c.configurations[k].resolved = resolved[k];
   return {std::make_shared<const app::CampaignRunner>(std::move(c), false)};

@@ -48,3 +48,49 @@ def test_bad_tune_input_is_named(src, tmp_path):
         epclutch.tune(spec)
     with pytest.raises(epclutch.InputError, match="tune file not found|No such file"):
         epclutch.tune(tmp_path / "none.toml")
+
+
+def test_the_same_history_through_an_executor_and_dask(src, tmp_path):
+    import concurrent.futures
+    spec = fleet(src, tmp_path)
+    here = epclutch.tune(spec, jobs=2)
+    seen = []
+    with concurrent.futures.ProcessPoolExecutor(2) as pool:
+        there = epclutch.tune(spec, executor=pool, progress=lambda k, n, best: seen.append(k))
+    for name in here.history:
+        assert np.array_equal(here.history[name], there.history[name], equal_nan=True), name
+    assert seen == list(range(1, len(seen) + 1)) and seen[-1] == here.summary["evaluations"]
+    assert there.summary["best"] == here.summary["best"]
+    distributed = pytest.importorskip("distributed", reason="Debian's python3-distributed is not installed: the Dask executor is untested here")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+        dask = epclutch.tune(spec, executor=client, out=tmp_path / "dask")
+    epclutch.tune(spec, jobs=1, out=tmp_path / "threads")
+    assert (tmp_path / "dask" / "history.csv").read_text() == (tmp_path / "threads" / "history.csv").read_text()
+
+
+def test_several_objectives_give_a_pareto_front_and_a_stopped_tuning_resumes(src, tmp_path):
+    spec = fleet(src, tmp_path)
+    spec.update(objective=["mean(mean_abs_position_error_m)", "mean(valve_openings_per_s)"], method="nsga2", budget=16)
+    r = epclutch.tune(spec, out=tmp_path / "p")
+    assert len(r.pareto["evaluation"]) == len(r.summary["pareto"]) >= 1
+    assert (tmp_path / "p" / "pareto.csv").exists()
+    assert r.summary["best"]["evaluation"] == r.summary["pareto"][0]["evaluation"]
+    # stopped by an exception of the progress callback after 5 candidates: what is done is
+    # written, and resumed it gives the uninterrupted history
+    spec = fleet(src, tmp_path)
+    with pytest.raises(epclutch.InputError, match="holds no tuning to resume"):
+        epclutch.tune(spec, out=tmp_path / "none", resume=True)
+    whole = epclutch.tune(spec, out=tmp_path / "whole")
+    assert whole.summary["complete"]
+
+    def stop_at_five(k, n, best):
+        if k == 5:
+            raise RuntimeError("enough")
+    with pytest.raises(RuntimeError, match="enough"):
+        epclutch.tune(spec, out=tmp_path / "part", progress=stop_at_five)
+    stopped = json.loads((tmp_path / "part" / "summary.json").read_text())
+    assert not stopped["complete"] and stopped["evaluations"] == 5
+    resumed = epclutch.tune(spec, out=tmp_path / "part", resume=True)
+    assert resumed.summary["complete"] and resumed.summary["best"] == whole.summary["best"]
+    assert (tmp_path / "part" / "history.csv").read_text() == (tmp_path / "whole" / "history.csv").read_text()

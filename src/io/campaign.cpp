@@ -36,14 +36,6 @@ std::string read_bounded(const std::filesystem::path& path, const std::string& w
   throw InputError(file, n != nullptr ? line_of(*n) : 0, n != nullptr ? column_of(*n) : 0, key, msg);
 }
 
-std::uint64_t fnv1a(std::uint64_t h, std::string_view s) {
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 0x100000001b3ULL;
-  }
-  return h;
-}
-
 std::string shell_quoted(const std::string& s) {
   if (!s.empty() && s.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_./=:,+-") == std::string::npos) {
     return s;

@@ -38,6 +38,46 @@ std::string value_text(const toml::node& n) {
   return {};
 }
 
+//! objective = "STAT(METRIC)" or a list of them; sense = "minimize" | "maximize", or one per objective.
+void read_objectives(const std::string& file, const toml::table& doc, TuneSpec& t) {
+  const toml::node* on = doc.get("objective");
+  const char* example = "required: STAT(METRIC), e.g. \"mean(floor_ratio)\" or \"p5(steps_meeting_requirement)\", or a list of them";
+  if (on == nullptr) throw InputError(file, 0, 0, "objective", example);
+  std::vector<const toml::node*> items;
+  if (const toml::array* a = on->as_array()) {
+    for (const auto& e : *a) items.push_back(&e);
+    if (items.empty() || items.size() > 4) fail_at(file, *on, "objective", "a list of one to four STAT(METRIC)");
+  } else {
+    items.push_back(on);
+  }
+  for (const toml::node* n : items) {
+    if (!n->is_string()) fail_at(file, *n, "objective", std::string("must be a string STAT(METRIC), got ") + Reader::type_name(*n));
+    TuneObjective o;
+    o.line = line_of(*n);
+    o.stat = parse_statistic(*n->value<std::string>(), file, o.line, "objective");
+    for (const auto& other : t.objectives) {
+      if (other.stat.text() == o.stat.text()) fail_at(file, *n, "objective", "\"" + o.stat.text() + "\" is given twice");
+    }
+    t.objectives.push_back(o);
+  }
+  const toml::node* sn = doc.get("sense");
+  if (sn == nullptr) return;
+  std::vector<const toml::node*> senses;
+  if (const toml::array* a = sn->as_array()) {
+    for (const auto& e : *a) senses.push_back(&e);
+    if (senses.size() != t.objectives.size()) {
+      fail_at(file, *sn, "sense", fmt::format("one sense per objective: {} objectives, {} senses", t.objectives.size(), senses.size()));
+    }
+  } else {
+    senses.assign(t.objectives.size(), sn);
+  }
+  for (std::size_t i = 0; i < senses.size(); ++i) {
+    const auto v = senses[i]->value<std::string>();
+    if (!v || (*v != "minimize" && *v != "maximize")) fail_at(file, *senses[i], "sense", "must be \"minimize\" or \"maximize\" (or a list of them, one per objective)");
+    t.objectives[i].maximize = *v == "maximize";
+  }
+}
+
 TuneParameter read_parameter(const std::string& file, const std::string& key, const toml::node& node) {
   TuneParameter p;
   p.key = key;
@@ -156,12 +196,16 @@ TuneSpec read_tune_text(const std::string& text, const std::string& file, const 
   if (auto v = r.integer("runs", 1, 1'000'000)) t.runs = static_cast<long>(*v);
   if (auto v = r.integer("seed", 0, std::numeric_limits<std::int64_t>::max())) t.seed = static_cast<std::uint64_t>(*v);
   if (auto v = r.integer("holdout_seed", 0, std::numeric_limits<std::int64_t>::max())) t.holdout_seed = static_cast<std::uint64_t>(*v);
-  const auto objective = r.string("objective");
-  if (!objective) r.fail("objective", "required: STAT(METRIC), e.g. \"mean(floor_ratio)\" or \"p5(steps_meeting_requirement)\"");
-  t.objective_line = line_of(*doc.get("objective"));
-  t.objective = parse_statistic(*objective, file, t.objective_line, "objective");
-  t.maximize = r.string("sense", {"minimize", "maximize"}).value_or("minimize") == "maximize";
-  t.method = r.string("method", {"cmaes", "nelder-mead"}).value_or("cmaes");
+  read_objectives(file, doc, t);
+  (void)r.get("objective");
+  (void)r.get("sense");
+  t.method = r.string("method", {"cmaes", "nelder-mead", "nsga2"}).value_or(t.objectives.size() > 1 ? "nsga2" : "cmaes");
+  if (t.objectives.size() > 1 && t.method != "nsga2") {
+    fail_at(file, *doc.get("method"), "method", "\"" + t.method + "\" optimises one objective; several objectives need method = \"nsga2\"");
+  }
+  if (t.objectives.size() == 1 && t.method == "nsga2") {
+    fail_at(file, *doc.get("method"), "method", "\"nsga2\" needs two or more objectives (objective = [\"...\", \"...\"]); one: \"cmaes\" or \"nelder-mead\"");
+  }
   if (auto v = r.integer("budget", 4, 100'000)) t.budget = static_cast<long>(*v);
   if (auto v = r.integer("optimizer_seed", 0, std::numeric_limits<std::int64_t>::max())) t.optimizer_seed = static_cast<std::uint64_t>(*v);
   (void)r.string("description");
@@ -224,6 +268,13 @@ TuneSpec read_tune_text(const std::string& text, const std::string& file, const 
     t.overrides.push_back(kv);
   }
   return t;
+}
+
+std::string TuneSpec::fingerprint() const {
+  std::uint64_t h = fnv1a(0xcbf29ce484222325ULL, text);
+  for (const auto& o : overrides) h = fnv1a(fnv1a(h, std::string_view("\0", 1)), o);
+  h = fnv1a(h, fmt::format("|{}|{}|{}|{}", runs, seed ? std::to_string(*seed) : "-", budget, optimizer_seed));
+  return fmt::format("{:016x}", h);
 }
 
 TuneSpec read_tune(const std::filesystem::path& path, const std::vector<std::string>& overrides) {

@@ -807,6 +807,50 @@ TEST(Cli, AnInterruptedCampaignKeepsWhatIsDoneAndResumesToTheUninterruptedRunsCs
   EXPECT_NE(other.err.find("another campaign"), std::string::npos) << other.err;
 }
 
+// A tuning stopped by a signal keeps its history; --resume runs only the candidates not done and
+// ends with the uninterrupted history.csv and summary.
+TEST(Cli, AnInterruptedTuningKeepsItsHistoryAndResumesToTheUninterruptedOne) {
+  const auto d = work_dir();
+  write(d / "fleet.toml", "base = \"" + kSrc + "/scenarios/thesis-ch4-pd-pwm.toml\"\nruns = 100\nseed = 3\n[vary]\n"
+                          "\"plant.supply_pressure_pa\" = { dist = \"uniform\", low = 7e5, high = 9.5e5 }\n"
+                          "[[compare]]\nname = \"pd\"\nset = [\"simulation.duration_s=1.0\"]\n");
+  write(d / "t.toml", "campaign = \"fleet.toml\"\nobjective = \"mean(mean_abs_position_error_m)\"\nbudget = 60\n[parameters]\n"
+                      "\"controller.kp\" = { low = 100.0, high = 20000.0, scale = \"log\" }\n");
+  const auto whole = cli("tune " + (d / "t.toml").string() + " --jobs 2 --quiet --out " + (d / "whole").string(), d);
+  ASSERT_EQ(whole.rc, 0) << whole.err;
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  const std::string part = (d / "part").string();
+  if (pid == 0) {
+    const std::string t = (d / "t.toml").string(), err = (d / "stderr.txt").string();
+    std::freopen(err.c_str(), "w", stderr);
+    ::execl(EPCLUTCH_CLI, EPCLUTCH_CLI, "tune", t.c_str(), "--jobs", "1", "--quiet", "--out", part.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  ::usleep(800000);
+  ::kill(pid, SIGINT);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  ASSERT_EQ(WEXITSTATUS(status), 130) << slurp(d / "stderr.txt");
+  EXPECT_NE(slurp(d / "stderr.txt").find("continue with --resume"), std::string::npos) << slurp(d / "stderr.txt");
+  const std::string partial = slurp(d / "part" / "history.csv");
+  const auto rows = std::count(partial.begin(), partial.end(), '\n') - 1;
+  EXPECT_LT(rows, 60) << "the signal came after the end";
+  EXPECT_NE(slurp(d / "part" / "summary.json").find("\"complete\": false"), std::string::npos);
+  EXPECT_FALSE(fs::exists(d / "part" / "best.toml")) << "a stopped tuning has no holdout figures, no best.toml";
+  const auto resumed = cli("tune " + (d / "t.toml").string() + " --jobs 2 --quiet --resume --out " + part, d);
+  ASSERT_EQ(resumed.rc, 0) << resumed.err;
+  EXPECT_EQ(slurp(d / "part" / "history.csv"), slurp(d / "whole" / "history.csv"));
+  auto without_clock = [](std::string s) { return s.substr(0, s.find("\"wall_time_s\"")); };
+  EXPECT_EQ(without_clock(slurp(d / "part" / "summary.json")), without_clock(slurp(d / "whole" / "summary.json")));
+  EXPECT_EQ(slurp(d / "part" / "best.toml"), slurp(d / "whole" / "best.toml"));
+  // another tuning (another budget) into it is refused
+  const auto other = cli("tune " + (d / "t.toml").string() + " --set budget=61 --resume --out " + part, d);
+  EXPECT_EQ(other.rc, 2);
+  EXPECT_NE(other.err.find("another tuning"), std::string::npos) << other.err;
+}
+
 TEST(Cli, ACampaignsWorstRunsKeepTheirTraceAndTheirCommandReproducesThem) {
   const auto d = work_dir();
   write(d / "c.toml", campaign_text(""));

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <filesystem>
@@ -13,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "epclutch/app/campaign.hpp"
 #include "epclutch/app/tune.hpp"
 #include "epclutch/io/errors.hpp"
 #include "epclutch/io/campaign.hpp"
@@ -45,6 +47,12 @@ std::string kp(const std::string& top = {}, const std::string& tables = {}) {
          "\"controller.kp\" = { low = 100.0, high = 20000.0, scale = \"log\" }\n" + tables;
 }
 
+app::TuneOptions opts(int jobs) {
+  app::TuneOptions o;
+  o.jobs = jobs;
+  return o;
+}
+
 std::string refused(const std::string& body, const std::vector<std::string>& sets = {}) {
   try {
     (void)spec(body, sets);
@@ -66,8 +74,8 @@ TEST(Tune, TheFileIsReadAndBadInputRefusedNamingFileLineAndKey) {
   EXPECT_EQ(t.seed.value(), 7u);
   EXPECT_EQ(t.holdout_seed.value(), 11u);
   EXPECT_EQ(t.budget, 12) << "--set budget";
-  EXPECT_TRUE(t.maximize);
-  EXPECT_EQ(t.objective.text(), "p5(steps_meeting_requirement)");
+  EXPECT_TRUE(t.objectives.at(0).maximize);
+  EXPECT_EQ(t.objectives.at(0).stat.text(), "p5(steps_meeting_requirement)");
   ASSERT_EQ(t.parameters.size(), 3u);
   ASSERT_EQ(t.constraints.size(), 1u);
   EXPECT_EQ(t.constraints[0].text(), "p50(valve_openings_per_step) <= 30");
@@ -101,6 +109,19 @@ TEST(Tune, TheFileIsReadAndBadInputRefusedNamingFileLineAndKey) {
             std::string::npos);
   EXPECT_NE(refused(kp(), {"budget=2"}).find("--set: budget: \"2\": must be an integer >= 4"), std::string::npos) << refused(kp(), {"budget=2"});
   EXPECT_NE(refused(kp("method = \"simplex\"\n")).find("method"), std::string::npos);
+  // several objectives: a Pareto front, by NSGA-II only; a sense each or one for all
+  const std::string two = "objective = [\"mean(mean_abs_position_error_m)\", \"mean(valve_openings_per_s)\"]\n";
+  const std::string kp_only = "[parameters]\n\"controller.kp\" = { low = 100.0, high = 2e4 }\n";
+  const auto several = spec(two + "sense = [\"minimize\", \"minimize\"]\n" + kp_only);
+  ASSERT_EQ(several.objectives.size(), 2u);
+  EXPECT_EQ(several.method, "nsga2") << "the default for several objectives";
+  EXPECT_EQ(several.objectives[1].stat.text(), "mean(valve_openings_per_s)");
+  EXPECT_NE(refused(two + "method = \"cmaes\"\n" + kp_only).find("tune.toml:3:10: method: \"cmaes\" optimises one objective"), std::string::npos)
+      << refused(two + "method = \"cmaes\"\n" + kp_only);
+  EXPECT_NE(refused(kp("method = \"nsga2\"\n")).find("method: \"nsga2\" needs two or more objectives"), std::string::npos);
+  EXPECT_NE(refused(two + "sense = [\"minimize\"]\n" + kp_only).find("sense: one sense per objective: 2 objectives, 1 senses"), std::string::npos);
+  EXPECT_NE(refused("objective = [\"mean(floor_ratio)\", \"mean(floor_ratio)\"]\n" + kp_only).find("is given twice"), std::string::npos);
+  EXPECT_NE(refused("objective = []\n" + kp_only).find("objective: a list of one to four"), std::string::npos);
 }
 
 // kp of the PD + PWM baseline on four clutches: a dense grid of 50 values and an optimiser with a
@@ -112,7 +133,7 @@ double grid_best() {
     double b = std::numeric_limits<double>::infinity();
     for (int i = 0; i < 50; ++i) {
       const auto f = app::evaluate_candidate(grid_spec, {grid_spec.parameters[0].value_at(i / 49.0)}, false, 2);
-      b = std::min(b, f.feasible ? f.objective : b);
+      b = std::min(b, f.feasible ? f.objective() : b);
     }
     return b;
   }();
@@ -121,20 +142,20 @@ double grid_best() {
 
 void within_one_percent_of_the_grid(const char* method) {
   const auto t = spec(kp(std::string("budget = 10\nmethod = \"") + method + "\"\n"));
-  const auto r = app::tune(t, {2, {}});
+  const auto r = app::tune(t, opts(2));
   ASSERT_GE(r.best, 0);
   EXPECT_LE(static_cast<long>(r.history.size()), 10);
-  EXPECT_LE(r.best_tuning.objective, 1.01 * grid_best()) << "grid best " << grid_best();
-  EXPECT_LT(r.best_tuning.objective, r.default_tuning.objective);
-  EXPECT_LT(r.best_holdout.objective, r.default_holdout.objective) << "the tuned kp is better on the fleet it never saw too";
+  EXPECT_LE(r.best_tuning.objective(), 1.01 * grid_best()) << "grid best " << grid_best();
+  EXPECT_LT(r.best_tuning.objective(), r.default_tuning.objective());
+  EXPECT_LT(r.best_holdout.objective(), r.default_holdout.objective()) << "the tuned kp is better on the fleet it never saw too";
   EXPECT_NE(r.best_scenario.find("kp = "), std::string::npos);
 }
 
 void same_history_with_one_and_two_threads(const char* method) {
   const std::string m = std::string("budget = 10\nmethod = \"") + method + "\"\n";
   const auto t = spec(kp(m));
-  const auto one = app::tune(t, {1, {}});
-  const auto two = app::tune(t, {2, {}});
+  const auto one = app::tune(t, opts(1));
+  const auto two = app::tune(t, opts(2));
   EXPECT_EQ(app::tune_history_csv(t, one), app::tune_history_csv(t, two));
   EXPECT_EQ(one.best, two.best);
 }
@@ -161,8 +182,8 @@ TEST(Tune, TheSameSeedGivesTheSameHistoryWithOneAndTwoThreads) {
   if (methods == 0) GTEST_SKIP() << "this build has neither pagmo nor NLopt (libpagmo-dev, libnlopt-cxx-dev)";
   if (app::tune_method_available("cmaes")) {
     const auto t = spec(kp("budget = 10\n"));
-    const auto other = app::tune(spec(kp("budget = 10\noptimizer_seed = 2\n")), {2, {}});
-    EXPECT_NE(app::tune_history_csv(t, app::tune(t, {2, {}})), app::tune_history_csv(t, other)) << "another optimiser seed, other candidates";
+    const auto other = app::tune(spec(kp("budget = 10\noptimizer_seed = 2\n")), opts(2));
+    EXPECT_NE(app::tune_history_csv(t, app::tune(t, opts(2))), app::tune_history_csv(t, other)) << "another optimiser seed, other candidates";
   }
 }
 
@@ -171,18 +192,18 @@ TEST(Tune, ConstraintsAreMetOrTheOneNoCandidateMetIsNamed) {
   const std::string nm = "budget = 12\nmethod = \"nelder-mead\"\n";
   const std::string open = "[[constraint]]\nexpr = \"p50(valve_openings_per_step) <= ";
   // a bound that excludes the unconstrained optimum: the best is the smallest error at or above it
-  const auto loose = app::tune(spec(kp(nm, open + "1e9\"\n")), {2, {}});
+  const auto loose = app::tune(spec(kp(nm, open + "1e9\"\n")), opts(2));
   ASSERT_GE(loose.best, 0);
-  const double bound = 1.04 * loose.best_tuning.objective;
-  const auto r = app::tune(spec(kp(nm, "[[constraint]]\nexpr = \"mean(mean_abs_position_error_m) >= " + std::to_string(bound) + "\"\n")), {2, {}});
+  const double bound = 1.04 * loose.best_tuning.objective();
+  const auto r = app::tune(spec(kp(nm, "[[constraint]]\nexpr = \"mean(mean_abs_position_error_m) >= " + std::to_string(bound) + "\"\n")), opts(2));
   ASSERT_GE(r.best, 0);
-  EXPECT_GE(r.best_tuning.objective, bound);
-  EXPECT_GT(r.best_tuning.objective, loose.best_tuning.objective) << "the constraint binds";
+  EXPECT_GE(r.best_tuning.objective(), bound);
+  EXPECT_GT(r.best_tuning.objective(), loose.best_tuning.objective()) << "the constraint binds";
   long feasible = 0, infeasible = 0;
   for (const auto& h : r.history) {
     if (h.figures.feasible) {
       ++feasible;
-      EXPECT_GE(h.figures.objective, r.best_tuning.objective);
+      EXPECT_GE(h.figures.objective(), r.best_tuning.objective());
       EXPECT_GE(h.figures.constraints.at(0), bound);
     } else {
       ++infeasible;
@@ -190,14 +211,14 @@ TEST(Tune, ConstraintsAreMetOrTheOneNoCandidateMetIsNamed) {
     }
   }
   EXPECT_GT(infeasible, 0) << "candidates below the bound were tried and refused";
-  const auto none = app::tune(spec(kp("budget = 6\nmethod = \"nelder-mead\"\n", open + "-1\"\n")), {2, {}});
+  const auto none = app::tune(spec(kp("budget = 6\nmethod = \"nelder-mead\"\n", open + "-1\"\n")), opts(2));
   EXPECT_EQ(none.best, -1);
   EXPECT_NE(none.infeasible.find("no candidate met p50(valve_openings_per_step) <= -1"), std::string::npos) << none.infeasible;
   EXPECT_NE(app::tune_summary_json(spec(kp()), none).find("\"infeasible\""), std::string::npos);
   // a metric the runs do not have: refused naming the key
   try {
     (void)app::tune(spec("objective = \"mean(floor_ratoi)\"\nbudget = 4\nmethod = \"nelder-mead\"\n[parameters]\n\"controller.kp\" = { low = 100.0, high = 2e4 }\n"),
-                    {1, {}});
+                    opts(1));
     ADD_FAILURE() << "accepted";
   } catch (const io::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("objective: \"floor_ratoi\" is not a metric of these runs"), std::string::npos) << e.what();
@@ -216,4 +237,110 @@ TEST(Tune, TheProjectsTuneFilesRead) {
     ++files;
   }
   EXPECT_GE(files, 1);
+}
+
+// NSGA-II on two objectives that pull apart (kp: a smaller error, more valve openings): the
+// front is the feasible candidates no other dominates, best is its first, and each point on
+// the front was run on the holdout fleet.
+TEST(Tune, SeveralObjectivesGiveTheParetoFrontOfTheCandidates) {
+  if (!app::tune_method_available("nsga2")) GTEST_SKIP() << "this build has no pagmo (libpagmo-dev; the sanitizer build leaves it out)";
+  const auto t = spec("objective = [\"mean(mean_abs_position_error_m)\", \"mean(valve_openings_per_s)\"]\nbudget = 24\n[parameters]\n"
+                      "\"controller.kp\" = { low = 100.0, high = 20000.0, scale = \"log\" }\n");
+  const auto r = app::tune(t, opts(2));
+  ASSERT_TRUE(r.complete);
+  EXPECT_EQ(static_cast<long>(r.history.size()), 24);
+  ASSERT_GE(r.pareto.size(), 2u) << "error and openings pull apart";
+  ASSERT_EQ(r.best, r.pareto.front());
+  for (std::size_t k = 0; k < r.pareto.size(); ++k) {
+    const auto& p = r.history[static_cast<std::size_t>(r.pareto[k])].figures;
+    EXPECT_TRUE(p.feasible);
+    for (const auto& h : r.history) {
+      const bool dominates = h.figures.feasible && h.figures.objectives[0] <= p.objectives[0] && h.figures.objectives[1] <= p.objectives[1] &&
+                             (h.figures.objectives[0] < p.objectives[0] || h.figures.objectives[1] < p.objectives[1]);
+      EXPECT_FALSE(dominates) << "candidate " << h.index << " dominates Pareto point " << r.pareto[k];
+    }
+    if (k > 0) {
+      EXPECT_GE(p.objectives[0], r.history[static_cast<std::size_t>(r.pareto[k - 1])].figures.objectives[0]) << "by the first objective";
+      EXPECT_LT(p.objectives[1], r.history[static_cast<std::size_t>(r.pareto[k - 1])].figures.objectives[1]) << "the second falls along it";
+    }
+    ASSERT_EQ(r.pareto_holdout.size(), r.pareto.size());
+    EXPECT_EQ(r.pareto_holdout[k].runs, 4) << "each point on the holdout fleet";
+  }
+  const std::string csv = app::tune_pareto_csv(t, r);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), static_cast<long>(r.pareto.size()) + 1);
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "evaluation,controller.kp,mean(mean_abs_position_error_m),mean(valve_openings_per_s),holdout mean(mean_abs_position_error_m),"
+            "holdout mean(valve_openings_per_s),holdout_feasible");
+  EXPECT_NE(app::tune_summary_json(t, r).find("\"pareto\": ["), std::string::npos);
+}
+
+// A tuning stopped after some candidates keeps its history; resumed from it, the optimiser
+// (seeded as before) proposes the same candidates, those done are not run again, and the history
+// is the uninterrupted one's.
+TEST(Tune, AStoppedTuningResumesToTheUninterruptedHistory) {
+  int methods = 0;
+  for (const char* method : {"cmaes", "nelder-mead"}) {
+    if (!app::tune_method_available(method)) continue;
+    SCOPED_TRACE(method);
+    ++methods;
+    const auto t = spec(kp(std::string("budget = 12\nmethod = \"") + method + "\"\n"));
+    const auto whole = app::tune(t, opts(2));
+    std::atomic<int> stop{0};
+    auto o = opts(2);
+    o.stop = &stop;
+    o.progress = [&](long done, long, double) {
+      if (done == 5) stop = 2;
+    };
+    const auto part = app::tune(t, o);
+    EXPECT_FALSE(part.complete);
+    ASSERT_EQ(part.history.size(), 5u);
+    EXPECT_NE(app::tune_summary_json(t, part).find("\"complete\": false"), std::string::npos);
+    const std::string partial = app::tune_history_csv(t, part);
+    auto r = opts(2);
+    r.resumed = app::parse_tune_history(t, partial, "history.csv");
+    ASSERT_EQ(r.resumed.size(), 5u);
+    long fleets = 0;
+    r.run_fleet = [&](std::shared_ptr<const app::CampaignRunner> runner) {
+      ++fleets;
+      app::CampaignRunOptions ro;
+      return app::run_campaign(*runner, {}, ro);
+    };
+    const auto resumed = app::tune(t, r);
+    EXPECT_TRUE(resumed.complete);
+    EXPECT_EQ(app::tune_history_csv(t, resumed), app::tune_history_csv(t, whole));
+    long fresh = 0;
+    for (std::size_t i = 5; i < whole.history.size(); ++i) fresh += whole.history[i].cached ? 0 : 1;
+    const long after = 2 + (resumed.best >= 0 ? 1 : 0);  // the default on both fleets, the best on the holdout
+    EXPECT_EQ(fleets, fresh + after) << "the five done are not run again";
+    // another tuning's history is refused
+    auto other_text = kp(std::string("budget = 12\nmethod = \"") + method + "\"\n");
+    other_text.replace(other_text.find("low = 100.0"), 11, "low = 150.0");
+    const auto other = spec(other_text);
+    auto wrong = opts(1);
+    wrong.resumed = r.resumed;
+    EXPECT_NE(t.fingerprint(), other.fingerprint());
+    EXPECT_THROW((void)app::tune(other, wrong), io::InputError);
+  }
+  if (methods == 0) GTEST_SKIP() << "this build has neither pagmo nor NLopt (libpagmo-dev, libnlopt-cxx-dev)";
+  EXPECT_THROW((void)app::parse_tune_history(spec(kp()), "evaluation,x\n", "h.csv"), io::InputError);
+}
+
+// Fleets run elsewhere (an executor's rows come in any order) give the history of the threads here.
+TEST(Tune, AFleetRunElsewhereGivesTheSameHistory) {
+  const char* method = app::tune_method_available("cmaes") ? "cmaes" : app::tune_method_available("nelder-mead") ? "nelder-mead" : nullptr;
+  if (method == nullptr) GTEST_SKIP() << "this build has neither pagmo nor NLopt (libpagmo-dev, libnlopt-cxx-dev)";
+  const auto t = spec(kp(std::string("budget = 8\nmethod = \"") + method + "\"\n"));
+  const auto here = app::tune(t, opts(2));
+  auto o = opts(1);
+  o.run_fleet = [](std::shared_ptr<const app::CampaignRunner> runner) {
+    // the campaign as a copy rebuilt elsewhere would be: its own configuration and sets
+    EXPECT_EQ(runner->campaign().tuned_configuration, "pd");
+    EXPECT_EQ(runner->campaign().configurations.size(), 1u);
+    std::vector<io::CampaignRow> rows;
+    for (long k = runner->tasks(); k-- > 0;) rows.push_back(runner->run(k));  // the last first
+    return rows;
+  };
+  const auto there = app::tune(t, o);
+  EXPECT_EQ(app::tune_history_csv(t, there), app::tune_history_csv(t, here));
+  EXPECT_EQ(app::tune_summary_json(t, there).substr(0, 400), app::tune_summary_json(t, here).substr(0, 400));
 }

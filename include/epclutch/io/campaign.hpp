@@ -41,6 +41,10 @@ struct Campaign {
   std::vector<long> vary_lines;      //!< the line of each [vary] key
   std::vector<CampaignConfiguration> configurations;
   std::vector<ScenarioTemplate> templates;  //!< one per configuration: base + its sets + --set
+  //! A tune candidate's campaign (app::tuned_campaign): the one configuration kept and the
+  //! candidate's sets after its own; empty for a campaign as its file says.
+  std::string tuned_configuration;
+  std::vector<std::string> tuned_sets;
 
   //! The noise seed of run `run` (simulation.seed), the same for every configuration.
   std::uint64_t run_seed(long run) const noexcept;

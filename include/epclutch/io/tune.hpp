@@ -36,6 +36,13 @@ struct FleetStatistic {
   std::string text() const { return stat + "(" + metric + ")"; }
 };
 
+//! One objective: the statistic, minimised or maximised.
+struct TuneObjective {
+  FleetStatistic stat;
+  bool maximize = false;
+  long line = 0;
+};
+
 //! `STAT(METRIC) OP BOUND`, OP one of <=, >=, <, >.
 struct TuneConstraint {
   FleetStatistic lhs;
@@ -56,14 +63,14 @@ struct TuneSpec {
   std::optional<std::uint64_t> seed;     //!< the tuning fleet's seed (none: the campaign's)
   std::optional<std::uint64_t> holdout_seed;  //!< the holdout fleet's (none: the tuning seed + 1)
   std::vector<TuneParameter> parameters;
-  FleetStatistic objective;
-  long objective_line = 0;
-  bool maximize = false;
+  std::vector<TuneObjective> objectives;  //!< one; several (method nsga2): a Pareto front
   std::vector<TuneConstraint> constraints;
-  std::string method = "cmaes";          //!< cmaes | nelder-mead
+  std::string method = "cmaes";          //!< cmaes | nelder-mead (one objective) | nsga2 (several)
   long budget = 60;                      //!< candidate evaluations
   std::uint64_t optimizer_seed = 1;
   std::vector<std::string> overrides;    //!< --set: scenario keys of the tuned configuration
+  //! The file's text, its --set and the keys --set may change: a tuning --resume may continue.
+  std::string fingerprint() const;
 };
 
 inline constexpr std::array<std::string_view, 7> kFleetStatistics = {"mean", "p5", "p50", "p95", "min", "max", "share"};

@@ -5,6 +5,8 @@ run a zoom on one clutch sequence.
                                           # parameters.png, load.png (those that apply) into RUN_DIR
     python3 -m epclutch.plot RUN_A RUN_B --out DIR [--format svg]   # the runs overlaid
     python3 -m epclutch.plot RUN --out figs.pdf                     # every figure, a page each
+    python3 -m epclutch.plot CAMPAIGN_DIR   # campaign.png, sensitivity-CONF.png
+    python3 -m epclutch.plot TUNE_DIR       # convergence.png, parameters.png, pareto.png
 
 From Python, every function takes a run (a run folder, an ``epclutch.Run`` or a trace: a dict of
 arrays), or a list of runs to overlay, and ``ax=`` to draw into an axis of one's own; it returns
@@ -594,7 +596,8 @@ def plot_campaign(campaign_dir: os.PathLike | str) -> list[pathlib.Path]:
 def main(argv: Optional[Sequence[str]] = None) -> int:
     ap = argparse.ArgumentParser(prog="python3 -m epclutch.plot",
                                  description="Figures of run folders: one run's into its folder, several runs overlaid")
-    ap.add_argument("runs", nargs="+", help="folders written by epclutch simulate/replay/observe/identify (trace.csv) or campaign (runs.csv)")
+    ap.add_argument("runs", nargs="+", help="folders written by epclutch simulate/replay/observe/identify (trace.csv), campaign (runs.csv) "
+                                            "or tune (history.csv)")
     ap.add_argument("-o", "--out", help="a folder (each figure as KIND.FORMAT), or one file: FILE.pdf (every figure, a page each), "
                                         "FILE.png / FILE.svg (with --figure); default: the run's folder (one run)")
     ap.add_argument("--format", choices=FORMATS, default="png", help="of the figures written into a folder (default png)")
@@ -603,6 +606,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     dirs = [pathlib.Path(r) for r in a.runs]
     if len(dirs) == 1 and (dirs[0] / "runs.csv").exists() and (dirs[0] / "summary.json").exists():
         for p in plot_campaign(dirs[0]):
+            print(p)
+        return 0
+    if len(dirs) == 1 and (dirs[0] / "history.csv").exists() and (dirs[0] / "summary.json").exists():
+        from .tune_figures import plot_tune
+        for p in plot_tune(dirs[0]):
             print(p)
         return 0
     for d in dirs:

@@ -76,6 +76,11 @@ def test_several_objectives_give_a_pareto_front_and_a_stopped_tuning_resumes(src
     assert len(r.pareto["evaluation"]) == len(r.summary["pareto"]) >= 1
     assert (tmp_path / "p" / "pareto.csv").exists()
     assert r.summary["best"]["evaluation"] == r.summary["pareto"][0]["evaluation"]
+    # its figures: python3 -m epclutch.plot on the folder
+    from epclutch import plot
+    assert plot.main([str(tmp_path / "p")]) == 0
+    for name in ("convergence.png", "parameters.png", "pareto.png"):
+        assert (tmp_path / "p" / name).stat().st_size > 10000, name
     # stopped by an exception of the progress callback after 5 candidates: what is done is
     # written, and resumed it gives the uninterrupted history
     spec = fleet(src, tmp_path)

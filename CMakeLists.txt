@@ -135,6 +135,8 @@ epclutch_floor(epclutch
     src/app/identify.cpp
     src/app/compare.cpp
     src/app/report.cpp
+    src/app/report_campaign.cpp
+    src/app/report_steps.cpp
     src/app/tune.cpp
     src/app/tune_output.cpp
   PUBLIC epclutch_io epclutch_analysis epclutch_identification

@@ -53,7 +53,7 @@ def test_the_report_is_one_self_contained_file(report):
     # the title names both runs and the headline metrics
     assert re.search(r"<b>thesis</b>.*mean \|e\| [0-9.]+ mm", html) and re.search(r"<b>ours</b>.*floor ratio", html)
     # 20 s at 1 ms is 20 001 samples a series: drawn as envelopes of at most 6000 points
-    n = [len(m.split(",")) for m in re.findall(r'"x":\[([^\]]*)\]', html)]
+    n = [len(m.split(",")) for m in re.findall(r'"mode":"lines","name":"[^"]*","x":\[([^\]]*)\]', html)]
     assert n and max(n) <= 6000 and min(n) > 10
 
 
@@ -95,3 +95,45 @@ def test_compare_and_report_from_python(report, tmp_path):
     assert "Plotly.newPlot" in open(out).read()
     with pytest.raises(epclutch.InputError, match="exists"):
         epclutch.report([d / "ours"], tmp_path / "one.html")
+
+
+def test_the_report_shows_each_steps_verdict(report):
+    import csv
+    html = report.read_text()
+    d = report.parent
+    with open(d / "thesis" / "steps.csv") as f:
+        rows = list(csv.DictReader(f))
+    judged = [r for r in rows if r["judged"] == "1"]
+    failed = [r for r in judged if r["meets"] == "0"]
+    assert failed, "the thesis's design fails some steps: the test needs them"
+    met = len(judged) - len(failed)
+    assert f"<b>thesis</b>: {met} of {len(judged)} judged steps meet the requirement" in html
+    # the failed steps as crosses on the position plot, each with the criterion it missed
+    m = re.search(r'"name":"thesis: step fails","x":\[([^\]]*)\],"y":\[[^\]]*\],"text":\[([^\]]*)\]', html)
+    assert m, "no markers of the failed steps"
+    assert len(m.group(1).split(",")) == len(failed)
+    assert all(t.strip('"').split(":")[0] in ("reach", "steady-state", "overshoot", "openings", "pressure") for t in m.group(2).split('","'))
+
+
+def test_a_campaign_folders_report_shows_what_drives_its_runs(src, tmp_path):
+    (tmp_path / "fleet.toml").write_text(
+        f'base = "{src / "scenarios/thesis-ch4-pd-pwm.toml"}"\nruns = 24\nseed = 3\n[vary]\n'
+        '"plant.supply_pressure_pa" = { dist = "uniform", low = 6e5, high = 9.5e5 }\n'
+        '"plant.coulomb_friction_n" = { dist = "uniform", low = 30.0, high = 32.0 }\n'
+        '[[compare]]\nname = "pd"\nset = ["simulation.duration_s=1.0"]\n')
+    cli("campaign", tmp_path / "fleet.toml", "--quiet", "--out", tmp_path / "c")
+    r = cli("report", tmp_path / "c", "--out", tmp_path / "c.html", check=False)
+    if r.returncode == 2 and "plotly.js" in r.stderr:
+        pytest.skip("python3-plotly (plotly.js) is not installed: " + r.stderr.strip())
+    assert r.returncode == 0, r.stderr
+    html = (tmp_path / "c.html").read_text()
+    assert 'id="configurations"' in html and "Worst runs of pd" in html and "What they have in common" in html
+    for plot in ("dist-floor_ratio", "tornado-pd", "scatter-pd-0"):
+        assert f'id="{plot}"' in html, plot
+    # the tornado ranks the supply pressure (varied strongly) above the friction (barely)
+    tornado = re.search(r'"tornado-pd":\{"data":\[\{"type":"bar","orientation":"h","x":\[([^\]]*)\],"y":\[([^\]]*)\]', html)
+    keys = [k.strip('"') for k in tornado.group(2).split(",")]
+    assert keys[-1] == "plant.supply_pressure_pa", keys  # the strongest on top: the last bar
+    # a campaign folder is reported alone
+    r = cli("report", tmp_path / "c", tmp_path / "c", "--out", tmp_path / "two.html", check=False)
+    assert r.returncode == 2 and "is a campaign folder: report it alone" in r.stderr

@@ -19,6 +19,7 @@
 #include "epclutch/io/csv.hpp"
 #include "epclutch/io/errors.hpp"
 #include "epclutch/io/scenario.hpp"
+#include "report_parts.hpp"
 
 #ifndef EPCLUTCH_PLOTLY_JS
 #define EPCLUTCH_PLOTLY_JS ""
@@ -28,6 +29,7 @@ namespace epclutch::app {
 
 using io::InputError;
 using json = nlohmann::ordered_json;
+using namespace report_parts;
 
 std::filesystem::path plotly_js() {
   std::error_code ec;
@@ -94,8 +96,6 @@ const std::vector<double>* col(const io::CsvTable& t, const char* name) {
   return i < 0 ? nullptr : &t.columns[static_cast<std::size_t>(i)];
 }
 
-const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf"};
-
 json line(const RunData& r, std::size_t run, const std::vector<double>& t, const std::vector<double>& y, const std::string& what,
           double scale, const char* dash, std::size_t max_points) {
   const auto keep = envelope(t, y, max_points);
@@ -108,7 +108,9 @@ json line(const RunData& r, std::size_t run, const std::vector<double>& t, const
           {"line", {{"color", kColours[run % 8]}, {"width", 1.2}, {"dash", dash}}}};
 }
 
-json layout(const std::string& title, const std::string& x, const std::string& y) {
+}  // namespace
+
+json report_parts::layout(const std::string& title, const std::string& x, const std::string& y) {
   return {{"title", {{"text", title}, {"font", {{"size", 15}}}}},
           {"xaxis", {{"title", {{"text", x}}}}},
           {"yaxis", {{"title", {{"text", y}}}}},
@@ -117,7 +119,7 @@ json layout(const std::string& title, const std::string& x, const std::string& y
           {"height", 380}};
 }
 
-std::string html_escape(std::string_view s) {
+std::string report_parts::html_escape(std::string_view s) {
   std::string o;
   for (const char c : s) {
     switch (c) {
@@ -131,12 +133,14 @@ std::string html_escape(std::string_view s) {
   return o;
 }
 
-
-}  // namespace
-
 Report build_report(const std::vector<std::filesystem::path>& folders, std::size_t max_points) {
   namespace fs = std::filesystem;
   if (folders.empty()) throw InputError("report", 0, 0, "", "give one or more run folders");
+  for (const auto& f : folders) {
+    if (!is_campaign_folder(f)) continue;
+    if (folders.size() > 1) throw InputError(f.string(), 0, 0, "", "is a campaign folder: report it alone (epclutch report CAMPAIGN_DIR --out FILE)");
+    return build_campaign_report(f);
+  }
   std::vector<RunData> runs;
   for (const auto& f : folders) {
     std::error_code ec;
@@ -167,6 +171,14 @@ Report build_report(const std::vector<std::filesystem::path>& folders, std::size
   }
   Comparison cmp;
   if (with_metrics.size() == folders.size()) cmp = compare_runs(with_metrics, 1);
+  // each run's steps and their verdicts (steps.csv of simulate and replay)
+  std::vector<TextTable> steps(runs.size());
+  std::vector<std::string> run_names;
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    std::error_code ec;
+    if (fs::exists(folders[k] / "steps.csv", ec)) steps[k] = read_text_table(folders[k] / "steps.csv");
+    run_names.push_back(runs[k].name);
+  }
   for (std::size_t i = 0; i < runs.size() && i < cmp.runs.size(); ++i) {
     std::string h;
     for (const auto& row : cmp.rows) {
@@ -217,8 +229,9 @@ Report build_report(const std::vector<std::filesystem::path>& folders, std::size
       if (const auto* y = col(r.trace, "y_m")) data.push_back(line(r, k, *t, *y, "y", 1e3, "solid", max_points));
       else if (const auto* ym = col(r.trace, "y_meas_m")) data.push_back(line(r, k, *t, *ym, "y measured", 1e3, "solid", max_points));
       if (const auto* ys = col(r.trace, "y_sim_m")) data.push_back(line(r, k, *t, *ys, "y simulated (fit)", 1e3, "dash", max_points));
+      for (auto& m : step_markers(r.name, k, steps[k])) data.push_back(std::move(m));
     }
-    figure("position", "Position and reference (tolerance band of 2.2.1)", "y [mm]", std::move(data));
+    figure("position", "Position and reference (tolerance band; each judged step's verdict at its start)", "y [mm]", std::move(data));
   }
   // pressure with its estimate
   {
@@ -364,6 +377,7 @@ Report build_report(const std::vector<std::filesystem::path>& folders, std::size
       body += "</table>\n";
     }
   }
+  body += steps_section(run_names, steps);
   rep.title = "epclutch report: " + names;
   rep.body = std::move(body);
   return rep;
@@ -375,7 +389,7 @@ std::string report_html(const Report& r, const std::string& plotly) {
   h += "<style>body{font-family:sans-serif;margin:1.5em;max-width:1400px}table{border-collapse:collapse;font-size:13px}"
        "td,th{border:1px solid #ccc;padding:2px 8px;text-align:right}td:first-child,th:first-child{text-align:left}"
        ".plot{width:100%;min-height:380px;margin-bottom:1em}.swatch{display:inline-block;width:1em;height:1em;margin-right:.4em;"
-       "vertical-align:middle}</style>\n";
+       "vertical-align:middle}table.steps td:last-child,table.worst td:last-child{text-align:left}</style>\n";
   // the library inlined: the page opens offline
   h += "<script>\n" + plotly + "\n</script>\n</head>\n<body>\n";
   h += "<h1>" + html_escape(r.title) + "</h1>\n" + r.body;

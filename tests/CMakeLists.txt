@@ -66,7 +66,7 @@ endif()
 
 # The fuzz targets' seed corpus (and every regression input) replayed with the normal compiler
 # on every run (tests/fuzz/; the libFuzzer campaign itself is tools/fuzz.sh).
-foreach(t scenario log_csv set options campaign)
+foreach(t scenario log_csv set options campaign tune)
   add_executable(fuzz_replay_${t} fuzz/fuzz_${t}.cpp fuzz/replay_main.cpp)
   target_compile_definitions(fuzz_replay_${t} PRIVATE EPCLUTCH_SCENARIOS_DIR="${PROJECT_SOURCE_DIR}/scenarios")
   target_link_libraries(fuzz_replay_${t} PRIVATE epclutch::epclutch)

@@ -10,7 +10,7 @@ seconds=${1:-60}
 cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz
 status=0
-for t in scenario log_csv set options campaign; do
+for t in scenario log_csv set options campaign tune; do
   work=build/fuzz/work/$t
   findings=build/fuzz/findings/$t
   rm -rf "$work" && mkdir -p "$work" "$findings"

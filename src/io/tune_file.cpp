@@ -130,7 +130,7 @@ TuneParameter read_parameter(const std::string& file, const std::string& key, co
 }  // namespace
 
 std::string TuneParameter::value_at(double u) const {
-  u = std::clamp(u, 0.0, 1.0);
+  u = std::isnan(u) ? 0.0 : std::clamp(u, 0.0, 1.0);  // an optimiser's NaN: the low end, never a cast of NaN
   if (!choices.empty()) {
     const auto n = choices.size();
     return key + "=" + choices[std::min(n - 1, static_cast<std::size_t>(u * static_cast<double>(n)))];

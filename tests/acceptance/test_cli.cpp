@@ -522,6 +522,9 @@ TEST(Cli, BadInputCatalogue) {
        "parameters.controller.kp.high"},
       {"tune metric the runs lack", "t.toml", replace_all(tune, "mean(mean_abs_position_error_m)", "mean(floor_ratoi)") +
        "[parameters]\n\"controller.kp\" = { low = 200.0, high = 2000.0 }\n", "tune FILE", "t.toml:2", "objective"},
+      {"tune with several objectives and a method of one", "t.toml",
+       replace_all(tune, "objective = \"mean(mean_abs_position_error_m)\"", "objective = [\"mean(mean_abs_position_error_m)\", \"mean(valve_openings_per_s)\"]") +
+       "[parameters]\n\"controller.kp\" = { low = 200.0, high = 2000.0 }\n", "tune FILE", "t.toml:4", "method"},
       {"requirements file with a bad bound", "r.toml", "[requirements]\nreach_time_s = -1.0\n",
        "simulate " + kSrc + "/scenarios/thesis-ch4-pd-pwm.toml --requirements FILE", "r.toml:2", "requirements.reach_time_s"},
       {"requirements file with a table not a requirement", "r.toml", "[requirements]\nreach_time_s = 0.2\n[plant]\npreset = \"thesis-ch4\"\n",

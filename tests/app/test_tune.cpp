@@ -322,7 +322,27 @@ TEST(Tune, AStoppedTuningResumesToTheUninterruptedHistory) {
     EXPECT_THROW((void)app::tune(other, wrong), io::InputError);
   }
   if (methods == 0) GTEST_SKIP() << "this build has neither pagmo nor NLopt (libpagmo-dev, libnlopt-cxx-dev)";
-  EXPECT_THROW((void)app::parse_tune_history(spec(kp()), "evaluation,x\n", "h.csv"), io::InputError);
+  // a history that is not this tuning's, or is damaged, is refused naming the file and line
+  const auto k = spec(kp());
+  const std::string header = "evaluation,controller.kp,mean(mean_abs_position_error_m),failed_runs,feasible,cached\n";
+  auto refusal = [&](const std::string& text) {
+    try {
+      (void)app::parse_tune_history(k, text, "h.csv");
+    } catch (const io::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(refusal("evaluation,x\n").find("h.csv:1: is not the history of this tune file"), std::string::npos) << refusal("evaluation,x\n");
+  EXPECT_NE(refusal(header + "0,100,0.002,0,1\n").find("h.csv:2: has 5 cells"), std::string::npos) << refusal(header + "0,100,0.002,0,1\n");
+  EXPECT_NE(refusal(header + "0,100,abc,0,1,0\n").find("h.csv:2: \"abc\" is not a number"), std::string::npos);
+  EXPECT_NE(refusal(header + "1,100,0.002,0,1,0\n").find("h.csv:2: evaluation: the evaluations must run 0, 1"), std::string::npos);
+  const auto ok = app::parse_tune_history(k, header + "0,100,0.002,0,1,0\n1,200,,1,0,1\n", "h.csv");
+  ASSERT_EQ(ok.size(), 2u);
+  EXPECT_EQ(ok[0].sets, std::vector<std::string>{"controller.kp=100"});
+  EXPECT_TRUE(ok[0].figures.feasible);
+  EXPECT_TRUE(std::isnan(ok[1].figures.objective()));
+  EXPECT_TRUE(ok[1].cached);
 }
 
 // Fleets run elsewhere (an executor's rows come in any order) give the history of the threads here.

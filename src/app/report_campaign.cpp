@@ -3,7 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <regex>
+#include <cctype>
 
 #include "epclutch/app/compare.hpp"
 #include "epclutch/io/errors.hpp"
@@ -129,7 +129,10 @@ Report build_campaign_report(const fs::path& dir) {
     }
     if (metric == nullptr) continue;
     const json& keys = by_metric[metric];
-    const std::string id = std::regex_replace(names[k], std::regex("[^A-Za-z0-9_-]"), "_");
+    std::string id = names[k];  // an element id: letters, digits, _ and - only
+    for (char& ch : id) {
+      if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_' && ch != '-') ch = '_';
+    }
     json ks = json::array(), rho = json::array(), text = json::array();
     for (auto it = keys.rbegin(); it != keys.rend(); ++it) {  // the strongest on top
       ks.push_back(it->value("key", ""));

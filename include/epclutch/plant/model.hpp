@@ -12,16 +12,20 @@
 
 namespace epclutch::plant {
 
-//! Every constant of the true system (the "plant").
-struct PlantParams {
-  double mass = 10.0;                 //!< M, piston mass [kg]
-  physics::ChamberParams chamber{};   //!< areas, volumes, gas constants
-  physics::FlowParams flow{};         //!< valve and restriction flows
-  physics::FrictionParams friction{}; //!< LuGre friction
-  physics::LoadModel load{};          //!< clutch load f_l(y) = phi(y)^T theta
-  double stroke = 0.025;              //!< end stop position (the other one is y = 0) [m]
-  double initial_position = 0.0;      //!< y(0) [m]
+//! Every constant of the true system (the "plant"). S: the scalar of the mass, the chamber's,
+//! the flows' and the friction's constants: double, but in the identification a ceres::Jet (the
+//! simulated log differentiated by any of them); the load's weights are the fit's own argument.
+template <class S = double>
+struct PlantParamsT {
+  S mass{10.0};                           //!< M, piston mass [kg]
+  physics::ChamberParamsT<S> chamber{};   //!< areas, volumes, gas constants
+  physics::FlowParamsT<S> flow{};         //!< valve and restriction flows
+  physics::FrictionParamsT<S> friction{}; //!< LuGre friction
+  physics::LoadModel load{};              //!< clutch load f_l(y) = phi(y)^T theta
+  double stroke = 0.025;                  //!< end stop position (the other one is y = 0) [m]
+  double initial_position = 0.0;          //!< y(0) [m]
 };
+using PlantParams = PlantParamsT<>;
 
 //! The state x = (y, v, p_A, p_B, z).
 template <class T>
@@ -58,8 +62,8 @@ inline PlantState initial_state(const PlantParams& p) {
 //!   (F/K_z) zdot = v - |v| z                                                    (6.1e), (5.1)
 //! with f_f = F z + D v (+ D_z (F/K_z) zdot for the full LuGre model of Appendix A), for load
 //! the load force f_l(y) evaluated by the caller (the identification evaluates it for ceres::Jet).
-template <class T>
-EPCLUTCH_INLINE PlantStateT<T> plant_derivative_with_force(const PlantParams& p, const PlantStateT<T>& x, const T& opening_supply,
+template <class T, class S>
+EPCLUTCH_INLINE PlantStateT<T> plant_derivative_with_force(const PlantParamsT<S>& p, const PlantStateT<T>& x, const T& opening_supply,
                                                            const T& opening_exhaust, const T& f_load) {
   const auto& c = p.chamber;
   const T va = physics::volume_a(c, x.y);

@@ -1,0 +1,89 @@
+#pragma once
+// The simulation inside the fits (load_fit.cpp, model_fit.cpp): the valve openings of a log, the
+// load force for ceres::Jet, and the explicit-Euler run over the log for any scalar of the state
+// and of the model's parameters. Internal to the identification floor.
+
+#include <ceres/jet.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "epclutch/log.hpp"
+#include "epclutch/physics/valve_flow.hpp"
+#include "epclutch/plant/model.hpp"
+#include "epclutch/plant/valves.hpp"
+
+namespace epclutch::identification::detail {
+
+//! The mean valve openings at every Euler step of the log: the duties held per row, through the
+//! valves' transport delays and (3.19)/(3.20). They do not depend on theta: computed once.
+struct Openings {
+  std::vector<double> supply, exhaust;
+  int per_row = 1;
+};
+
+inline Openings openings(const plant::PlantParams& p, const plant::ValveSetParams& valves, const Log& log, double step) {
+  Openings o;
+  o.per_row = std::max(1, static_cast<int>(std::lround(log.period / step)));
+  plant::ValveDriver driver(valves);
+  const std::size_t n = log.t.size() * static_cast<std::size_t>(o.per_row);
+  o.supply.reserve(n);
+  o.exhaust.reserve(n);
+  const auto& f = p.flow;
+  for (std::size_t k = 0; k < log.t.size(); ++k) {
+    const double tk = static_cast<double>(k) * log.period;
+    driver.command(tk, log.u[k]);
+    for (int j = 0; j < o.per_row; ++j) {
+      const auto d = driver.applied(tk + j * step, 0.5 * step);
+      o.supply.push_back(physics::mean_valve_opening(d.supply, f.duty_start_supply, f.duty_full_supply));
+      o.exhaust.push_back(physics::mean_valve_opening(d.exhaust, f.duty_start_exhaust, f.duty_full_exhaust));
+    }
+  }
+  return o;
+}
+
+//! f_l(y) = phi(y)^T theta (A.14). For ceres::Jet the basis is evaluated once in doubles and
+//! the derivative assembled by the chain rule, df = phi^T dtheta + (phi'^T theta) dy: the same
+//! value and derivatives as the Jet polynomial, at a fraction of its cost.
+inline double fit_load_force(const physics::LoadBasis& b, const double& y, const double* th) { return physics::load_force(b, y, th); }
+
+template <int N>
+ceres::Jet<double, N> fit_load_force(const physics::LoadBasis& b, const ceres::Jet<double, N>& y, const ceres::Jet<double, N>* th) {
+  ceres::Jet<double, N> f(0.0);
+  double slope = 0.0;
+  for (int i = 0; i < b.size(); ++i) {
+    const double phi = b.spline(i).value(y.a);
+    f.a += th[i].a * phi;
+    f.v += phi * th[i].v;
+    slope += b.spline(i).slope(y.a) * th[i].a;
+  }
+  f.v += slope * y.v;
+  return f;
+}
+
+//! The simulation inside the fit, for any scalar (double or ceres::Jet): explicit Euler at the
+//! step, end stops, (A.24) start, re-initialisation of the position at each partition start.
+//! y(t_k) and p_A(t_k) are written before row k's interval is integrated.
+//! `offset` is the sensor's constant offset b (y_meas = y + b; 0 unless it is fitted): the start
+//! and the re-initialisations take y_meas - b.
+template <class T, class S>
+void run(const plant::PlantParamsT<S>& p, const Openings& o, const Log& log, double step, int partitions, const T* theta,
+         std::size_t rows, T* y_out, T* pa_out, const T& offset = T(0.0)) {
+  const auto& c = p.chamber;
+  plant::PlantStateT<T> x{T(log.y[0]) - offset, T(0.0), T(c.ambient_pressure), T(c.ambient_pressure), T(0.0)};  // (A.24)
+  const std::size_t part = std::max<std::size_t>(1, rows / static_cast<std::size_t>(std::max(1, partitions)));
+  for (std::size_t k = 0; k < rows; ++k) {
+    if (partitions > 1 && k > 0 && k % part == 0) x.y = T(log.y[k]) - offset;  // partitioned ballistic: measured position, the rest carried
+    y_out[k] = x.y;
+    if (pa_out != nullptr) pa_out[k] = x.p_a;
+    for (int j = 0; j < o.per_row; ++j) {
+      const std::size_t i = k * static_cast<std::size_t>(o.per_row) + static_cast<std::size_t>(j);
+      const auto d = plant::plant_derivative_with_force(p, x, T(o.supply[i]), T(o.exhaust[i]), fit_load_force(p.load.basis, x.y, theta));
+      x = x + step * d;
+      plant::apply_end_stops(x, p.stroke);
+    }
+  }
+}
+
+}  // namespace epclutch::identification::detail

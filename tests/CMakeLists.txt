@@ -35,6 +35,7 @@ add_executable(epclutch_tests
   estimation/test_observer.cpp
   estimation/test_kalman.cpp
   identification/test_load_fit.cpp
+  identification/test_model_fit.cpp
   test_floors.cpp)
 target_link_libraries(epclutch_tests PRIVATE epclutch::epclutch epclutch_warnings GTest::gtest_main rapidcheck_gtest rapidcheck nlohmann_json::nlohmann_json
   tomlplusplus::tomlplusplus)

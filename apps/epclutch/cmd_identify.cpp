@@ -1,7 +1,11 @@
 // epclutch identify LOG.csv --method ballistic|partitioned [--partitions N] [--basis NAME] --out DIR
+// epclutch identify LOG... --fit KEY,KEY,... [--bounds KEY=LOW:HIGH]... --out DIR
 // Off-line estimation of the clutch load (Appendix A): fits the load weights theta to a log by
 // nonlinear least squares on simulated positions; writes fit.json and trace.csv (the fitted
-// simulation and the pressure estimate (A.26) beside the log).
+// simulation and the pressure estimate (A.26) beside the log). With --fit: any of the model's
+// parameters from one or several logs, and model.toml with every fitted value. Either way the
+// residuals are judged against the log's sensor noise, with a warning where the model does not
+// explain the log.
 
 #include <fmt/core.h>
 #include <fmt/format.h>
@@ -24,17 +28,57 @@
 #include "epclutch/io/scenario.hpp"
 
 namespace epclutch::cli {
+namespace {
+//! The printout of a fit of --fit keys: each value with its standard error, the logs' rms, the
+//! check of the model; exit 1 where it did not converge.
+int print_model_fit(const app::ModelIdentifyOutput& r, bool quiet, bool shown, const std::filesystem::path& out) {
+  if (shown) fmt::print(stderr, "\n");
+  const auto& f = r.fit;
+  if (!quiet) {
+    fmt::print("identify: {} parameters from {} log{} in {} iterations, {:.2f} s -> {}\n", f.parameters.size(), r.logs.size(),
+               r.logs.size() == 1 ? "" : "s", f.iterations, f.wall_time, out.string());
+    for (const auto& p : f.parameters) {
+      fmt::print("  {:<32} {:>14.6g} +- {:<10.2g}{}\n", p.key, p.value, p.std_error, p.at_bound ? "  (on its bound)" : "");
+    }
+    for (std::size_t l = 0; l < r.logs.size(); ++l) fmt::print("  position rms {:.3g} mm: {}\n", 1e3 * f.position_rms[l], r.logs[l]);
+    const auto& d = r.check.residuals;
+    fmt::print("  residual {:.3g} mm rms, {} the sensor noise ({:.3g} mm{}), lag-1 autocorrelation {:.2f}\n", 1e3 * d.rms,
+               d.noise > 0.0 ? fmt::format("{:.2f}x", d.ratio) : std::string("no"), 1e3 * d.noise, d.noise_estimated ? ", estimated" : "", d.lag1);
+    for (std::size_t i = 0; i < f.parameters.size(); ++i) {
+      for (std::size_t k = i + 1; k < f.parameters.size(); ++k) {
+        if (std::abs(f.correlation[i][k]) > 0.95) {
+          fmt::print("  {} and {} are correlated ({:+.3f}): fix one (--set) or excite more\n", f.parameters[i].key, f.parameters[k].key, f.correlation[i][k]);
+        }
+      }
+    }
+  }
+  if (!r.check.warning.empty()) fmt::print(stderr, "epclutch: warning: identify: {}\n", r.check.warning);
+  if (!f.converged) {
+    fmt::print(stderr, "epclutch: identify: the fit did not converge ({}; Jacobian condition {:.3g}); {} holds the last iterate\n", f.report,
+               f.condition, (out / "fit.json").string());
+    return 1;
+  }
+  return 0;
+}
+}  // namespace
+
 std::function<int()> register_identify(CLI::App& app) {
   struct Args {
     app::IdentifyOptions o;
-    std::string log, theta0, lower, upper;
+    std::vector<std::string> logs;
+    std::string theta0, lower, upper, fit;
     std::vector<std::string> map, scale;
     bool force = false, quiet = false;
     std::filesystem::path out;
   };
   auto a = std::make_shared<Args>();
   CLI::App* c = app.add_subcommand("identify", "Fit the clutch load weights theta to a log (Appendix A)");
-  c->add_option("log", a->log, "LOG.csv or LOG.mat: t_s, y_m (or y_meas_m), u_supply,u_exhaust (or u); p_a_pa for the pressure errors")->required();
+  c->add_option("logs", a->logs, "LOG.csv or LOG.mat: t_s, y_m (or y_meas_m), u_supply,u_exhaust (or u); p_a_pa for the pressure errors; "
+                                 "several with --fit (one parameter set, each log from its own start)")->required();
+  c->add_option("--fit", a->fit, "the keys to fit, KEY,KEY,...: theta (every weight), plant.theta_N, sensor.offset_m, plant.coulomb_friction_n, "
+                                 "plant.viscous_damping, plant.conductance_supply, ... (`docs/identification.md`); default: the load weights");
+  c->add_option("--bounds", a->o.bounds, "KEY=LOW:HIGH, the box of a fitted key (repeatable; default: a quarter to 4 times the model's value)");
+  c->add_option("--sensor-noise", a->o.sensor_noise, "the log's position-sensor noise std [m] the residuals are judged against (default: estimated from the log)");
   c->add_option("--method", a->o.method, "ballistic (one run over the log) or partitioned (re-initialised from the measured position)")
       ->check(CLI::IsMember({"ballistic", "partitioned"}));
   c->add_option("--partitions", a->o.partitions, "N of the partitioned method (>= 2)");
@@ -57,7 +101,15 @@ std::function<int()> register_identify(CLI::App& app) {
     a->o.theta0 = parse_numbers("--theta0", a->theta0);
     a->o.lower = parse_numbers("--lower", a->lower);
     a->o.upper = parse_numbers("--upper", a->upper);
-    const Log log = io::read_log(a->log, io::parse_log_options(a->map, a->scale));
+    std::vector<Log> logs;
+    for (const auto& name : a->logs) logs.push_back(io::read_log(name, io::parse_log_options(a->map, a->scale)));
+    a->o.fit.clear();
+    for (std::size_t at = 0; !a->fit.empty() && at <= a->fit.size();) {
+      const auto comma = std::min(a->fit.find(',', at), a->fit.size());
+      a->o.fit.push_back(a->fit.substr(at, comma - at));
+      at = comma + 1;
+    }
+    if (a->o.fit.empty() && logs.size() > 1) a->o.fit = {"theta"};  // several logs: the weights, fitted to them all
     // on a terminal, from 2 s on: the solver's iteration and cost
     const auto start = std::chrono::steady_clock::now();
     bool shown = false;
@@ -69,7 +121,8 @@ std::function<int()> register_identify(CLI::App& app) {
         return true;
       };
     }
-    const auto r = app::identify(log, a->log, a->o, a->out, a->force);
+    if (!a->o.fit.empty()) return print_model_fit(app::identify(logs, a->logs, a->o, a->out, a->force), a->quiet, shown, a->out);
+    const auto r = app::identify(logs.front(), a->logs.front(), a->o, a->out, a->force);
     if (shown) fmt::print(stderr, "\n");
     const auto& f = r.fit;
     if (!a->quiet) {
@@ -85,6 +138,7 @@ std::function<int()> register_identify(CLI::App& app) {
       }
       fmt::print(", {} iterations in {:.2f} s -> {}\n", f.iterations, f.wall_time, a->out.string());
     }
+    if (!r.check.warning.empty()) fmt::print(stderr, "epclutch: warning: identify: {}\n", r.check.warning);
     if (!f.converged) {
       fmt::print(stderr, "epclutch: identify: the fit did not converge ({}; Jacobian condition {:.3g}); {} holds the last iterate\n",
                  f.report, f.condition, (a->out / "fit.json").string());

@@ -33,7 +33,7 @@ from .tuning import TuneResult, tune
 __all__ = [
     "InputError", "SimulationFailure", "Scenario", "Run", "Estimator", "load_scenario", "parse_scenario", "simulate", "replay", "compare", "report",
     "observe", "identify", "analyze", "bound", "load_curve", "flow_curves", "alpha_ratio_curve", "presets", "read_log",
-    "read_csv", "campaign", "CampaignResult", "tune", "TuneResult", "Actuator", "Controller",
+    "read_csv", "campaign", "CampaignResult", "tune", "TuneResult", "Actuator", "Controller", "ModelWarning",
 ]
 
 PathLike = Union[str, "os.PathLike[str]"]
@@ -272,28 +272,54 @@ def observe(log: LogLike, observer: str, overrides: Iterable[str] = (), window: 
                extra={"observer_toml": r["observer_toml"], "model_toml": r["model_toml"]})
 
 
-def identify(log: LogLike, method: str = "ballistic", partitions: int = 0, basis: str = "", plant: PathLike = "thesis-appendix-a",
-             sets: Iterable[str] = (), theta0: Sequence[float] = (), lower: Sequence[float] = (), upper: Sequence[float] = (),
-             pressure_weight: float = 0.0, step: float = 1e-4, single_stage: bool = False, fit_offset: bool = False,
-             out: Optional[PathLike] = None, force: bool = False, map: Any = None, scale: Any = None,
-             progress: Optional[Callable[[int, float], Any]] = None) -> dict[str, Any]:
-    """``epclutch identify``: fits the load weights theta to a log (Appendix A).
+class ModelWarning(UserWarning):
+    """The residuals of a fit say its model does not explain the log (fit.json's ``warning``)."""
+
+
+def identify(log: Union[LogLike, Sequence[LogLike]], method: str = "ballistic", partitions: int = 0, basis: str = "",
+             plant: PathLike = "thesis-appendix-a", sets: Iterable[str] = (), theta0: Sequence[float] = (), lower: Sequence[float] = (),
+             upper: Sequence[float] = (), pressure_weight: float = 0.0, step: float = 1e-4, single_stage: bool = False,
+             fit_offset: bool = False, out: Optional[PathLike] = None, force: bool = False, map: Any = None, scale: Any = None,
+             progress: Optional[Callable[[int, float], Any]] = None, fit: Sequence[str] = (),
+             bounds: Optional[Mapping[str, Sequence[float]]] = None, sensor_noise: float = 0.0) -> dict[str, Any]:
+    """``epclutch identify``: fits the load weights theta to a log (Appendix A), or with ``fit``
+    any of the model's keys (``["theta", "plant.coulomb_friction_n", ...]``, docs/identification.md)
+    to one log or a list of logs, ``bounds`` a dict of key -> (low, high).
 
     ``plant`` is a plant preset or a scenario file (its [plant] and [valves]). Returns fit.json as
     a dict, plus the fitted simulation as arrays under ``"trace"`` (t_s, y_meas_m, y_sim_m,
-    p_a_sim_pa, p_a_est_pa, p_a_meas_pa where the log has it) and the fit's model (model.toml)
-    under ``"model_toml"``. ``map`` and ``scale`` as in ``read_log``. ``progress(iteration, cost)``
-    is called after every accepted iterate of the solver; an exception raised there stops the fit
-    at once, is raised again, and nothing is written.
+    p_a_sim_pa, p_a_est_pa, p_a_meas_pa where the log has it; with ``fit``: ``"traces"``, one per
+    log) and the fit's model (model.toml) under ``"model_toml"``. ``map`` and ``scale`` as in
+    ``read_log``. ``progress(iteration, cost)`` is called after every accepted iterate of the
+    solver; an exception raised there stops the fit at once, is raised again, and nothing is
+    written. Where the residuals say the model does not explain the log (over 1.1 times the
+    sensor noise and autocorrelated), a ModelWarning says so and names the keys to add.
     """
-    r = _core.identify(_log(log), method, _integer("partitions", partitions), basis, os.fspath(plant), _overrides(sets), [float(x) for x in theta0],
-                       [float(x) for x in lower], [float(x) for x in upper], float(pressure_weight), float(step),
-                       bool(single_stage), bool(fit_offset), None if out is None else os.fspath(out), force,
-                       _mapping(map, "map"), _mapping(scale, "scale"), progress)
-    fit = r.pop("fit")
-    fit["model_toml"] = r.pop("model_toml")
-    fit["trace"] = r
-    return fit
+    several = isinstance(log, (list, tuple))
+    if fit or several:
+        if isinstance(fit, str):
+            raise TypeError("fit: a list of keys, not one string")
+        if any(x for x in (theta0, lower, upper)) or pressure_weight or single_stage or method != "ballistic" or partitions or basis:
+            raise _core.InputError("fit: theta0, lower, upper, pressure_weight, single_stage, method, partitions and basis apply to the "
+                                   "load fit without fit (with fit: sets=['plant.theta=[...]'] for the start, bounds for the box)")
+        box = [f"{k}={float(v[0])!r}:{float(v[1])!r}" for k, v in (bounds or {}).items()]
+        r = _core.identify_model([_log(x) for x in (log if several else [log])], [str(k) for k in (fit or ["theta"])], box, os.fspath(plant),
+                                 _overrides(sets), float(step), bool(fit_offset), float(sensor_noise), None if out is None else os.fspath(out),
+                                 force, _mapping(map, "map"), _mapping(scale, "scale"), progress)
+        result = r["fit"]
+        result["model_toml"] = r["model_toml"]
+        result["traces"] = r["traces"]
+    else:
+        r = _core.identify(_log(log), method, _integer("partitions", partitions), basis, os.fspath(plant), _overrides(sets),
+                           [float(x) for x in theta0], [float(x) for x in lower], [float(x) for x in upper], float(pressure_weight),
+                           float(step), bool(single_stage), bool(fit_offset), None if out is None else os.fspath(out), force,
+                           _mapping(map, "map"), _mapping(scale, "scale"), progress, float(sensor_noise))
+        result = r.pop("fit")
+        result["model_toml"] = r.pop("model_toml")
+        result["trace"] = r
+    if result.get("warning"):
+        warnings.warn(result["warning"], ModelWarning, stacklevel=2)
+    return result
 
 
 def analyze(what: Union[str, Scenario, PathLike], overrides: Iterable[str] = ()) -> dict[str, Any]:

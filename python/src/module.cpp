@@ -573,7 +573,7 @@ PYBIND11_MODULE(_core, m) {
          const std::vector<std::string>& sets, const std::vector<double>& theta0, const std::vector<double>& lower,
          const std::vector<double>& upper, double pressure_weight, double step, bool single_stage, bool fit_offset,
          std::optional<std::filesystem::path> out, bool force, const std::vector<std::string>& map, const std::vector<std::string>& scale,
-         const py::object& progress) {
+         const py::object& progress, double sensor_noise) {
         std::string name;
         const Log l = log_of(log, name, io::parse_log_options(map, scale));
         app::IdentifyOptions o;
@@ -605,6 +605,7 @@ PYBIND11_MODULE(_core, m) {
         o.step = step;
         o.single_stage = single_stage;
         o.fit_offset = fit_offset;
+        o.sensor_noise = sensor_noise;
         app::IdentifyOutput r;
         {
           py::gil_scoped_release release;
@@ -627,7 +628,70 @@ PYBIND11_MODULE(_core, m) {
       py::arg("theta0") = std::vector<double>{}, py::arg("lower") = std::vector<double>{}, py::arg("upper") = std::vector<double>{},
       py::arg("pressure_weight") = 0.0, py::arg("step") = 1e-4, py::arg("single_stage") = false, py::arg("fit_offset") = false,
       py::arg("out") = py::none(), py::arg("force") = false, py::arg("map") = std::vector<std::string>{},
-      py::arg("scale") = std::vector<std::string>{}, py::arg("progress") = py::none(), "Fits the clutch load weights to a log (Appendix A)");
+      py::arg("scale") = std::vector<std::string>{}, py::arg("progress") = py::none(), py::arg("sensor_noise") = 0.0,
+      "Fits the clutch load weights to a log (Appendix A)");
+
+  m.def(
+      "identify_model",
+      [](const py::list& logs, const std::vector<std::string>& fit, const std::vector<std::string>& bounds, const std::string& plant,
+         const std::vector<std::string>& sets, double step, bool fit_offset, double sensor_noise, std::optional<std::filesystem::path> out,
+         bool force, const std::vector<std::string>& map, const std::vector<std::string>& scale, const py::object& progress) {
+        std::vector<Log> ls;
+        std::vector<std::string> names;
+        for (const auto& item : logs) {
+          std::string name;
+          ls.push_back(log_of(py::reinterpret_borrow<py::object>(item), name, io::parse_log_options(map, scale)));
+          names.push_back(name);
+        }
+        app::IdentifyOptions o;
+        std::optional<py::error_already_set> callback_error;
+        if (!progress.is_none()) {
+          o.progress = [&progress, &callback_error](int it, double cost) {
+            py::gil_scoped_acquire gil;
+            if (callback_error) return false;
+            try {
+              progress(it, cost);
+            } catch (py::error_already_set& e) {
+              callback_error.emplace(std::move(e));
+              return false;
+            }
+            return true;
+          };
+        }
+        o.fit = fit;
+        o.bounds = bounds;
+        o.plant = plant;
+        o.sets = sets;
+        o.step = step;
+        o.fit_offset = fit_offset;
+        o.sensor_noise = sensor_noise;
+        app::ModelIdentifyOutput r;
+        {
+          py::gil_scoped_release release;
+          r = app::identify(ls, names, o, out, force);
+        }
+        if (callback_error) throw std::move(*callback_error);
+        py::dict d;
+        d["fit"] = record_dict(r.record);
+        d["model_toml"] = r.model;
+        py::list traces;
+        for (std::size_t k = 0; k < ls.size(); ++k) {
+          py::dict t;
+          t["t_s"] = to_array(ls[k].t);
+          t["y_meas_m"] = to_array(ls[k].y);
+          t["y_sim_m"] = to_array(r.fit.y_sim[k]);
+          t["p_a_sim_pa"] = to_array(r.fit.p_a_sim[k]);
+          if (!ls[k].p_a.empty()) t["p_a_meas_pa"] = to_array(ls[k].p_a);
+          traces.append(t);
+        }
+        d["traces"] = traces;
+        return d;
+      },
+      py::arg("logs"), py::arg("fit"), py::arg("bounds") = std::vector<std::string>{}, py::arg("plant") = "thesis-appendix-a",
+      py::arg("sets") = std::vector<std::string>{}, py::arg("step") = 1e-4, py::arg("fit_offset") = false, py::arg("sensor_noise") = 0.0,
+      py::arg("out") = py::none(), py::arg("force") = false, py::arg("map") = std::vector<std::string>{},
+      py::arg("scale") = std::vector<std::string>{}, py::arg("progress") = py::none(),
+      "Fits any of the model's keys to one or several logs (identify LOG... --fit KEY,...)");
 
   m.def(
       "analyze",

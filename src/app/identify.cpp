@@ -15,6 +15,7 @@
 #include "epclutch/io/errors.hpp"
 #include "epclutch/io/output.hpp"
 #include "epclutch/plant/presets.hpp"
+#include "identify_parts.hpp"
 
 namespace epclutch::app {
 
@@ -57,16 +58,8 @@ IdentifyOutput identify_log(const Log& log, const std::string& log_name, const I
     throw InputError("--partitions", 0, 0, std::to_string(o.partitions),
                      fmt::format("{} partitions of a {}-row log leave fewer than 10 rows each", o.partitions, log.t.size()));
   }
-  if (!(o.step > 0.0) || !(o.step <= log.period * (1 + 1e-12))) {
-    throw InputError("--step", 0, 0, fmt::format("{}", o.step), "must be > 0 and at most the log's period");
-  }
-  // each row is integrated in whole steps: a step that does not divide the period would integrate
-  // every row for round(period / step) steps, the wrong length of time
-  if (const double ratio = log.period / o.step; std::abs(ratio - std::round(ratio)) > 1e-6 * ratio) {
-    throw InputError("--step", 0, 0, fmt::format("{}", o.step),
-                     fmt::format("must divide the log's period {:g} s (period / step = {:.6g}), e.g. {:g}", log.period, ratio,
-                                 log.period / std::max(1.0, std::ceil(ratio))));
-  }
+  identify_parts::check_step(o.step, log);
+  if (!(o.sensor_noise >= 0.0) || !std::isfinite(o.sensor_noise)) throw InputError("--sensor-noise", 0, 0, fmt::format("{}", o.sensor_noise), "must be a number >= 0 [m]");
   if (!o.basis.empty()) {
     const auto kind = physics::LoadBasis::kind_of(o.basis);
     if (!kind || *kind == physics::LoadBasisKind::Exponential) {
@@ -144,6 +137,19 @@ IdentifyOutput identify_log(const Log& log, const std::string& log_name, const I
   add("pressure_weight", {s.pressure_weight});
   add("theta0", {first_n(s.theta0)});
   add("solver_report", {f.report});
+  // what the residuals say about the model: the load alone may not explain the log
+  {
+    std::vector<double> residuals(log.y.size());
+    for (std::size_t k = 0; k < log.y.size(); ++k) residuals[k] = f.y_sim[k] - (log.y[k] - f.offset);
+    plant::PlantParams fitted = model;
+    std::copy(f.theta.begin(), f.theta.begin() + n, fitted.load.theta.begin());
+    std::vector<std::string> keys;
+    for (int i = 1; i <= n; ++i) keys.push_back(fmt::format("plant.theta_{}", i));
+    if (s.fit_offset) keys.push_back("sensor.offset_m");
+    r.check = identify_parts::check_model(residuals, {0}, {log}, o.sensor_noise, fitted, sc.config.valves, keys, f.offset, s.step,
+                                          s.fit_offset ? "theta,sensor.offset_m" : "theta");
+    identify_parts::add_check(j, r.check);
+  }
   sc.config.plant.load = model.load;  // the fitted basis and weights
   std::copy(f.theta.begin(), f.theta.begin() + n, sc.config.plant.load.theta.begin());
   r.model = actuator_text(sc, "The model of this fit (--plant " + o.plant + "), its load weights theta the fitted ones");

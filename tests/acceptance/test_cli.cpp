@@ -414,6 +414,43 @@ TEST(Cli, IdentifyFitsTheLoadOfASimulatedLog) {
   expect_bad_input(cli("identify " + (d / "short.csv").string() + " --out " + out.string(), d), out, "short.csv", "too short");
 }
 
+// identify --fit: any keys from several logs (a worn clutch: friction 27 % up, damping 13 % down);
+// the load alone warns that the model misses something and names what to add, the keys added
+// explain the logs, model.toml carries every fitted value and is a --plant of its own.
+TEST(Cli, IdentifyFitsAnyKeysFromSeveralLogsAndWarnsWhenTheLoadAloneDoesNotExplainThem) {
+  const auto d = work_dir();
+  const std::string sc = kSrc + "/scenarios/thesis-appendix-a-log.toml";
+  for (int seed : {1, 2}) {
+    ASSERT_EQ(cli("simulate " + sc + " --quiet --set reference.repeat=6 --set plant.coulomb_friction_n=254 --set plant.viscous_damping=4350 "
+                  "--seed " + std::to_string(seed) + " --out " + (d / ("log" + std::to_string(seed))).string(), d).rc, 0);
+  }
+  const std::string a = (d / "log1" / "trace.csv").string(), b = (d / "log2" / "trace.csv").string();
+  const CliRun load = cli("identify " + a + " --out " + (d / "load").string(), d);
+  ASSERT_EQ(load.rc, 0) << load.err;
+  EXPECT_NE(load.err.find("epclutch: warning: identify: the model does not explain the log"), std::string::npos) << load.err;
+  EXPECT_NE(load.err.find("try --fit theta,plant."), std::string::npos) << load.err;
+  EXPECT_NE(slurp(d / "load" / "fit.json").find("\"model_explains_log\": false"), std::string::npos);
+  const CliRun all = cli("identify " + a + " " + b + " --fit theta,plant.coulomb_friction_n,plant.viscous_damping,sensor.offset_m --out " +
+                         (d / "all").string(), d);
+  ASSERT_EQ(all.rc, 0) << all.err;
+  EXPECT_EQ(all.err.find("warning"), std::string::npos) << all.err;
+  EXPECT_NE(all.out.find("identify: 6 parameters from 2 logs"), std::string::npos) << all.out;
+  const std::string j = slurp(d / "all" / "fit.json");
+  EXPECT_NE(j.find("\"model_explains_log\": true"), std::string::npos) << j;
+  const auto at = j.find("\"plant.coulomb_friction_n\"");
+  ASSERT_NE(at, std::string::npos);
+  const double friction = std::stod(j.substr(j.find("\"value\": ", at) + 9));
+  EXPECT_NEAR(friction, 254.0, 0.05 * 254.0);
+  for (const char* f : {"trace-1.csv", "trace-2.csv", "model.toml"}) EXPECT_TRUE(fs::exists(d / "all" / f)) << f;
+  const std::string model = slurp(d / "all" / "model.toml");
+  EXPECT_NE(model.find("coulomb_friction_n = 25"), std::string::npos) << model;
+  // the fitted model explains a log as its own --plant, the load alone fitted again
+  const CliRun again = cli("identify " + a + " --plant " + (d / "all" / "model.toml").string() + " --fit-offset --out " + (d / "again").string(), d);
+  ASSERT_EQ(again.rc, 0) << again.err;
+  EXPECT_EQ(again.err.find("warning"), std::string::npos) << again.err;
+  expect_bad_input(cli("identify " + a + " --fit theta --theta0 1,2,3 --out " + (d / "bad").string(), d), d / "bad", "--theta0", "--fit");
+}
+
 // The bad-input catalogue (docs/reliability.md): every kind exits 2 with one message naming the
 // file (and line) and the key or column, and leaves nothing in --out.
 namespace {
@@ -525,6 +562,12 @@ TEST(Cli, BadInputCatalogue) {
       {"tune with several objectives and a method of one", "t.toml",
        replace_all(tune, "objective = \"mean(mean_abs_position_error_m)\"", "objective = [\"mean(mean_abs_position_error_m)\", \"mean(valve_openings_per_s)\"]") +
        "[parameters]\n\"controller.kp\" = { low = 200.0, high = 2000.0 }\n", "tune FILE", "t.toml:4", "method"},
+      {"identify --fit a key the fit cannot move", "l.csv", log, "identify FILE --fit theta,plant.stroke_m", "--fit", "plant.stroke_m"},
+      {"identify --fit a valve delay", "l.csv", log, "identify FILE --fit valves.supply_delay_s", "--fit", "valves.supply_delay_s"},
+      {"identify --bounds with an empty box", "l.csv", log, "identify FILE --fit plant.coulomb_friction_n --bounds plant.coulomb_friction_n=300:100",
+       "--bounds", "plant.coulomb_friction_n"},
+      {"identify --bounds of a key not fitted", "l.csv", log, "identify FILE --fit theta --bounds plant.viscous_damping=1:2", "--bounds",
+       "plant.viscous_damping"},
       {"requirements file with a bad bound", "r.toml", "[requirements]\nreach_time_s = -1.0\n",
        "simulate " + kSrc + "/scenarios/thesis-ch4-pd-pwm.toml --requirements FILE", "r.toml:2", "requirements.reach_time_s"},
       {"requirements file with a table not a requirement", "r.toml", "[requirements]\nreach_time_s = 0.2\n[plant]\npreset = \"thesis-ch4\"\n",

@@ -17,6 +17,7 @@
 #include "epclutch/sim/callback.hpp"
 #include "epclutch/control/analysis.hpp"
 #include "epclutch/identification/load_fit.hpp"
+#include "epclutch/identification/model_fit.hpp"
 #include "epclutch/io/output.hpp"
 #include "epclutch/io/scenario.hpp"
 #include "epclutch/sim/bound.hpp"
@@ -228,14 +229,45 @@ struct IdentifyOptions {
   double step = 1e-4;
   bool single_stage = false;
   bool fit_offset = false;
+  //! The keys to fit (--fit): any of identification::fit_keys(), "theta" for every weight of the
+  //! basis; empty: the load fit of Appendix A (theta, the sensor offset with fit_offset).
+  std::vector<std::string> fit;
+  std::vector<std::string> bounds;   //!< --bounds KEY=LOW:HIGH of fitted keys
+  double sensor_noise = 0.0;         //!< the log's position-sensor noise std [m]; 0: estimated from the log
   std::function<bool(int iterations, double cost)> progress;  //!< after every accepted solver iterate; false stops the fit
+};
+//! What the residuals of a fit say about its model: their diagnosis against the sensor noise,
+//! and where the model does not explain the log, the warning with the keys that would explain
+//! the most of what is left.
+struct ModelCheck {
+  identification::ResidualDiagnosis residuals;
+  std::vector<identification::MissingParameter> missing;  //!< the candidates ranked (where not explained)
+  std::string warning;                                    //!< "" where the model explains the log
 };
 struct IdentifyOutput {
   identification::FitResult fit;
   Record record;     //!< the fields of fit.json
   int n = 0;         //!< basis size
   std::string model; //!< model.toml: the fit's model, its [plant] (the fitted theta) and [valves]
+  ModelCheck check;
 };
+//! `identify LOG... --fit KEY,...`: any parameters from one or several logs.
+struct ModelIdentifyOutput {
+  identification::ModelFitResult fit;
+  Record record;      //!< fit.json
+  std::string model;  //!< model.toml: the fit's model with every fitted value
+  ModelCheck check;
+  std::vector<std::string> logs;  //!< their names
+};
+//! Validates the options (InputError naming the option or key), checks each log and fits the
+//! keys of `o.fit` to them all.
+ModelIdentifyOutput identify_model(const std::vector<Log>& logs, const std::vector<std::string>& names, const IdentifyOptions& o);
+//! fit.json, model.toml, and per log its fitted simulation: trace.csv (one log) or trace-K.csv.
+void write_identify_model(const ModelIdentifyOutput& r, const std::vector<Log>& logs, OutputDir& out);
+//! identify_model and its files in `out` (a bad folder fails before the fit; nothing written
+//! where the progress callback stopped the fit).
+ModelIdentifyOutput identify(const std::vector<Log>& logs, const std::vector<std::string>& names, const IdentifyOptions& o,
+                             const std::optional<std::filesystem::path>& out = {}, bool force = false);
 //! Validates the options (InputError naming the option), checks the log (InputError naming it
 //! with the reason it cannot identify the load) and fits.
 IdentifyOutput identify_log(const Log& log, const std::string& log_name, const IdentifyOptions& o);

@@ -1,0 +1,127 @@
+#pragma once
+//! Identification of any of the actuator's parameters from one or several logs: the load weights
+//! theta, the friction, the damping, the valves' and the restriction's conductances, the
+//! temperature, the supply pressure, the mass, the chamber volumes and a sensor offset, fitted
+//! together by nonlinear least squares (Ceres, Levenberg-Marquardt within bounds) on the positions
+//! the Appendix A model simulates over each log from its own start (A.24), the derivatives by
+//! forward-mode differentiation (ceres::Jet) through every Euler step of the plant. With the
+//! Jacobian's standard errors and correlations, and a diagnosis of the residuals against the
+//! log's sensor noise: whether the model explains the log.
+
+#include <array>
+#include <functional>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "epclutch/log.hpp"
+#include "epclutch/plant/model.hpp"
+#include "epclutch/plant/valves.hpp"
+
+namespace epclutch::identification {
+
+//! A parameter the fit can move: its scenario key, what it is, its unit.
+struct FitKey {
+  std::string_view key;   //!< "plant.coulomb_friction_n"; "plant.theta_1".. for the weights; "sensor.offset_m"
+  std::string_view unit;
+  std::string_view what;
+};
+//! Every key `fit_model` takes (the weights as plant.theta_1 .. plant.theta_3).
+const std::vector<FitKey>& fit_keys();
+//! The key's entry, or none.
+std::optional<FitKey> fit_key(std::string_view key);
+
+//! One fitted parameter: its key, where the fit starts and the box it stays in.
+struct FitParameter {
+  std::string key;
+  double start = 0.0;
+  double lower = 0.0, upper = 0.0;
+};
+
+//! The model's value of a key (theta_i the load's weight i; the offset 0).
+double model_value(const plant::PlantParams& p, std::string_view key);
+//! Sets it.
+void set_model_value(plant::PlantParams& p, std::string_view key, double value);
+//! The default box of a key around the model's value: for a positive physical constant
+//! [v / 4, 4 v] (friction and damping from 0), the weights +-10 times their scale, the offset
+//! +-1 mm.
+FitParameter default_parameter(const plant::PlantParams& p, std::string_view key);
+
+struct ModelFitSettings {
+  std::vector<FitParameter> parameters;   //!< what is fitted (at most 8)
+  double step = 1e-4;                     //!< Euler step [s]; divides every log's period
+  int max_iterations = 60;
+  double function_tolerance = 1e-7;
+  double sensor_noise = 0.0;              //!< the logs' position-sensor noise std [m]; 0: estimated from the logs
+  int threads = 1;                        //!< logs (and the Jacobian's columns) evaluated on threads
+  //! After every accepted iterate: its number and cost; false stops the fit.
+  std::function<bool(int iteration, double cost)> progress;
+};
+
+//! What the residuals say: their rms against the logs' sensor noise and their whiteness.
+struct ResidualDiagnosis {
+  double rms = 0.0;                 //!< of y_sim - (y_meas - offset) over every row [m]
+  double noise = 0.0;               //!< the sensor noise std [m]
+  bool noise_estimated = true;      //!< from the logs' second differences (else given)
+  double ratio = 0.0;               //!< rms / noise (0 where the noise is 0)
+  double lag1 = 0.0;                //!< autocorrelation of the residuals at lag 1
+  int lags = 20;                    //!< of the Ljung-Box statistic
+  double ljung_box = 0.0;           //!< Q = n (n + 2) sum_k r_k^2 / (n - k) over the lags
+  double p_value = 1.0;             //!< of Q for white residuals (chi-square, `lags` degrees of freedom)
+  bool explained = true;            //!< false: the rms is over 1.1 times the noise and the residuals are autocorrelated (p < 1e-3)
+};
+
+//! The sensor noise std of a position log: the median absolute second difference / 0.6745 /
+//! sqrt(6), which the motion barely touches at a millisecond's sampling (for white noise the
+//! second difference has variance 6 sigma^2; the median ignores the rare jolts of the motion).
+double sensor_noise_of(const std::vector<double>& y);
+
+//! The diagnosis of residuals `r` (the rows of every log, one after another; `starts` where each
+//! log begins, so that the lags do not cross from one log to the next) against `noise` (> 0;
+//! else only the autocorrelation is judged).
+ResidualDiagnosis diagnose_residuals(const std::vector<double>& r, const std::vector<std::size_t>& starts, double noise, bool estimated);
+
+struct FittedParameter {
+  std::string key;
+  double value = 0.0, start = 0.0, lower = 0.0, upper = 0.0;
+  double std_error = 0.0;           //!< sqrt of the diagonal of sigma^2 (J^T J)^-1 (white residuals assumed)
+  bool at_bound = false;            //!< ends within 1e-6 of the box's range on a bound
+};
+
+struct ModelFitResult {
+  std::vector<FittedParameter> parameters;
+  std::vector<std::vector<double>> correlation;  //!< of the estimates, from (J^T J)^-1
+  double condition = 0.0;           //!< smallest over largest singular value of the column-normalised Jacobian
+  int iterations = 0;
+  double cost = 0.0;
+  bool converged = false;
+  bool stopped = false;
+  std::string report;
+  ResidualDiagnosis residuals;
+  std::vector<std::vector<double>> y_sim, p_a_sim;  //!< per log, the fitted simulation
+  std::vector<double> position_rms;                 //!< per log [m]
+  double wall_time = 0.0;
+};
+
+//! Fits the parameters to the logs (each simulated from its own measured start, the parameters
+//! shared). Throws std::invalid_argument for an unknown key, a start outside its box, a box that
+//! is empty or more than 8 parameters.
+ModelFitResult fit_model(const plant::PlantParams& model, const plant::ValveSetParams& valves, const std::vector<Log>& logs,
+                         const ModelFitSettings& s);
+
+//! A parameter not fitted that would explain part of what the fit leaves: the share of the
+//! residuals' sum of squares one linearised step with it added would remove.
+struct MissingParameter {
+  std::string key;
+  double share = 0.0;
+};
+
+//! The `candidates` not among `fitted_keys`, ranked by that share at the fitted model (`offset`
+//! the fitted sensor offset): what to fit next when the residuals say the model misses something.
+//! At most 8 keys in all are weighed (the candidates beyond are left out).
+std::vector<MissingParameter> rank_missing(const plant::PlantParams& fitted, const plant::ValveSetParams& valves, const std::vector<Log>& logs,
+                                           const std::vector<std::string>& fitted_keys, double offset, const std::vector<std::string>& candidates,
+                                           double step = 1e-4);
+
+}  // namespace epclutch::identification

@@ -1,0 +1,215 @@
+// Identification of any parameter (model_fit.hpp): the keys of a worn clutch recovered from its
+// log, the residuals' diagnosis (white noise explained, structure and excess not, the sensor noise
+// estimated from the log), the check that warns when the load alone does not explain a worn
+// clutch and names what would, several logs fitted as one cost, and the keys refused.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+
+#include "epclutch/app/commands.hpp"
+#include "epclutch/identification/model_fit.hpp"
+#include "epclutch/io/errors.hpp"
+#include "epclutch/sim/simulation.hpp"
+
+using namespace epclutch;
+
+namespace {
+
+const std::string kScenario = std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-appendix-a-log.toml";
+
+// the worn clutch (worn_logs): friction 27 % up, damping 13 % down and (valve_and_load) the exhaust
+// valve 20 % stronger, the load 15 % stiffer than the nominal model (thesis-appendix-a with the
+// Table 1 weights)
+//! A number as a scenario value, every digit kept.
+std::string num(double v) {
+  std::ostringstream o;
+  o.precision(17);
+  o << v;
+  return o.str();
+}
+
+struct Logs {
+  io::Scenario nominal, worn;
+  std::vector<Log> logs;
+};
+
+//! The nominal model and `n` logs of the worn clutch, `seconds` each, seeds 1.. (production noise).
+Logs worn_logs(double seconds, int n = 1, bool valve_and_load = true) {
+  Logs l;
+  l.nominal = app::load_scenario(kScenario, {"simulation.duration_s=" + std::to_string(seconds)});
+  const auto& p = l.nominal.config.plant;
+  std::vector<std::string> sets = {"simulation.duration_s=" + std::to_string(seconds),
+                                   "plant.coulomb_friction_n=" + num(1.27 * p.friction.coulomb),
+                                   "plant.viscous_damping=" + num(0.87 * p.friction.viscous)};
+  if (valve_and_load) {
+    sets.push_back("plant.conductance_exhaust=" + num(1.2 * p.flow.conductance_exhaust));
+    sets.push_back("plant.theta=[" + num(1.15 * p.load.theta[0]) + "," + num(1.15 * p.load.theta[1]) + "," + num(1.15 * p.load.theta[2]) + "]");
+  }
+  for (int k = 0; k < n; ++k) {
+    auto s = sets;
+    s.push_back("simulation.seed=" + std::to_string(k + 1));
+    l.worn = app::load_scenario(kScenario, s);
+    const auto run = sim::simulate(l.worn.config);
+    EXPECT_EQ(run.status, Status::Ok);
+    l.logs.push_back(app::log_from_columns(run.trace.names, run.trace.columns, "trace"));
+  }
+  return l;
+}
+
+identification::ModelFitSettings settings(const plant::PlantParams& model, const std::vector<std::string>& keys) {
+  identification::ModelFitSettings s;
+  for (const auto& k : keys) s.parameters.push_back(identification::default_parameter(model, k));
+  s.threads = 2;
+  return s;
+}
+
+const std::vector<std::string> kWornKeys = {"plant.theta_1", "plant.theta_2", "plant.theta_3", "plant.coulomb_friction_n",
+                                            "plant.viscous_damping", "plant.conductance_exhaust", "sensor.offset_m"};
+
+}  // namespace
+
+TEST(ModelFit, RecoversFrictionDampingExhaustConductanceAndLoadOfAWornClutch) {
+  const auto l = worn_logs(30.0);
+  const auto& truth = l.worn.config.plant;
+  const auto r = identification::fit_model(l.nominal.config.plant, l.nominal.config.valves, l.logs, settings(l.nominal.config.plant, kWornKeys));
+  ASSERT_EQ(r.parameters.size(), kWornKeys.size());
+  for (const auto& p : r.parameters) {
+    EXPECT_GT(p.std_error, 0.0) << p.key;
+    if (p.key == "sensor.offset_m") {
+      // the production noise's mean (2.2.4), within four standard errors
+      EXPECT_NEAR(p.value, l.worn.config.sensors.position_noise_mean, 4.0 * p.std_error) << r.report;
+      continue;
+    }
+    const double want = identification::model_value(truth, p.key);
+    EXPECT_NEAR(p.value, want, 0.05 * std::abs(want)) << p.key << " from " << p.start << "; " << r.report;
+    EXPECT_NEAR(p.value, want, 4.0 * p.std_error + 0.01 * std::abs(want)) << p.key << ": the standard error is honest here";
+  }
+  EXPECT_TRUE(r.converged) << r.report;
+  EXPECT_TRUE(r.residuals.explained) << "the right keys fitted: the residual is the sensor noise, " << r.residuals.ratio << "x";
+  EXPECT_LT(r.residuals.ratio, 1.3);
+  EXPECT_NEAR(r.residuals.noise, l.worn.config.sensors.position_noise_std, 0.1 * l.worn.config.sensors.position_noise_std)
+      << "the noise estimated from the log's second differences";
+}
+
+TEST(ModelFit, TheLoadAloneDoesNotExplainAWornClutchAndTheCheckNamesFrictionOrDamping) {
+  const auto l = worn_logs(30.0, 1, false);
+  const auto& model = l.nominal.config.plant;
+  const std::vector<std::string> theta = {"plant.theta_1", "plant.theta_2", "plant.theta_3"};
+  const auto r = identification::fit_model(model, l.nominal.config.valves, l.logs, settings(model, theta));
+  EXPECT_FALSE(r.residuals.explained) << "ratio " << r.residuals.ratio << ", p " << r.residuals.p_value;
+  EXPECT_GT(r.residuals.ratio, 1.1);
+  plant::PlantParams fitted = model;
+  for (const auto& p : r.parameters) identification::set_model_value(fitted, p.key, p.value);
+  const auto missing = identification::rank_missing(fitted, l.nominal.config.valves, l.logs, theta, 0.0,
+                                                    {"plant.coulomb_friction_n", "plant.viscous_damping", "plant.conductance_supply", "plant.temperature_k"});
+  ASSERT_EQ(missing.size(), 4u);
+  EXPECT_TRUE(missing[0].key == "plant.coulomb_friction_n" || missing[0].key == "plant.viscous_damping") << missing[0].key;
+  EXPECT_GT(missing[0].share, 0.05);
+  for (std::size_t i = 1; i < missing.size(); ++i) EXPECT_LE(missing[i].share, missing[i - 1].share);
+  // with friction, damping and the sensor offset fitted too, the weights come within 2 %
+  const auto full = identification::fit_model(model, l.nominal.config.valves, l.logs,
+                                              settings(model, {"plant.theta_1", "plant.theta_2", "plant.theta_3", "plant.coulomb_friction_n",
+                                                               "plant.viscous_damping", "sensor.offset_m"}));
+  EXPECT_TRUE(full.residuals.explained) << full.residuals.ratio;
+  // the load within 2 % of its largest force over the stroke (theta_3, the weight the log excites
+  // least, within four of its standard errors)
+  plant::PlantParams est = model;
+  for (std::size_t i = 0; i < 3; ++i) est.load.theta[i] = full.parameters[i].value;
+  double worst = 0.0, largest = 0.0;
+  for (int k = 0; k <= 100; ++k) {
+    const double y = model.stroke * k / 100.0;
+    worst = std::max(worst, std::abs(est.load.force(y) - model.load.force(y)));
+    largest = std::max(largest, std::abs(model.load.force(y)));
+  }
+  EXPECT_LT(worst, 0.02 * largest);
+  for (std::size_t i = 0; i < 2; ++i) EXPECT_NEAR(full.parameters[i].value, model.load.theta[i], 0.02 * std::abs(model.load.theta[i])) << i;
+  EXPECT_NEAR(full.parameters[2].value, model.load.theta[2], 4.0 * full.parameters[2].std_error);
+}
+
+TEST(ModelFit, SeveralLogsAreOneCostWithOneParameterSet) {
+  const auto l = worn_logs(12.0, 2, false);
+  const auto& model = l.nominal.config.plant;
+  const std::vector<std::string> keys = {"plant.coulomb_friction_n", "plant.viscous_damping"};
+  const auto both = identification::fit_model(model, l.nominal.config.valves, l.logs, settings(model, keys));
+  ASSERT_EQ(both.y_sim.size(), 2u);
+  // the cost is half the sum of both logs' squared residuals (mm), each log from its own start
+  double ss = 0.0;
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_NEAR(both.y_sim[k][0], l.logs[k].y[0], 1e-12) << "log " << k << " starts at its own measured position";
+    for (std::size_t i = 0; i < l.logs[k].y.size(); ++i) ss += std::pow(1e3 * (both.y_sim[k][i] - l.logs[k].y[i]), 2);
+  }
+  EXPECT_NEAR(both.cost, 0.5 * ss, 1e-9 * ss);
+  // and at its minimum: each log alone gives a joint cost no lower
+  for (std::size_t k = 0; k < 2; ++k) {
+    const auto one = identification::fit_model(model, l.nominal.config.valves, {l.logs[k]}, settings(model, keys));
+    auto at = settings(model, keys);
+    for (std::size_t i = 0; i < keys.size(); ++i) at.parameters[i].start = one.parameters[i].value;
+    at.max_iterations = 0;
+    const auto joint_at_single = identification::fit_model(model, l.nominal.config.valves, l.logs, at);
+    EXPECT_GE(joint_at_single.cost, both.cost * (1.0 - 1e-9)) << "log " << k;
+  }
+}
+
+TEST(ModelFit, TheResidualsAreJudgedAgainstTheSensorNoise) {
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> noise(0.0, 1e-4);
+  std::vector<double> white(20000), structured(20000), y(20000);
+  double ar = 0.0;
+  for (std::size_t k = 0; k < white.size(); ++k) {
+    white[k] = noise(rng);
+    ar = 0.9 * ar + noise(rng);
+    structured[k] = white[k] + 1e-3 * std::sin(2.0 * M_PI * static_cast<double>(k) / 2500.0);
+    y[k] = 0.01 * std::sin(2.0 * M_PI * static_cast<double>(k) / 2500.0) + noise(rng);  // a slow motion and the noise
+  }
+  EXPECT_NEAR(identification::sensor_noise_of(y), 1e-4, 5e-6) << "the motion barely touches the second differences";
+  const auto w = identification::diagnose_residuals(white, {0}, 1e-4, false);
+  EXPECT_TRUE(w.explained);
+  EXPECT_NEAR(w.ratio, 1.0, 0.03);
+  EXPECT_GT(w.p_value, 1e-3);
+  EXPECT_LT(std::abs(w.lag1), 0.03);
+  const auto s = identification::diagnose_residuals(structured, {0}, 1e-4, false);
+  EXPECT_FALSE(s.explained);
+  EXPECT_GT(s.ratio, 5.0);
+  EXPECT_LT(s.p_value, 1e-6);
+  EXPECT_GT(s.lag1, 0.9);
+  // autocorrelated but at the noise's size: explained (a model error below the noise is no finding)
+  std::vector<double> small(20000);
+  for (std::size_t k = 0; k < small.size(); ++k) small[k] = white[k] + 2e-5 * std::sin(2.0 * M_PI * static_cast<double>(k) / 2500.0);
+  EXPECT_TRUE(identification::diagnose_residuals(small, {0}, 1e-4, false).explained);
+}
+
+TEST(ModelFit, KeysAndBoxesAreChecked) {
+  const auto l = worn_logs(3.0);
+  const auto& model = l.nominal.config.plant;
+  auto bad = [&](identification::ModelFitSettings s) {
+    try {
+      (void)identification::fit_model(model, l.nominal.config.valves, l.logs, s);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(bad(settings(model, {})).find("nothing to fit"), std::string::npos);
+  auto s = settings(model, {"plant.coulomb_friction_n"});
+  s.parameters[0].key = "plant.stroke_m";
+  EXPECT_NE(bad(s).find("plant.stroke_m: not a key the fit can move"), std::string::npos);
+  s = settings(model, {"plant.coulomb_friction_n"});
+  s.parameters[0].lower = s.parameters[0].upper;
+  EXPECT_NE(bad(s).find("is empty"), std::string::npos);
+  s = settings(model, {"plant.coulomb_friction_n"});
+  s.parameters[0].start = 2.0 * s.parameters[0].upper;
+  EXPECT_NE(bad(s).find("outside its box"), std::string::npos);
+  s = settings(model, {"plant.coulomb_friction_n", "plant.coulomb_friction_n"});
+  EXPECT_NE(bad(s).find("given twice"), std::string::npos);
+  EXPECT_THROW((void)identification::model_value(model, "plant.mass"), std::invalid_argument);
+  for (const auto& k : identification::fit_keys()) {
+    plant::PlantParams p = model;
+    identification::set_model_value(p, k.key, 1.5);
+    if (k.key != "sensor.offset_m") {
+      EXPECT_EQ(identification::model_value(p, k.key), 1.5) << k.key;
+    }
+  }
+}

@@ -4,12 +4,17 @@
 //    Gauss-Newton iteration; counter jet_over_double in the text of docs/performance.md.
 //  - BM_FitBallistic/<seconds>: the whole two-stage ballistic fit of theta from the Appendix A
 //    ballistic start; the target is 150 s under 5 s. Counter iterations.
+//  - BM_FitModel/<seconds>: identify --fit of six keys of the model (the weights, friction,
+//    damping, the exhaust conductance) and the sensor offset of a worn clutch from the nominal
+//    model, both stages; the target is 150 s under 30 s on this machine. Counters iterations and
+//    the largest relative error of the six.
 
 #include <benchmark/benchmark.h>
 
 #include <map>
 
 #include "epclutch/identification/load_fit.hpp"
+#include "epclutch/identification/model_fit.hpp"
 #include "epclutch/app/commands.hpp"
 #include "epclutch/io/scenario.hpp"
 #include "epclutch/sim/simulation.hpp"
@@ -71,5 +76,37 @@ void BM_FitBallistic(benchmark::State& state) {
   state.counters["iterations"] = iterations;
 }
 BENCHMARK(BM_FitBallistic)->Arg(20)->Arg(150)->Unit(benchmark::kSecond)->Iterations(1);
+
+void BM_FitModel(benchmark::State& state) {
+  const int seconds = static_cast<int>(state.range(0));
+  const auto nominal = app::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-appendix-a-log.toml",
+                                          {"simulation.duration_s=" + std::to_string(seconds)});
+  const auto worn = app::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-appendix-a-log.toml",
+                                       {"simulation.duration_s=" + std::to_string(seconds), "plant.coulomb_friction_n=254", "plant.viscous_damping=4350",
+                                        "plant.conductance_exhaust=2.568e-8", "plant.theta=[1079275.0,-66895.5,44953.5]"});
+  const auto run = sim::simulate(worn.config);
+  const std::vector<Log> logs = {app::log_from_columns(run.trace.names, run.trace.columns, "trace")};
+  identification::ModelFitSettings s;
+  for (const char* k : {"plant.theta_1", "plant.theta_2", "plant.theta_3", "plant.coulomb_friction_n", "plant.viscous_damping", "plant.conductance_exhaust",
+                        "sensor.offset_m"}) {
+    s.parameters.push_back(identification::default_parameter(nominal.config.plant, k));
+  }
+  s.threads = 2;
+  int iterations = 0;
+  double worst = 0.0;
+  for (auto _ : state) {
+    const auto r = identification::fit_model(nominal.config.plant, nominal.config.valves, logs, s);
+    iterations = r.iterations;
+    worst = 0.0;
+    for (const auto& p : r.parameters) {
+      if (p.key == "sensor.offset_m") continue;
+      const double want = identification::model_value(worn.config.plant, p.key);
+      worst = std::max(worst, std::abs(p.value - want) / std::abs(want));
+    }
+  }
+  state.counters["iterations"] = iterations;
+  state.counters["worst_relative_error"] = worst;
+}
+BENCHMARK(BM_FitModel)->Arg(150)->Unit(benchmark::kSecond)->Iterations(1);
 
 }  // namespace

@@ -37,8 +37,14 @@ int print_model_fit(const app::ModelIdentifyOutput& r, bool quiet, bool shown, c
   if (!quiet) {
     fmt::print("identify: {} parameters from {} log{} in {} iterations, {:.2f} s -> {}\n", f.parameters.size(), r.logs.size(),
                r.logs.size() == 1 ? "" : "s", f.iterations, f.wall_time, out.string());
-    for (const auto& p : f.parameters) {
-      fmt::print("  {:<32} {:>14.6g} +- {:<10.2g}{}\n", p.key, p.value, p.std_error, p.at_bound ? "  (on its bound)" : "");
+    for (std::size_t i = 0; i < f.parameters.size(); ++i) {
+      const auto& p = f.parameters[i];
+      const std::string boot = r.bootstrap ? fmt::format("  bootstrap [{:.6g}, {:.6g}]", r.bootstrap->intervals[i].low, r.bootstrap->intervals[i].high) : "";
+      fmt::print("  {:<32} {:>14.6g} +- {:<10.2g}{}{}\n", p.key, p.value, p.std_error, boot, p.at_bound ? "  (on its bound)" : "");
+    }
+    if (r.bootstrap) {
+      fmt::print("  intervals: the {}'s ({} resamples of {} blocks in {:.1f} s): {}\n", r.bootstrap->trusted, r.bootstrap->resamples, r.bootstrap->blocks,
+                 r.bootstrap->wall_time, r.bootstrap->why);
     }
     for (std::size_t l = 0; l < r.logs.size(); ++l) fmt::print("  position rms {:.3g} mm: {}\n", 1e3 * f.position_rms[l], r.logs[l]);
     const auto& d = r.check.residuals;
@@ -78,6 +84,7 @@ std::function<int()> register_identify(CLI::App& app) {
   c->add_option("--fit", a->fit, "the keys to fit, KEY,KEY,...: theta (every weight), plant.theta_N, sensor.offset_m, plant.coulomb_friction_n, "
                                  "plant.viscous_damping, plant.conductance_supply, ... (`docs/identification.md`); default: the load weights");
   c->add_option("--bounds", a->o.bounds, "KEY=LOW:HIGH, the box of a fitted key (repeatable; default: a quarter to 4 times the model's value)");
+  c->add_option("--bootstrap", a->o.bootstrap, "with --fit: N resamples of a block bootstrap over the clutch sequences beside the Jacobian's intervals (e.g. 50)");
   c->add_option("--sensor-noise", a->o.sensor_noise, "the log's position-sensor noise std [m] the residuals are judged against (default: estimated from the log)");
   c->add_option("--method", a->o.method, "ballistic (one run over the log) or partitioned (re-initialised from the measured position)")
       ->check(CLI::IsMember({"ballistic", "partitioned"}));

@@ -168,6 +168,7 @@ ModelIdentifyOutput identify_model(const std::vector<Log>& logs, const std::vect
     if (given) throw InputError(name, 0, 0, "", "applies to the load fit without --fit (with --fit: --set plant.theta=[...] for the start, --bounds for the box)");
   }
   if (!(o.sensor_noise >= 0.0) || !std::isfinite(o.sensor_noise)) throw InputError("--sensor-noise", 0, 0, fmt::format("{}", o.sensor_noise), "must be a number >= 0 [m]");
+  if (o.bootstrap < 0 || o.bootstrap == 1 || o.bootstrap > 10000) throw InputError("--bootstrap", 0, 0, std::to_string(o.bootstrap), "resamples: 0 (none) or 2 to 10000");
   Scenario sc = actuator_scenario(o.plant, o.sets);
   plant::PlantParams model = sc.config.plant;
   if (!o.basis.empty()) throw InputError("--basis", 0, 0, o.basis, "with --fit the basis is the model's: --set plant.load_basis=... instead");
@@ -198,6 +199,11 @@ ModelIdentifyOutput identify_model(const std::vector<Log>& logs, const std::vect
   } catch (const std::invalid_argument& e) {
     throw InputError("--fit", 0, 0, "", e.what());
   }
+  if (o.bootstrap > 0 && !r.fit.stopped) {
+    identification::BootstrapSettings b;
+    b.resamples = o.bootstrap;
+    r.bootstrap = identification::bootstrap(model, sc.config.valves, logs, s, r.fit, b);
+  }
   const auto& f = r.fit;
   plant::PlantParams fitted = model;
   double offset = 0.0;
@@ -220,8 +226,18 @@ ModelIdentifyOutput identify_model(const std::vector<Log>& logs, const std::vect
   std::vector<Record> params, correlated, poor;
   for (std::size_t i = 0; i < f.parameters.size(); ++i) {
     const auto& p = f.parameters[i];
-    params.push_back({{"key", {p.key}}, {"value", {p.value}}, {"std_error", {p.std_error}}, {"start", {p.start}}, {"lower", {p.lower}},
-                      {"upper", {p.upper}}, {"at_bound", {p.at_bound}}});
+    Record pr{{"key", {p.key}}, {"value", {p.value}}, {"std_error", {p.std_error}}};
+    // the 95 % interval of the intervals trusted: the Jacobian's (value +- 1.96 standard errors) or the bootstrap's percentiles
+    const bool boot = r.bootstrap && r.bootstrap->trusted == "bootstrap";
+    pr.emplace_back("interval_low", Value{boot ? r.bootstrap->intervals[i].low : p.value - 1.96 * p.std_error});
+    pr.emplace_back("interval_high", Value{boot ? r.bootstrap->intervals[i].high : p.value + 1.96 * p.std_error});
+    if (r.bootstrap) {
+      pr.emplace_back("bootstrap_low", Value{r.bootstrap->intervals[i].low});
+      pr.emplace_back("bootstrap_high", Value{r.bootstrap->intervals[i].high});
+      pr.emplace_back("bootstrap_std", Value{r.bootstrap->intervals[i].std});
+    }
+    for (auto& kv : Record{{"start", {p.start}}, {"lower", {p.lower}}, {"upper", {p.upper}}, {"at_bound", {p.at_bound}}}) pr.push_back(std::move(kv));
+    params.push_back(std::move(pr));
     const double rel = p.value != 0.0 ? p.std_error / std::abs(p.value) : p.std_error;
     if (p.at_bound || !(rel < 0.5)) {
       poor.push_back({{"key", {p.key}},
@@ -239,6 +255,17 @@ ModelIdentifyOutput identify_model(const std::vector<Log>& logs, const std::vect
     }
   }
   j.emplace_back("parameters", Value{params});
+  if (r.bootstrap) {
+    j.emplace_back("intervals", Value{r.bootstrap->trusted});
+    j.emplace_back("intervals_why", Value{r.bootstrap->why});
+    j.emplace_back("bootstrap_resamples", Value{static_cast<long>(r.bootstrap->resamples)});
+    j.emplace_back("bootstrap_failed", Value{static_cast<long>(r.bootstrap->failed)});
+    j.emplace_back("bootstrap_blocks", Value{static_cast<long>(r.bootstrap->blocks)});
+    j.emplace_back("bootstrap_wall_time_s", Value{r.bootstrap->wall_time});
+  } else {
+    j.emplace_back("intervals", Value{"jacobian"});
+    j.emplace_back("intervals_why", Value{"no bootstrap was run (--bootstrap N checks the Jacobian's intervals against N resamples of the clutch sequences)"});
+  }
   j.emplace_back("correlated", Value{correlated});
   j.emplace_back("poorly_determined", Value{poor});
   identify_parts::add_check(j, r.check);

@@ -14,7 +14,9 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <random>
 #include <stdexcept>
+#include <thread>
 
 #include "fit_simulation.hpp"
 
@@ -118,6 +120,7 @@ struct LogResiduals {
   double step;
   const std::vector<Slot>& slots;
   int partitions = 1;  //!< > 1: the position re-initialised from the log at each partition's start
+  const std::vector<double>* weights = nullptr;  //!< each row's residual times this (a bootstrap's resample); none: 1
 
   template <class T>
   bool operator()(const T* const x, T* residual) const {
@@ -139,7 +142,7 @@ struct LogResiduals {
     std::vector<T> y(rows);
     detail::run(p, o, log, step, partitions, theta, rows, y.data(), static_cast<T*>(nullptr), offset);
     for (std::size_t k = 0; k < rows; ++k) {
-      residual[k] = (y[k] - (T(log.y[k]) - offset)) * T(1e3);
+      residual[k] = (y[k] - (T(log.y[k]) - offset)) * T(weights != nullptr ? 1e3 * (*weights)[k] : 1e3);
       // a trial point where the model breaks down (a pressure driven out of range): not a cost
       // Ceres should log, a step it refuses
       using ceres::isfinite;
@@ -150,12 +153,14 @@ struct LogResiduals {
   }
 };
 
+using Weights = std::vector<std::vector<double>>;
+
 template <int N>
 void add_blocks(ceres::Problem& problem, const plant::PlantParams& model, const std::vector<detail::Openings>& o, const std::vector<Log>& logs,
-                double step, const std::vector<Slot>& slots, double* x, double partition_s) {
+                double step, const std::vector<Slot>& slots, double* x, double partition_s, const Weights* weights) {
   for (std::size_t l = 0; l < logs.size(); ++l) {
     const int parts = partition_s > 0.0 ? std::max(1, static_cast<int>(static_cast<double>(logs[l].t.size()) * logs[l].period / partition_s)) : 1;
-    auto* f = new LogResiduals<N>{model, o[l], logs[l], step, slots, parts};
+    auto* f = new LogResiduals<N>{model, o[l], logs[l], step, slots, parts, weights != nullptr ? &(*weights)[l] : nullptr};
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<LogResiduals<N>, ceres::DYNAMIC, N>(f, static_cast<int>(logs[l].t.size())), nullptr, x);
   }
 }
@@ -164,11 +169,40 @@ void add_blocks(ceres::Problem& problem, const plant::PlantParams& model, const 
 //! that many seconds; 0: ballistic).
 template <int N = 1>
 void add_blocks_n(int n, ceres::Problem& problem, const plant::PlantParams& model, const std::vector<detail::Openings>& o, const std::vector<Log>& logs,
-                  double step, const std::vector<Slot>& slots, double* x, double partition_s = 0.0) {
+                  double step, const std::vector<Slot>& slots, double* x, double partition_s = 0.0, const Weights* weights = nullptr) {
   if constexpr (N <= kMaxParameters) {
-    if (n == N) return add_blocks<N>(problem, model, o, logs, step, slots, x, partition_s);
-    add_blocks_n<N + 1>(n, problem, model, o, logs, step, slots, x, partition_s);
+    if (n == N) return add_blocks<N>(problem, model, o, logs, step, slots, x, partition_s, weights);
+    add_blocks_n<N + 1>(n, problem, model, o, logs, step, slots, x, partition_s, weights);
   }
+}
+
+//! Levenberg-Marquardt within the parameters' boxes (in x = value / scale).
+void solve_within(ceres::Problem& problem, double* x, const std::vector<FitParameter>& params, const std::vector<Slot>& slots, int iterations,
+                  double function_tolerance, int threads, const std::function<bool(int, double)>& progress, ceres::Solver::Summary& sum) {
+  for (std::size_t i = 0; i < params.size(); ++i) {
+    problem.SetParameterLowerBound(x, static_cast<int>(i), params[i].lower / slots[i].scale);
+    problem.SetParameterUpperBound(x, static_cast<int>(i), params[i].upper / slots[i].scale);
+  }
+  ceres::Solver::Options opt;
+  opt.linear_solver_type = ceres::DENSE_QR;
+  opt.max_num_iterations = iterations;
+  opt.function_tolerance = function_tolerance;
+  opt.gradient_tolerance = 0.0;
+  opt.parameter_tolerance = 1e-10;
+  opt.num_threads = std::max(1, threads);
+  opt.line_search_interpolation_type = ceres::QUADRATIC;  // as the load fit: costs only on the projected line search
+  opt.max_num_line_search_step_size_iterations = 1;
+  opt.logging_type = ceres::SILENT;
+  struct Progress : ceres::IterationCallback {
+    const std::function<bool(int, double)>* f = nullptr;
+    ceres::CallbackReturnType operator()(const ceres::IterationSummary& it) override {
+      if ((it.iteration == 0 || it.step_is_successful) && !(*f)(it.iteration, it.cost)) return ceres::SOLVER_ABORT;
+      return ceres::SOLVER_CONTINUE;
+    }
+  } callback;
+  callback.f = &progress;
+  if (progress) opt.callbacks.push_back(&callback);
+  ceres::Solve(opt, &problem, &sum);
 }
 
 //! The residuals (mm) and their Jacobian by x at x, over every log.
@@ -183,6 +217,13 @@ Eigen::MatrixXd jacobian(ceres::Problem& problem, std::vector<double>& residuals
     }
   }
   return jac;
+}
+
+//! "the bootstrap's spread of KEY is 1.30 times its Jacobian standard error" (the largest ratio).
+std::string fmt_ratio(const std::string& key, double ratio, const char* tail) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.2f", ratio);
+  return "the bootstrap's spread is at most " + std::string(buf) + " times the Jacobian's standard error (" + key + "); " + tail;
 }
 
 //! x's scale of a parameter: its start's size, else its box's.
@@ -323,31 +364,7 @@ ModelFitResult fit_model(const plant::PlantParams& model, const plant::ValveSetP
   // second (the drift of a wrong start cut short: the basin of the truth is wide), then ballistic
   // (each log from its start only: the fit of the thesis's method)
   auto solve = [&](ceres::Problem& problem, int iterations, ceres::Solver::Summary& sum) {
-    for (int i = 0; i < n; ++i) {
-      const auto& p = s.parameters[static_cast<std::size_t>(i)];
-      problem.SetParameterLowerBound(x, i, p.lower / slots[static_cast<std::size_t>(i)].scale);
-      problem.SetParameterUpperBound(x, i, p.upper / slots[static_cast<std::size_t>(i)].scale);
-    }
-    ceres::Solver::Options opt;
-    opt.linear_solver_type = ceres::DENSE_QR;
-    opt.max_num_iterations = iterations;
-    opt.function_tolerance = s.function_tolerance;
-    opt.gradient_tolerance = 0.0;
-    opt.parameter_tolerance = 1e-10;
-    opt.num_threads = std::max(1, s.threads);
-    opt.line_search_interpolation_type = ceres::QUADRATIC;  // as the load fit: costs only on the projected line search
-    opt.max_num_line_search_step_size_iterations = 1;
-    opt.logging_type = ceres::SILENT;
-    struct Progress : ceres::IterationCallback {
-      const ModelFitSettings* s = nullptr;
-      ceres::CallbackReturnType operator()(const ceres::IterationSummary& it) override {
-        if ((it.iteration == 0 || it.step_is_successful) && !s->progress(it.iteration, it.cost)) return ceres::SOLVER_ABORT;
-        return ceres::SOLVER_CONTINUE;
-      }
-    } progress;
-    progress.s = &s;
-    if (s.progress) opt.callbacks.push_back(&progress);
-    ceres::Solve(opt, &problem, &sum);
+    solve_within(problem, x, s.parameters, slots, iterations, s.function_tolerance, s.threads, s.progress, sum);
   };
   ModelFitResult r;
   if (s.max_iterations > 0) {
@@ -493,6 +510,123 @@ std::vector<MissingParameter> rank_missing(const plant::PlantParams& fitted, con
   }
   std::sort(out.begin(), out.end(), [](const MissingParameter& a, const MissingParameter& b) { return a.share > b.share; });
   return out;
+}
+
+}  // namespace epclutch::identification
+
+namespace epclutch::identification {
+
+BootstrapResult bootstrap(const plant::PlantParams& model, const plant::ValveSetParams& valves, const std::vector<Log>& logs,
+                          const ModelFitSettings& s, const ModelFitResult& fit, const BootstrapSettings& b) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int n = static_cast<int>(s.parameters.size());
+  if (static_cast<int>(fit.parameters.size()) != n || n == 0) throw std::invalid_argument("bootstrap: the fit's parameters are not the settings'");
+  if (b.resamples < 2) throw std::invalid_argument("bootstrap: at least 2 resamples");
+  if (!(b.block_s > 0.0)) throw std::invalid_argument("bootstrap: the block must be longer than 0 s");
+  std::vector<Slot> slots;
+  for (const auto& p : s.parameters) slots.push_back({p.key, scale_of(p)});
+  std::vector<detail::Openings> o;
+  for (const auto& log : logs) o.push_back(detail::openings(model, valves, log, s.step));
+  // the blocks: every log cut into pieces of block_s seconds (one clutch sequence by default)
+  std::vector<std::pair<std::size_t, std::size_t>> blocks;  // (log, first row)
+  std::vector<std::size_t> block_rows;
+  for (std::size_t l = 0; l < logs.size(); ++l) {
+    const auto per = std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(b.block_s / logs[l].period)));
+    for (std::size_t k = 0; k < logs[l].t.size(); k += per) {
+      blocks.emplace_back(l, k);
+      block_rows.push_back(std::min(per, logs[l].t.size() - k));
+    }
+  }
+  BootstrapResult r;
+  r.resamples = b.resamples;
+  r.blocks = static_cast<int>(blocks.size());
+  std::vector<std::vector<double>> values(static_cast<std::size_t>(b.resamples));
+  std::vector<char> ok(static_cast<std::size_t>(b.resamples), 0);
+  auto resample = [&](int i) {
+    // each block drawn as often as a multinomial draw of as many blocks says: its rows weighted
+    // by the square root of that count (the cost counts them that often); seeded per resample
+    std::mt19937_64 rng(b.seed * 0x9E3779B97F4A7C15ULL + static_cast<std::uint64_t>(i));
+    std::uniform_int_distribution<std::size_t> pick(0, blocks.size() - 1);
+    std::vector<int> count(blocks.size(), 0);
+    for (std::size_t k = 0; k < blocks.size(); ++k) ++count[pick(rng)];
+    Weights w(logs.size());
+    for (std::size_t l = 0; l < logs.size(); ++l) w[l].assign(logs[l].t.size(), 0.0);
+    for (std::size_t k = 0; k < blocks.size(); ++k) {
+      const auto [l, first] = blocks[k];
+      for (std::size_t j = 0; j < block_rows[k]; ++j) w[l][first + j] = std::sqrt(static_cast<double>(count[k]));
+    }
+    double x[kMaxParameters] = {};
+    for (int q = 0; q < n; ++q) x[q] = fit.parameters[static_cast<std::size_t>(q)].value / slots[static_cast<std::size_t>(q)].scale;
+    ceres::Problem problem;
+    add_blocks_n(n, problem, model, o, logs, s.step, slots, x, 0.0, &w);
+    ceres::Solver::Summary sum;
+    solve_within(problem, x, s.parameters, slots, b.max_iterations, s.function_tolerance, 1, {}, sum);
+    if (sum.termination_type == ceres::FAILURE || !std::isfinite(sum.final_cost)) return;
+    auto& v = values[static_cast<std::size_t>(i)];
+    for (int q = 0; q < n; ++q) v.push_back(slots[static_cast<std::size_t>(q)].scale * x[q]);
+    ok[static_cast<std::size_t>(i)] = 1;
+  };
+  const int threads = std::max(1, std::min(b.threads, b.resamples));
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t) {
+    pool.emplace_back([&, t] {
+      for (int i = t; i < b.resamples; i += threads) resample(i);
+    });
+  }
+  for (auto& th : pool) th.join();
+  for (int i = 0; i < b.resamples; ++i) r.failed += ok[static_cast<std::size_t>(i)] ? 0 : 1;
+  // per key: the percentile interval and the standard deviation of the resamples
+  double largest_ratio = 0.0;
+  std::string widest;
+  for (int q = 0; q < n; ++q) {
+    std::vector<double> v;
+    for (int i = 0; i < b.resamples; ++i) {
+      if (ok[static_cast<std::size_t>(i)]) v.push_back(values[static_cast<std::size_t>(i)][static_cast<std::size_t>(q)]);
+    }
+    BootstrapInterval iv;
+    iv.key = s.parameters[static_cast<std::size_t>(q)].key;
+    if (v.size() >= 2) {
+      std::sort(v.begin(), v.end());
+      auto at = [&](double p) {
+        const double pos = p * static_cast<double>(v.size() - 1);
+        const auto lo = static_cast<std::size_t>(std::floor(pos));
+        const auto hi = std::min(v.size() - 1, lo + 1);
+        return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+      };
+      iv.low = at(0.025);
+      iv.high = at(0.975);
+      double mean = 0.0;
+      for (double x : v) mean += x;
+      mean /= static_cast<double>(v.size());
+      double ss = 0.0;
+      for (double x : v) ss += (x - mean) * (x - mean);
+      iv.std = std::sqrt(ss / static_cast<double>(v.size() - 1));
+      const double jac = fit.parameters[static_cast<std::size_t>(q)].std_error;
+      if (jac > 0.0) {
+        const double ratio = iv.std / jac;
+        if (ratio > largest_ratio) {
+          largest_ratio = ratio;
+          widest = iv.key;
+        }
+      }
+    }
+    r.intervals.push_back(iv);
+  }
+  // which to trust: the Jacobian's intervals assume white residuals; the bootstrap's do not, and
+  // where they disagree by more than a factor 2 (or the model does not explain the logs) it is
+  // the bootstrap's that hold
+  if (!fit.residuals.explained) {
+    r.trusted = "bootstrap";
+    r.why = "the residuals are not the sensor's white noise: the Jacobian's standard errors assume they are";
+  } else if (largest_ratio > 2.0) {
+    r.trusted = "bootstrap";
+    r.why = fmt_ratio(widest, largest_ratio, "the residuals carry structure the Jacobian's standard errors ignore");
+  } else {
+    r.trusted = "jacobian";
+    r.why = fmt_ratio(widest, largest_ratio, "they agree, and with white residuals the Jacobian's are the sharper estimate");
+  }
+  r.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
 }
 
 }  // namespace epclutch::identification

@@ -860,7 +860,8 @@ TEST(Cli, AnInterruptedTuningKeepsItsHistoryAndResumesToTheUninterruptedOne) {
   write(d / "fleet.toml", "base = \"" + kSrc + "/scenarios/thesis-ch4-pd-pwm.toml\"\nruns = 100\nseed = 3\n[vary]\n"
                           "\"plant.supply_pressure_pa\" = { dist = \"uniform\", low = 7e5, high = 9.5e5 }\n"
                           "[[compare]]\nname = \"pd\"\nset = [\"simulation.duration_s=1.0\"]\n");
-  write(d / "t.toml", "campaign = \"fleet.toml\"\nobjective = \"mean(mean_abs_position_error_m)\"\nbudget = 60\n[parameters]\n"
+  // Nelder-Mead: NLopt is in every build (the sanitizer build has no pagmo)
+  write(d / "t.toml", "campaign = \"fleet.toml\"\nobjective = \"mean(mean_abs_position_error_m)\"\nbudget = 60\nmethod = \"nelder-mead\"\n[parameters]\n"
                       "\"controller.kp\" = { low = 100.0, high = 20000.0, scale = \"log\" }\n");
   const auto whole = cli("tune " + (d / "t.toml").string() + " --jobs 2 --quiet --out " + (d / "whole").string(), d);
   ASSERT_EQ(whole.rc, 0) << whole.err;

@@ -213,3 +213,37 @@ TEST(ModelFit, KeysAndBoxesAreChecked) {
     }
   }
 }
+
+// The block bootstrap over clutch sequences: the same intervals on any number of threads, around
+// the estimate, agreeing with the Jacobian's where the model explains the log (so those are
+// trusted), and trusted itself where the model does not.
+TEST(ModelFit, TheBlockBootstrapIsDeterministicAndSaysWhoseIntervalsToTrust) {
+  const auto l = worn_logs(12.0, 1, false);
+  const auto& model = l.nominal.config.plant;
+  const auto s = settings(model, {"plant.coulomb_friction_n", "plant.viscous_damping", "sensor.offset_m"});
+  const auto fit = identification::fit_model(model, l.nominal.config.valves, l.logs, s);
+  ASSERT_TRUE(fit.residuals.explained);
+  identification::BootstrapSettings b;
+  b.resamples = 16;
+  b.threads = 1;
+  const auto one = identification::bootstrap(model, l.nominal.config.valves, l.logs, s, fit, b);
+  b.threads = 2;
+  const auto two = identification::bootstrap(model, l.nominal.config.valves, l.logs, s, fit, b);
+  ASSERT_EQ(one.intervals.size(), 3u);
+  EXPECT_EQ(one.blocks, 5) << "12 s in clutch sequences of 2.5 s";
+  EXPECT_EQ(one.failed, 0);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(one.intervals[i].low, two.intervals[i].low) << i;
+    EXPECT_EQ(one.intervals[i].high, two.intervals[i].high) << i;
+    EXPECT_LT(one.intervals[i].low, one.intervals[i].high);
+    EXPECT_GT(one.intervals[i].std, 0.2 * fit.parameters[i].std_error) << fit.parameters[i].key;
+    EXPECT_LT(one.intervals[i].std, 3.0 * fit.parameters[i].std_error) << fit.parameters[i].key;
+  }
+  EXPECT_EQ(one.trusted, "jacobian") << one.why;
+  // the load alone on the worn clutch: the residuals are not white, the bootstrap's intervals hold
+  const auto theta = settings(model, {"plant.theta_1", "plant.theta_2", "plant.theta_3"});
+  const auto wrong = identification::fit_model(model, l.nominal.config.valves, l.logs, theta);
+  ASSERT_FALSE(wrong.residuals.explained);
+  b.resamples = 4;
+  EXPECT_EQ(identification::bootstrap(model, l.nominal.config.valves, l.logs, theta, wrong, b).trusted, "bootstrap");
+}

@@ -234,6 +234,7 @@ struct IdentifyOptions {
   std::vector<std::string> fit;
   std::vector<std::string> bounds;   //!< --bounds KEY=LOW:HIGH of fitted keys
   double sensor_noise = 0.0;         //!< the log's position-sensor noise std [m]; 0: estimated from the log
+  int bootstrap = 0;                 //!< --bootstrap N: resamples of a block bootstrap of a --fit (0: none)
   std::function<bool(int iterations, double cost)> progress;  //!< after every accepted solver iterate; false stops the fit
 };
 //! What the residuals of a fit say about its model: their diagnosis against the sensor noise,
@@ -254,6 +255,7 @@ struct IdentifyOutput {
 //! `identify LOG... --fit KEY,...`: any parameters from one or several logs.
 struct ModelIdentifyOutput {
   identification::ModelFitResult fit;
+  std::optional<identification::BootstrapResult> bootstrap;  //!< with --bootstrap
   Record record;      //!< fit.json
   std::string model;  //!< model.toml: the fit's model with every fitted value
   ModelCheck check;

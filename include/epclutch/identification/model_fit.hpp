@@ -9,6 +9,7 @@
 //! log's sensor noise: whether the model explains the log.
 
 #include <array>
+#include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
@@ -109,6 +110,31 @@ struct ModelFitResult {
 //! is empty or more than 8 parameters.
 ModelFitResult fit_model(const plant::PlantParams& model, const plant::ValveSetParams& valves, const std::vector<Log>& logs,
                          const ModelFitSettings& s);
+
+//! A block bootstrap of a fit: the logs cut into blocks (a clutch sequence each), resampled with
+//! replacement as weights on their residuals, refitted from the solution.
+struct BootstrapSettings {
+  int resamples = 50;
+  double block_s = 2.5;       //!< the benchmark clutch sequence (CONTRACT.md) [s]
+  std::uint64_t seed = 1;
+  int threads = 2;            //!< resamples on threads (the same result with any number)
+  int max_iterations = 10;    //!< of each refit, from the solution
+};
+struct BootstrapInterval {
+  std::string key;
+  double low = 0.0, high = 0.0;  //!< the 2.5 and 97.5 percentiles of the resamples
+  double std = 0.0;              //!< their standard deviation
+};
+struct BootstrapResult {
+  std::vector<BootstrapInterval> intervals;
+  int resamples = 0, failed = 0, blocks = 0;
+  std::string trusted;   //!< "jacobian" or "bootstrap": whose intervals to use
+  std::string why;
+  double wall_time = 0.0;
+};
+//! The bootstrap of `fit` (fit_model's result with settings `s` on `logs`).
+BootstrapResult bootstrap(const plant::PlantParams& model, const plant::ValveSetParams& valves, const std::vector<Log>& logs,
+                          const ModelFitSettings& s, const ModelFitResult& fit, const BootstrapSettings& b = {});
 
 //! A parameter not fitted that would explain part of what the fit leaves: the share of the
 //! residuals' sum of squares one linearised step with it added would remove.

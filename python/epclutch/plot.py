@@ -428,7 +428,42 @@ def load(run: Any, basis: Optional[str] = None, theta: Optional[Sequence[float]]
     return fig
 
 
-FIGURE_KINDS = ("position", "pressure", "valves", "parameters", "load")
+def residual(run: Any, title: str = "Residual of the fit", lags: int = 200) -> plt.Figure:
+    """An identify folder's residual y_sim - y_meas over the log and its autocorrelation against
+    the band white noise would stay in (+-1.96 / sqrt(n)), titled with fit.json's verdict."""
+    runs = _runs(run)
+    fig, (a, b) = plt.subplots(1, 2, figsize=SIZE, gridspec_kw={"width_ratios": [2, 1]})
+    for k, r in enumerate(runs):
+        tr = r.trace
+        if "y_sim_m" not in tr or "y_meas_m" not in tr:
+            continue
+        e = tr["y_sim_m"] - tr["y_meas_m"]
+        e = e - np.mean(e)
+        _line(a, tr["t_s"], 1e3 * e, color=_colour(k, runs, "tab:red"), lw=0.6, label=r.name)
+        n = len(e)
+        var = float(np.dot(e, e))
+        m = min(lags, n - 1)
+        ac = [float(np.dot(e[j:], e[:n - j]) / var) if var > 0 else 0.0 for j in range(m + 1)]
+        b.plot(np.arange(m + 1) * (tr["t_s"][1] - tr["t_s"][0]) * 1e3, ac, color=_colour(k, runs, "tab:red"), lw=1.0, label=r.name)
+        band = 1.96 / np.sqrt(n)
+        b.axhspan(-band, band, color="0.85", label="white noise, 95 %" if k == 0 else None)
+        m_ = r.metrics
+        if "residual_to_noise" in m_ and m_["residual_to_noise"] is not None:
+            verdict = "explains the log" if m_.get("model_explains_log") else "does NOT explain the log"
+            a.set_title(f"{r.name}: {m_['residual_rms_m'] * 1e3:.3f} mm rms, {m_['residual_to_noise']:.2f}x the sensor noise: the model {verdict}",
+                        fontsize=9)
+    a.set_xlabel("t [s]")
+    a.set_ylabel("y_sim - y_meas (mean removed) [mm]")
+    b.set_xlabel("lag [ms]")
+    b.set_ylabel("autocorrelation")
+    b.set_title("autocorrelation of the residual", fontsize=9)
+    b.legend(fontsize=8, loc="upper right")
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+FIGURE_KINDS = ("position", "pressure", "valves", "parameters", "load", "residual")
 
 
 def figures_of(runs: Sequence[RunData]) -> dict[str, plt.Figure]:
@@ -444,6 +479,8 @@ def figures_of(runs: Sequence[RunData]) -> dict[str, plt.Figure]:
         out["parameters"] = parameters(runs)
     if any("load_basis" in r.plant for r in runs):
         out["load"] = load(runs)
+    if any("y_sim_m" in r.trace and "y_meas_m" in r.trace for r in runs):
+        out["residual"] = residual(runs)
     return out
 
 

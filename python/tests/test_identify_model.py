@@ -47,3 +47,11 @@ def test_bad_keys_are_named(logs):
         epclutch.identify(logs[0], fit=["theta"], theta0=[1.0, 2.0, 3.0])
     with pytest.raises(TypeError):
         epclutch.identify(logs[0], fit="theta")
+
+
+def test_the_residual_figure_of_a_fit(logs, tmp_path):
+    from epclutch import plot
+    with pytest.warns(epclutch.ModelWarning):
+        epclutch.identify(logs[0], out=tmp_path / "fit")
+    assert plot.main([str(tmp_path / "fit")]) == 0
+    assert (tmp_path / "fit" / "residual.png").stat().st_size > 10000

@@ -57,6 +57,22 @@ py::dict columns_dict(const std::vector<std::string>& names, const std::vector<s
   return d;
 }
 
+//! A fit's progress callback from Python's `progress(iteration, cost)`: an exception raised there
+//! is kept in `error` and stops the fit (raised again by the caller).
+std::function<bool(int, double)> fit_progress(const py::object& progress, std::optional<py::error_already_set>& error) {
+  return [&progress, &error](int it, double cost) {
+    py::gil_scoped_acquire gil;
+    if (error) return false;
+    try {
+      progress(it, cost);
+    } catch (py::error_already_set& e) {
+      error.emplace(std::move(e));
+      return false;
+    }
+    return true;
+  };
+}
+
 //! A log from a path (str or os.PathLike) or a mapping of column name to 1-D array.
 Log log_of(const py::object& log, std::string& name, const io::LogOptions& options = {}) {
   if (py::isinstance<py::str>(log) || py::hasattr(log, "__fspath__")) {
@@ -581,17 +597,7 @@ PYBIND11_MODULE(_core, m) {
         if (!progress.is_none()) {
           // after every accepted solver iterate: (iteration, cost); an exception stops the fit, is
           // raised again, and nothing is written
-          o.progress = [&progress, &callback_error](int it, double cost) {
-            py::gil_scoped_acquire gil;
-            if (callback_error) return false;
-            try {
-              progress(it, cost);
-            } catch (py::error_already_set& e) {
-              callback_error.emplace(std::move(e));
-              return false;
-            }
-            return true;
-          };
+          o.progress = fit_progress(progress, callback_error);
         }
         o.method = method;
         o.partitions = partitions;
@@ -646,17 +652,7 @@ PYBIND11_MODULE(_core, m) {
         app::IdentifyOptions o;
         std::optional<py::error_already_set> callback_error;
         if (!progress.is_none()) {
-          o.progress = [&progress, &callback_error](int it, double cost) {
-            py::gil_scoped_acquire gil;
-            if (callback_error) return false;
-            try {
-              progress(it, cost);
-            } catch (py::error_already_set& e) {
-              callback_error.emplace(std::move(e));
-              return false;
-            }
-            return true;
-          };
+          o.progress = fit_progress(progress, callback_error);
         }
         o.fit = fit;
         o.bounds = bounds;

@@ -110,15 +110,14 @@ std::vector<MissingParameter> rank_missing(const plant::PlantParams& fitted, con
       if (i >= static_cast<std::size_t>(kMaxParameters)) break;
       FitParameter p;
       p.key = k;
-      p.start = k == "sensor.offset_m" ? offset : model_value(fitted, k);
+      p.start = k == "sensor.offset_m" ? offset : model_value(fitted, valves, k);
       p.lower = -1.0;
       p.upper = 1.0;
       slots.push_back({k, scale_of(p)});
       x[i++] = p.start / slots.back().scale;
     }
   }
-  std::vector<detail::Openings> o;
-  for (const auto& log : logs) o.push_back(detail::openings(fitted, valves, log, step));
+  const auto o = openings_of(fitted, valves, logs, step, slots);
   ceres::Problem problem;
   add_blocks_n(static_cast<int>(slots.size()), problem, fitted, o, logs, step, slots, x);
   std::vector<double> residuals;
@@ -152,8 +151,7 @@ BootstrapResult bootstrap(const plant::PlantParams& model, const plant::ValveSet
   if (!(b.block_s > 0.0)) throw std::invalid_argument("bootstrap: the block must be longer than 0 s");
   std::vector<Slot> slots;
   for (const auto& p : s.parameters) slots.push_back({p.key, scale_of(p)});
-  std::vector<detail::Openings> o;
-  for (const auto& log : logs) o.push_back(detail::openings(model, valves, log, s.step));
+  const auto o = openings_of(model, valves, logs, s.step, s.parameters);
   // the blocks: every log cut into pieces of block_s seconds (one clutch sequence by default)
   std::vector<std::pair<std::size_t, std::size_t>> blocks;  // (log, first row)
   std::vector<std::size_t> block_rows;

@@ -45,7 +45,11 @@ const std::vector<FitKey> kKeys = {
     {"plant.mass_kg", "kg", "piston mass M"},
     {"plant.volume_a0_m3", "m^3", "dead volume of chamber A"},
     {"plant.volume_b0_m3", "m^3", "volume of chamber B at y = 0"},
+    {"valves.supply_delay_s", "s", "transport delay of the supply valve (the command interpolated between steps)"},
+    {"valves.exhaust_delay_s", "s", "transport delay of the exhaust valve"},
 };
+
+constexpr double kMaxDelay = 0.1;  //!< a delay's largest value (the scenario's range) [s]
 
 }  // namespace
 
@@ -105,11 +109,37 @@ std::optional<FitKey> fit_key(std::string_view key) {
   return std::nullopt;
 }
 
+double model_value(const plant::PlantParams& p, const plant::ValveSetParams& v, std::string_view key) {
+  if (key == "valves.supply_delay_s") return v.supply_delay;
+  if (key == "valves.exhaust_delay_s") return v.exhaust_delay;
+  return model_value(p, key);
+}
+
+void set_model_value(plant::PlantParams& p, plant::ValveSetParams& v, std::string_view key, double value) {
+  if (key == "valves.supply_delay_s") {
+    v.supply_delay = value;
+  } else if (key == "valves.exhaust_delay_s") {
+    v.exhaust_delay = value;
+  } else {
+    set_model_value(p, key, value);
+  }
+}
+
+FitParameter default_parameter(const plant::PlantParams& p, const plant::ValveSetParams& v, std::string_view key) {
+  if (delay_index(key) < 0) return default_parameter(p, key);
+  FitParameter f;
+  f.key = std::string(key);
+  f.start = model_value(p, v, key);
+  f.lower = 0.0;
+  f.upper = std::min(kMaxDelay, std::max(4.0 * f.start, 0.01));
+  return f;
+}
+
 double model_value(const plant::PlantParams& p, std::string_view key) {
   if (const int k = theta_index(key); k >= 0) return p.load.theta[static_cast<std::size_t>(k)];
   if (key == "sensor.offset_m") return 0.0;
   const double* m = member(p, key);
-  if (m == nullptr) throw std::invalid_argument(std::string(key) + ": not a key the fit can move");
+  if (m == nullptr) throw std::invalid_argument(std::string(key) + (delay_index(key) >= 0 ? ": a valve's key: give the valves too" : ": not a key the fit can move"));
   return *m;
 }
 
@@ -120,7 +150,7 @@ void set_model_value(plant::PlantParams& p, std::string_view key, double value) 
   }
   if (key == "sensor.offset_m") return;
   double* m = member(p, key);
-  if (m == nullptr) throw std::invalid_argument(std::string(key) + ": not a key the fit can move");
+  if (m == nullptr) throw std::invalid_argument(std::string(key) + (delay_index(key) >= 0 ? ": a valve's key: give the valves too" : ": not a key the fit can move"));
   *m = value;
 }
 
@@ -170,8 +200,7 @@ ModelFitResult fit_model(const plant::PlantParams& model, const plant::ValveSetP
     const double margin = 1e-3 * (p.upper - p.lower);
     x[i] = std::clamp(p.start, p.lower + margin, p.upper - margin) / slots.back().scale;
   }
-  std::vector<detail::Openings> o;
-  for (const auto& log : logs) o.push_back(detail::openings(model, valves, log, s.step));
+  const auto o = openings_of(model, valves, logs, s.step, s.parameters);
   // two stages from the same box: the logs re-initialised from the measured position every
   // second (the drift of a wrong start cut short: the basin of the truth is wide), then ballistic
   // (each log from its start only: the fit of the thesis's method)
@@ -222,6 +251,7 @@ ModelFitResult fit_model(const plant::PlantParams& model, const plant::ValveSetP
   }
   plant::PlantParams fitted = model;
   double offset = 0.0;
+  double delay_steps[2] = {0.0, 0.0};
   for (int i = 0; i < n; ++i) {
     const auto& p = s.parameters[static_cast<std::size_t>(i)];
     const double scale = slots[static_cast<std::size_t>(i)].scale;
@@ -235,7 +265,11 @@ ModelFitResult fit_model(const plant::PlantParams& model, const plant::ValveSetP
     f.at_bound = std::min(f.value - p.lower, p.upper - f.value) <= 1e-6 * (p.upper - p.lower);
     r.parameters.push_back(f);
     if (p.key == "sensor.offset_m") offset = f.value;
-    set_model_value(fitted, p.key, f.value);
+    if (const int d = delay_index(p.key); d >= 0) {
+      delay_steps[d] = f.value / s.step;
+    } else {
+      set_model_value(fitted, p.key, f.value);
+    }
   }
   // the fitted simulations and the residuals' diagnosis against the sensor noise
   std::vector<double> all;
@@ -245,7 +279,7 @@ ModelFitResult fit_model(const plant::PlantParams& model, const plant::ValveSetP
   for (std::size_t l = 0; l < logs.size(); ++l) {
     const auto& log = logs[l];
     std::vector<double> y(log.t.size()), pa(log.t.size());
-    detail::run(fitted, o[l], log, s.step, 1, fitted.load.theta.data(), log.t.size(), y.data(), pa.data(), offset);
+    detail::run(fitted, o[l], log, s.step, 1, fitted.load.theta.data(), log.t.size(), y.data(), pa.data(), offset, delay_steps);
     starts.push_back(all.size());
     double ss = 0.0;
     for (std::size_t k = 0; k < y.size(); ++k) {

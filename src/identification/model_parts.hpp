@@ -44,6 +44,26 @@ inline int theta_index(std::string_view key) {
   return -1;
 }
 
+//! A valve delay's index (0 the supply valve, 1 the exhaust valve), or -1.
+inline int delay_index(std::string_view key) {
+  if (key == "valves.supply_delay_s") return 0;
+  if (key == "valves.exhaust_delay_s") return 1;
+  return -1;
+}
+
+//! The openings of every log, those of a valve whose delay is among the slots without it.
+template <class Keyed>
+std::vector<detail::Openings> openings_of(const plant::PlantParams& model, const plant::ValveSetParams& valves, const std::vector<Log>& logs, double step,
+                                          const std::vector<Keyed>& keyed) {
+  bool free[2] = {false, false};
+  for (const auto& k : keyed) {
+    if (const int d = delay_index(k.key); d >= 0) free[d] = true;
+  }
+  std::vector<detail::Openings> o;
+  for (const auto& log : logs) o.push_back(detail::openings(model, valves, log, step, free[0], free[1]));
+  return o;
+}
+
 //! The model with every constant of scalar T.
 template <class T>
 plant::PlantParamsT<T> with_scalar(const plant::PlantParams& p) {
@@ -96,6 +116,7 @@ struct LogResiduals {
     plant::PlantParamsT<T> p = with_scalar<T>(base);
     T theta[4] = {T(base.load.theta[0]), T(base.load.theta[1]), T(base.load.theta[2]), T(base.load.theta[3])};
     T offset(0.0);
+    T delay[2] = {T(0.0), T(0.0)};  // in steps
     for (int i = 0; i < N; ++i) {
       const T v = T(slots[static_cast<std::size_t>(i)].scale) * x[i];
       const auto& key = slots[static_cast<std::size_t>(i)].key;
@@ -103,13 +124,15 @@ struct LogResiduals {
         theta[k] = v;
       } else if (key == "sensor.offset_m") {
         offset = v;
+      } else if (const int d = delay_index(key); d >= 0) {
+        delay[d] = v / T(step);
       } else {
         *member(p, key) = v;
       }
     }
     const std::size_t rows = log.t.size();
     std::vector<T> y(rows);
-    detail::run(p, o, log, step, partitions, theta, rows, y.data(), static_cast<T*>(nullptr), offset);
+    detail::run(p, o, log, step, partitions, theta, rows, y.data(), static_cast<T*>(nullptr), offset, delay);
     for (std::size_t k = 0; k < rows; ++k) {
       residual[k] = (y[k] - (T(log.y[k]) - offset)) * T(weights != nullptr ? 1e3 * (*weights)[k] : 1e3);
       // a trial point where the model breaks down (a pressure driven out of range): not a cost

@@ -93,7 +93,7 @@ function(epclutch_floor name)
   set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endfunction()
 epclutch_floor(epclutch_analysis SOURCES src/control/analysis.cpp PUBLIC epclutch_core Eigen3::Eigen)
-epclutch_floor(epclutch_identification SOURCES src/identification/load_fit.cpp src/identification/model_fit.cpp src/identification/model_check.cpp PUBLIC epclutch_core Eigen3::Eigen PRIVATE Ceres::ceres)
+epclutch_floor(epclutch_identification SOURCES src/identification/load_fit.cpp src/identification/model_fit.cpp src/identification/model_check.cpp src/identification/model_profile.cpp PUBLIC epclutch_core Eigen3::Eigen PRIVATE Ceres::ceres)
 epclutch_floor(epclutch_sim
   SOURCES src/sim/reference.cpp src/sim/simulation.cpp src/sim/metrics.cpp src/sim/observe.cpp src/sim/bound.cpp src/sim/sampler.cpp
   PUBLIC epclutch_core Eigen3::Eigen Boost::headers Threads::Threads)
@@ -134,6 +134,7 @@ epclutch_floor(epclutch
     src/app/observe.cpp
     src/app/identify.cpp
     src/app/identify_model.cpp
+    src/app/identify_uncertainty.cpp
     src/app/compare.cpp
     src/app/report.cpp
     src/app/report_campaign.cpp

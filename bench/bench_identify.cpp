@@ -9,7 +9,7 @@
 //    model, both stages; the target is 150 s under 30 s on this machine. Counters iterations and
 //    the largest relative error of the six.
 //  - BM_IntervalCoverage: ten worn clutches (friction, damping, the exhaust conductance and the
-//    load each 10-35 % off the nominal, up or down, drawn with a fixed seed), 30 s logs each, the
+//    load each 10-35 % off the nominal, up or down, drawn with a fixed seed), 30 s and 60 s logs each, the
 //    six keys and the offset fitted from the nominal model: counters the share of (clutch, key)
 //    whose 95 % interval (value +- 1.96 standard errors) covers the truth, the clutches whose
 //    every interval does, and the largest relative error.
@@ -120,11 +120,13 @@ BENCHMARK(BM_FitModel)->Arg(150)->Unit(benchmark::kSecond)->Iterations(1);
 
 void BM_IntervalCoverage(benchmark::State& state) {
   const std::string scenario = std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-appendix-a-log.toml";
-  const auto nominal = app::load_scenario(scenario, {"simulation.duration_s=30"});
+  const std::string duration = "simulation.duration_s=" + std::to_string(state.range(0));
+  const auto nominal = app::load_scenario(scenario, {duration});
   const auto& p0 = nominal.config.plant;
   const std::vector<std::string> keys = {"plant.theta_1", "plant.theta_2", "plant.theta_3", "plant.coulomb_friction_n", "plant.viscous_damping",
                                          "plant.conductance_exhaust", "sensor.offset_m"};
   double covered = 0.0, pairs = 0.0, all_covered = 0.0, worst = 0.0;
+  std::map<std::string, int> clutches_covered;  // per key
   for (auto _ : state) {
     std::mt19937_64 rng(2026);
     std::uniform_real_distribution<double> size(0.10, 0.35);
@@ -133,7 +135,7 @@ void BM_IntervalCoverage(benchmark::State& state) {
     for (int clutch = 0; clutch < 10; ++clutch) {
       const double ff = factor(), fd = factor(), fc = factor(), fl = factor();
       auto num = [](double v) { return fmt::format("{}", v); };
-      const auto worn = app::load_scenario(scenario, {"simulation.duration_s=30", "simulation.seed=" + std::to_string(clutch + 1),
+      const auto worn = app::load_scenario(scenario, {duration, "simulation.seed=" + std::to_string(clutch + 1),
                                                       "plant.coulomb_friction_n=" + num(ff * p0.friction.coulomb), "plant.viscous_damping=" + num(fd * p0.friction.viscous),
                                                       "plant.conductance_exhaust=" + num(fc * p0.flow.conductance_exhaust),
                                                       "plant.theta=[" + num(fl * p0.load.theta[0]) + "," + num(fl * p0.load.theta[1]) + "," + num(fl * p0.load.theta[2]) + "]"});
@@ -148,6 +150,7 @@ void BM_IntervalCoverage(benchmark::State& state) {
         const bool in = std::abs(p.value - want) <= 1.96 * p.std_error;
         covered += in ? 1.0 : 0.0;
         pairs += 1.0;
+        clutches_covered[p.key] += in ? 1 : 0;
         every = every && in;
         if (p.key != "sensor.offset_m") worst = std::max(worst, std::abs(p.value - want) / std::abs(want));
         if (std::getenv("EPCLUTCH_BENCH_VERBOSE") != nullptr) fmt::print(stderr, "clutch {} {} {:.4g} truth {:.4g} +- {:.2g} {}\n", clutch, p.key, p.value, want, p.std_error, in ? "" : "MISS");
@@ -157,8 +160,11 @@ void BM_IntervalCoverage(benchmark::State& state) {
   }
   state.counters["key_coverage"] = covered / pairs;
   state.counters["clutches_all_covered"] = all_covered;
+  int least = 10;
+  for (const auto& [key, n] : clutches_covered) least = std::min(least, n);
+  state.counters["least_clutches_covered_per_key"] = least;
   state.counters["worst_relative_error"] = worst;
 }
-BENCHMARK(BM_IntervalCoverage)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(BM_IntervalCoverage)->Arg(30)->Arg(60)->Arg(150)->Unit(benchmark::kSecond)->Iterations(1);
 
 }  // namespace

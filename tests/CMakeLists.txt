@@ -27,6 +27,7 @@ add_executable(epclutch_tests
   app/test_campaign.cpp
   app/test_sensitivity.cpp
   app/test_tune.cpp
+  app/test_identify_intervals.cpp
   control/test_switched.cpp
   control/test_analysis.cpp
   control/test_pd_pwm.cpp

@@ -39,13 +39,18 @@ int print_model_fit(const app::ModelIdentifyOutput& r, bool quiet, bool shown, c
                r.logs.size() == 1 ? "" : "s", f.iterations, f.wall_time, out.string());
     for (std::size_t i = 0; i < f.parameters.size(); ++i) {
       const auto& p = f.parameters[i];
-      const std::string boot = r.bootstrap ? fmt::format("  bootstrap [{:.6g}, {:.6g}]", r.bootstrap->intervals[i].low, r.bootstrap->intervals[i].high) : "";
-      fmt::print("  {:<32} {:>14.6g} +- {:<10.2g}{}{}\n", p.key, p.value, p.std_error, boot, p.at_bound ? "  (on its bound)" : "");
+      const auto& iv = r.intervals[i];
+      fmt::print("  {:<32} {:>14.6g} +- {:<10.2g} 95 % [{:.6g}, {:.6g}] ({}){}\n", p.key, p.value, p.std_error, iv.low, iv.high, iv.from,
+                 p.at_bound ? "  (on its bound)" : "");
     }
     if (r.bootstrap) {
-      fmt::print("  intervals: the {}'s ({} resamples of {} blocks in {:.1f} s): {}\n", r.bootstrap->trusted, r.bootstrap->resamples, r.bootstrap->blocks,
-                 r.bootstrap->wall_time, r.bootstrap->why);
+      fmt::print("  bootstrap: {} resamples of {} blocks in {:.1f} s\n", r.bootstrap->resamples, r.bootstrap->blocks, r.bootstrap->wall_time);
     }
+    for (const auto& pr : r.profiles) {
+      fmt::print("  profile of {}: [{:.6g}{}, {:.6g}{}] ({} points, {:.1f} s){}\n", pr.key, pr.low, pr.low_open ? " or below" : "", pr.high,
+                 pr.high_open ? " or above" : "", pr.points.size(), pr.wall_time, pr.agrees ? ", agrees with the Jacobian's" : "");
+    }
+    fmt::print("  intervals: {}\n", r.intervals_why);
     for (std::size_t l = 0; l < r.logs.size(); ++l) fmt::print("  position rms {:.3g} mm: {}\n", 1e3 * f.position_rms[l], r.logs[l]);
     const auto& d = r.check.residuals;
     fmt::print("  residual {:.3g} mm rms, {} the sensor noise ({:.3g} mm{}), lag-1 autocorrelation {:.2f}\n", 1e3 * d.rms,
@@ -66,13 +71,23 @@ int print_model_fit(const app::ModelIdentifyOutput& r, bool quiet, bool shown, c
   }
   return 0;
 }
+//! KEY,KEY,... as its keys (none for "").
+std::vector<std::string> split_keys(const std::string& list) {
+  std::vector<std::string> keys;
+  for (std::size_t at = 0; !list.empty() && at <= list.size();) {
+    const auto comma = std::min(list.find(',', at), list.size());
+    keys.push_back(list.substr(at, comma - at));
+    at = comma + 1;
+  }
+  return keys;
+}
 }  // namespace
 
 std::function<int()> register_identify(CLI::App& app) {
   struct Args {
     app::IdentifyOptions o;
     std::vector<std::string> logs;
-    std::string theta0, lower, upper, fit;
+    std::string theta0, lower, upper, fit, profile;
     std::vector<std::string> map, scale;
     bool force = false, quiet = false;
     std::filesystem::path out;
@@ -85,6 +100,8 @@ std::function<int()> register_identify(CLI::App& app) {
                                  "plant.viscous_damping, plant.conductance_supply, ... (`docs/identification.md`); default: the load weights");
   c->add_option("--bounds", a->o.bounds, "KEY=LOW:HIGH, the box of a fitted key (repeatable; default: a quarter to 4 times the model's value)");
   c->add_option("--bootstrap", a->o.bootstrap, "with --fit: N resamples of a block bootstrap over the clutch sequences beside the Jacobian's intervals (e.g. 50)");
+  c->add_option("--profile", a->profile, "with --fit: KEY[,KEY], the cost's profile of one or two fitted keys (the others refitted): "
+                                         "the likelihood-ratio interval beside the Jacobian's; profile.csv");
   c->add_option("--sensor-noise", a->o.sensor_noise, "the log's position-sensor noise std [m] the residuals are judged against (default: estimated from the log)");
   c->add_option("--method", a->o.method, "ballistic (one run over the log) or partitioned (re-initialised from the measured position)")
       ->check(CLI::IsMember({"ballistic", "partitioned"}));
@@ -110,12 +127,9 @@ std::function<int()> register_identify(CLI::App& app) {
     a->o.upper = parse_numbers("--upper", a->upper);
     std::vector<Log> logs;
     for (const auto& name : a->logs) logs.push_back(io::read_log(name, io::parse_log_options(a->map, a->scale)));
-    a->o.fit.clear();
-    for (std::size_t at = 0; !a->fit.empty() && at <= a->fit.size();) {
-      const auto comma = std::min(a->fit.find(',', at), a->fit.size());
-      a->o.fit.push_back(a->fit.substr(at, comma - at));
-      at = comma + 1;
-    }
+    a->o.fit = split_keys(a->fit);
+    a->o.profile = split_keys(a->profile);
+    if (!a->o.profile.empty() && a->o.fit.empty()) throw io::InputError("--profile", 0, 0, a->profile, "profiles a key of --fit: give --fit");
     if (a->o.fit.empty() && logs.size() > 1) a->o.fit = {"theta"};  // several logs: the weights, fitted to them all
     // on a terminal, from 2 s on: the solver's iteration and cost
     const auto start = std::chrono::steady_clock::now();

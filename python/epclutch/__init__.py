@@ -281,10 +281,15 @@ def identify(log: Union[LogLike, Sequence[LogLike]], method: str = "ballistic", 
              upper: Sequence[float] = (), pressure_weight: float = 0.0, step: float = 1e-4, single_stage: bool = False,
              fit_offset: bool = False, out: Optional[PathLike] = None, force: bool = False, map: Any = None, scale: Any = None,
              progress: Optional[Callable[[int, float], Any]] = None, fit: Sequence[str] = (),
-             bounds: Optional[Mapping[str, Sequence[float]]] = None, sensor_noise: float = 0.0) -> dict[str, Any]:
+             bounds: Optional[Mapping[str, Sequence[float]]] = None, sensor_noise: float = 0.0, bootstrap: int = 0,
+             profile: Sequence[str] = ()) -> dict[str, Any]:
     """``epclutch identify``: fits the load weights theta to a log (Appendix A), or with ``fit``
-    any of the model's keys (``["theta", "plant.coulomb_friction_n", ...]``, docs/identification.md)
-    to one log or a list of logs, ``bounds`` a dict of key -> (low, high).
+    any of the model's keys (``["theta", "plant.coulomb_friction_n", "valves.supply_delay_s", ...]``,
+    docs/identification.md) to one log or a list of logs, ``bounds`` a dict of key -> (low, high),
+    ``bootstrap`` N resamples of the block bootstrap, ``profile`` one or two fitted keys whose cost
+    profile is computed (``"profiles"``: each key's values, costs, threshold and interval). Each
+    parameter of the result says whose 95 % interval it gives (``interval_from``) and
+    ``intervals_why`` why.
 
     ``plant`` is a plant preset or a scenario file (its [plant] and [valves]). Returns fit.json as
     a dict, plus the fitted simulation as arrays under ``"trace"`` (t_s, y_meas_m, y_sim_m,
@@ -303,13 +308,19 @@ def identify(log: Union[LogLike, Sequence[LogLike]], method: str = "ballistic", 
             raise _core.InputError("fit: theta0, lower, upper, pressure_weight, single_stage, method, partitions and basis apply to the "
                                    "load fit without fit (with fit: sets=['plant.theta=[...]'] for the start, bounds for the box)")
         box = [f"{k}={float(v[0])!r}:{float(v[1])!r}" for k, v in (bounds or {}).items()]
+        if isinstance(profile, str):
+            raise TypeError("profile: a list of keys, not one string")
         r = _core.identify_model([_log(x) for x in (log if several else [log])], [str(k) for k in (fit or ["theta"])], box, os.fspath(plant),
                                  _overrides(sets), float(step), bool(fit_offset), float(sensor_noise), None if out is None else os.fspath(out),
-                                 force, _mapping(map, "map"), _mapping(scale, "scale"), progress)
+                                 force, _mapping(map, "map"), _mapping(scale, "scale"), progress, _integer("bootstrap", bootstrap),
+                                 [str(k) for k in profile])
         result = r["fit"]
         result["model_toml"] = r["model_toml"]
         result["traces"] = r["traces"]
+        result["profiles"] = r["profiles"]
     else:
+        if bootstrap or profile:
+            raise _core.InputError("bootstrap and profile apply to a fit of keys: give fit=[...]")
         r = _core.identify(_log(log), method, _integer("partitions", partitions), basis, os.fspath(plant), _overrides(sets),
                            [float(x) for x in theta0], [float(x) for x in lower], [float(x) for x in upper], float(pressure_weight),
                            float(step), bool(single_stage), bool(fit_offset), None if out is None else os.fspath(out), force,

@@ -463,7 +463,7 @@ def residual(run: Any, title: str = "Residual of the fit", lags: int = 200) -> p
     return fig
 
 
-FIGURE_KINDS = ("position", "pressure", "valves", "parameters", "load", "residual")
+FIGURE_KINDS = ("position", "pressure", "valves", "parameters", "load", "residual", "load_band", "profile")
 
 
 def figures_of(runs: Sequence[RunData]) -> dict[str, plt.Figure]:
@@ -486,15 +486,26 @@ def figures_of(runs: Sequence[RunData]) -> dict[str, plt.Figure]:
 
 def plot_run(run_dir: os.PathLike | str, fmt: str = "png") -> list[pathlib.Path]:
     """Writes every figure that applies to a run folder (trace.csv, scenario.toml) into it."""
+    from .identify_figures import identify_figures
+
     d = pathlib.Path(run_dir)
     written = []
-    for kind, fig in figures_of([run_data(d)]).items():
+    for kind, fig in {**figures_of(_folder_runs(d)), **identify_figures(d)}.items():
         path = d / f"{kind}.{fmt}"
         fig.savefig(path, dpi=DPI)
         plt.close(fig)
         written.append(path)
     register(d, written)
     return written
+
+
+def _folder_runs(d: pathlib.Path) -> list[RunData]:
+    """A run folder's run, or an identify folder's logs (trace-K.csv) of a fit of several."""
+    from .identify_figures import log_runs, log_traces
+
+    if not (d / "trace.csv").exists() and log_traces(d):
+        return [RunData(name, trace, model, metrics, plant_is_truth=False) for name, trace, model, metrics in log_runs(d)]
+    return [run_data(d)]
 
 
 def _settings(run_dir: pathlib.Path) -> dict[str, Any]:
@@ -650,8 +661,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         for p in plot_tune(dirs[0]):
             print(p)
         return 0
+    from .identify_figures import identify_figures, log_traces
+
     for d in dirs:
-        if not (d / "trace.csv").exists():
+        if not (d / "trace.csv").exists() and not log_traces(d):
             print(f"epclutch.plot: {d / 'trace.csv'}: no such file", file=sys.stderr)
             return 2
     if len(dirs) > 1 and a.out is None:
@@ -660,7 +673,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     from . import InputError
 
     try:
-        figs = figures_of([run_data(d) for d in dirs])
+        figs = figures_of([r for d in dirs for r in _folder_runs(d)])
+        if len(dirs) == 1:
+            figs.update(identify_figures(dirs[0]))
     except InputError as e:
         print(f"epclutch.plot: {e}", file=sys.stderr)
         return 2

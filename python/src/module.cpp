@@ -641,7 +641,8 @@ PYBIND11_MODULE(_core, m) {
       "identify_model",
       [](const py::list& logs, const std::vector<std::string>& fit, const std::vector<std::string>& bounds, const std::string& plant,
          const std::vector<std::string>& sets, double step, bool fit_offset, double sensor_noise, std::optional<std::filesystem::path> out,
-         bool force, const std::vector<std::string>& map, const std::vector<std::string>& scale, const py::object& progress) {
+         bool force, const std::vector<std::string>& map, const std::vector<std::string>& scale, const py::object& progress, int bootstrap,
+         const std::vector<std::string>& profile) {
         std::vector<Log> ls;
         std::vector<std::string> names;
         for (const auto& item : logs) {
@@ -661,6 +662,8 @@ PYBIND11_MODULE(_core, m) {
         o.step = step;
         o.fit_offset = fit_offset;
         o.sensor_noise = sensor_noise;
+        o.bootstrap = bootstrap;
+        o.profile = profile;
         app::ModelIdentifyOutput r;
         {
           py::gil_scoped_release release;
@@ -681,13 +684,31 @@ PYBIND11_MODULE(_core, m) {
           traces.append(t);
         }
         d["traces"] = traces;
+        py::list profiles;
+        for (const auto& p : r.profiles) {
+          std::vector<double> v, c;
+          for (const auto& q : p.points) {
+            v.push_back(q.value);
+            c.push_back(q.cost);
+          }
+          py::dict pd;
+          pd["key"] = p.key;
+          pd["value"] = to_array(v);
+          pd["cost"] = to_array(c);
+          pd["threshold"] = p.threshold;
+          pd["low"] = p.low;
+          pd["high"] = p.high;
+          pd["agrees"] = p.agrees;
+          profiles.append(pd);
+        }
+        d["profiles"] = profiles;
         return d;
       },
       py::arg("logs"), py::arg("fit"), py::arg("bounds") = std::vector<std::string>{}, py::arg("plant") = "thesis-appendix-a",
       py::arg("sets") = std::vector<std::string>{}, py::arg("step") = 1e-4, py::arg("fit_offset") = false, py::arg("sensor_noise") = 0.0,
       py::arg("out") = py::none(), py::arg("force") = false, py::arg("map") = std::vector<std::string>{},
-      py::arg("scale") = std::vector<std::string>{}, py::arg("progress") = py::none(),
-      "Fits any of the model's keys to one or several logs (identify LOG... --fit KEY,...)");
+      py::arg("scale") = std::vector<std::string>{}, py::arg("progress") = py::none(), py::arg("bootstrap") = 0,
+      py::arg("profile") = std::vector<std::string>{}, "Fits any of the model's keys to one or several logs (identify LOG... --fit KEY,...)");
 
   m.def(
       "analyze",

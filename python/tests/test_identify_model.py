@@ -55,3 +55,29 @@ def test_the_residual_figure_of_a_fit(logs, tmp_path):
         epclutch.identify(logs[0], out=tmp_path / "fit")
     assert plot.main([str(tmp_path / "fit")]) == 0
     assert (tmp_path / "fit" / "residual.png").stat().st_size > 10000
+
+
+def test_a_profile_and_the_bootstrap_say_whose_intervals_and_a_fit_of_two_logs_has_its_figures(logs, tmp_path):
+    from epclutch import plot
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", epclutch.ModelWarning)
+        fit = epclutch.identify(logs, fit=["theta", "plant.coulomb_friction_n", "plant.viscous_damping", "sensor.offset_m"],
+                                profile=["plant.coulomb_friction_n"], bootstrap=4, out=tmp_path / "fit")
+    p = {x["key"]: x for x in fit["parameters"]}
+    f = p["plant.coulomb_friction_n"]
+    assert f["profile_low"] < f["value"] < f["profile_high"]
+    assert f["bootstrap_low"] <= f["bootstrap_high"]
+    assert all(x["interval_from"] in ("jacobian", "bootstrap", "profile") for x in fit["parameters"])
+    assert fit["intervals_why"]
+    (prof,) = fit["profiles"]
+    assert prof["key"] == "plant.coulomb_friction_n" and len(prof["value"]) == len(prof["cost"]) == 11
+    assert np.argmin(prof["cost"]) == 5, "the fit is the profile's lowest point"
+    assert len(fit["correlation"]) == len(fit["parameters"])
+    with pytest.raises(epclutch.InputError, match="--profile: plant.mass_kg: is not a fitted key"):
+        epclutch.identify(logs[0], fit=["theta"], profile=["plant.mass_kg"])
+    with pytest.raises(epclutch.InputError, match="bootstrap and profile apply to a fit of keys"):
+        epclutch.identify(logs[0], bootstrap=10)
+    # the figures of the folder: the two logs overlaid, the load's band, the profile
+    assert plot.main([str(tmp_path / "fit")]) == 0
+    for kind in ("position", "residual", "load_band", "profile"):
+        assert (tmp_path / "fit" / f"{kind}.png").stat().st_size > 10000, kind

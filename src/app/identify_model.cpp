@@ -24,7 +24,7 @@ namespace {
 //! between a clutch and its model.
 const std::vector<std::string> kCandidates = {"plant.coulomb_friction_n", "plant.viscous_damping", "plant.conductance_exhaust",
                                               "plant.conductance_supply", "plant.conductance_restriction", "plant.supply_pressure_pa",
-                                              "plant.temperature_k", "sensor.offset_m"};
+                                              "plant.temperature_k", "sensor.offset_m", "valves.supply_delay_s", "valves.exhaust_delay_s"};
 
 //! A key's share of the residuals a candidate must explain to be suggested.
 constexpr double kSuggestShare = 0.05;
@@ -46,11 +46,6 @@ std::vector<std::string> fit_list(const std::vector<std::string>& fit, int weigh
       names.push_back(entry);
     }
     for (const auto& k : names) {
-      if (k.rfind("valves.", 0) == 0) {
-        throw InputError("--fit", 0, 0, k,
-                         "a valve's delay shifts the commands in time, which the fit's derivatives do not see: compare the cost of fits "
-                         "with --set " + k + "=... over a few values");
-      }
       if (!identification::fit_key(k)) throw InputError("--fit", 0, 0, k, "not a key the fit can move; one of theta, " + fit_keys_text());
       if (std::find(keys.begin(), keys.end(), k) != keys.end()) throw InputError("--fit", 0, 0, k, "given twice");
       keys.push_back(k);
@@ -138,7 +133,7 @@ ModelCheck identify_parts::check_model(const std::vector<double>& residuals, con
   if (!add.empty()) {
     c.warning += "; the model misses something: try --fit " + fit_option + add;
   } else {
-    c.warning += "; no parameter weighed explains it (the load basis, a delay or the valves' duty thresholds may be wrong)";
+    c.warning += "; no parameter weighed explains it (the load basis or the valves' duty thresholds may be wrong)";
   }
   return c;
 }
@@ -180,9 +175,15 @@ ModelIdentifyOutput identify_model(const std::vector<Log>& logs, const std::vect
     if (k.rfind("plant.theta_", 0) == 0 && k.back() - '0' > weights) {
       throw InputError("--fit", 0, 0, k, fmt::format("the load basis {} has {} weights", model.load.basis.name(), weights));
     }
-    s.parameters.push_back(identification::default_parameter(model, k));
+    s.parameters.push_back(identification::default_parameter(model, sc.config.valves, k));
   }
   apply_bounds(o.bounds, s.parameters);
+  if (o.profile.size() > 2) throw InputError("--profile", 0, 0, o.profile[2], "at most two keys are profiled at once");
+  for (std::size_t i = 0; i < o.profile.size(); ++i) {
+    const auto& k = o.profile[i];
+    if (std::find(keys.begin(), keys.end(), k) == keys.end()) throw InputError("--profile", 0, 0, k, "is not a fitted key (--fit)");
+    if (i == 1 && o.profile[0] == k) throw InputError("--profile", 0, 0, k, "given twice");
+  }
   for (std::size_t l = 0; l < logs.size(); ++l) {
     io::check_log_plausible(logs[l], names[l], &model);
     identify_parts::check_step(o.step, logs[l]);
@@ -204,11 +205,17 @@ ModelIdentifyOutput identify_model(const std::vector<Log>& logs, const std::vect
     b.resamples = o.bootstrap;
     r.bootstrap = identification::bootstrap(model, sc.config.valves, logs, s, r.fit, b);
   }
+  if (!o.profile.empty() && !r.fit.stopped) {
+    identification::ProfileSettings ps;
+    ps.keys = o.profile;
+    r.profiles = identification::profile(model, sc.config.valves, logs, s, r.fit, ps);
+  }
   const auto& f = r.fit;
   plant::PlantParams fitted = model;
+  plant::ValveSetParams fitted_valves = sc.config.valves;
   double offset = 0.0;
   for (const auto& p : f.parameters) {
-    identification::set_model_value(fitted, p.key, p.value);
+    identification::set_model_value(fitted, fitted_valves, p.key, p.value);
     if (p.key == "sensor.offset_m") offset = p.value;
   }
   std::vector<double> residuals;
@@ -219,55 +226,11 @@ ModelIdentifyOutput identify_model(const std::vector<Log>& logs, const std::vect
   }
   std::string option;
   for (const auto& k : keys) option += (option.empty() ? "" : ",") + k;
-  r.check = identify_parts::check_model(residuals, starts, logs, o.sensor_noise, fitted, sc.config.valves, keys, offset, o.step, option);
+  r.check = identify_parts::check_model(residuals, starts, logs, o.sensor_noise, fitted, fitted_valves, keys, offset, o.step, option);
 
   // fit.json
   Record& j = r.record;
-  std::vector<Record> params, correlated, poor;
-  for (std::size_t i = 0; i < f.parameters.size(); ++i) {
-    const auto& p = f.parameters[i];
-    Record pr{{"key", {p.key}}, {"value", {p.value}}, {"std_error", {p.std_error}}};
-    // the 95 % interval of the intervals trusted: the Jacobian's (value +- 1.96 standard errors) or the bootstrap's percentiles
-    const bool boot = r.bootstrap && r.bootstrap->trusted == "bootstrap";
-    pr.emplace_back("interval_low", Value{boot ? r.bootstrap->intervals[i].low : p.value - 1.96 * p.std_error});
-    pr.emplace_back("interval_high", Value{boot ? r.bootstrap->intervals[i].high : p.value + 1.96 * p.std_error});
-    if (r.bootstrap) {
-      pr.emplace_back("bootstrap_low", Value{r.bootstrap->intervals[i].low});
-      pr.emplace_back("bootstrap_high", Value{r.bootstrap->intervals[i].high});
-      pr.emplace_back("bootstrap_std", Value{r.bootstrap->intervals[i].std});
-    }
-    for (auto& kv : Record{{"start", {p.start}}, {"lower", {p.lower}}, {"upper", {p.upper}}, {"at_bound", {p.at_bound}}}) pr.push_back(std::move(kv));
-    params.push_back(std::move(pr));
-    const double rel = p.value != 0.0 ? p.std_error / std::abs(p.value) : p.std_error;
-    if (p.at_bound || !(rel < 0.5)) {
-      poor.push_back({{"key", {p.key}},
-                      {"why", {p.at_bound ? std::string("ends on its bound: widen --bounds, or the model lacks what it stands in for")
-                                          : fmt::format("standard error {:.0f} % of the value: the logs barely excite it; fix it (--set) or excite more", 100.0 * rel)}}});
-    }
-    for (std::size_t k = i + 1; k < f.parameters.size(); ++k) {
-      const double c = f.correlation[i][k];
-      if (std::abs(c) > 0.95) {
-        correlated.push_back({{"key_a", {p.key}},
-                              {"key_b", {f.parameters[k].key}},
-                              {"correlation", {c}},
-                              {"advice", {"fix one of them (--set) or excite more (logs with other motions, supply pressures or temperatures)"}}});
-      }
-    }
-  }
-  j.emplace_back("parameters", Value{params});
-  if (r.bootstrap) {
-    j.emplace_back("intervals", Value{r.bootstrap->trusted});
-    j.emplace_back("intervals_why", Value{r.bootstrap->why});
-    j.emplace_back("bootstrap_resamples", Value{static_cast<long>(r.bootstrap->resamples)});
-    j.emplace_back("bootstrap_failed", Value{static_cast<long>(r.bootstrap->failed)});
-    j.emplace_back("bootstrap_blocks", Value{static_cast<long>(r.bootstrap->blocks)});
-    j.emplace_back("bootstrap_wall_time_s", Value{r.bootstrap->wall_time});
-  } else {
-    j.emplace_back("intervals", Value{"jacobian"});
-    j.emplace_back("intervals_why", Value{"no bootstrap was run (--bootstrap N checks the Jacobian's intervals against N resamples of the clutch sequences)"});
-  }
-  j.emplace_back("correlated", Value{correlated});
-  j.emplace_back("poorly_determined", Value{poor});
+  identify_parts::add_parameters(j, r);
   identify_parts::add_check(j, r.check);
   std::vector<Record> per_log;
   for (std::size_t l = 0; l < logs.size(); ++l) {
@@ -282,10 +245,12 @@ ModelIdentifyOutput identify_model(const std::vector<Log>& logs, const std::vect
   j.emplace_back("plant", Value{o.plant});
   j.emplace_back("step_s", Value{o.step});
   j.emplace_back("solver_report", Value{f.report});
+  r.load = identify_parts::load_band_csv(model, fitted, r);
   sc.config.plant = fitted;
+  sc.config.valves = fitted_valves;
   std::string what = "The model of this fit (--plant " + o.plant + "), with the fitted";
   for (const auto& p : f.parameters) {
-    if (p.key != "sensor.offset_m") what += " " + p.key.substr(6);
+    if (p.key != "sensor.offset_m") what += " " + p.key;
   }
   r.model = actuator_text(sc, what + (offset != 0.0 ? fmt::format(" (and a sensor offset of {:.4g} mm, not a plant key)", 1e3 * offset) : std::string()));
   return r;
@@ -294,6 +259,8 @@ ModelIdentifyOutput identify_model(const std::vector<Log>& logs, const std::vect
 void write_identify_model(const ModelIdentifyOutput& r, const std::vector<Log>& logs, OutputDir& out) {
   io::write_text_file(out.path() / "fit.json", to_json(r.record) + "\n");
   io::write_text_file(out.path() / "model.toml", r.model);
+  if (!r.profiles.empty()) io::write_text_file(out.path() / "profile.csv", identify_parts::profile_csv(r.profiles));
+  if (!r.load.empty()) io::write_text_file(out.path() / "load.csv", r.load);
   for (std::size_t l = 0; l < logs.size(); ++l) {
     const auto path = out.path() / (logs.size() == 1 ? std::string("trace.csv") : fmt::format("trace-{}.csv", l + 1));
     std::ofstream f(path, std::ios::binary);

@@ -23,4 +23,25 @@ ModelCheck check_model(const std::vector<double>& residuals, const std::vector<s
 //! warning, suggested_keys.
 void add_check(Record& j, const ModelCheck& c);
 
+//! Whose 95 % interval fit.json gives for each key of a --fit, and why: the bootstrap's where it
+//! is run and trusted; else a profile's where it does not agree with the Jacobian's (the cost
+//! not quadratic over the interval); else the Jacobian's.
+struct Trust {
+  std::vector<std::string> source;  //!< per parameter: "jacobian", "bootstrap" or "profile"
+  std::string why;
+};
+Trust trust(const ModelIdentifyOutput& r);
+
+//! fit.json's parameters (each with its intervals and their source), intervals, intervals_why,
+//! the bootstrap's and the profile's summaries, correlated, correlation, poorly_determined.
+//! Fills r.intervals and r.intervals_why.
+void add_parameters(Record& j, ModelIdentifyOutput& r);
+
+//! profile.csv: key, value, cost, cost_rise, threshold, ok per point of each profile.
+std::string profile_csv(const std::vector<identification::CostProfile>& profiles);
+
+//! load.csv: the fitted load over the stroke with its 95 % band from the weights' covariance and
+//! the start's load; "" where no weight is fitted or the load is the exponential.
+std::string load_band_csv(const plant::PlantParams& start, const plant::PlantParams& fitted, const ModelIdentifyOutput& r);
+
 }  // namespace epclutch::app::identify_parts

@@ -430,8 +430,8 @@ TEST(Cli, IdentifyFitsAnyKeysFromSeveralLogsAndWarnsWhenTheLoadAloneDoesNotExpla
   EXPECT_NE(load.err.find("epclutch: warning: identify: the model does not explain the log"), std::string::npos) << load.err;
   EXPECT_NE(load.err.find("try --fit theta,plant."), std::string::npos) << load.err;
   EXPECT_NE(slurp(d / "load" / "fit.json").find("\"model_explains_log\": false"), std::string::npos);
-  const CliRun all = cli("identify " + a + " " + b + " --fit theta,plant.coulomb_friction_n,plant.viscous_damping,sensor.offset_m --out " +
-                         (d / "all").string(), d);
+  const CliRun all = cli("identify " + a + " " + b + " --fit theta,plant.coulomb_friction_n,plant.viscous_damping,sensor.offset_m "
+                         "--profile plant.coulomb_friction_n --out " + (d / "all").string(), d);
   ASSERT_EQ(all.rc, 0) << all.err;
   EXPECT_EQ(all.err.find("warning"), std::string::npos) << all.err;
   EXPECT_NE(all.out.find("identify: 6 parameters from 2 logs"), std::string::npos) << all.out;
@@ -441,7 +441,13 @@ TEST(Cli, IdentifyFitsAnyKeysFromSeveralLogsAndWarnsWhenTheLoadAloneDoesNotExpla
   ASSERT_NE(at, std::string::npos);
   const double friction = std::stod(j.substr(j.find("\"value\": ", at) + 9));
   EXPECT_NEAR(friction, 254.0, 0.05 * 254.0);
-  for (const char* f : {"trace-1.csv", "trace-2.csv", "model.toml"}) EXPECT_TRUE(fs::exists(d / "all" / f)) << f;
+  for (const char* f : {"trace-1.csv", "trace-2.csv", "model.toml", "profile.csv", "load.csv"}) EXPECT_TRUE(fs::exists(d / "all" / f)) << f;
+  // the profile of the friction: its interval printed and in fit.json, beside whose interval each key reports
+  EXPECT_NE(all.out.find("profile of plant.coulomb_friction_n: ["), std::string::npos) << all.out;
+  EXPECT_NE(j.find("\"profile_low\": "), std::string::npos) << j;
+  EXPECT_NE(j.find("\"interval_from\": \"jacobian\""), std::string::npos) << j;
+  const std::string profile = slurp(d / "all" / "profile.csv");
+  EXPECT_EQ(std::count(profile.begin(), profile.end(), '\n'), 12) << "a header and 11 points:\n" << profile;
   const std::string model = slurp(d / "all" / "model.toml");
   EXPECT_NE(model.find("coulomb_friction_n = 25"), std::string::npos) << model;
   // the fitted model explains a log as its own --plant, the load alone fitted again
@@ -563,7 +569,8 @@ TEST(Cli, BadInputCatalogue) {
        replace_all(tune, "objective = \"mean(mean_abs_position_error_m)\"", "objective = [\"mean(mean_abs_position_error_m)\", \"mean(valve_openings_per_s)\"]") +
        "[parameters]\n\"controller.kp\" = { low = 200.0, high = 2000.0 }\n", "tune FILE", "t.toml:4", "method"},
       {"identify --fit a key the fit cannot move", "l.csv", log, "identify FILE --fit theta,plant.stroke_m", "--fit", "plant.stroke_m"},
-      {"identify --fit a valve delay", "l.csv", log, "identify FILE --fit valves.supply_delay_s", "--fit", "valves.supply_delay_s"},
+      {"identify --fit a valves key the fit cannot move", "l.csv", log, "identify FILE --fit valves.min_open_interval_s", "--fit",
+       "valves.min_open_interval_s"},
       {"identify --bounds with an empty box", "l.csv", log, "identify FILE --fit plant.coulomb_friction_n --bounds plant.coulomb_friction_n=300:100",
        "--bounds", "plant.coulomb_friction_n"},
       {"identify --bounds of a key not fitted", "l.csv", log, "identify FILE --fit theta --bounds plant.viscous_damping=1:2", "--bounds",
@@ -572,6 +579,11 @@ TEST(Cli, BadInputCatalogue) {
        "simulate " + kSrc + "/scenarios/thesis-ch4-pd-pwm.toml --requirements FILE", "r.toml:2", "requirements.reach_time_s"},
       {"requirements file with a table not a requirement", "r.toml", "[requirements]\nreach_time_s = 0.2\n[plant]\npreset = \"thesis-ch4\"\n",
        "simulate " + kSrc + "/scenarios/thesis-ch4-pd-pwm.toml --requirements FILE", "r.toml:3", "plant"},
+      {"identify --profile of a key not fitted", "l.csv", log, "identify FILE --fit theta --profile plant.viscous_damping", "--profile",
+       "plant.viscous_damping"},
+      {"identify --profile of three keys", "l.csv", log, "identify FILE --fit theta --profile plant.theta_1,plant.theta_2,plant.theta_3", "--profile",
+       "plant.theta_3"},
+      {"identify --profile without --fit", "l.csv", log, "identify FILE --profile plant.theta_1", "--profile", "--fit"},
   };
   EXPECT_GE(cases.size(), 30u);
   int i = 0;

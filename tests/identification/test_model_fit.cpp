@@ -13,6 +13,7 @@
 #include "epclutch/identification/model_fit.hpp"
 #include "epclutch/io/errors.hpp"
 #include "epclutch/sim/simulation.hpp"
+#include "identification/fit_simulation.hpp"
 
 using namespace epclutch;
 
@@ -59,9 +60,9 @@ Logs worn_logs(double seconds, int n = 1, bool valve_and_load = true) {
   return l;
 }
 
-identification::ModelFitSettings settings(const plant::PlantParams& model, const std::vector<std::string>& keys) {
+identification::ModelFitSettings settings(const plant::PlantParams& model, const std::vector<std::string>& keys, const plant::ValveSetParams& valves = {}) {
   identification::ModelFitSettings s;
-  for (const auto& k : keys) s.parameters.push_back(identification::default_parameter(model, k));
+  for (const auto& k : keys) s.parameters.push_back(identification::default_parameter(model, valves, k));
   s.threads = 2;
   return s;
 }
@@ -207,11 +208,18 @@ TEST(ModelFit, KeysAndBoxesAreChecked) {
   EXPECT_THROW((void)identification::model_value(model, "plant.mass"), std::invalid_argument);
   for (const auto& k : identification::fit_keys()) {
     plant::PlantParams p = model;
-    identification::set_model_value(p, k.key, 1.5);
+    plant::ValveSetParams v;
+    identification::set_model_value(p, v, k.key, 1.5);
     if (k.key != "sensor.offset_m") {
-      EXPECT_EQ(identification::model_value(p, k.key), 1.5) << k.key;
+      EXPECT_EQ(identification::model_value(p, v, k.key), 1.5) << k.key;
     }
   }
+  // a valve's key needs the valves
+  EXPECT_THROW((void)identification::model_value(model, "valves.supply_delay_s"), std::invalid_argument);
+  const auto delay = identification::default_parameter(model, l.nominal.config.valves, "valves.exhaust_delay_s");
+  EXPECT_EQ(delay.start, l.nominal.config.valves.exhaust_delay);
+  EXPECT_EQ(delay.lower, 0.0);
+  EXPECT_EQ(delay.upper, 0.014);
 }
 
 // The block bootstrap over clutch sequences: the same intervals on any number of threads, around
@@ -246,4 +254,132 @@ TEST(ModelFit, TheBlockBootstrapIsDeterministicAndSaysWhoseIntervalsToTrust) {
   ASSERT_FALSE(wrong.residuals.explained);
   b.resamples = 4;
   EXPECT_EQ(identification::bootstrap(model, l.nominal.config.valves, l.logs, theta, wrong, b).trusted, "bootstrap");
+}
+
+// A fitted delay's command (fit_simulation.hpp): on whole steps the delay-free openings shifted
+// are exactly the plant's delay line's; between steps they are interpolated, so that the positions
+// have a derivative in the delay (the difference of the neighbours, the earlier minus the later).
+TEST(ModelFit, AFittedDelayOnWholeStepsIsThePlantsDelayLine) {
+  const auto model = app::load_scenario(kScenario, {}).config.plant;
+  Log log;
+  log.period = 1e-3;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> duty(0.0, 1.0);
+  std::bernoulli_distribution on(0.3);
+  for (int k = 0; k < 300; ++k) {
+    log.t.push_back(k * log.period);
+    log.y.push_back(0.0);
+    log.u.push_back({on(rng) ? duty(rng) : 0.0, on(rng) ? duty(rng) : 0.0});
+  }
+  const double step = 1e-4;
+  plant::ValveSetParams valves;
+  valves.supply_delay = 23 * step;
+  valves.exhaust_delay = 37 * step;
+  const auto delayed = identification::detail::openings(model, valves, log, step);
+  const auto free = identification::detail::openings(model, valves, log, step, true, true);
+  ASSERT_EQ(free.supply.size(), delayed.supply.size());
+  ASSERT_TRUE(free.shift_supply && free.shift_exhaust);
+  int moving = 0;
+  for (std::size_t i = 0; i < free.supply.size(); ++i) {
+    EXPECT_EQ(identification::detail::shifted(free.supply, free.before_supply, i, 23.0), delayed.supply[i]) << i;
+    EXPECT_EQ(identification::detail::shifted(free.exhaust, free.before_exhaust, i, 37.0), delayed.exhaust[i]) << i;
+    // half a step further: the mean of the neighbours, and the derivative their difference
+    ceres::Jet<double, 1> d(23.5, 0);
+    const auto half = identification::detail::shifted(free.supply, free.before_supply, i, d);
+    const double a = i >= 23 ? free.supply[i - 23] : free.before_supply, b = i >= 24 ? free.supply[i - 24] : free.before_supply;
+    EXPECT_DOUBLE_EQ(half.a, 0.5 * (a + b)) << i;
+    EXPECT_DOUBLE_EQ(half.v[0], b - a) << i;  // a later command: the earlier opening
+    moving += a != b ? 1 : 0;
+  }
+  EXPECT_GT(moving, 50) << "the commands switch often enough to test the derivative";
+}
+
+// Both valves' delays fitted with the load, the friction and the offset, from the nominal 2 and
+// 3.5 ms, on a log whose valves are slower (3 and 5 ms): each within a step of the truth and
+// within its interval, the model explaining the log.
+TEST(ModelFit, FitsTheValvesDelaysThroughTheInterpolatedCommand) {
+  const auto nominal = app::load_scenario(kScenario, {"simulation.duration_s=20"});
+  const auto slow = app::load_scenario(kScenario, {"simulation.duration_s=20", "valves.supply_delay_s=0.003", "valves.exhaust_delay_s=0.005",
+                                                   "plant.coulomb_friction_n=254"});
+  const auto run = sim::simulate(slow.config);
+  ASSERT_EQ(run.status, Status::Ok);
+  const std::vector<Log> logs = {app::log_from_columns(run.trace.names, run.trace.columns, "trace")};
+  const auto s = settings(nominal.config.plant,
+                          {"plant.theta_1", "plant.theta_2", "plant.theta_3", "plant.coulomb_friction_n", "valves.supply_delay_s", "valves.exhaust_delay_s",
+                           "sensor.offset_m"},
+                          nominal.config.valves);
+  const auto r = identification::fit_model(nominal.config.plant, nominal.config.valves, logs, s);
+  EXPECT_TRUE(r.converged) << r.report;
+  EXPECT_TRUE(r.residuals.explained) << r.residuals.ratio;
+  for (const auto& p : r.parameters) {
+    if (p.key.rfind("valves.", 0) != 0) continue;
+    const double want = identification::model_value(slow.config.plant, slow.config.valves, p.key);
+    EXPECT_NEAR(p.value, want, 1e-4) << p.key << " from " << p.start;
+    EXPECT_NEAR(p.value, want, 2.5 * p.std_error + 1e-6) << p.key;
+    EXPECT_GT(p.std_error, 0.0);
+  }
+  // not fitted, the nominal delays leave autocorrelated residuals (7 % above the noise: below the
+  // warning's 1.1x), a cost the likelihood ratio rejects, and what the check ranks a delay first to explain
+  const auto wrong = identification::fit_model(nominal.config.plant, nominal.config.valves, logs,
+                                               settings(nominal.config.plant, {"plant.theta_1", "plant.theta_2", "plant.theta_3", "plant.coulomb_friction_n",
+                                                                               "sensor.offset_m"}));
+  EXPECT_LT(wrong.residuals.p_value, 1e-3) << wrong.residuals.ratio;
+  EXPECT_GT(wrong.residuals.ratio, 1.03);
+  const double sigma2 = 2.0 * r.cost / static_cast<double>(logs[0].t.size() - r.parameters.size());
+  EXPECT_GT(2.0 * (wrong.cost - r.cost) / sigma2, 13.8) << "chi-square(2) at 0.999";
+  plant::PlantParams fitted = nominal.config.plant;
+  double offset = 0.0;
+  for (const auto& p : wrong.parameters) {
+    if (p.key == "sensor.offset_m") offset = p.value;
+    identification::set_model_value(fitted, p.key, p.value);
+  }
+  const auto missing = identification::rank_missing(fitted, nominal.config.valves, logs,
+                                                    {"plant.theta_1", "plant.theta_2", "plant.theta_3", "plant.coulomb_friction_n", "sensor.offset_m"}, offset,
+                                                    {"plant.viscous_damping", "valves.supply_delay_s", "valves.exhaust_delay_s"});
+  ASSERT_EQ(missing.size(), 3u);
+  EXPECT_EQ(missing[0].key.rfind("valves.", 0), 0u) << missing[0].key << " " << missing[0].share;
+}
+
+// The profile of the cost (the likelihood-ratio interval): on a correct model with white noise it
+// is lowest at the fit, rises outward on both sides, and its interval agrees with the Jacobian's;
+// the keys not profiled are refused.
+TEST(ModelFit, TheProfileOfTheCostRisesFromTheFitAndAgreesWithTheJacobianOnACorrectModel) {
+  const auto l = worn_logs(20.0, 1, false);
+  const auto& model = l.worn.config.plant;  // the right model: only its load and friction moved off
+  auto s = settings(l.nominal.config.plant, {"plant.theta_1", "plant.theta_2", "plant.theta_3", "plant.coulomb_friction_n", "plant.viscous_damping",
+                                             "sensor.offset_m"});
+  const auto fit = identification::fit_model(l.nominal.config.plant, l.nominal.config.valves, l.logs, s);
+  ASSERT_TRUE(fit.residuals.explained);
+  identification::ProfileSettings p;
+  p.keys = {"plant.coulomb_friction_n", "plant.theta_3"};
+  p.points = 7;
+  const auto profiles = identification::profile(l.nominal.config.plant, l.nominal.config.valves, l.logs, s, fit, p);
+  ASSERT_EQ(profiles.size(), 2u);
+  for (const auto& c : profiles) {
+    SCOPED_TRACE(c.key);
+    ASSERT_EQ(c.points.size(), 7u);
+    const auto centre = static_cast<std::size_t>(3);
+    EXPECT_EQ(c.points[centre].value, c.value);
+    EXPECT_EQ(c.points[centre].cost, fit.cost);
+    for (std::size_t i = 0; i < c.points.size(); ++i) {
+      EXPECT_TRUE(c.points[i].ok) << i;
+      EXPECT_GE(c.points[i].cost, fit.cost * (1.0 - 1e-6)) << "the fit is the profile's lowest point: " << i;
+      if (i < centre) {
+        EXPECT_GT(c.points[i].cost, c.points[i + 1].cost) << "falls towards the fit: " << i;
+      }
+      if (i > centre) {
+        EXPECT_GT(c.points[i].cost, c.points[i - 1].cost) << "rises away from it: " << i;
+      }
+    }
+    EXPECT_TRUE(c.agrees) << "[" << c.low << ", " << c.high << "] against [" << c.jacobian_low << ", " << c.jacobian_high << "]";
+    EXPECT_FALSE(c.low_open || c.high_open);
+    EXPECT_LT(c.low, c.value);
+    EXPECT_GT(c.high, c.value);
+    EXPECT_GT(c.threshold, 0.0);
+  }
+  const double truth = model.friction.coulomb;
+  EXPECT_LT(profiles[0].low, truth);
+  EXPECT_GT(profiles[0].high, truth);
+  p.keys = {"plant.conductance_supply"};
+  EXPECT_THROW((void)identification::profile(l.nominal.config.plant, l.nominal.config.valves, l.logs, s, fit, p), std::invalid_argument);
 }

@@ -235,6 +235,7 @@ struct IdentifyOptions {
   std::vector<std::string> bounds;   //!< --bounds KEY=LOW:HIGH of fitted keys
   double sensor_noise = 0.0;         //!< the log's position-sensor noise std [m]; 0: estimated from the log
   int bootstrap = 0;                 //!< --bootstrap N: resamples of a block bootstrap of a --fit (0: none)
+  std::vector<std::string> profile;  //!< --profile KEY[,KEY]: the cost's profile of one or two fitted keys
   std::function<bool(int iterations, double cost)> progress;  //!< after every accepted solver iterate; false stops the fit
 };
 //! What the residuals of a fit say about its model: their diagnosis against the sensor noise,
@@ -256,7 +257,16 @@ struct IdentifyOutput {
 struct ModelIdentifyOutput {
   identification::ModelFitResult fit;
   std::optional<identification::BootstrapResult> bootstrap;  //!< with --bootstrap
+  std::vector<identification::CostProfile> profiles;          //!< with --profile
+  //! Per parameter the 95 % interval trusted and whose it is ("jacobian", "bootstrap", "profile"), and why.
+  struct Interval {
+    double low = 0.0, high = 0.0;
+    std::string from;
+  };
+  std::vector<Interval> intervals;
+  std::string intervals_why;
   Record record;      //!< fit.json
+  std::string load;   //!< load.csv ("" where no weight is fitted)
   std::string model;  //!< model.toml: the fit's model with every fitted value
   ModelCheck check;
   std::vector<std::string> logs;  //!< their names

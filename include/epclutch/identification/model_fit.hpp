@@ -1,10 +1,12 @@
 #pragma once
 //! Identification of any of the actuator's parameters from one or several logs: the load weights
 //! theta, the friction, the damping, the valves' and the restriction's conductances, the
-//! temperature, the supply pressure, the mass, the chamber volumes and a sensor offset, fitted
+//! temperature, the supply pressure, the mass, the chamber volumes, the valves' delays and a
+//! sensor offset, fitted
 //! together by nonlinear least squares (Ceres, Levenberg-Marquardt within bounds) on the positions
 //! the Appendix A model simulates over each log from its own start (A.24), the derivatives by
-//! forward-mode differentiation (ceres::Jet) through every Euler step of the plant. With the
+//! forward-mode differentiation (ceres::Jet) through every Euler step of the plant (a delay: the
+//! delay-free command interpolated between the steps). With the
 //! Jacobian's standard errors and correlations, and a diagnosis of the residuals against the
 //! log's sensor noise: whether the model explains the log.
 
@@ -40,14 +42,18 @@ struct FitParameter {
   double lower = 0.0, upper = 0.0;
 };
 
-//! The model's value of a key (theta_i the load's weight i; the offset 0).
+//! The model's value of a key (theta_i the load's weight i; the offset 0). Throws
+//! std::invalid_argument for a valve's key (the overload with the valves takes them).
 double model_value(const plant::PlantParams& p, std::string_view key);
+double model_value(const plant::PlantParams& p, const plant::ValveSetParams& v, std::string_view key);
 //! Sets it.
 void set_model_value(plant::PlantParams& p, std::string_view key, double value);
+void set_model_value(plant::PlantParams& p, plant::ValveSetParams& v, std::string_view key, double value);
 //! The default box of a key around the model's value: for a positive physical constant
 //! [v / 4, 4 v] (friction and damping from 0), the weights +-10 times their scale, the offset
-//! +-1 mm.
+//! +-1 mm; a valve's delay [0, max(4 v, 10 ms)] (at most 0.1 s).
 FitParameter default_parameter(const plant::PlantParams& p, std::string_view key);
+FitParameter default_parameter(const plant::PlantParams& p, const plant::ValveSetParams& v, std::string_view key);
 
 struct ModelFitSettings {
   std::vector<FitParameter> parameters;   //!< what is fitted (at most 8)
@@ -135,6 +141,39 @@ struct BootstrapResult {
 //! The bootstrap of `fit` (fit_model's result with settings `s` on `logs`).
 BootstrapResult bootstrap(const plant::PlantParams& model, const plant::ValveSetParams& valves, const std::vector<Log>& logs,
                           const ModelFitSettings& s, const ModelFitResult& fit, const BootstrapSettings& b = {});
+
+//! The profile of the cost in a fitted key: the key held at each of `points` values across its
+//! Jacobian interval widened `span` times (value +- span 1.96 standard errors, within its box),
+//! the other keys refitted from their neighbour's solution, walking out from the solution. Its
+//! interval is where the cost has risen by chi-square(1, 0.95) / 2 times the residuals' variance
+//! (the likelihood-ratio interval: no linearisation of the model).
+struct ProfileSettings {
+  std::vector<std::string> keys;  //!< one or two of the fit's keys
+  int points = 11;                //!< odd: the solution in the middle
+  double span = 1.5;
+  int threads = 2;                //!< the walks (two a key) on threads
+  int max_iterations = 15;        //!< of each refit
+};
+struct ProfilePoint {
+  double value = 0.0;
+  double cost = 0.0;              //!< the refitted cost at the held value (Ceres' 1/2 sum r^2, r in mm)
+  bool ok = false;                //!< false: the refit failed (a model out of range there)
+};
+struct CostProfile {
+  std::string key;
+  std::vector<ProfilePoint> points;   //!< by value, the solution among them
+  double value = 0.0;                 //!< the fit's
+  double threshold = 0.0;             //!< the cost's rise at the interval's ends
+  double low = 0.0, high = 0.0;       //!< the profile interval (the rise reached between two points, interpolated)
+  bool low_open = false, high_open = false;  //!< the rise not reached within the points: the interval reaches at least there
+  double jacobian_low = 0.0, jacobian_high = 0.0;  //!< value -+ 1.96 standard errors
+  bool agrees = true;                 //!< both ends within 30 % of the Jacobian's half-widths (the cost quadratic over the interval)
+  double wall_time = 0.0;
+};
+//! The profiles of `p.keys` for `fit` (fit_model's result with settings `s` on `logs`). Throws
+//! std::invalid_argument for a key not fitted, fewer than 3 points or more than two keys.
+std::vector<CostProfile> profile(const plant::PlantParams& model, const plant::ValveSetParams& valves, const std::vector<Log>& logs,
+                                 const ModelFitSettings& s, const ModelFitResult& fit, const ProfileSettings& p);
 
 //! A parameter not fitted that would explain part of what the fit leaves: the share of the
 //! residuals' sum of squares one linearised step with it added would remove.

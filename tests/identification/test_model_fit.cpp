@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -382,4 +383,39 @@ TEST(ModelFit, TheProfileOfTheCostRisesFromTheFitAndAgreesWithTheJacobianOnACorr
   EXPECT_GT(profiles[0].high, truth);
   p.keys = {"plant.conductance_supply"};
   EXPECT_THROW((void)identification::profile(l.nominal.config.plant, l.nominal.config.valves, l.logs, s, fit, p), std::invalid_argument);
+}
+
+// The Jacobian's intervals over sixteen noise seeds of a short log (friction, damping and the
+// sensor offset fitted from 10 % off): each key's 95 % interval covers the truth on at least 12
+// of 16 (95 % would miss fewer than 4 times but once in 140), and the errors in standard errors
+// have a mean |z| of about 0.8 (0.55 to 1.1): intervals neither too narrow nor too wide.
+TEST(ModelFit, TheIntervalsCoverTheTruthOverSeeds) {
+  const auto base = app::load_scenario(kScenario, {"reference.repeat=2"});
+  const std::vector<std::string> keys = {"plant.coulomb_friction_n", "plant.viscous_damping", "sensor.offset_m"};
+  std::map<std::string, int> covered;
+  double sum_z = 0.0;
+  int n = 0;
+  for (int seed = 1; seed <= 16; ++seed) {
+    auto truth = app::load_scenario(kScenario, {"reference.repeat=2", "simulation.seed=" + std::to_string(seed)});
+    const auto run = sim::simulate(truth.config);
+    ASSERT_EQ(run.status, Status::Ok);
+    const std::vector<Log> logs = {app::log_from_columns(run.trace.names, run.trace.columns, "trace")};
+    plant::PlantParams start = base.config.plant;
+    start.friction.coulomb *= 1.1;
+    start.friction.viscous *= 0.9;
+    auto s = settings(start, keys);
+    s.threads = 1;
+    const auto r = identification::fit_model(start, base.config.valves, logs, s);
+    ASSERT_TRUE(r.converged) << seed << ": " << r.report;
+    for (const auto& p : r.parameters) {
+      const double want = p.key == "sensor.offset_m" ? truth.config.sensors.position_noise_mean : identification::model_value(truth.config.plant, p.key);
+      const double z = (p.value - want) / p.std_error;
+      covered[p.key] += std::abs(z) <= 1.96 ? 1 : 0;
+      sum_z += std::abs(z);
+      ++n;
+    }
+  }
+  for (const auto& k : keys) EXPECT_GE(covered[k], 12) << k;
+  EXPECT_GT(sum_z / n, 0.55) << covered["plant.coulomb_friction_n"] << " " << covered["plant.viscous_damping"] << " " << covered["sensor.offset_m"];
+  EXPECT_LT(sum_z / n, 1.1);
 }

@@ -134,6 +134,7 @@ epclutch_floor(epclutch
     src/app/observe.cpp
     src/app/identify.cpp
     src/app/identify_model.cpp
+    src/app/epsilon_cache.cpp
     src/app/identify_uncertainty.cpp
     src/app/compare.cpp
     src/app/report.cpp

@@ -1,6 +1,8 @@
 // Controller benchmarks.
 //  - BM_Decision/<kind>: one decision of the local, global and dual-mode controllers (dual-mode:
 //    backstepping coordinates, V1, the epsilon test and the switching surface s), and the PD-PWM.
+//  - BM_AttractionLevel/<threads>: epsilon = "auto", the attraction analysis of the prototype's
+//    dual-mode controller (10 400 rays and 8 Nelder-Mead refinements) on 1 and 2 threads.
 //  - BM_FullStateFeedback150s: the 150 s clutch-sequence run (60 sequences) with full-state
 //    feedback, dual-mode controller with the relaxed epsilon, pre-prototype plant and valves;
 //    counter realtime_factor (simulation loop, one core).
@@ -10,6 +12,7 @@
 #include <cmath>
 
 #include "epclutch/app/commands.hpp"
+#include "epclutch/control/analysis.hpp"
 #include "epclutch/control/pd_pwm.hpp"
 #include "epclutch/control/presets.hpp"
 #include "epclutch/io/scenario.hpp"
@@ -56,6 +59,18 @@ void BM_PdPwmDecision(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_PdPwmDecision);
+
+void BM_AttractionLevel(benchmark::State& state) {
+  const auto p = *control::controller_preset("prototype");
+  long evaluations = 0;
+  for (auto _ : state) {
+    const auto r = control::attraction_level(p, 0.0, 0.025, static_cast<int>(state.range(0)));
+    evaluations = r.evaluations;
+    benchmark::DoNotOptimize(r.epsilon);
+  }
+  state.counters["evaluations"] = static_cast<double>(evaluations);
+}
+BENCHMARK(BM_AttractionLevel)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_FullStateFeedback150s(benchmark::State& state) {
   auto s = app::load_scenario(std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch4-dual-mode-pre-prototype-relaxed.toml",

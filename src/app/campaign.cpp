@@ -40,7 +40,7 @@ void fill_epsilon(io::Scenario& s, std::mutex& m, std::map<std::string, double>&
   const std::lock_guard<std::mutex> lock(m);  // held while computing: the others wait for the same value
   auto it = cache.find(key);
   if (it == cache.end()) {
-    it = cache.emplace(key, control::attraction_level(*dm).epsilon).first;
+    it = cache.emplace(key, auto_epsilon(s, *dm)).first;
     ++misses;
   }
   dm->epsilon = it->second;

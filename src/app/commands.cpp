@@ -73,9 +73,10 @@ void complete_scenario(Scenario& s, bool epsilon) {
                                    h, c.integrator.kind == plant::Integrator::Euler ? "explicit Euler" : "chosen", status_name(st), t + h));
     }
   }
-  // epsilon = "auto" after every other check: the analysis takes about a second
+  // epsilon = "auto" after every other check: the analysis takes about a second where it is not
+  // remembered
   if (auto* dm = std::get_if<control::DualModeControllerParams>(&s.config.controller); dm && s.epsilon_auto && epsilon) {
-    dm->epsilon = control::attraction_level(*dm).epsilon;
+    dm->epsilon = auto_epsilon(s, *dm);
   }
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <thread>
 #include <vector>
 
 namespace epclutch::control {
@@ -79,7 +80,7 @@ struct RayProblem {
   const SwitchedControllerParams& p;
   double limit;
   double w[3];
-  long evaluations = 0;
+  long evaluations = 0;  // of this copy: each thread counts its own
 
   //! xi on the ray eta = rho d.
   Xi point(const double d[3], double rho) const {
@@ -121,42 +122,71 @@ struct RayProblem {
 
 }  // namespace
 
-AttractionLevel attraction_level(const SwitchedControllerParams& p, double x1s_min, double x1s_max) {
-  RayProblem rp{p, p.model.rt0_umax(), {p.local.alpha1, p.local.beta1, p.local.lambda1}};
+namespace {
+//! f(i) for i in [0, n) on up to `threads` threads, each with its own copy of `state` (whose
+//! evaluations are summed into `evaluations`): the same values in the same places on any number.
+template <class F>
+void for_each_index(int n, int threads, const RayProblem& state, long& evaluations, F&& f) {
+  threads = std::max(1, std::min(threads, n));
+  std::vector<RayProblem> states(static_cast<std::size_t>(threads), state);
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) {
+    pool.emplace_back([&, t] {
+      for (int i = t; i < n; i += threads) f(states[static_cast<std::size_t>(t)], i);
+    });
+  }
+  for (int i = 0; i < n; i += threads) f(states[0], i);
+  for (auto& th : pool) th.join();
+  for (const auto& s : states) evaluations += s.evaluations;
+}
+}  // namespace
+
+AttractionLevel attraction_level(const SwitchedControllerParams& p, double x1s_min, double x1s_max, int threads) {
+  const RayProblem rp0{p, p.model.rt0_umax(), {p.local.alpha1, p.local.beta1, p.local.lambda1}};
+  if (threads <= 0) threads = static_cast<int>(std::min(8U, std::max(1U, std::thread::hardware_concurrency())));
   struct Start {
     double value;
     std::array<double, 3> q;
   };
-  std::vector<Start> starts;
   constexpr int directions = 400, references = 26;
   const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
-  for (int r = 0; r < references; ++r) {
+  std::vector<Start> starts(static_cast<std::size_t>(directions * references));
+  long evaluations = 0;
+  // every start in its own place: the order (and so the sort below) is the single thread's
+  for_each_index(directions * references, threads, rp0, evaluations, [&](RayProblem& rp, int k) {
+    const int r = k / directions, i = k % directions;
     const double x1s = x1s_min + (x1s_max - x1s_min) * r / (references - 1);
-    for (int i = 0; i < directions; ++i) {
-      const double z = 1.0 - 2.0 * (i + 0.5) / directions;
-      const std::array<double, 3> q{std::acos(z), golden * i, x1s};
-      starts.push_back({rp.level(q, x1s_min, x1s_max), q});
-    }
-  }
+    const double z = 1.0 - 2.0 * (i + 0.5) / directions;
+    const std::array<double, 3> q{std::acos(z), golden * i, x1s};
+    starts[static_cast<std::size_t>(k)] = {rp.level(q, x1s_min, x1s_max), q};
+  });
   std::sort(starts.begin(), starts.end(), [](const Start& a, const Start& b) { return a.value < b.value; });
   AttractionLevel out;
   out.epsilon = std::numeric_limits<double>::infinity();
-  std::array<double, 3> best_q = starts.front().q;
-  for (std::size_t i = 0; i < std::min<std::size_t>(8, starts.size()); ++i) {
+  const int refined = static_cast<int>(std::min<std::size_t>(8, starts.size()));
+  std::vector<double> value(static_cast<std::size_t>(refined));
+  std::vector<std::array<double, 3>> at(static_cast<std::size_t>(refined));
+  for_each_index(refined, threads, rp0, evaluations, [&](RayProblem& rp, int i) {
     double f = 0.0;
-    const auto q = nelder_mead<3>([&](const std::array<double, 3>& x) { return rp.level(x, x1s_min, x1s_max); }, starts[i].q,
-                                  {0.05, 0.05, 0.02 * (x1s_max - x1s_min) + 1e-6}, 400, f);
-    if (f < out.epsilon) {
-      out.epsilon = f;
-      best_q = q;
+    at[static_cast<std::size_t>(i)] = nelder_mead<3>([&](const std::array<double, 3>& x) { return rp.level(x, x1s_min, x1s_max); },
+                                                     starts[static_cast<std::size_t>(i)].q, {0.05, 0.05, 0.02 * (x1s_max - x1s_min) + 1e-6}, 400, f);
+    value[static_cast<std::size_t>(i)] = f;
+  });
+  std::array<double, 3> best_q = starts.front().q;
+  for (int i = 0; i < refined; ++i) {
+    if (value[static_cast<std::size_t>(i)] < out.epsilon) {
+      out.epsilon = value[static_cast<std::size_t>(i)];
+      best_q = at[static_cast<std::size_t>(i)];
     }
   }
   const double d[3] = {std::sin(best_q[0]) * std::cos(best_q[1]), std::sin(best_q[0]) * std::sin(best_q[1]), std::cos(best_q[0])};
   out.x1s_worst = std::clamp(best_q[2], x1s_min, x1s_max);
-  out.xi_worst = rp.point(d, std::sqrt(2.0 * out.epsilon));
-  out.evaluations = rp.evaluations;
+  out.xi_worst = rp0.point(d, std::sqrt(2.0 * out.epsilon));
+  out.evaluations = evaluations;
   return out;
 }
+
+const char* analysis_build() { return __DATE__ " " __TIME__; }
 
 double alpha_ratio_limit(const ControlModelParams& m, double x1, double x1s) noexcept {
   const LoadView l = LoadView::of(m);

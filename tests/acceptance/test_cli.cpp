@@ -457,6 +457,51 @@ TEST(Cli, IdentifyFitsAnyKeysFromSeveralLogsAndWarnsWhenTheLoadAloneDoesNotExpla
   expect_bad_input(cli("identify " + a + " --fit theta --theta0 1,2,3 --out " + (d / "bad").string(), d), d / "bad", "--theta0", "--fit");
 }
 
+// epsilon = "auto" remembered on disk (app::auto_epsilon): one file per controller holding its
+// key and the value's bits; the next run takes the value from it, a file for another key is
+// computed past and rewritten, EPCLUTCH_CACHE=off leaves the disk alone.
+namespace {
+double scenario_epsilon(const fs::path& run) {
+  const std::string t = slurp(run / "scenario.toml");
+  const auto at = t.find("\nepsilon = ");
+  return at == std::string::npos ? -1.0 : std::strtod(t.c_str() + at + 11, nullptr);
+}
+}  // namespace
+
+TEST(Cli, AnAutomaticEpsilonIsRememberedOnDiskWithItsKeyAndTheSameBits) {
+  const auto d = work_dir();
+  const fs::path cache = d / "cache";
+  const std::string env = "EPCLUTCH_CACHE_DIR=" + cache.string() + " ";
+  const std::string sc = "simulate " + kSrc + "/scenarios/thesis-ch6-observer-dual-mode.toml --set simulation.duration_s=0.2 --quiet --out ";
+  ASSERT_EQ(cli(sc + (d / "a").string(), d, env).rc, 0);
+  const double eps = scenario_epsilon(d / "a");
+  ASSERT_GT(eps, 0.0);
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(cache)) files.push_back(e.path());
+  ASSERT_EQ(files.size(), 1u);
+  EXPECT_EQ(files[0].filename().string().rfind("epsilon-", 0), 0u);
+  std::string text = slurp(files[0]);
+  const auto l1 = text.find('\n'), l2 = text.find('\n', l1 + 1);
+  EXPECT_EQ(text.substr(0, l1), "epclutch attraction level");
+  EXPECT_EQ(std::strtod(text.substr(l1 + 1, l2 - l1 - 1).c_str(), nullptr), eps) << "the value's bits";
+  EXPECT_NE(text.find("kind = \"dual-mode\""), std::string::npos) << "the key: the resolved controller";
+  // the next run takes what the file holds
+  std::ostringstream twice;
+  twice << std::hexfloat << 2.0 * eps;
+  write(files[0], text.substr(0, l1 + 1) + twice.str() + text.substr(l2));
+  ASSERT_EQ(cli(sc + (d / "b").string(), d, env).rc, 0);
+  EXPECT_EQ(scenario_epsilon(d / "b"), 2.0 * eps);
+  // a file whose key is not the controller's is computed past and rewritten
+  write(files[0], slurp(files[0]) + "another controller\n");
+  ASSERT_EQ(cli(sc + (d / "c").string(), d, env).rc, 0);
+  EXPECT_EQ(scenario_epsilon(d / "c"), eps);
+  EXPECT_EQ(slurp(files[0]), text);
+  // off: nothing written
+  ASSERT_EQ(cli(sc + (d / "e").string(), d, "EPCLUTCH_CACHE=off EPCLUTCH_CACHE_DIR=" + (d / "none").string() + " ").rc, 0);
+  EXPECT_EQ(scenario_epsilon(d / "e"), eps);
+  EXPECT_FALSE(fs::exists(d / "none"));
+}
+
 // The bad-input catalogue (docs/reliability.md): every kind exits 2 with one message naming the
 // file (and line) and the key or column, and leaves nothing in --out.
 namespace {

@@ -96,3 +96,20 @@ TEST(Analysis, MlBoundIsWherePStopsIncreasing) {
   for (double x = 1e-5; x <= 0.025 + 1e-12; x += 1e-5) negative = negative || dP(1.001 * b.worst, x) < 0.0;
   EXPECT_TRUE(negative);
 }
+
+// The analysis on threads: each start and each refinement computed in its own place, so one,
+// two and three threads give the same level, worst point and count of evaluations, bit for bit.
+TEST(Analysis, AttractionLevelIsTheSameOnAnyNumberOfThreads) {
+  const auto p = *controller_preset("prototype");
+  const auto one = attraction_level(p, 0.0, 0.025, 1);
+  for (int threads : {2, 3}) {
+    const auto r = attraction_level(p, 0.0, 0.025, threads);
+    EXPECT_EQ(r.epsilon, one.epsilon) << threads;
+    EXPECT_EQ(r.x1s_worst, one.x1s_worst) << threads;
+    EXPECT_EQ(r.xi_worst.xi1, one.xi_worst.xi1) << threads;
+    EXPECT_EQ(r.xi_worst.xi2, one.xi_worst.xi2) << threads;
+    EXPECT_EQ(r.xi_worst.xi3, one.xi_worst.xi3) << threads;
+    EXPECT_EQ(r.evaluations, one.evaluations) << threads;
+  }
+  EXPECT_GT(one.evaluations, 1000000) << "the multistart's rays";
+}

@@ -35,6 +35,13 @@ using io::Scenario;
 //! (Remark 4.2.3, about a second). What every run uses. Throws InputError.
 Scenario load_scenario(const std::filesystem::path& path, const std::vector<std::string>& overrides = {},
                        std::optional<std::uint64_t> seed = std::nullopt);
+//! A dual-mode controller's epsilon = "auto": control::attraction_level of `dm` (the controller of
+//! `s`), remembered per resolved controller (io::controller_key, the analysis's build) in the
+//! process and on disk, in EPCLUTCH_CACHE_DIR or ${XDG_CACHE_HOME:-~/.cache}/epclutch
+//! (epsilon-HASH.txt: the value in hexadecimal, the same bits, and the key it is for);
+//! EPCLUTCH_CACHE=off leaves the disk alone. A cache that cannot be read or written is computed
+//! past, never an error.
+double auto_epsilon(const Scenario& s, const control::DualModeControllerParams& dm);
 //! The same from scenario text (`file` names it in messages, anchors its relative paths).
 Scenario parse_scenario(const std::string& text, const std::string& file, const std::vector<std::string>& overrides = {},
                         std::optional<std::uint64_t> seed = std::nullopt);

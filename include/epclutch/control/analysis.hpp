@@ -17,14 +17,19 @@ namespace epclutch::control {
 //! of V_1 on the boundary of Omega_1. rho* is found by a geometric march (factor 1.02) and
 //! bisection to 1e-13 relative; the minimum over the sphere and x_1* by multistart (a
 //! Fibonacci sphere of directions at 26 references) followed by Nelder-Mead on
-//! (polar angle, azimuth, x_1*) from the 8 best starts.
+//! (polar angle, azimuth, x_1*) from the 8 best starts. The starts and the refinements run on
+//! `threads` threads (0: the machine's, at most 8), each in its own place: the same result, bit
+//! for bit, on any number.
 struct AttractionLevel {
   double epsilon = 0.0;      //!< the attraction level [J^2-scaled units of V_1]
   double x1s_worst = 0.0;    //!< the reference where it is smallest [m]
   Xi xi_worst{};             //!< the boundary point of Omega_1 that limits it
   long evaluations = 0;      //!< evaluations of a(xi)
 };
-AttractionLevel attraction_level(const SwitchedControllerParams& p, double x1s_min = 0.0, double x1s_max = 0.025);
+AttractionLevel attraction_level(const SwitchedControllerParams& p, double x1s_min = 0.0, double x1s_max = 0.025, int threads = 0);
+//! When this analysis was compiled (__DATE__ __TIME__ of analysis.cpp, recompiled whenever it or
+//! the control model it evaluates changes): part of the key of remembered results.
+const char* analysis_build();
 
 //! The right-hand side of (4.32) at (x1, x1*): M/(2A) |P(x1) - P(x1*)| / |ln(V(x1)/V(x1*))|,
 //! P(x) = V(x) (f_l(x) + A P_0), with the limit V P'/A (M/(2A)) at x1 = x1* (Remark 4.3.2;

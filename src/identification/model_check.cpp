@@ -17,7 +17,6 @@
 #include <limits>
 #include <random>
 #include <stdexcept>
-#include <thread>
 
 #include "model_parts.hpp"
 
@@ -191,14 +190,7 @@ BootstrapResult bootstrap(const plant::PlantParams& model, const plant::ValveSet
     for (int q = 0; q < n; ++q) v.push_back(slots[static_cast<std::size_t>(q)].scale * x[q]);
     ok[static_cast<std::size_t>(i)] = 1;
   };
-  const int threads = std::max(1, std::min(b.threads, b.resamples));
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t) {
-    pool.emplace_back([&, t] {
-      for (int i = t; i < b.resamples; i += threads) resample(i);
-    });
-  }
-  for (auto& th : pool) th.join();
+  on_threads(b.resamples, b.threads, resample);
   for (int i = 0; i < b.resamples; ++i) r.failed += ok[static_cast<std::size_t>(i)] ? 0 : 1;
   // per key: the percentile interval and the standard deviation of the resamples
   double largest_ratio = 0.0;

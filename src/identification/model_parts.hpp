@@ -7,8 +7,10 @@
 #include <ceres/ceres.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <functional>
 #include <string>
+#include <thread>
 #include <string_view>
 #include <vector>
 
@@ -62,6 +64,20 @@ std::vector<detail::Openings> openings_of(const plant::PlantParams& model, const
   std::vector<detail::Openings> o;
   for (const auto& log : logs) o.push_back(detail::openings(model, valves, log, step, free[0], free[1]));
   return o;
+}
+
+//! f(i) for every i in [0, n) on up to `threads` threads (i, i + threads, ... on each): each
+//! result in its own place, the same on any number.
+template <class F>
+void on_threads(int n, int threads, F&& f) {
+  threads = std::max(1, std::min(threads, n));
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t) {
+    pool.emplace_back([&, t] {
+      for (int i = t; i < n; i += threads) f(i);
+    });
+  }
+  for (auto& th : pool) th.join();
 }
 
 //! The model with every constant of scalar T.

@@ -11,7 +11,6 @@
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
-#include <thread>
 
 #include "epclutch/identification/model_fit.hpp"
 #include "model_parts.hpp"
@@ -88,14 +87,7 @@ std::vector<CostProfile> profile(const plant::PlantParams& model, const plant::V
   };
   const int walks = 2 * static_cast<int>(which.size());
   std::vector<std::vector<ProfilePoint>> by_walk(static_cast<std::size_t>(walks));
-  const int threads = std::max(1, std::min(p.threads, walks));
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t) {
-    pool.emplace_back([&, t] {
-      for (int w = t; w < walks; w += threads) by_walk[static_cast<std::size_t>(w)] = walk(w);
-    });
-  }
-  for (auto& th : pool) th.join();
+  on_threads(walks, p.threads, [&](int w) { by_walk[static_cast<std::size_t>(w)] = walk(w); });
 
   std::vector<CostProfile> out;
   for (std::size_t k = 0; k < which.size(); ++k) {

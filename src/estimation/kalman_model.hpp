@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <type_traits>
+#include <utility>
 
 #include "cholesky.hpp"
 #include "epclutch/estimation/kalman.hpp"
@@ -46,7 +47,7 @@ struct Slope {
 }  // namespace
 
 template <class D, class P, class T>
-void KalmanFront<D, P, T>::model_step(KalmanVector<T>& x, T os, T oe, T* jac) const noexcept {
+void KalmanFront<D, P, T>::model_step(KalmanVector<T>& x, T os, T oe, T* jac, bool physical_rows_only) const noexcept {
   using std::abs;
   const auto& b = this->p_.base;
   const auto& m = b.model;
@@ -87,8 +88,9 @@ void KalmanFront<D, P, T>::model_step(KalmanVector<T>& x, T os, T oe, T* jac) co
   const int n = n_;
   auto J = [&](int i, int k) -> T& { return jac[i * n + k]; };
   if (jac != nullptr) {
-    for (int i = 0; i < n * n; ++i) jac[i] = T(0);
-    for (int i = 0; i < n; ++i) J(i, i) = T(1);
+    const int rows = physical_rows_only ? 5 : n;
+    for (int i = 0; i < rows * n; ++i) jac[i] = T(0);
+    for (int i = 0; i < rows; ++i) J(i, i) = T(1);
     const T aa = T(c.area_a), ab = T(c.area_b);
     const T dpa_dy = -pa * aa / va, dpb_dy = pb * ab / vb;
     J(0, 1) = h;
@@ -143,52 +145,76 @@ void KalmanFront<D, P, T>::model_step(KalmanVector<T>& x, T os, T oe, T* jac) co
 
 // --- EKF -------------------------------------------------------------------------------------
 
+// The augmented model's parameter rows (theta, D, the flow scales: index >= 5) are the identity in
+// every step's Jacobian F and so in their product J = [[A, B], [0, I]] (A 5 x 5 over the physical
+// states, B 5 x (n - 5)). The prediction uses that structure; every sum it keeps is the dense
+// product's, term for term in the same order, so the result is the dense product's (a term it
+// leaves out is an exact zero, and x + 0 is x).
 template <class T>
 void BasicExtendedKalmanFilter<T>::predict() noexcept {
+  constexpr int kPhys = 5;
+  constexpr auto W = static_cast<std::size_t>(kMaxKalmanStates);
   const int n = this->n_;
   KalmanVector<T> x;
   this->to_vector(x);
-  // J = product of the Euler steps' Jacobians (physical units); the parameter rows stay identity
-  std::array<T, kMaxKalmanStates * kMaxKalmanStates> j{}, f{};
-  for (int i = 0; i < n; ++i) j[static_cast<std::size_t>(i * n + i)] = T(1);
-  std::array<T, 5 * kMaxKalmanStates> rows{};
+  // the rows of J over the physical states, row stride W (columns n .. W - 1 stay zero)
+  std::array<T, kPhys * W> j_a{}, j_b{};
+  T* j = j_a.data();     // J so far
+  T* rows = j_b.data();  // the next J (the two swap each step)
+  for (int i = 0; i < kPhys; ++i) j[static_cast<std::size_t>(i) * W + static_cast<std::size_t>(i)] = T(1);
+  std::array<T, kPhys * kMaxKalmanStates> f{};  // a step's Jacobian: its first five rows, stride n
   for (int s = 0; s < this->steps_; ++s) {
     T os = 0, oe = 0;
     this->openings(s, os, oe);
-    this->model_step(x, os, oe, f.data());
-    for (int r = 0; r < 5; ++r) {
-      T* out = &rows[static_cast<std::size_t>(r * n)];
-      for (int c = 0; c < n; ++c) out[c] = T(0);
-      for (int k = 0; k < n; ++k) {
-        const T a = f[static_cast<std::size_t>(r * n + k)];
-        if (a == T(0)) continue;
-        const T* src = &j[static_cast<std::size_t>(k * n)];
-        for (int c = 0; c < n; ++c) out[c] += a * src[c];
+    this->model_step(x, os, oe, f.data(), true);
+    // the new rows F J, a column at a time (the column of J's rows in registers); F's zeros give
+    // exact zero terms, so skipping them is the same sum
+    for (int c = 0; c < n; ++c) {
+      const auto ac = static_cast<std::size_t>(c);
+      T t[kPhys];
+      for (int k = 0; k < kPhys; ++k) t[k] = j[static_cast<std::size_t>(k) * W + ac];
+      for (int r = 0; r < kPhys; ++r) {
+        const T* fr = &f[static_cast<std::size_t>(r * n)];
+        T acc = T(0);
+        for (int k = 0; k < kPhys; ++k) acc += fr[k] * t[k];
+        // the parameter rows of J are unit rows: F(r, c) J(c, .) adds F(r, c) in column c
+        if (c >= kPhys) acc += fr[c];
+        rows[static_cast<std::size_t>(r) * W + ac] = acc;
       }
     }
-    for (int i = 0; i < 5 * n; ++i) j[static_cast<std::size_t>(i)] = rows[static_cast<std::size_t>(i)];
+    std::swap(j, rows);
   }
   this->from_vector(x);
-  // P = Js P Js^T, Js = S^-1 J S in the scaled units
+  // P = Js P Js^T, Js = S^-1 J S in the scaled units: its first five rows; the others are unit rows,
+  // so (Js P) keeps P's rows there and the block of P over the parameters is unchanged
   auto& p = this->x_.p;
   const auto& sc = this->scale_;
-  std::array<std::array<T, kMaxKalmanStates>, kMaxKalmanStates> js{}, m{};
-  for (int r = 0; r < n; ++r) {
-    for (int c = 0; c < n; ++c) js[static_cast<std::size_t>(r)][static_cast<std::size_t>(c)] = j[static_cast<std::size_t>(r * n + c)] * sc[static_cast<std::size_t>(c)] / sc[static_cast<std::size_t>(r)];
-  }
-  for (int r = 0; r < n; ++r) {
+  std::array<std::array<T, kMaxKalmanStates>, kPhys> js{};
+  std::array<std::array<T, kMaxKalmanStates>, kMaxKalmanStates> m{};
+  for (int r = 0; r < kPhys; ++r) {
+    const auto ar = static_cast<std::size_t>(r);
     for (int c = 0; c < n; ++c) {
-      T s = 0;
-      for (int k = 0; k < n; ++k) s += js[static_cast<std::size_t>(r)][static_cast<std::size_t>(k)] * p[static_cast<std::size_t>(k)][static_cast<std::size_t>(c)];
-      m[static_cast<std::size_t>(r)][static_cast<std::size_t>(c)] = s;
+      const auto ac = static_cast<std::size_t>(c);
+      js[ar][ac] = j[ar * W + ac] * sc[ac] / sc[ar];
     }
   }
-  for (int r = 0; r < n; ++r) {
-    for (int c = 0; c <= r; ++c) {
+  for (int r = 0; r < kPhys; ++r) {
+    const auto ar = static_cast<std::size_t>(r);
+    for (int c = 0; c < n; ++c) {
       T s = 0;
-      for (int k = 0; k < n; ++k) s += m[static_cast<std::size_t>(r)][static_cast<std::size_t>(k)] * js[static_cast<std::size_t>(c)][static_cast<std::size_t>(k)];
-      p[static_cast<std::size_t>(r)][static_cast<std::size_t>(c)] = s;
-      p[static_cast<std::size_t>(c)][static_cast<std::size_t>(r)] = s;
+      for (int k = 0; k < n; ++k) s += js[ar][static_cast<std::size_t>(k)] * p[static_cast<std::size_t>(k)][static_cast<std::size_t>(c)];
+      m[ar][static_cast<std::size_t>(c)] = s;
+    }
+  }
+  for (int r = kPhys; r < n; ++r) m[static_cast<std::size_t>(r)] = p[static_cast<std::size_t>(r)];
+  for (int c = 0; c < kPhys; ++c) {
+    const auto ac = static_cast<std::size_t>(c);
+    for (int r = c; r < n; ++r) {
+      const auto ar = static_cast<std::size_t>(r);
+      T s = 0;
+      for (int k = 0; k < n; ++k) s += m[ar][static_cast<std::size_t>(k)] * js[ac][static_cast<std::size_t>(k)];
+      p[ar][ac] = s;
+      p[ac][ar] = s;
     }
   }
 }

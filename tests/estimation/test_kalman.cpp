@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -535,5 +536,81 @@ TEST(Kalman, NeverDivergesOnRandomClutchesOfTheFleet) {
       EXPECT_EQ(f.resets(), 0);
       EXPECT_EQ(f.flow_index() >= 0, std::string(file) == "epclutch-recommended.toml");
     }
+  }
+}
+
+// The EKF's prediction over one sample uses the structure of the steps' Jacobians (the parameter
+// rows are unit rows); it must be the dense product J = F_10 ... F_1 and P = J P J^T of the model's
+// own Jacobians (model_step, checked against central differences above), in physical units, with
+// and without the flow scales, at every sample of 3 s of the clutch sequence (valves switching,
+// the end stop, the parameters' cross-covariances built up). The state is the model's Euler steps
+// bit for bit.
+TEST(Kalman, ThePredictionIsTheDenseProductOfTheStepsJacobians) {
+  const auto run = truck_log(3.0, 0.0986e-3, -0.0183e-3, 3);
+  ASSERT_EQ(run.status, Status::Ok);
+  const auto& tr = run.trace;
+  const auto& y = *tr.column("y_meas_m");
+  for (const double flow_std : {0.0, 0.15}) {
+    auto p = filter_params<ExtendedKalmanFilterParams>({3, 6, 0, 0}, 2000.0);
+    p.noise.flow_scale0_std = flow_std;
+    ExtendedKalmanFilter f(p);
+    const int n = f.states();
+    ASSERT_EQ(n, flow_std > 0 ? 10 : 8);
+    const auto nz = static_cast<std::size_t>(n);
+    const int steps = static_cast<int>(std::lround(p.base.sample_period / p.base.step));
+    plant::DelayLine ds, de;  // the filter's copies of the valves' delays, to know its openings
+    ds.reset(p.base.valves.supply_delay, 0.0);
+    de.reset(p.base.valves.exhaust_delay, 0.0);
+    const auto& fl = p.base.model.flow;
+    double worst = 0;
+    int checked = 0;
+    for (std::size_t k = 0; k + 1 < tr.rows(); ++k) {
+      Measurement m;
+      m.y = y[k];
+      const ValveCommand u = command(tr, k);
+      ASSERT_EQ(f.update(m, u), Status::Ok);
+      const double tk = static_cast<double>(k) * p.base.sample_period;
+      ds.push(tk, u.supply);
+      de.push(tk, u.exhaust);
+      if (k < 20) continue;
+      // the filter after update() holds the prediction to t_{k+1}; predict once more from there
+      const auto x0 = f.vector();
+      std::vector<double> p0(nz * nz);
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) p0[static_cast<std::size_t>(i * n + j)] = f.covariance(i, j);
+      std::vector<double> jt(nz * nz, 0.0), step_jac(static_cast<std::size_t>(kMaxKalmanStates * kMaxKalmanStates)), next(nz * nz);
+      for (int i = 0; i < n; ++i) jt[static_cast<std::size_t>(i * n + i)] = 1.0;
+      auto x = x0;
+      auto dsc = ds, dec = de;
+      for (int s = 0; s < steps; ++s) {
+        const double t = tk + p.base.sample_period + s * p.base.step;
+        const double os = physics::mean_valve_opening(dsc.output(t, 0.5 * p.base.step), fl.duty_start_supply, fl.duty_full_supply);
+        const double oe = physics::mean_valve_opening(dec.output(t, 0.5 * p.base.step), fl.duty_start_exhaust, fl.duty_full_exhaust);
+        f.model_step(x, os, oe, step_jac.data());
+        for (int r = 0; r < n; ++r)
+          for (int c = 0; c < n; ++c) {
+            double acc = 0;
+            for (int q = 0; q < n; ++q) acc += step_jac[static_cast<std::size_t>(r * n + q)] * jt[static_cast<std::size_t>(q * n + c)];
+            next[static_cast<std::size_t>(r * n + c)] = acc;
+          }
+        jt = next;
+      }
+      auto g = f;  // a copy: predict() moves the copy's state and covariance over one sample
+      g.predict();
+      const auto xg = g.vector();
+      for (int i = 0; i < n; ++i) EXPECT_EQ(xg[static_cast<std::size_t>(i)], x[static_cast<std::size_t>(i)]) << "state " << i << " at sample " << k;
+      for (int r = 0; r < n; ++r)
+        for (int c = 0; c < n; ++c) {
+          double acc = 0;
+          for (int a = 0; a < n; ++a)
+            for (int b = 0; b < n; ++b)
+              acc += jt[static_cast<std::size_t>(r * n + a)] * p0[static_cast<std::size_t>(a * n + b)] * jt[static_cast<std::size_t>(c * n + b)];
+          const double scale = std::sqrt(std::abs(g.covariance(r, r) * g.covariance(c, c))) + 1e-300;
+          worst = std::max(worst, std::abs(g.covariance(r, c) - acc) / scale);
+        }
+      ++checked;
+    }
+    EXPECT_GT(checked, 2900);
+    EXPECT_LT(worst, 1e-9) << "flow scales " << (flow_std > 0);
   }
 }

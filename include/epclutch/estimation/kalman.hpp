@@ -174,7 +174,9 @@ class KalmanFront : public ObserverFront<Derived, P, KalmanState<T>, T> {
   // The model, public for the tests (Jacobian against finite differences).
   //! One Euler step of the augmented model in physical units; with `jac` (row-major n x n,
   //! physical units) also d(next)/d(state). Applies the end stops, |z| <= 1 and positive masses.
-  void model_step(KalmanVector<T>& x, T opening_supply, T opening_exhaust, T* jac) const noexcept;
+  //! `physical_rows_only`: only the rows of y, v, m_A, m_B, z are written (the parameters' rows are
+  //! unit rows, left as the caller set them).
+  void model_step(KalmanVector<T>& x, T opening_supply, T opening_exhaust, T* jac, bool physical_rows_only = false) const noexcept;
 
  protected:
   KalmanFront(const P& p) noexcept;

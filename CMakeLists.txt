@@ -96,7 +96,21 @@ epclutch_floor(epclutch_analysis SOURCES src/control/analysis.cpp PUBLIC epclutc
 epclutch_floor(epclutch_identification SOURCES src/identification/load_fit.cpp src/identification/model_fit.cpp src/identification/model_check.cpp src/identification/model_profile.cpp PUBLIC epclutch_core Eigen3::Eigen PRIVATE Ceres::ceres)
 epclutch_floor(epclutch_sim
   SOURCES src/sim/reference.cpp src/sim/simulation.cpp src/sim/metrics.cpp src/sim/observe.cpp src/sim/bound.cpp src/sim/sampler.cpp
+    src/sim/batch.cpp src/sim/batch_plant.cpp
   PUBLIC epclutch_core Eigen3::Eigen Boost::headers Threads::Threads)
+# batched rollouts: the plant of several clutches a SIMD register at a time through Debian's
+# libxsimd-dev (one lane at a time without it: the same numbers, slower); no contraction into
+# fused multiply-adds, so that a lane rounds as the scalar plant does
+# (header-only; its package's target names an xtl library that is headers too: the headers alone)
+find_package(xsimd QUIET)
+if(xsimd_FOUND)
+  get_target_property(EPCLUTCH_XSIMD_INCLUDE xsimd INTERFACE_INCLUDE_DIRECTORIES)
+  target_include_directories(epclutch_sim SYSTEM PRIVATE ${EPCLUTCH_XSIMD_INCLUDE})
+  set_source_files_properties(src/sim/batch_plant.cpp PROPERTIES COMPILE_DEFINITIONS EPCLUTCH_HAVE_XSIMD COMPILE_OPTIONS -ffp-contract=off)
+else()
+  set_source_files_properties(src/sim/batch_plant.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+  message(STATUS "xsimd not found (libxsimd-dev): the batched plant steps one lane at a time")
+endif()
 epclutch_floor(epclutch_io
   SOURCES
     src/io/errors.cpp

@@ -19,6 +19,7 @@ add_executable(epclutch_tests
   sim/test_actuator.cpp
   sim/test_observe.cpp
   sim/test_requirements.cpp
+  sim/test_batch.cpp
   io/test_csv.cpp
   io/test_scenario.cpp
   io/test_kind_keys.cpp

@@ -17,6 +17,7 @@
 #include "epclutch/sim/loop.hpp"
 #include "epclutch/sim/simulation.hpp"
 #include "epclutch/plant/presets.hpp"
+#include "../sim/kinds_fixture.hpp"
 
 namespace {
 std::atomic<long> g_allocations{0};
@@ -32,6 +33,8 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace epclutch;
 using namespace epclutch::control;
+using epclutch::kinds_fixture::every_controller;
+using epclutch::kinds_fixture::main_with;
 
 namespace {
 //! An estimate along a slow sine, for the controllers alone.
@@ -66,49 +69,6 @@ TEST(NoAllocation, ControllerDecisionsAndVelocityFilter) {
 }
 
 namespace {
-// The main scenario with the estimator of the given kind ("none": full-state feedback from the
-// sensors with a pressure sensor); epsilon as the analysis gives it (1.2e-6), not "auto": the
-// analysis takes about a second.
-sim::SimulationConfig main_with(const std::string& estimator) {
-  const std::string main_scenario = std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/thesis-ch6-observer-dual-mode.toml";
-  if (estimator != "none") {
-    return app::load_scenario(main_scenario, {"observer.kind=\"" + estimator + "\"", "controller.epsilon=1.2e-6"}).config;
-  }
-  // the file's [observer] keys belong to the observers: the sensors' parameters by hand
-  auto c = app::load_scenario(main_scenario, {"observer.kind=\"true-state\"", "controller.epsilon=1.2e-6", "sensors.pressure=true"}).config;
-  estimation::SensorFeedbackParams sf;
-  sf.initial_position = c.plant.initial_position;
-  sf.velocity = true;
-  sf.sample_period = c.sensors.sample_period;
-  sf.volume = std::get<estimation::TrueStateParams>(c.estimator).volume;
-  c.estimator = sf;
-  return c;
-}
-
-// Every controller kind's parameters, in the order of the variant: none, recorded commands (a
-// square wave) for open loop, the switched ones from the main scenario, the PD-PWM baseline's tuning,
-// the predictive one of the main job.
-std::vector<ControllerParams> every_controller() {
-  std::vector<ControllerParams> out;
-  const std::string dir = std::string(EPCLUTCH_SOURCE_DIR) + "/scenarios/";
-  const auto dm = std::get<DualModeControllerParams>(
-      app::load_scenario(dir + "thesis-ch6-observer-dual-mode.toml", {"controller.epsilon=1.2e-6"}).config.controller);
-  out.emplace_back(NoControllerParams{});
-  OpenLoopParams ol;
-  ol.commands.period = 1e-3;
-  for (int k = 0; k < 20000; ++k) {
-    ol.commands.times.push_back(k * 1e-3);
-    ol.commands.duties.push_back(ValveCommand::from_switched((k / 300) % 2 == 0 ? 1 : -1));
-  }
-  out.emplace_back(ol);
-  out.emplace_back(LocalControllerParams::of(dm));
-  out.emplace_back(GlobalControllerParams::of(dm));
-  out.emplace_back(dm);
-  out.push_back(app::load_scenario(dir + "thesis-ch4-pd-pwm.toml").config.controller);
-  out.push_back(app::load_scenario(dir + "epclutch-predictive-observer.toml").config.controller);
-  return out;
-}
-
 // 10 000 samples of the one loop (sense, estimate, decide, supervise, observe, actuate,
 // integrate), with the trace recorder or none; construction may allocate, the samples may not.
 template <class Recorder, class EP, class CP>

@@ -16,14 +16,15 @@ struct IntegratorSettings {
 
 //! Checks a state for NaN/Inf and pressures outside (0, 1.2 P_S]. Inline: the plant runs it after
 //! every step (ten times a sample).
-inline Status check_state(const PlantParams& p, const PlantState& x) noexcept {
+inline Status check_state(double supply_pressure, const PlantState& x) noexcept {
   if (!std::isfinite(x.y) || !std::isfinite(x.v) || !std::isfinite(x.p_a) || !std::isfinite(x.p_b) || !std::isfinite(x.z)) {
     return Status::NonFinite;
   }
-  const double p_max = 1.2 * p.flow.supply_pressure;
+  const double p_max = 1.2 * supply_pressure;
   if (!(x.p_a > 0.0) || !(x.p_b > 0.0) || x.p_a > p_max || x.p_b > p_max) return Status::PressureOutOfRange;
   return Status::Ok;
 }
+inline Status check_state(const PlantParams& p, const PlantState& x) noexcept { return check_state(p.flow.supply_pressure, x); }
 
 class Plant {
  public:

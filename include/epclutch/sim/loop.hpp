@@ -125,14 +125,7 @@ class Loop {
   //! samples taking effect at the plant step they fall on. Then the loop is at the next sample.
   Status integrate() noexcept {
     double fail_time = 0.0;
-    const auto between = [this](double t, ValveCommand& u) noexcept {
-      if constexpr (control::CommandsBetweenSamples<Controller>) {
-        return fault_ == 0 && ecu_.controller().between_samples(t, u);
-      } else {
-        (void)t, (void)u;
-        return false;
-      }
-    };
+    const auto between = [this](double t, ValveCommand& u) noexcept { return between_samples(t, u); };
     if (const Status s = world_.integrate(time(k_), between, fail_time); s != Status::Ok) {
       fail(s, fail_time, truth(), false);
       return s;
@@ -141,9 +134,9 @@ class Loop {
     return Status::Ok;
   }
 
-  //! One whole sample, recorded; false once the run is over (the last sample recorded, or a
-  //! failure: failure() says which).
-  bool step() noexcept {
+  //! The stages of one sample before integrate, recorded; false once the run is over (the last
+  //! sample recorded, or a failure: failure() says which).
+  bool decide_sample() noexcept {
     const Measurement m = sense();
     const ControlInput in = estimate(m);
     ControlDecision d = decide(in);
@@ -153,9 +146,39 @@ class Loop {
     if (const Status s = actuate(d); s != Status::Ok) return fail(s, m.t, x, false);
     last_ = d;
     if (rec_active()) record(m, d, fault);
-    if (k_ == n_samples_) return false;
-    return integrate() == Status::Ok;
+    return k_ != n_samples_;
   }
+
+  // A batch of loops stepping their plants together (batch.hpp) integrates a sample so:
+  //! the duties of plant step j of this sample (Ok, or the run stops: failure() says why);
+  Status batch_duties(int j, ValveCommand& applied) noexcept
+    requires std::is_same_v<WorldT, World>
+  {
+    double fail_time = 0.0;
+    const auto between = [this](double t, ValveCommand& u) noexcept { return between_samples(t, u); };
+    const Status s = world_.duties_at(time(k_), j, between, applied, fail_time);
+    if (s != Status::Ok) fail(s, fail_time, truth(), false);
+    return s;
+  }
+  //! the plant's step j failed with the batch's state x;
+  void batch_failed(Status s, int j, const plant::PlantState& x) noexcept
+    requires std::is_same_v<WorldT, World>
+  {
+    world_.set_state(x);
+    const double dt = world_.plant().settings().step;
+    fail(s, time(k_) + static_cast<double>(j) * dt + dt, truth(), false);
+  }
+  //! or the sample is integrated to the batch's state x, and the loop is at the next sample.
+  void batch_integrated(const plant::PlantState& x) noexcept
+    requires std::is_same_v<WorldT, World>
+  {
+    world_.set_state(x);
+    ++k_;
+  }
+
+  //! One whole sample, recorded; false once the run is over (the last sample recorded, or a
+  //! failure: failure() says which).
+  bool step() noexcept { return decide_sample() && integrate() == Status::Ok; }
 
   double time(long k) const noexcept { return world_.time(k); }
   double time() const noexcept { return time(k_); }
@@ -175,6 +198,15 @@ class Loop {
   static constexpr int kMaxColumns = kMaxTraceColumns;
   static constexpr bool rec_active() noexcept { return !std::is_same_v<Recorder, NoRecorder>; }
 
+  //! A command the controller gives at plant time t between two samples (none after a fault).
+  bool between_samples(double t, ValveCommand& u) noexcept {
+    if constexpr (control::CommandsBetweenSamples<Controller>) {
+      return fault_ == 0 && ecu_.controller().between_samples(t, u);
+    } else {
+      (void)t, (void)u;
+      return false;
+    }
+  }
   //! The world's state now (none in a log-driven world).
   plant::PlantState truth() const noexcept { return world_.truth() != nullptr ? *world_.truth() : plant::PlantState{}; }
   bool fail(Status s, double t, const plant::PlantState& x, bool in_observer) noexcept {

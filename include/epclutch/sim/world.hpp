@@ -59,25 +59,38 @@ class World {
   //! `fail_time` and state() say when and where.
   template <class Between>
   Status integrate(double tk, Between&& between, double& fail_time) noexcept {
-    const double dt = step_, tol = 0.5 * dt;
     for (int j = 0; j < steps_; ++j) {
-      const double t = tk + static_cast<double>(j) * dt;
-      ValveCommand u;
-      if (j > 0 && between(t, u)) {
-        if (const Status s = driver_.command(t, u); s != Status::Ok) {
-          fail_time = t;
-          return s;
-        }
-      }
-      ValveCommand applied = driver_.applied(t, tol);
-      faults_.valves(t, applied);
+      ValveCommand applied;
+      if (const Status s = duties_at(tk, j, between, applied, fail_time); s != Status::Ok) return s;
       if (const Status s = plant_.step(applied); s != Status::Ok) {
-        fail_time = t + dt;
+        fail_time = tk + static_cast<double>(j) * step_ + step_;
         return s;
       }
     }
     return Status::Ok;
   }
+  //! The duties acting on the plant at its step j of the sample from t_k (a command `between`
+  //! gives taking effect there, the valves' delays and faults applied): what integrate() steps
+  //! the plant with, for a batch of worlds that step their plants together (batch.hpp).
+  template <class Between>
+  Status duties_at(double tk, int j, Between&& between, ValveCommand& applied, double& fail_time) noexcept {
+    const double dt = step_, tol = 0.5 * dt;
+    const double t = tk + static_cast<double>(j) * dt;
+    ValveCommand u;
+    if (j > 0 && between(t, u)) {
+      if (const Status s = driver_.command(t, u); s != Status::Ok) {
+        fail_time = t;
+        return s;
+      }
+    }
+    applied = driver_.applied(t, tol);
+    faults_.valves(t, applied);
+    return Status::Ok;
+  }
+  //! Plant steps per sample.
+  int steps() const noexcept { return steps_; }
+  //! The plant's state set from outside (a batch that stepped it).
+  void set_state(const plant::PlantState& x) noexcept { plant_.reset(x); }
   Status integrate(double tk, double& fail_time) noexcept {
     return integrate(tk, [](double, ValveCommand&) noexcept { return false; }, fail_time);
   }

@@ -18,6 +18,7 @@
 
 #include "epclutch/app/campaign.hpp"
 #include "epclutch/app/commands.hpp"
+#include "epclutch/sim/batch.hpp"
 #include "epclutch/sim/loop.hpp"
 
 using namespace epclutch;
@@ -134,3 +135,47 @@ void BM_CampaignThreads(benchmark::State& state) {
 BENCHMARK(BM_CampaignThreads)->Unit(benchmark::kMillisecond)->MinTime(5.0);
 
 }  // namespace
+
+// Batched rollouts against scalar runs on the example fleet (scenarios/campaigns/worn-cold-low-supply.toml):
+// 8 clutches of one configuration, 5 s each, through sim::simulate one by one and through
+// sim::simulate_batch as one batch, metrics only, alternated in the loop; counter speedup =
+// t(scalar) / t(batched) (runs per second per core, batched against scalar). Configuration 0 is
+// the thesis design (dual-mode with the full-order observer), 3 the recommended design.
+void BM_BatchedRuns(benchmark::State& state) {
+  const io::Campaign c = io::read_campaign(kSrc + "/scenarios/campaigns/worn-cold-low-supply.toml");
+  const app::CampaignRunner runner(c, false);
+  const auto config = state.range(0);
+  const auto nc = static_cast<long>(c.configurations.size());
+  std::vector<sim::SimulationConfig> cs;
+  for (long run = 0; run < sim::BatchPlant::kMaxLanes; ++run) {
+    io::Scenario s = runner.scenario(run * nc + config);
+    s.config.duration = 5.0;
+    cs.push_back(s.config);
+  }
+  double scalar = 0.0, batched = 0.0;
+  long k = 0;
+  auto one_by_one = [&] {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (const auto& x : cs) benchmark::DoNotOptimize(sim::simulate(x, {}, sim::Recording::MetricsOnly));
+    scalar += seconds_since(t0);
+  };
+  auto together = [&] {
+    const auto t0 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(sim::simulate_batch(cs, sim::Recording::MetricsOnly));
+    batched += seconds_since(t0);
+  };
+  for (auto _ : state) {
+    if (k++ % 2 == 0) {
+      one_by_one();
+      together();
+    } else {
+      together();
+      one_by_one();
+    }
+  }
+  state.counters["speedup"] = scalar / batched;
+  state.counters["runs_per_s_scalar"] = static_cast<double>(cs.size() * state.iterations()) / scalar;
+  state.counters["runs_per_s_batched"] = static_cast<double>(cs.size() * state.iterations()) / batched;
+  state.counters["simd_width"] = sim::BatchPlant::simd_width();
+}
+BENCHMARK(BM_BatchedRuns)->ArgName("config(0=thesis,3=recommended)")->Arg(0)->Arg(3)->Unit(benchmark::kMillisecond)->MinTime(4.0);

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <memory>
 
-
 namespace epclutch::sim {
 
 bool batch_compatible(const SimulationConfig& a, const SimulationConfig& b) noexcept {
@@ -31,18 +30,9 @@ void run_lanes(std::span<const SimulationConfig> cs, Recording recording, std::v
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   for (int i = 0; i < batch.lanes(); ++i) {
-    const auto& loop = batch.lane(i);
     SimulationResult& r = out[static_cast<std::size_t>(i)];
     r.wall_time = wall / batch.lanes();
-    const LoopFailure& f = loop.failure();
-    r.status = f.status;
-    r.fail_time = f.time;
-    r.fail_state = f.state;
-    r.fail_in_observer = f.in_observer;
-    r.input_switches = loop.driver().input_switches();
-    r.valve_openings = loop.driver().valve_openings();
-    r.fault = loop.fault();
-    r.fault_time = loop.fault_time();
+    take_result(batch.lane(i), r);
   }
 }
 

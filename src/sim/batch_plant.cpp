@@ -24,6 +24,8 @@ template <class M>
 V sel(const M& m, const V& a, const V& b) { return xsimd::select(m, a, b); }
 V vsqrt(const V& x) { return xsimd::sqrt(x); }
 V vabs(const V& x) { return xsimd::abs(x); }
+template <class M>
+bool any(const M& m) { return xsimd::any(m); }
 #else
 using V = double;
 constexpr int kWidth = 1;
@@ -32,6 +34,7 @@ void store(double* p, const V& v) { *p = v; }
 V sel(bool m, const V& a, const V& b) { return m ? a : b; }
 V vsqrt(const V& x) { return std::sqrt(x); }
 V vabs(const V& x) { return std::abs(x); }
+bool any(bool m) { return m; }
 #endif
 
 struct X {
@@ -120,12 +123,17 @@ struct Model {
     V f_friction = p.coulomb * x.z + p.viscous * x.v;
     if (damping_on) f_friction += p.damping * (p.stiffness * (x.v - vabs(x.v) * x.z) / p.coulomb);
     const V f_pressure = p.area_a * x.pa - p.area_b * x.pb - p.rod_force;
+    // each flow only where a lane has it (the scalar plant skips a closed valve's orifice too)
     V w_v(0.0);
-    w_v = sel(p.os != V(0.0), w_v + orifice(p.ks, x.pa, p.ps, fl.b_supply, fl.critical_ratio) * p.os, w_v);
-    w_v = sel(p.oe != V(0.0), w_v - orifice(p.ke, p.p0, x.pa, fl.b_exhaust, fl.critical_ratio) * p.oe, w_v);
-    const V in = orifice(p.kr, x.pb, p.p0, fl.b_in, fl.critical_ratio);
-    const V out = -orifice(p.kr, p.p0, x.pb, fl.b_out, fl.critical_ratio);
-    const V w_r = sel(x.pb < p.p0, in, sel(p.p0 < x.pb, out, V(0.0)));
+    if (const auto open = p.os != V(0.0); any(open)) {
+      w_v = sel(open, w_v + orifice(p.ks, x.pa, p.ps, fl.b_supply, fl.critical_ratio) * p.os, w_v);
+    }
+    if (const auto open = p.oe != V(0.0); any(open)) {
+      w_v = sel(open, w_v - orifice(p.ke, p.p0, x.pa, fl.b_exhaust, fl.critical_ratio) * p.oe, w_v);
+    }
+    V w_r(0.0);
+    if (const auto inflow = x.pb < p.p0; any(inflow)) w_r = sel(inflow, orifice(p.kr, x.pb, p.p0, fl.b_in, fl.critical_ratio), w_r);
+    if (const auto outflow = p.p0 < x.pb; any(outflow)) w_r = sel(outflow, -orifice(p.kr, p.p0, x.pb, fl.b_out, fl.critical_ratio), w_r);
     const V f_load = load_force(x.y, p);
     X d;
     d.y = x.v;

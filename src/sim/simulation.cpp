@@ -51,15 +51,7 @@ SimulationResult run(const SimulationConfig& c, const typename Estimator::Params
     }
   }
   r.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const LoopFailure& f = loop.failure();
-  r.status = f.status;
-  r.fail_time = f.time;
-  r.fail_state = f.state;
-  r.fail_in_observer = f.in_observer;
-  r.input_switches = loop.driver().input_switches();
-  r.valve_openings = loop.driver().valve_openings();
-  r.fault = loop.fault();
-  r.fault_time = loop.fault_time();
+  take_result(loop, r);
   return r;
 }
 

@@ -14,6 +14,7 @@
 #include "epclutch/estimation/estimators.hpp"
 #include "epclutch/estimation/velocity_filter.hpp"
 #include "epclutch/io/scenario.hpp"
+#include "epclutch/sim/batch.hpp"
 #include "epclutch/sim/loop.hpp"
 #include "epclutch/sim/simulation.hpp"
 #include "epclutch/plant/presets.hpp"
@@ -136,6 +137,43 @@ TEST(NoAllocation, TheLoopWithEveryControllerAndEveryEstimator) {
       if (!std::holds_alternative<NoControllerParams>(controller)) {
         EXPECT_GT(moves, 100) << "the loop really actuated";
       }
+      ++runs;
+    }
+  }
+  EXPECT_EQ(runs, 63);
+}
+
+// The batched loop (three clutches in lockstep, their plants one BatchPlant), every controller
+// with every estimator: construction may allocate, the samples may not.
+TEST(NoAllocation, TheBatchedLoopWithEveryControllerAndEveryEstimator) {
+  const auto controllers = every_controller();
+  int runs = 0;
+  for (auto estimator : kind_names<estimation::EstimatorParams>()) {
+    const auto base = main_with(std::string(estimator));
+    for (const auto& controller : controllers) {
+      SCOPED_TRACE(std::string(estimator) + " + " + std::string(kind_name(controller)));
+      std::vector<sim::SimulationConfig> cs(3, base);
+      for (std::size_t i = 0; i < cs.size(); ++i) {
+        cs[i].controller = controller;
+        cs[i].seed = 1 + i;
+        cs[i].plant.load.theta[0] *= 0.9 + 0.1 * static_cast<double>(i);
+      }
+      std::visit(
+          [&](const auto& ep, const auto& cp) {
+            using E = KindOf<std::decay_t<decltype(ep)>>;
+            using C = KindOf<std::decay_t<decltype(cp)>>;
+            std::vector<sim::Trace> traces(cs.size());
+            std::vector<sim::TraceRecorder> recs;
+            for (auto& t : traces) recs.emplace_back(t, true);
+            std::vector<sim::TraceRecorder*> rec_of;
+            for (auto& r : recs) rec_of.push_back(&r);
+            sim::BatchLoop<E, C, sim::TraceRecorder> batch(cs, rec_of);
+            const long before = g_allocations.load();
+            for (int k = 0; k < 3000; ++k) ASSERT_TRUE(batch.step());
+            EXPECT_EQ(g_allocations.load() - before, 0);
+            for (int i = 0; i < batch.lanes(); ++i) EXPECT_EQ(batch.lane(i).failure().status, Status::Ok);
+          },
+          cs[0].estimator, controller);
       ++runs;
     }
   }

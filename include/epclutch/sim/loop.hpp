@@ -247,4 +247,18 @@ class Loop {
   double fault_time_ = -1.0;
 };
 
+//! A finished loop's failure, counters and fault into its result (simulate(), simulate_batch()).
+template <class L>
+void take_result(const L& loop, SimulationResult& r) noexcept {
+  const LoopFailure& f = loop.failure();
+  r.status = f.status;
+  r.fail_time = f.time;
+  r.fail_state = f.state;
+  r.fail_in_observer = f.in_observer;
+  r.input_switches = loop.driver().input_switches();
+  r.valve_openings = loop.driver().valve_openings();
+  r.fault = loop.fault();
+  r.fault_time = loop.fault_time();
+}
+
 }  // namespace epclutch::sim

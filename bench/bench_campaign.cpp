@@ -8,6 +8,10 @@
 //    varies only the sensor noise (the floor found in the cache), "plant" the load weights (a
 //    floor per clutch, shared by the configurations of a run).
 //  - BM_CampaignThreads: 2 x 24 tasks on 1 thread and on 2; counter speedup = t(1) / t(2).
+//  - BM_CampaignScaling/runs/duration/jobs: a campaign of the thesis design over the load weights
+//    (a floor per clutch) with that many clutches, run length [s] and threads, a fresh runner
+//    each time; counters runs_per_s and rtf (simulated seconds of all runs per wall second).
+//  - BM_BatchedRuns: batched rollouts against scalar runs (below).
 
 #include <benchmark/benchmark.h>
 
@@ -27,9 +31,10 @@ namespace {
 const std::string kSrc = EPCLUTCH_SOURCE_DIR;
 const std::string kFile = kSrc + "/scenarios/campaigns/bench.toml";
 
-std::string campaign_text(const std::string& vary, long runs) {
+std::string campaign_text(const std::string& vary, long runs, double duration = 10.0) {
   return "base = \"../thesis-ch6-observer-dual-mode.toml\"\nruns = " + std::to_string(runs) + "\n[vary]\n" + vary +
-         "[[compare]]\nname = \"thesis\"\nset = [\"simulation.duration_s=10.0\", \"controller.epsilon=1.2250641504019348e-06\"]\n";
+         "[[compare]]\nname = \"thesis\"\nset = [\"simulation.duration_s=" + std::to_string(duration) +
+         "\", \"controller.epsilon=1.2250641504019348e-06\"]\n";
 }
 const char* kNoise = "\"sensors.position_noise_std_m\" = { dist = \"uniform\", low = 0.9e-4, high = 1.1e-4 }\n";
 const char* kPlant = "\"plant.theta\" = { dist = \"uniform\", low = [2.4, 5.0], high = [4.0, 7.5] }\n";
@@ -133,6 +138,31 @@ void BM_CampaignThreads(benchmark::State& state) {
   state.counters["runs_per_s_2"] = 48.0 * static_cast<double>(state.iterations()) / two;
 }
 BENCHMARK(BM_CampaignThreads)->Unit(benchmark::kMillisecond)->MinTime(5.0);
+
+void BM_CampaignScaling(benchmark::State& state) {
+  const long runs = state.range(0);
+  const auto duration = static_cast<double>(state.range(1));
+  const int jobs = static_cast<int>(state.range(2));
+  const io::Campaign c = io::read_campaign_text(campaign_text(kPlant, runs, duration), kFile);
+  double wall = 0.0;
+  for (auto _ : state) {
+    const app::CampaignRunner r(c);
+    app::CampaignRunOptions o;
+    o.jobs = jobs;
+    const auto t0 = std::chrono::steady_clock::now();
+    auto rows = app::run_campaign(r, {}, o);
+    benchmark::DoNotOptimize(rows);
+    wall += seconds_since(t0);
+  }
+  const auto n = static_cast<double>(state.iterations());
+  state.counters["runs_per_s"] = static_cast<double>(runs) * n / wall;
+  state.counters["rtf"] = static_cast<double>(runs) * duration * n / wall;
+}
+BENCHMARK(BM_CampaignScaling)
+    ->ArgNames({"runs", "duration_s", "jobs"})
+    ->ArgsProduct({{8, 32}, {2, 10}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
 
 }  // namespace
 

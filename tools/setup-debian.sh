@@ -10,7 +10,7 @@ PACKAGES=(
   pybind11-dev python3-dev python3-numpy python3-matplotlib python3-pytest python3-scipy python3-distributed
   clang libclang-rt-14-dev valgrind
   libmatio-dev python3-plotly chromium chromium-driver python3-selenium python3-setuptools python3-pip
-  libpagmo-dev libnlopt-cxx-dev
+  libpagmo-dev libnlopt-cxx-dev libxsimd-dev
 )
 
 missing=()

@@ -80,7 +80,8 @@ void write_cached(const std::filesystem::path& file, const std::string& key, dou
 double auto_epsilon(const Scenario& s, const control::DualModeControllerParams& dm) {
   // the key: the resolved controller (its gains and design model, epsilon left out), the range of
   // references and the build of the analysis
-  const std::string key = fmt::format("{}\nx1s 0 0.025\nbuild {}\n", io::controller_key(s), control::analysis_build());
+  constexpr double x1s_min = 0.0, x1s_max = 0.025;  // the analysis's range of references, in the key and in the call
+  const std::string key = fmt::format("{}\nx1s {} {}\nbuild {}\n", io::controller_key(s), x1s_min, x1s_max, control::analysis_build());
   static std::mutex m;
   static std::map<std::string, double> memory;
   const std::lock_guard<std::mutex> lock(m);  // held while computing: another thread waits for the same value
@@ -89,7 +90,7 @@ double auto_epsilon(const Scenario& s, const control::DualModeControllerParams& 
   const auto file = dir ? std::optional(*dir / fmt::format("epsilon-{:016x}.txt", fnv1a(key))) : std::nullopt;
   std::optional<double> v = file ? read_cached(*file, key) : std::nullopt;
   if (!v) {
-    v = control::attraction_level(dm).epsilon;
+    v = control::attraction_level(dm, x1s_min, x1s_max).epsilon;
     if (file) write_cached(*file, key, *v);
   }
   if (memory.size() >= kMemoryEntries) memory.clear();

@@ -22,6 +22,8 @@ using namespace epclutch;
 
 namespace {
 
+//! The same bits, or two zeros of either sign (a selection may give -0 where the scalar skipped a
+//! term and kept +0: equal in every later operation but a sign test).
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0 || (a == b); }
 
 //! A clutch around `base`: load weights, temperature, supply, conductances, friction, mass and

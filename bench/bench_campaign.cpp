@@ -209,3 +209,31 @@ void BM_BatchedRuns(benchmark::State& state) {
   state.counters["simd_width"] = sim::BatchPlant::simd_width();
 }
 BENCHMARK(BM_BatchedRuns)->ArgName("config(0=thesis,3=recommended)")->Arg(0)->Arg(3)->Unit(benchmark::kMillisecond)->MinTime(4.0);
+
+// A campaign through run_campaign, batch 8 against batch 1 (CampaignRunOptions::batch): the
+// example fleet (worn-cold-low-supply.toml), 16 clutches x its configurations, 5 s each, one
+// thread, alternated in the loop; speedup = t(batch 1) / t(batch 8), what `--batch 8` buys a
+// campaign or a tuning on this machine.
+void BM_CampaignBatch(benchmark::State& state) {
+  const io::Campaign c = io::read_campaign(kSrc + "/scenarios/campaigns/worn-cold-low-supply.toml", {"runs=16", "simulation.duration_s=5"});
+  const app::CampaignRunner runner(c, false);
+  (void)app::run_campaign(runner, {}, {});  // the calibrations and floors, shared by both
+  double t1 = 0.0, t8 = 0.0;
+  long k = 0;
+  auto campaign = [&](int batch, double& t) {
+    app::CampaignRunOptions o;
+    o.batch = batch;
+    const auto t0 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(app::run_campaign(runner, {}, o));
+    t += seconds_since(t0);
+  };
+  for (auto _ : state) {
+    campaign(k % 2 == 0 ? 1 : 8, k % 2 == 0 ? t1 : t8);
+    campaign(k % 2 == 0 ? 8 : 1, k % 2 == 0 ? t8 : t1);
+    ++k;
+  }
+  state.counters["speedup"] = t1 / t8;
+  state.counters["runs_per_s_batch1"] = static_cast<double>(runner.tasks() * state.iterations()) / t1;
+  state.counters["runs_per_s_batch8"] = static_cast<double>(runner.tasks() * state.iterations()) / t8;
+}
+BENCHMARK(BM_CampaignBatch)->Unit(benchmark::kMillisecond)->MinTime(4.0);

@@ -1,4 +1,4 @@
-// epclutch campaign CAMPAIGN.toml --out DIR [--jobs N] [--set KEY=VALUE]... [--resume] [--keep-traces N]
+// epclutch campaign CAMPAIGN.toml --out DIR [--jobs N] [--batch N] [--set KEY=VALUE]... [--resume] [--keep-traces N]
 
 #include <fmt/core.h>
 #include <unistd.h>
@@ -25,7 +25,7 @@ struct CampaignArgs {
   std::string campaign, requirements;
   std::filesystem::path out;
   std::vector<std::string> sets;
-  int jobs = 0;
+  int jobs = 0, batch = 1;
   int keep_traces = 0;
   bool force = false, resume = false, quiet = false;
 };
@@ -60,6 +60,7 @@ std::function<int()> register_campaign(CLI::App& app) {
   c->add_option("campaign", a->campaign, "Campaign TOML file (docs/campaigns.md)")->required();
   c->add_option("-o,--out", a->out, "Output folder: runs.csv, summary.json (created; replaced only with --force)")->required();
   c->add_option("-j,--jobs", a->jobs, "Threads (default: the machine's cores)")->check(CLI::Range(1, 1024));
+  c->add_option("--batch", a->batch, "Runs of one configuration stepped together, 1-8 (the same rows; docs/performance.md)")->check(CLI::Range(1, 8));
   c->add_option("-s,--set", a->sets, "runs=N, seed=N, or a scenario key of every configuration: KEY=VALUE (TOML value), repeatable");
   c->add_option("--keep-traces", a->keep_traces, "Run the N worst runs of each configuration again with their trace (worst/)")
       ->check(CLI::Range(0, 1000));
@@ -89,6 +90,7 @@ std::function<int()> register_campaign(CLI::App& app) {
     for (const auto& note : runner.notes()) fmt::print(stderr, "epclutch: warning: {}\n", note);
     app::CampaignRunOptions o;
     o.jobs = jobs;
+    o.batch = a->batch;
     o.stop = &stop;
     const long before = static_cast<long>(done.size());
     bool shown = false;

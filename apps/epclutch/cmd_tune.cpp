@@ -1,4 +1,4 @@
-// epclutch tune TUNE.toml --out DIR [--jobs N] [--resume] [--set KEY=VALUE]...: a design tuned on a
+// epclutch tune TUNE.toml --out DIR [--jobs N] [--batch N] [--resume] [--set KEY=VALUE]...: a design tuned on a
 // fleet (docs/tuning.md).
 
 #include <fmt/core.h>
@@ -43,7 +43,7 @@ std::function<int()> register_tune(CLI::App& app) {
     std::string tune, requirements;
     std::filesystem::path out;
     std::vector<std::string> sets;
-    int jobs = 0;
+    int jobs = 0, batch = 1;
     bool force = false, quiet = false, resume = false;
   };
   auto a = std::make_shared<Args>();
@@ -51,6 +51,7 @@ std::function<int()> register_tune(CLI::App& app) {
   c->add_option("tune", a->tune, "Tune TOML file")->required();
   c->add_option("-o,--out", a->out, "Output folder: history.csv, summary.json, best.toml (created; replaced only with --force)")->required();
   c->add_option("-j,--jobs", a->jobs, "Threads of each fleet run (default: the machine's cores)")->check(CLI::Range(1, 1024));
+  c->add_option("--batch", a->batch, "Clutches of a fleet stepped together, 1-8 (the same results; docs/performance.md)")->check(CLI::Range(1, 8));
   c->add_option("-s,--set", a->sets, "runs=N, seed=N, budget=N, or a scenario key of the tuned configuration: KEY=VALUE, repeatable");
   add_requirements_option(c, a->requirements);
   c->add_flag("--resume", a->resume, "Continue the stopped tuning in --out without running its candidates again");
@@ -63,6 +64,7 @@ std::function<int()> register_tune(CLI::App& app) {
     if (a->resume) o.resumed = app::resumed_tune_history(spec, a->out);
     io::OutputDir out(a->out, a->force || a->resume, {a->tune, spec.campaign});  // a bad --out fails before the runs
     o.jobs = a->jobs > 0 ? a->jobs : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+    o.batch = a->batch;
     std::atomic<int> stop{0};
     io::defer_interrupts(&stop);  // from here a signal stops the tuning and keeps what is done
     o.stop = &stop;

@@ -172,20 +172,23 @@ def _columns(text: str) -> dict[str, np.ndarray]:
 
 def campaign(path_or_dict: Union[PathLike, Mapping[str, Any]], overrides: Iterable[str] = (), executor: Any = None,
              out: Optional[PathLike] = None, force: bool = False, jobs: Optional[int] = None, keep_traces: int = 0,
-             progress: Optional[Callable[[int, int], None]] = None, chunks_per_worker: int = 4) -> CampaignResult:
+             progress: Optional[Callable[[int, int], None]] = None, chunks_per_worker: int = 4, batch: int = 1) -> CampaignResult:
     """``epclutch campaign``: every run of every configuration, metrics only.
 
     ``overrides`` are ``--set`` (``runs=N``, ``seed=N`` or scenario keys). ``executor``: None
     runs on ``jobs`` threads here (default: the machine's cores); a ``concurrent.futures``
     executor or a ``dask.distributed.Client`` takes the tasks in chunks. ``out`` writes
     runs.csv, summary.json and campaign.toml as the command does (``keep_traces``: the worst runs
-    again with their trace). ``progress(done, total)`` is called as tasks finish.
+    again with their trace). ``progress(done, total)`` is called as tasks finish. ``batch``: runs
+    of one configuration stepped together on the threads here (1 to 8, ``--batch``; the same rows).
     """
+    if not isinstance(batch, int) or not 1 <= batch <= 8:
+        raise ValueError(f"batch: 1 to 8 runs stepped together, not {batch!r}")
     c = load(path_or_dict, overrides)
     start = time.monotonic()
     n = c.tasks
     if executor is None:
-        rows = c.run_all(jobs if jobs is not None else (os.cpu_count() or 1), [], progress)
+        rows = c.run_all(jobs if jobs is not None else (os.cpu_count() or 1), [], progress, batch)
     else:
         rows = run_on(executor, c, progress, chunks_per_worker)
     wall = time.monotonic() - start

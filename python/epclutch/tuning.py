@@ -61,7 +61,7 @@ def _history(text: str) -> dict:
 
 def tune(path_or_dict: Union[PathLike, Mapping[str, Any]], overrides: Iterable[str] = (), executor: Any = None,
          jobs: Optional[int] = None, out: Optional[PathLike] = None, force: bool = False, resume: bool = False,
-         progress: Optional[Callable[[int, int, float], None]] = None) -> TuneResult:
+         progress: Optional[Callable[[int, int, float], None]] = None, batch: int = 1) -> TuneResult:
     """Tunes as ``epclutch tune`` does: a tune file (or a dict with its keys), ``overrides`` as --set
     (runs=N, seed=N, budget=N or scenario keys of the tuned configuration). Each candidate's fleet
     runs on ``jobs`` threads here (default: the machine's cores) or, given ``executor`` (a
@@ -69,7 +69,10 @@ def tune(path_or_dict: Union[PathLike, Mapping[str, Any]], overrides: Iterable[s
     is the same. With ``out`` writes history.csv, summary.json, best.toml (and pareto.csv) there;
     ``resume`` continues the stopped tuning in ``out``. ``progress(done, budget, best)`` after each
     candidate. Ctrl-C stops after the running candidate, writes what is done to ``out`` and raises
-    KeyboardInterrupt. Bad input raises InputError naming the file, line and key."""
+    KeyboardInterrupt. Bad input raises InputError naming the file, line and key. ``batch``: runs of
+    a fleet stepped together on the threads here (1 to 8, ``--batch``; the same history)."""
+    if not isinstance(batch, int) or not 1 <= batch <= 8:
+        raise ValueError(f"batch: 1 to 8 runs stepped together, not {batch!r}")
     if isinstance(overrides, str):
         raise TypeError("overrides: a list of 'KEY=VALUE' strings, not one string")
     if isinstance(path_or_dict, Mapping):
@@ -83,5 +86,5 @@ def tune(path_or_dict: Union[PathLike, Mapping[str, Any]], overrides: Iterable[s
             raise _core.InputError(f"{file}: {e.strerror}") from None
     run_fleet = None if executor is None else (lambda c: run_on(executor, c))
     summary, history, best, pareto = _core.tune(text, file, [str(o) for o in overrides], int(jobs or os.cpu_count() or 1),
-                                                None if out is None else os.fspath(out), force, resume, run_fleet, progress)
+                                                None if out is None else os.fspath(out), force, resume, run_fleet, progress, batch)
     return TuneResult(json.loads(summary), _history(history), best, _history(pareto))

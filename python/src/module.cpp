@@ -427,10 +427,11 @@ PYBIND11_MODULE(_core, m) {
           py::arg("tasks"), "Runs the tasks (run * configurations + configuration), metrics only: their rows")
       .def(
           "run_all",
-          [](const PyCampaign& c, int jobs, const std::vector<RowTuple>& done, const py::object& progress) {
+          [](const PyCampaign& c, int jobs, const std::vector<RowTuple>& done, const py::object& progress, int batch) {
             std::atomic<int> stop{0};
             app::CampaignRunOptions o;
             o.jobs = std::max(1, jobs);
+            o.batch = batch;
             o.stop = &stop;
             const bool main = std::this_thread::get_id() == g_main_thread;
             bool interrupted = false;
@@ -462,8 +463,9 @@ PYBIND11_MODULE(_core, m) {
             for (auto& r : rows) out.push_back(row_tuple(std::move(r)));
             return out;
           },
-          py::arg("jobs"), py::arg("done") = std::vector<RowTuple>{}, py::arg("progress") = py::none(),
-          "Runs every task not in `done` on `jobs` threads; Ctrl-C raises KeyboardInterrupt")
+          py::arg("jobs"), py::arg("done") = std::vector<RowTuple>{}, py::arg("progress") = py::none(), py::arg("batch") = 1,
+          "Runs every task not in `done` on `jobs` threads, `batch` runs of a configuration stepped together (the same rows); "
+          "Ctrl-C raises KeyboardInterrupt")
       .def(
           "runs_csv", [](const PyCampaign& c, const std::vector<RowTuple>& rows) { return app::runs_csv(c.runner->campaign(), rows_of(rows)); },
           py::arg("rows"))

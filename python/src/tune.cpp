@@ -23,10 +23,12 @@ void bind_tune(py::module_& m) {
   m.def(
       "tune",
       [](const std::string& text, const std::string& file, const std::vector<std::string>& overrides, int jobs,
-         const std::optional<std::string>& out, bool force, bool resume, const py::object& run_fleet, const py::object& progress) {
+         const std::optional<std::string>& out, bool force, bool resume, const py::object& run_fleet, const py::object& progress,
+         int batch) {
         const io::TuneSpec spec = io::read_tune_text(text, file, overrides);
         app::TuneOptions o;
         o.jobs = jobs;
+        o.batch = batch;
         if (resume) {
           if (!out) throw io::InputError("resume", 0, 0, "out", "resume continues the tuning in `out`: give it");
           o.resumed = app::resumed_tune_history(spec, *out);
@@ -77,7 +79,7 @@ void bind_tune(py::module_& m) {
                               spec.objectives.size() > 1 ? app::tune_pareto_csv(spec, r) : std::string());
       },
       py::arg("text"), py::arg("file"), py::arg("overrides"), py::arg("jobs"), py::arg("out"), py::arg("force"), py::arg("resume") = false,
-      py::arg("run_fleet") = py::none(), py::arg("progress") = py::none(),
+      py::arg("run_fleet") = py::none(), py::arg("progress") = py::none(), py::arg("batch") = 1,
       "Runs a tune file's text: (summary.json, history.csv, best.toml, pareto.csv) as text; with `out`, writes them there as the CLI "
       "does (`resume`: continuing the stopped tuning there); `run_fleet(campaign)` runs each candidate's fleet (a Campaign) and "
       "returns its rows; Ctrl-C (or an exception of `progress`) stops after the running candidate, writes what is done and raises "

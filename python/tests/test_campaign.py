@@ -57,6 +57,10 @@ def test_the_result_is_the_clis_runs_csv(campaign_file, serial, tmp_path):
 
 def test_threads_and_executors_give_the_same_runs_csv(campaign_file, serial):
     assert epclutch.campaign(campaign_file, jobs=3).runs_csv == serial.runs_csv
+    # runs of a configuration stepped together: the same rows
+    assert epclutch.campaign(campaign_file, jobs=2, batch=3).runs_csv == serial.runs_csv
+    with pytest.raises(ValueError, match="batch"):
+        epclutch.campaign(campaign_file, batch=9)
     seen = []
     with concurrent.futures.ThreadPoolExecutor(2) as pool:
         r = epclutch.campaign(campaign_file, executor=pool, progress=lambda k, n: seen.append((k, n)))

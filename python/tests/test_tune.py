@@ -20,10 +20,11 @@ def fleet(src, tmp_path):
 def test_a_dict_is_tuned_as_the_command_tunes_its_file(src, tmp_path):
     spec = fleet(src, tmp_path)
     a = epclutch.tune(spec, jobs=2, out=tmp_path / "t")
-    b = epclutch.tune(spec, jobs=1)
+    b = epclutch.tune(spec, jobs=1, batch=4)
     assert a.summary["configuration"] == "pd"
     assert a.summary["evaluations"] == len(a.history["evaluation"]) <= 8
     assert np.array_equal(a.history["controller.kp"], b.history["controller.kp"]), "the same candidates with 1 and 2 threads"
+    assert np.array_equal(a.history["mean(mean_abs_position_error_m)"], b.history["mean(mean_abs_position_error_m)"]), "batched"
     best = a.summary["best"]
     assert best["tuning"]["feasible"] and best["tuning"]["objective"] <= a.summary["default"]["tuning"]["objective"]
     assert "p50(valve_openings_per_step) <= 1000" in best["holdout"]["constraints"]

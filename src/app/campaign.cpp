@@ -15,6 +15,7 @@
 
 #include "epclutch/app/commands.hpp"
 #include "epclutch/io/errors.hpp"
+#include "epclutch/sim/batch.hpp"
 #include "epclutch/sim/bound.hpp"
 #include "epclutch/sim/metrics.hpp"
 
@@ -148,9 +149,8 @@ std::pair<long, long> CampaignRunner::cache_misses() const {
   return {floor_misses_, epsilon_misses_};
 }
 
-CampaignRow CampaignRunner::run(long task) const {
+io::Scenario CampaignRunner::prepare(long task, CampaignRow& row) const {
   const auto nc = static_cast<long>(c_.configurations.size());
-  CampaignRow row;
   row.config = static_cast<int>(task % nc);
   row.run = task / nc;
   row.seed = c_.run_seed(row.run);
@@ -158,12 +158,15 @@ CampaignRow CampaignRunner::run(long task) const {
   // the plant probe and the budgets were the check's (here or where the campaign was read)
   io::Scenario s = c_.scenario(row.config, row.run, row.values);
   fill_epsilon(s, m_, epsilon_, epsilon_misses_);
-  const sim::SimulationResult r = sim::simulate(s.config, {}, sim::Recording::MetricsOnly);
+  return s;
+}
+
+void CampaignRunner::finish(const io::Scenario& s, const sim::SimulationResult& r, CampaignRow& row) const {
   if (r.status != Status::Ok) {
     row.status = "failed";
     row.reason = std::string(status_name(r.status)) + (r.fail_in_observer ? " in the observer" : " in the plant");
     row.metrics.emplace_back("fail_time_s", r.fail_time);
-    return row;
+    return;
   }
   double floor = 0.0;
   if (s.config.reference) {
@@ -196,9 +199,28 @@ CampaignRow CampaignRunner::run(long task) const {
     row.metrics.emplace_back("valve_openings_per_step", static_cast<double>(m.valve_openings) / steps);
     row.metrics.emplace_back("input_switches_per_step", static_cast<double>(m.input_switches) / steps);
   }
+}
+
+CampaignRow CampaignRunner::run(long task) const {
+  CampaignRow row;
+  const io::Scenario s = prepare(task, row);
+  finish(s, sim::simulate(s.config, {}, sim::Recording::MetricsOnly), row);
   return row;
 }
 
+std::vector<CampaignRow> CampaignRunner::run_batch(std::span<const long> tasks) const {
+  std::vector<CampaignRow> rows(tasks.size());
+  std::vector<io::Scenario> scenarios;
+  std::vector<sim::SimulationConfig> configs;
+  for (std::size_t i = 0; i < tasks.size(); ++i) {
+    scenarios.push_back(prepare(tasks[i], rows[i]));
+    configs.push_back(scenarios.back().config);
+  }
+  // simulate_batch runs them alone where they cannot share a batch: the rows are the same
+  const std::vector<sim::SimulationResult> results = sim::simulate_batch(configs, sim::Recording::MetricsOnly);
+  for (std::size_t i = 0; i < tasks.size(); ++i) finish(scenarios[i], results[i], rows[i]);
+  return rows;
+}
 
 std::vector<CampaignRow> run_campaign(const CampaignRunner& r, std::vector<CampaignRow> done, const CampaignRunOptions& o) {
   const long n = r.tasks();
@@ -209,6 +231,16 @@ std::vector<CampaignRow> run_campaign(const CampaignRunner& r, std::vector<Campa
   for (long t = 0; t < n; ++t) {
     if (have[static_cast<std::size_t>(t)] == 0) todo.push_back(t);
   }
+  // the work items: single tasks, or runs of one configuration `batch` at a time
+  std::vector<std::vector<std::size_t>> items;
+  const auto width = static_cast<std::size_t>(std::clamp(o.batch, 1, sim::BatchPlant::kMaxLanes));
+  for (long conf = 0; conf < (width > 1 ? nc : 1); ++conf) {
+    for (std::size_t i = 0; i < todo.size(); ++i) {
+      if (width > 1 && todo[i] % nc != conf) continue;
+      if (items.empty() || items.back().size() == width || (width > 1 && todo[items.back().back()] % nc != conf)) items.emplace_back();
+      items.back().push_back(i);
+    }
+  }
   std::vector<std::optional<CampaignRow>> out(todo.size());
   std::atomic<long> next{0}, finished{0}, failed{0};
   std::atomic<bool> abort{false};
@@ -217,21 +249,29 @@ std::vector<CampaignRow> run_campaign(const CampaignRunner& r, std::vector<Campa
   auto worker = [&] {
     for (;;) {
       if (abort.load() || (o.stop != nullptr && o.stop->load() != 0)) return;
-      const long i = next.fetch_add(1);
-      if (i >= static_cast<long>(todo.size())) return;
+      const long k = next.fetch_add(1);
+      if (k >= static_cast<long>(items.size())) return;
+      const std::vector<std::size_t>& item = items[static_cast<std::size_t>(k)];
       try {
-        out[static_cast<std::size_t>(i)] = r.run(todo[static_cast<std::size_t>(i)]);
-        if (out[static_cast<std::size_t>(i)]->status != "ok") failed.fetch_add(1);
+        if (item.size() == 1) {
+          out[item[0]] = r.run(todo[item[0]]);
+        } else {
+          std::vector<long> tasks;
+          for (const std::size_t i : item) tasks.push_back(todo[i]);
+          std::vector<CampaignRow> rows = r.run_batch(tasks);
+          for (std::size_t j = 0; j < item.size(); ++j) out[item[j]] = std::move(rows[j]);
+        }
+        for (const std::size_t i : item) failed.fetch_add(out[i]->status != "ok" ? 1 : 0);
       } catch (...) {
         const std::lock_guard<std::mutex> lock(error_mutex);
         if (!error) error = std::current_exception();
         abort.store(true);
         return;
       }
-      finished.fetch_add(1);
+      finished.fetch_add(static_cast<long>(item.size()));
     }
   };
-  const int jobs = std::max(1, std::min<int>(o.jobs, static_cast<int>(std::max<std::size_t>(1, todo.size()))));
+  const int jobs = std::max(1, std::min<int>(o.jobs, static_cast<int>(std::max<std::size_t>(1, items.size()))));
   long failed_before = 0;
   for (const auto& row : done) failed_before += row.status != "ok" ? 1 : 0;
   const long already = static_cast<long>(done.size());

@@ -120,6 +120,7 @@ class Evaluator {
     } else {
       CampaignRunOptions ro;
       ro.jobs = o_.jobs;
+      ro.batch = o_.batch;
       ro.stop = o_.stop;
       rows = run_campaign(*runner, {}, ro);
     }

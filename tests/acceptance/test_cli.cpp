@@ -899,7 +899,8 @@ TEST(Cli, AnInterruptedCampaignKeepsWhatIsDoneAndResumesToTheUninterruptedRunsCs
   const auto rows = std::count(partial.begin(), partial.end(), '\n') - 1;
   EXPECT_LT(rows, 600) << "the signal came after the end";
   EXPECT_NE(slurp(d / "part" / "summary.json").find("\"complete\": false"), std::string::npos);
-  const auto resumed = cli("campaign " + (d / "c.toml").string() + " --jobs 2 --quiet --resume --out " + part, d);
+  // resumed with runs stepped together: the same rows
+  const auto resumed = cli("campaign " + (d / "c.toml").string() + " --jobs 2 --batch 4 --quiet --resume --out " + part, d);
   ASSERT_EQ(resumed.rc, 0) << resumed.err;
   EXPECT_EQ(slurp(d / "part" / "runs.csv"), slurp(d / "whole" / "runs.csv"));
   EXPECT_NE(slurp(d / "part" / "summary.json").find("\"complete\": true"), std::string::npos);
@@ -943,7 +944,7 @@ TEST(Cli, AnInterruptedTuningKeepsItsHistoryAndResumesToTheUninterruptedOne) {
   EXPECT_LT(rows, 60) << "the signal came after the end";
   EXPECT_NE(slurp(d / "part" / "summary.json").find("\"complete\": false"), std::string::npos);
   EXPECT_FALSE(fs::exists(d / "part" / "best.toml")) << "a stopped tuning has no holdout figures, no best.toml";
-  const auto resumed = cli("tune " + (d / "t.toml").string() + " --jobs 2 --quiet --resume --out " + part, d);
+  const auto resumed = cli("tune " + (d / "t.toml").string() + " --jobs 2 --batch 3 --quiet --resume --out " + part, d);
   ASSERT_EQ(resumed.rc, 0) << resumed.err;
   EXPECT_EQ(slurp(d / "part" / "history.csv"), slurp(d / "whole" / "history.csv"));
   auto without_clock = [](std::string s) { return s.substr(0, s.find("\"wall_time_s\"")); };

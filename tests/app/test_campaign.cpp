@@ -110,6 +110,53 @@ TEST(CampaignRunner, ThreadsAndOrderGiveTheSameRunsCsvAndTheFloorIsSharedByConfi
   EXPECT_EQ(app::runs_csv(one.campaign(), rows), serial);
 }
 
+TEST(CampaignRunner, BatchedRunsGiveTheSameRunsCsvForEveryBatchAndResumeAndFailure) {
+  const auto one = runner();
+  app::CampaignRunOptions o;
+  o.jobs = 1;
+  const auto serial_rows = app::run_campaign(one, {}, o);
+  const std::string serial = app::runs_csv(one.campaign(), serial_rows);
+  for (const int batch : {2, 4, 8}) {
+    for (const int jobs : {1, 2}) {
+      SCOPED_TRACE(testing::Message() << "batch " << batch << ", jobs " << jobs);
+      const auto r = runner();
+      o.batch = batch;
+      o.jobs = jobs;
+      EXPECT_EQ(app::runs_csv(r.campaign(), app::run_campaign(r, {}, o)), serial);
+    }
+  }
+  // resumed with every third row done: the batches are made of what is left
+  std::vector<app::CampaignRow> partial;
+  for (std::size_t i = 0; i < serial_rows.size(); i += 3) partial.push_back(serial_rows[i]);
+  const auto fresh = runner();
+  o.batch = 3;
+  EXPECT_EQ(app::runs_csv(fresh.campaign(), app::run_campaign(fresh, partial, o)), serial);
+  // run_batch of tasks of both configurations, in any order, gives run()'s rows
+  const std::vector<long> tasks = {11, 0, 2, 7, 4};
+  const auto rows = one.run_batch(tasks);
+  ASSERT_EQ(rows.size(), tasks.size());
+  std::vector<app::CampaignRow> alone;
+  for (const long t : tasks) alone.push_back(one.run(t));
+  EXPECT_EQ(app::runs_csv(one.campaign(), rows), app::runs_csv(one.campaign(), alone));
+  // a failing run inside a batch is its row, and the other lanes go on
+  const std::string text = R"(base = "../thesis-ch6-observer-dual-mode.toml"
+runs = 6
+[vary]
+"observer.l_v" = { values = [2000.0, 1e8] }
+"plant.theta" = { dist = "uniform", low = [2.4, 5.0], high = [4.0, 7.5] }
+[[compare]]
+name = "observer"
+set = ["simulation.duration_s=0.5"]
+)";
+  const auto f1 = runner(text);
+  o.batch = 1;
+  const std::string failing = app::runs_csv(f1.campaign(), app::run_campaign(f1, {}, o));
+  EXPECT_NE(failing.find("failed"), std::string::npos);
+  const auto f6 = runner(text);
+  o.batch = 6;
+  EXPECT_EQ(app::runs_csv(f6.campaign(), app::run_campaign(f6, {}, o)), failing);
+}
+
 TEST(CampaignRunner, ResumingFromAPartialRunsCsvGivesTheUninterruptedOne) {
   const auto r = runner();
   app::CampaignRunOptions o;

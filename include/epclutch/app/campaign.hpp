@@ -9,6 +9,7 @@
 #include <functional>
 #include <map>
 #include <mutex>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -16,6 +17,7 @@
 #include "epclutch/io/campaign.hpp"
 #include "epclutch/io/output.hpp"
 #include "epclutch/io/runs_csv.hpp"
+#include "epclutch/sim/simulation.hpp"
 
 namespace epclutch::app {
 
@@ -54,6 +56,9 @@ class CampaignRunner {
   //! Thread-safe; the attraction level (epsilon = "auto") and the physical floor are computed
   //! once per distinct controller and per distinct plant and reference.
   CampaignRow run(long task) const;
+  //! The rows of several tasks, their runs in one batch (sim::simulate_batch: at most
+  //! sim::BatchPlant::kMaxLanes, best of one configuration): the rows run() gives, bit for bit.
+  std::vector<CampaignRow> run_batch(std::span<const long> tasks) const;
   //! The scenario of a task, completed (what `reproduce_command` runs).
   io::Scenario scenario(long task) const;
   //! What reading each configuration's scenario did beyond its files (the keys a configuration's
@@ -63,6 +68,10 @@ class CampaignRunner {
   std::pair<long, long> cache_misses() const;
 
  private:
+  //! The row's identity and the task's completed scenario, epsilon filled.
+  io::Scenario prepare(long task, CampaignRow& row) const;
+  //! The row's status and metrics from the run's result.
+  void finish(const io::Scenario& s, const sim::SimulationResult& r, CampaignRow& row) const;
   io::Campaign c_;
   std::vector<std::string> notes_;
   mutable std::mutex m_;
@@ -73,6 +82,9 @@ class CampaignRunner {
 //! How run_campaign runs.
 struct CampaignRunOptions {
   int jobs = 1;                                         //!< threads
+  //! Runs of one configuration stepped together (sim::simulate_batch), at most
+  //! sim::BatchPlant::kMaxLanes; 1: one at a time. The rows are the same for every batch.
+  int batch = 1;
   std::function<void(long done, long total, long failed)> progress;  //!< from the calling thread, about 10 times a second
   const std::atomic<int>* stop = nullptr;               //!< non-zero: take no new task (what is done is returned)
 };

@@ -64,6 +64,7 @@ using FleetRunner = std::function<std::vector<io::CampaignRow>(std::shared_ptr<c
 
 struct TuneOptions {
   int jobs = 1;                                                     //!< threads of each fleet run
+  int batch = 1;                                                    //!< CampaignRunOptions::batch of each fleet run
   std::function<void(long done, long budget, double best)> progress;  //!< after each evaluation
   const std::atomic<int>* stop = nullptr;                           //!< non-zero: no new candidate; the result is incomplete
   std::vector<TuneEvaluation> resumed;                              //!< a stopped tuning's history (parse_tune_history): not run again

@@ -3,8 +3,8 @@
 //! lockstep, their plants stepped together by BatchPlant (a SIMD lane per clutch), their worlds'
 //! valves and sensors and their ECUs (estimator, controller, supervision) per lane as in
 //! simulate(). Each lane's result is simulate()'s for its configuration, to the last bit (test
-//! Batch.*): the batch changes the speed, never the numbers. Campaigns and tune group their runs
-//! so (app/campaign.cpp).
+//! Batch.*): the batch changes the speed, never the numbers. Campaigns and tune group the runs of
+//! one configuration so with --batch N (app::CampaignRunOptions::batch).
 
 #include <algorithm>
 #include <array>

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 cmake_minimum_required(VERSION 3.25)
 project(epclutch VERSION 0.1.0 LANGUAGES CXX
         DESCRIPTION "Electropneumatic clutch actuator: model, switched control, adaptive observers, load fit")
@@ -117,6 +118,7 @@ epclutch_floor(epclutch_io
     src/io/csv.cpp
     src/io/csv_tokenizer.cpp
     src/io/log_plausibility.cpp
+    src/io/log_options.cpp
     src/io/log_reader.cpp
     src/io/toml_reader.cpp
     src/io/schema.cpp

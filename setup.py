@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Builds epclutch._core with CMake for `pip install .` (the metadata is in pyproject.toml).
 
 The module is the CMake target epclutch_python, built for the interpreter that runs pip

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 find_package(benchmark REQUIRED)
 add_executable(epclutch_bench bench_plant.cpp bench_control.cpp bench_observer.cpp bench_identify.cpp bench_loop.cpp bench_predictive.cpp bench_campaign.cpp bench_logs.cpp bench_tune.cpp)
 target_link_libraries(epclutch_bench PRIVATE epclutch::epclutch epclutch_warnings benchmark::benchmark)

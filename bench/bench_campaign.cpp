@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What a campaign costs beyond its runs, measured side by side in one benchmark run:
 //  - BM_ThesisClosedLoop/{trace,metrics_only,nothing}: the thesis design (full-order observer,
 //    dual-mode controller, 6.1.1 plant) for 10 s; counter rtf (simulated s per wall s, one core).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Controller benchmarks.
 //  - BM_Decision/<kind>: one decision of the local, global and dual-mode controllers (dual-mode:
 //    backstepping coordinates, V1, the epsilon test and the switching surface s), and the PD-PWM.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Identification benchmarks (off-line load estimation, Appendix A).
 //  - BM_FitSimulation/<seconds>: one simulation of the fit's model over a log (the cost evaluation).
 //  - BM_FitSensitivities/<seconds>: the same with the Jacobian dy/dtheta (ceres::Jet), one per

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Logs in and reports out: reading a 150 s truck log (150 001 rows) as CSV and as .mat (v7.3
 // and v5, written by matio), and building the HTML report of two 150 s runs.
 #include <benchmark/benchmark.h>

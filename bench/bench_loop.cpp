@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The ECU's 1 ms step and its worst case.
 //  - BM_EcuStepWorstCase: the main scenario (thesis-ch6-observer-dual-mode, 150 s) in closed loop;
 //    every 1 ms the ECU's work, a full-order observer update and a dual-mode decision, is timed

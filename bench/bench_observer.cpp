@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Observer benchmarks.
 //  - BM_ObserverUpdate/<kind>: one 1 ms observer update (10 internal Euler steps of 0.1 ms,
 //    the valve delay copy, the freeze test) of each kind, on a moving measurement; the Kalman

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Plant benchmarks.
 //  - BM_PlantEulerStep: one explicit Euler step of the 5-state plant (thesis-ch6: two-spline
 //    load, normalized LuGre) including the valve driver's transport delays.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The predictive on/off controller's decision and the main job with it.
 //  - BM_PredictiveDecision: the main job with the predictive controller
 //    (scenarios/epclutch-predictive-observer.toml, 150 s, full-order observer) in closed loop;

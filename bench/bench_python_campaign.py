@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """How campaigns scale with workers: threads (the C++ runner), a ProcessPoolExecutor and Dask.
 
 One campaign (the main job's thesis design, 10 s runs, the load weights varied) run on 1 and on

@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """Do Python threads run epclutch scenarios in parallel? (the GIL is released during runs)
 
 Runs the same set of scenarios sequentially and on a ThreadPoolExecutor of 1, 2 (and N) workers,

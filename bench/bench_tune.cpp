@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What a tuning costs beyond its fleet runs, measured in one benchmark run:
 //  - BM_TuneThreads: a Nelder-Mead tuning of the PD + PWM baseline's kp on 16 clutches (5 s each,
 //    8 candidates and the three fleet runs of the best and the default) with its runs on 1 thread

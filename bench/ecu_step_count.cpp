@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Runs N ECU steps (full-order observer update + dual-mode decision, the main scenario's
 // settings; with the argument `predictive`, the predictive decision of
 // epclutch-predictive-observer.toml; with `ekf` or `ukf`, that filter's update in place of the

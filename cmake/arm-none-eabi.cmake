@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Cross build of epclutch::core for a Cortex-M4F (Debian: gcc-arm-none-eabi,
 # libstdc++-arm-none-eabi-newlib, libnewlib-arm-none-eabi). Used by the cortex-m4 preset.
 set(CMAKE_SYSTEM_NAME Generic)

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # The cross build (EPCLUTCH_CORE_ONLY, preset cortex-m4): epclutch::core and the ECU step loop,
 # and the same loop without the step as the baseline of the flash figure.
 add_executable(ecu_step_loop step_loop.cpp)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A tiny ECU step loop for the cross build (Cortex-M4F): the full-order adaptive observer and
 // the dual-mode controller of Chapter 6 (or, with EPCLUTCH_ECU_PREDICTIVE, the predictive on/off
 // controller; with EPCLUTCH_ECU_EKF, the extended Kalman filter for the observer), built once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Example 1: run the main job (observer-based dual-mode control, Chapter 6) and print its
 // headline metrics. Usage: 01_simulate_main_job [SCENARIO.toml]
 #include <cstdio>

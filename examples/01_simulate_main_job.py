@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Example 1: run the main job (observer-based dual-mode control, Chapter 6), print its headline
 metrics and plot it.  /usr/bin/python3 examples/01_simulate_main_job.py [OUT_DIR]"""
 import pathlib

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Example 2: run the full-order adaptive observer over a log (a LOG.csv or a simulate trace)
 // from a poor start and print its pressure error over the last 10 s.
 // Usage: 02_observe_a_log LOG.csv

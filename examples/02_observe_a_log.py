@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Example 2: make the truck-log stand-in, run every observer of Chapter 5 over it from a poor start
 and compare their pressure errors over the last 10 s.  /usr/bin/python3 examples/02_observe_a_log.py"""
 import pathlib

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Example 3: fit the clutch load weights (Appendix A) to a log by ballistic and partitioned
 // simulation and print them. Usage: 03_fit_the_load LOG.csv
 #include <cstdio>

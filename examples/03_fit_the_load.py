@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Example 3: fit the clutch load (Appendix A) to the synthetic log with known theta, with and
 without the sensor offset, and compare with the truth.  /usr/bin/python3 examples/03_fit_the_load.py"""
 import pathlib

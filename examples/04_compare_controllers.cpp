@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Example 4: the switched controllers of Chapter 4 and the production PD-PWM on the same
 // clutch sequence with full-state feedback: mean error, reach time, valve switches.
 #include <cstdio>

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Example 4: the switched controllers of Chapter 4 and the production PD-PWM on the same clutch
 sequence, run in parallel threads (the runs release the GIL), with a table of their metrics.
 /usr/bin/python3 examples/04_compare_controllers.py"""

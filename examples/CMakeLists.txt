@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # The numbered examples, C++ and Python, each run by CTest (label examples).
 foreach(name 01_simulate_main_job 02_observe_a_log 03_fit_the_load 04_compare_controllers)
   add_executable(example_${name} ${name}.cpp)

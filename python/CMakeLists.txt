@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # The Python package: the pybind11 module epclutch._core and the pure-Python parts, assembled
 # under <build dir>/python/epclutch so that PYTHONPATH=<build dir>/python imports it.
 find_package(Python 3.11 REQUIRED COMPONENTS Interpreter Development.Module)

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 find_package(GTest REQUIRED)
 find_package(rapidcheck REQUIRED)
 include(GoogleTest)
@@ -88,6 +89,10 @@ if(EPCLUTCH_BUILD_APPS AND CMAKE_BUILD_TYPE STREQUAL "Release")
            COMMAND ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/golden.py $<TARGET_FILE:epclutch_cli>)
   set_tests_properties(golden.scenarios PROPERTIES LABELS acceptance TIMEOUT 600)
 endif()
+
+# Every source file names its license (LICENSE, Apache-2.0) in an SPDX line.
+add_test(NAME license.spdx COMMAND ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/spdx.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(license.spdx PROPERTIES SKIP_RETURN_CODE 77)
 
 # The floors link only downward: each floor's library linked whole (every object, not only those
 # something calls) into an empty program beside the floors below it. An upward or sideways call

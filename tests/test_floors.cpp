@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The one-way stairs (ARCHITECTURE.md): every `#include "epclutch/FLOOR/..."` of a header or
 // source points to its own floor or one below, control and estimation never include each other,
 // and identification stands on plant alone. The scan reads include/epclutch and src.

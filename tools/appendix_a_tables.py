@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """Appendix A, Tables 1 and 2, for the synthetic stand-in of the truck data.
 
 Simulates scenarios/thesis-appendix-a-log.toml (150 s, known theta), fits it by ballistic and

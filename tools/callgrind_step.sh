@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Instructions per ECU step (full-order observer update + dual-mode decision; with the argument
 # `predictive`, + the predictive decision; `ekf` or `ukf`, that filter + the dual-mode decision),
 # machine independent: callgrind totals of 1000 and 11000 steps, difference / 10000.

@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """Ceres (epclutch identify) against scipy.optimize.least_squares on the same model and data.
 
 The Appendix A model of the fit (explicit Euler at 0.1 ms, B-valued flows, full LuGre with D_z,

@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """Runs the Chapter 4 scenarios and prints the rows of docs/thesis-comparison.md (Tables 4.4,
 4.5, 4.6) as markdown, each with the command that reproduces it. Run from the repository root
 after the release build:  /usr/bin/python3 tools/compare_ch4.py [--repeat N]"""

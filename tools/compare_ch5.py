@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """Runs the Chapter 5 experiments on the simulated truck log and prints the rows of
 docs/thesis-comparison.md (Table 5.3, Figures 5.2-5.13 parameter convergence) as markdown.
 Run from the repository root after the release build:  /usr/bin/python3 tools/compare_ch5.py"""

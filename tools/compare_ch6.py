@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """Runs the Chapter 6 scenarios (150 s each) and prints the Table 6.2 rows of
 docs/thesis-comparison.md with the floor ratio. From the repository root after the release build:
 /usr/bin/python3 tools/compare_ch6.py"""

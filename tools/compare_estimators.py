@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """The tables of docs/thesis-comparison.md "Beyond the thesis: estimation under the production
 noise": the Chapter 6 loop with the thesis's dual-mode controller fed by every estimator (seeds
 1-5), and 10 minutes under a held reference and at rest (drift of p_A_hat, theta_hat, D_hat).

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """The tables of docs/thesis-comparison.md "Beyond the thesis: the predictive on/off controller":
 the main job over seeds 1-5 (the thesis's dual-mode design and the predictive one with each
 estimator), the same law under model errors, and the Chapter 4 full-state-feedback scenarios

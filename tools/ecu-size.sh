@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Cross-builds epclutch::core and the ECU step loop for a Cortex-M4F (preset cortex-m4; needs
 # Debian's gcc-arm-none-eabi, libstdc++-arm-none-eabi-newlib, libnewlib-arm-none-eabi) and
 # reports the flash the full-order observer with the dual-mode controller (and with the predictive

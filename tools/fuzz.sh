@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # The fixed-length libFuzzer campaign: builds the fuzz preset (clang,
 # ASan + UBSan) and runs each parser target for SECONDS (default 60) on a scratch copy of its
 # seed corpus (tests/fuzz/corpus/<target>). A crash, a sanitizer report or an exception other

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Golden results of every scenario: runs `epclutch simulate` on each file under scenarios/
 (and `epclutch observe` of every observer kind over the simulated truck log) and compares the SHA-256 of trace.csv and of metrics.json (without the wall-clock keys) with
 tests/golden/scenario-hashes.txt. A refactoring that must not change results is checked by it;

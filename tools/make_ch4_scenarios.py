@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """Writes the Chapter 4 scenarios into scenarios/ (run from the repository root).
 
 Plant: preset thesis-ch5 with the exponential load (4.2) of Table 4.3 for the valve set's

@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """Writes scenarios/data/thesis-ch6-validation-commands.csv: a 1.2 s on/off command profile
 (t_s,u at 1 ms) that disengages the clutch, steps it back through the engagement zone and
 vents it, in the manner of the model validation of thesis 6.1.1 (Figure 6.2)."""

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Sets up, builds and runs the main job: the observer-based dual-mode control of thesis
 # Chapter 6 with a position sensor only (scenarios/thesis-ch6-observer-dual-mode.toml, 150 s),
 # and the same job with the predictive on/off controller (epclutch-predictive-ekf.toml, fed by the

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Sets up, builds and runs every test: the release build (unit, property and CLI acceptance
 # tests) and the unit tests again under AddressSanitizer + UndefinedBehaviorSanitizer.
 set -euo pipefail

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Installs every build and test dependency of epclutch from Debian 12 packages (apt-get only).
 # Skips apt entirely when everything is already installed.
 set -euo pipefail

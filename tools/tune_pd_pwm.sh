@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # The tuning of the PD-PWM baseline (scenarios/thesis-ch4-pd-pwm.toml): a grid over k_p and
 # k_d on the same two clutch sequences, seed 1; the choice is the lowest mean absolute position
 # error among the settings where every step settles, preferring moderate gains (noise).

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 add_executable(epclutch_cli main.cpp options.cpp run.cpp cmd_simulate.cpp cmd_load_curve.cpp cmd_presets.cpp cmd_keys.cpp cmd_analyze.cpp cmd_observe.cpp cmd_bound.cpp cmd_identify.cpp cmd_campaign.cpp cmd_tune.cpp cmd_compare.cpp cmd_report.cpp)
 target_compile_definitions(epclutch_cli PRIVATE EPCLUTCH_VERSION="${PROJECT_VERSION}")
 set_target_properties(epclutch_cli PROPERTIES OUTPUT_NAME epclutch RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // epclutch analyze --preset NAME [--json] | analyze SCENARIO.toml [--set KEY=VALUE]... [--json]:
 // the stability analysis of Chapter 4 for a controller preset or a scenario's switched
 // controller: epsilon (Remark 4.2.3), the alpha_2/lambda_2 bound (4.32), the M_l bound (4.27).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // epclutch bound SCENARIO.toml [--json]: the physical floor of tracking for the scenario's
 // plant, valves and reference (minimum reach time per step, floor of the mean absolute error).
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // epclutch campaign CAMPAIGN.toml --out DIR [--jobs N] [--batch N] [--set KEY=VALUE]... [--resume] [--keep-traces N]
 
 #include <fmt/core.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // epclutch compare RUN_A RUN_B [RUN...] [--json]: the runs' metrics side by side (ratios to the
 // first), the physical floor, the thesis's figures where a run is a thesis experiment unchanged,
 // and the scenario keys that differ.

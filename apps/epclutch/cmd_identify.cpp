@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // epclutch identify LOG.csv --method ballistic|partitioned [--partitions N] [--basis NAME] --out DIR
 // epclutch identify LOG... --fit KEY,KEY,... [--bounds KEY=LOW:HIGH]... --out DIR
 // Off-line estimation of the clutch load (Appendix A): fits the load weights theta to a log by
@@ -88,7 +89,7 @@ std::function<int()> register_identify(CLI::App& app) {
     app::IdentifyOptions o;
     std::vector<std::string> logs;
     std::string theta0, lower, upper, fit, profile;
-    std::vector<std::string> map, scale;
+    LogArgs log;
     bool force = false, quiet = false;
     std::filesystem::path out;
   };
@@ -116,7 +117,7 @@ std::function<int()> register_identify(CLI::App& app) {
   c->add_option("--step", a->o.step, "Euler step of the simulation inside the fit [s] (default 1e-4)");
   c->add_flag("--single-stage", a->o.single_stage, "skip the coarse stage");
   c->add_flag("--fit-offset", a->o.fit_offset, "also fit a constant position-sensor offset (|b| <= 1 mm; not in the thesis)");
-  add_log_options(c, a->map, a->scale);
+  add_log_options(c, a->log);
   c->add_option("-o,--out", a->out, "Output folder")->required();
   c->add_flag("-f,--force", a->force, "Replace an existing output folder");
   c->add_flag("-q,--quiet", a->quiet, "No summary");
@@ -126,7 +127,7 @@ std::function<int()> register_identify(CLI::App& app) {
     a->o.lower = parse_numbers("--lower", a->lower);
     a->o.upper = parse_numbers("--upper", a->upper);
     std::vector<Log> logs;
-    for (const auto& name : a->logs) logs.push_back(io::read_log(name, io::parse_log_options(a->map, a->scale)));
+    for (const auto& name : a->logs) logs.push_back(read_log_warned(name, a->log));
     a->o.fit = split_keys(a->fit);
     a->o.profile = split_keys(a->profile);
     if (!a->o.profile.empty() && a->o.fit.empty()) throw io::InputError("--profile", 0, 0, a->profile, "profiles a key of --fit: give --fit");

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // epclutch keys: every key of a scenario file with its type or unit, range and meaning (the
 // schema the reader and the writer use; docs/scenario-keys.md is this output).
 

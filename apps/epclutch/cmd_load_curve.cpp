@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // epclutch load-curve --basis NAME [--theta a,b,...] [--from M --to M --step M]
 // Prints CSV y_m,phi_1..phi_n,f_l_N on a grid.
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // epclutch report RUN... --out report.html [--force] [--points N]: one self-contained HTML page
 // with the runs' zoomable plots overlaid, their metrics and steps (plotly.js inlined); or the page
 // of one campaign folder.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // epclutch simulate SCENARIO.toml --out DIR [--set KEY=VALUE]... [--seed N]
 // epclutch replay COMMANDS.csv --plant PRESET_OR_SCENARIO --out DIR
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // epclutch tune TUNE.toml --out DIR [--jobs N] [--batch N] [--resume] [--set KEY=VALUE]...: a design tuned on a
 // fleet (docs/tuning.md).
 

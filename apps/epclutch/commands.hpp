@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The CLI's commands, one file each; main.cpp wires them into CLI11.
 
@@ -5,6 +6,8 @@
 #include <functional>
 #include <string>
 #include <vector>
+
+#include "epclutch/log.hpp"
 
 namespace epclutch::cli {
 
@@ -23,11 +26,14 @@ std::function<int()> register_tune(CLI::App& app);
 std::function<int()> register_compare(CLI::App& app);
 std::function<int()> register_report(CLI::App& app);
 
-//! --map and --scale of the commands that read a log (observe, identify).
-inline void add_log_options(CLI::App* c, std::vector<std::string>& map, std::vector<std::string>& scale) {
-  c->add_option("--map", map, "LOG.csv names of the log's columns: t_s=time,y_m=pos,... (repeatable)");
-  c->add_option("--scale", scale, "factors to SI of the log's columns: y_m=1e-3,t_s=1e-3,... (repeatable; or a units row)");
-}
+//! How the commands that read a log (observe, identify) take its columns: --map, --scale,
+//! --offset, --gauge (io::LogOptions).
+struct LogArgs {
+  std::vector<std::string> map, scale, offset, gauge;
+};
+void add_log_options(CLI::App* c, LogArgs& a);
+//! The log, read with the options; what reading it skipped printed as a warning each.
+Log read_log_warned(const std::string& file, const LogArgs& a);
 
 //! --requirements FILE of the commands that judge steps (simulate, replay, bound, campaign, tune).
 inline void add_requirements_option(CLI::App* c, std::string& file) {

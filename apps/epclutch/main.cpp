@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // epclutch: the command-line front of the toolkit (CONTRACT.md).
 // Exit codes: 0 success, 2 bad input (file, line, key named), 1 internal failure.
 

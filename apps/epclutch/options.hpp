@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The values of the command line's options, parsed strictly: InputError (exit 2) naming the
 // option, never a clamp or a truncation. Kept apart from the commands so that the fuzz build

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "run.hpp"
 
 #include <fmt/core.h>
@@ -8,10 +9,26 @@
 #include <cmath>
 #include <string>
 
+#include "commands.hpp"
 #include "epclutch/app/commands.hpp"
+#include "epclutch/io/csv.hpp"
 #include "epclutch/io/errors.hpp"
 
 namespace epclutch::cli {
+
+void add_log_options(CLI::App* c, LogArgs& a) {
+  c->add_option("--map", a.map,
+                "LOG.csv names of the log's columns: t_s=time,y_m=pos,... (repeatable; quote a name with commas: y_m=\"Pos,filtered\")");
+  c->add_option("--scale", a.scale, "factors to SI of the log's columns: y_m=1e-3,t_s=1e-3,... (repeatable; or a units row)");
+  c->add_option("--offset", a.offset, "values added to the log's columns after --scale, in SI: p_a_pa=-2e3,y_m=1e-4,... (repeatable)");
+  c->add_option("--gauge", a.gauge, "pressure columns measured above the atmosphere: p_a_pa (adds 101325 Pa; a unit bar(g) says so itself)");
+}
+
+Log read_log_warned(const std::string& file, const LogArgs& a) {
+  Log log = io::read_log(file, io::parse_log_options(a.map, a.scale, a.offset, a.gauge));
+  for (const auto& note : log.notes) fmt::print(stderr, "epclutch: warning: {}\n", note);
+  return log;
+}
 
 std::string duration_text(double s) {
   if (s >= 3600.0) return fmt::format("{:.1f} h", s / 3600.0);

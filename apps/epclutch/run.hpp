@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Shared by simulate and replay: run a scenario and write trace.csv, metrics.json, scenario.toml.
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! Kinds as types: a scenario's controller and estimator are std::variants of parameter structs,
 //! each naming its kind (`kName`, as in scenario files) and the type that runs it (`Kind<T>`,

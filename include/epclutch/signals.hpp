@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! Value types at the seams between floors (ARCHITECTURE.md): plant, control and
 //! estimation all speak these without knowing each other.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """epclutch from Python: the electropneumatic clutch actuator of Langjord (2011).
 
 The same library as the ``epclutch`` command line, one function per command (CONTRACT.md):
@@ -256,18 +257,19 @@ def _log(log: LogLike):
 
 def observe(log: LogLike, observer: str, overrides: Iterable[str] = (), window: Optional[tuple[float, float]] = None,
             out: Optional[PathLike] = None, force: bool = False, plant: Optional[PathLike] = None, map: Any = None,
-            scale: Any = None) -> Run:
+            scale: Any = None, offset: Any = None, gauge: Any = None) -> Run:
     """``epclutch observe``: an observer of Chapter 5 over a log (a path, or a dict of arrays with the LOG.csv columns).
 
     ``plant``: the actuator whose plant is the observer's model, a plant preset or a scenario file
     (``--plant``); ``overrides`` take observer.KEY, plant.KEY and valves.KEY. The resolved model is
-    in ``run.extra["model_toml"]`` (model.toml in ``out``). ``map`` and ``scale`` as in ``read_log``.
+    in ``run.extra["model_toml"]`` (model.toml in ``out``). ``map``, ``scale``, ``offset`` and
+    ``gauge`` as in ``read_log``.
     """
     t0, t1 = (-1e300, 1e300) if window is None else (float(window[0]), float(window[1]))
     if not t0 < t1:
         raise InputError(f"--window: {window}: expected T0,T1 with T0 < T1")
     r = _core.observe(_log(log), observer, _overrides(overrides), t0, t1, None if out is None else os.fspath(out), force,
-                      "" if plant is None else os.fspath(plant), _mapping(map, "map"), _mapping(scale, "scale"))
+                      "" if plant is None else os.fspath(plant), _log_options(map, scale, offset, gauge))
     return Run(trace=r["trace"], metrics=r["metrics"], out=None if out is None else os.fspath(out),
                extra={"observer_toml": r["observer_toml"], "model_toml": r["model_toml"]})
 
@@ -280,6 +282,7 @@ def identify(log: Union[LogLike, Sequence[LogLike]], method: str = "ballistic", 
              plant: PathLike = "thesis-appendix-a", sets: Iterable[str] = (), theta0: Sequence[float] = (), lower: Sequence[float] = (),
              upper: Sequence[float] = (), pressure_weight: float = 0.0, step: float = 1e-4, single_stage: bool = False,
              fit_offset: bool = False, out: Optional[PathLike] = None, force: bool = False, map: Any = None, scale: Any = None,
+             offset: Any = None, gauge: Any = None,
              progress: Optional[Callable[[int, float], Any]] = None, fit: Sequence[str] = (),
              bounds: Optional[Mapping[str, Sequence[float]]] = None, sensor_noise: float = 0.0, bootstrap: int = 0,
              profile: Sequence[str] = ()) -> dict[str, Any]:
@@ -294,8 +297,8 @@ def identify(log: Union[LogLike, Sequence[LogLike]], method: str = "ballistic", 
     ``plant`` is a plant preset or a scenario file (its [plant] and [valves]). Returns fit.json as
     a dict, plus the fitted simulation as arrays under ``"trace"`` (t_s, y_meas_m, y_sim_m,
     p_a_sim_pa, p_a_est_pa, p_a_meas_pa where the log has it; with ``fit``: ``"traces"``, one per
-    log) and the fit's model (model.toml) under ``"model_toml"``. ``map`` and ``scale`` as in
-    ``read_log``. ``progress(iteration, cost)`` is called after every accepted iterate of the
+    log) and the fit's model (model.toml) under ``"model_toml"``. ``map``, ``scale``, ``offset``
+    and ``gauge`` as in ``read_log``. ``progress(iteration, cost)`` is called after every accepted iterate of the
     solver; an exception raised there stops the fit at once, is raised again, and nothing is
     written. Where the residuals say the model does not explain the log (over 1.1 times the
     sensor noise and autocorrelated), a ModelWarning says so and names the keys to add.
@@ -312,7 +315,7 @@ def identify(log: Union[LogLike, Sequence[LogLike]], method: str = "ballistic", 
             raise TypeError("profile: a list of keys, not one string")
         r = _core.identify_model([_log(x) for x in (log if several else [log])], [str(k) for k in (fit or ["theta"])], box, os.fspath(plant),
                                  _overrides(sets), float(step), bool(fit_offset), float(sensor_noise), None if out is None else os.fspath(out),
-                                 force, _mapping(map, "map"), _mapping(scale, "scale"), progress, _integer("bootstrap", bootstrap),
+                                 force, _log_options(map, scale, offset, gauge), progress, _integer("bootstrap", bootstrap),
                                  [str(k) for k in profile])
         result = r["fit"]
         result["model_toml"] = r["model_toml"]
@@ -324,7 +327,7 @@ def identify(log: Union[LogLike, Sequence[LogLike]], method: str = "ballistic", 
         r = _core.identify(_log(log), method, _integer("partitions", partitions), basis, os.fspath(plant), _overrides(sets),
                            [float(x) for x in theta0], [float(x) for x in lower], [float(x) for x in upper], float(pressure_weight),
                            float(step), bool(single_stage), bool(fit_offset), None if out is None else os.fspath(out), force,
-                           _mapping(map, "map"), _mapping(scale, "scale"), progress, float(sensor_noise))
+                           _log_options(map, scale, offset, gauge), progress, float(sensor_noise))
         result = r.pop("fit")
         result["model_toml"] = r.pop("model_toml")
         result["trace"] = r
@@ -385,11 +388,22 @@ def presets() -> list[dict[str, str]]:
 
 
 def _mapping(value: Any, what: str) -> list[str]:
-    """--map / --scale values from a dict ({"t_s": "time"}), a "a=b,c=d" string or a list of them."""
+    """--map / --scale / --offset values from a dict ({"t_s": "time"}), a "a=b,c=d" string or a list of them.
+
+    A dict's names are taken as they are: quoted for the option's parser, so that commas, equals
+    signs and quotes in a log's signal names need nothing from the caller."""
     if value is None:
         return []
     if isinstance(value, dict):
-        return [f"{k}={v!r}" if isinstance(v, float) else f"{k}={v}" for k, v in value.items()]
+        out = []
+        for k, v in value.items():
+            if what == "map":
+                if not isinstance(v, str):
+                    raise InputError(f"--map: {k}: the log's column is named by a string, not {v!r}")
+                out.append(f'{k}="{v.replace(chr(34), chr(34) * 2)}"')
+            else:
+                out.append(f"{k}={float(v)!r}")
+        return out
     if isinstance(value, str):
         return [value]
     try:
@@ -398,13 +412,26 @@ def _mapping(value: Any, what: str) -> list[str]:
         raise InputError(f"--{what}: {value!r}: expected a dict, a 'NAME=VALUE,...' string or a list of them") from None
 
 
-def read_log(path: PathLike, map: Any = None, scale: Any = None) -> dict[str, np.ndarray]:
+def _log_options(map: Any, scale: Any, offset: Any = None, gauge: Any = None) -> list[list[str]]:
+    """How a log's columns become LOG.csv's (read_log): --map, --scale, --offset, --gauge."""
+    if isinstance(gauge, str):
+        gauges = [gauge]
+    else:
+        gauges = [str(g) for g in (gauge or ())]
+    return [_mapping(map, "map"), _mapping(scale, "scale"), _mapping(offset, "offset"), gauges]
+
+
+def read_log(path: PathLike, map: Any = None, scale: Any = None, offset: Any = None, gauge: Any = None) -> dict[str, np.ndarray]:
     """A log (LOG.csv, a simulate trace, or a .mat file) as arrays, validated as observe and identify read it.
 
-    ``map`` names the log's column of each LOG.csv column (``{"t_s": "time", "y_m": "pos"}``, as
-    ``--map``); ``scale`` multiplies columns (``{"y_m": 1e-3}``, as ``--scale``).
+    ``map`` names the log's column of each LOG.csv column (``{"t_s": "time", "y_m": "Pos,filtered"}``,
+    as ``--map``; a dict's names are taken as they are, commas and quotes included); ``scale``
+    multiplies columns (``{"y_m": 1e-3}``, as ``--scale``); ``offset`` adds to them after that, in
+    SI (``{"p_a_pa": -2e3}``); ``gauge`` names the pressures measured above the atmosphere
+    (``["p_a_pa"]``: 101 325 Pa added). Signals no LOG.csv column uses are skipped whatever their
+    unit or type; those that could not have been used are named in a UserWarning.
     """
-    return _core.read_log(os.fspath(path), _mapping(map, "map"), _mapping(scale, "scale"))
+    return _core.read_log(os.fspath(path), _log_options(map, scale, offset, gauge))
 
 
 def compare(*runs: PathLike) -> dict[str, Any]:

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Campaigns from Python: a population of clutches, run here on threads or on any executor.
 
     import epclutch

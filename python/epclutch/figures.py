@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The thesis's figures that simulation can reproduce, drawn from our runs.
 
     python3 -m epclutch.figures OUT_DIR [--quick] [--only 5.5,6.3]

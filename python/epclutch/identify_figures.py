@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Figures of an ``epclutch identify`` folder beyond a run's: the fitted load with its 95 % band
 (load.csv), the profile of the cost (profile.csv), and the logs of a fit of several
 (trace-1.csv, trace-2.csv, ...) as runs to overlay."""

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Figures of a run, readable at a glance: mm and kPa on the axes, legends, and beside the whole
 run a zoom on one clutch sequence.
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Figures of a tuning folder (``epclutch tune --out DIR``; ``python3 -m epclutch.plot DIR`` draws them):
 
 - ``convergence``: each candidate's objective in the optimiser's order, feasible and not, with the

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """A design tuned on a fleet (docs/tuning.md), as ``epclutch tune`` does::
 
     res = epclutch.tune("scenarios/tuning/recommended-on-the-fleet.toml", overrides=["budget=10"], out="out/tune")

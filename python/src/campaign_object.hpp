@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // epclutch._core.Campaign (module.cpp), shared with the tuning's binding (tune.cpp): a campaign
 // read and checked whose tasks run anywhere, its rows as plain picklable tuples.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // epclutch._core: the C++ library for Python (pybind11). One function per command of
 // CONTRACT.md, all through app/commands.hpp as the CLI, so results, files and error messages are
 // the CLI's. The GIL is released while a run, an observer, a fit or an analysis computes.
@@ -74,14 +75,28 @@ std::function<bool(int, double)> fit_progress(const py::object& progress, std::o
 }
 
 //! A log from a path (str or os.PathLike) or a mapping of column name to 1-D array.
+//! --map, --scale, --offset, --gauge as Python gives them: four lists of option values.
+io::LogOptions log_options_of(const std::vector<std::vector<std::string>>& o) {
+  auto part = [&](std::size_t i) { return i < o.size() ? o[i] : std::vector<std::string>{}; };
+  return io::parse_log_options(part(0), part(1), part(2), part(3));
+}
+
 Log log_of(const py::object& log, std::string& name, const io::LogOptions& options = {}) {
   if (py::isinstance<py::str>(log) || py::hasattr(log, "__fspath__")) {
     const auto path = py::cast<std::filesystem::path>(py::module_::import("os").attr("fspath")(log));
     name = path.string();
-    py::gil_scoped_release release;
-    return io::read_log(path, options);
+    Log l;
+    {
+      py::gil_scoped_release release;
+      l = io::read_log(path, options);
+    }
+    // what reading skipped: a warning each, as the CLI prints them
+    for (const auto& note : l.notes) {
+      if (PyErr_WarnEx(PyExc_UserWarning, note.c_str(), 1) != 0) throw py::error_already_set();
+    }
+    return l;
   }
-  if (!options.empty()) throw io::InputError("--map", 0, 0, "", "map and scale apply to a log file; rename and scale arrays in Python");
+  if (!options.empty()) throw io::InputError("--map", 0, 0, "", "map, scale, offset and gauge apply to a log file; rename and scale arrays in Python");
   if (!py::isinstance<py::dict>(log)) throw py::type_error("log: a path or a dict of column name -> 1-D array");
   std::vector<std::string> names;
   std::vector<std::vector<double>> columns;
@@ -564,10 +579,9 @@ PYBIND11_MODULE(_core, m) {
   m.def(
       "observe",
       [](const py::object& log, const std::string& kind, const std::vector<std::string>& overrides, double t0, double t1,
-         std::optional<std::filesystem::path> out, bool force, const std::string& plant, const std::vector<std::string>& map,
-         const std::vector<std::string>& scale) {
+         std::optional<std::filesystem::path> out, bool force, const std::string& plant, const std::vector<std::vector<std::string>>& log_options) {
         std::string name;
-        const Log l = log_of(log, name, io::parse_log_options(map, scale));
+        const Log l = log_of(log, name, log_options_of(log_options));
         app::ObserveOutput o;
         {
           py::gil_scoped_release release;
@@ -582,7 +596,7 @@ PYBIND11_MODULE(_core, m) {
       },
       py::arg("log"), py::arg("observer"), py::arg("overrides") = std::vector<std::string>{}, py::arg("t0") = -1e300,
       py::arg("t1") = 1e300, py::arg("out") = py::none(), py::arg("force") = false, py::arg("plant") = "",
-      py::arg("map") = std::vector<std::string>{}, py::arg("scale") = std::vector<std::string>{},
+      py::arg("log_options") = std::vector<std::vector<std::string>>{},
       "Runs an observer of Chapter 5 or a Kalman filter over a log (a path or a dict of arrays)");
 
   m.def(
@@ -590,10 +604,10 @@ PYBIND11_MODULE(_core, m) {
       [](const py::object& log, const std::string& method, int partitions, const std::string& basis, const std::string& plant,
          const std::vector<std::string>& sets, const std::vector<double>& theta0, const std::vector<double>& lower,
          const std::vector<double>& upper, double pressure_weight, double step, bool single_stage, bool fit_offset,
-         std::optional<std::filesystem::path> out, bool force, const std::vector<std::string>& map, const std::vector<std::string>& scale,
+         std::optional<std::filesystem::path> out, bool force, const std::vector<std::vector<std::string>>& log_options,
          const py::object& progress, double sensor_noise) {
         std::string name;
-        const Log l = log_of(log, name, io::parse_log_options(map, scale));
+        const Log l = log_of(log, name, log_options_of(log_options));
         app::IdentifyOptions o;
         std::optional<py::error_already_set> callback_error;
         if (!progress.is_none()) {
@@ -635,21 +649,20 @@ PYBIND11_MODULE(_core, m) {
       py::arg("plant") = "thesis-appendix-a", py::arg("sets") = std::vector<std::string>{},
       py::arg("theta0") = std::vector<double>{}, py::arg("lower") = std::vector<double>{}, py::arg("upper") = std::vector<double>{},
       py::arg("pressure_weight") = 0.0, py::arg("step") = 1e-4, py::arg("single_stage") = false, py::arg("fit_offset") = false,
-      py::arg("out") = py::none(), py::arg("force") = false, py::arg("map") = std::vector<std::string>{},
-      py::arg("scale") = std::vector<std::string>{}, py::arg("progress") = py::none(), py::arg("sensor_noise") = 0.0,
+      py::arg("out") = py::none(), py::arg("force") = false, py::arg("log_options") = std::vector<std::vector<std::string>>{}, py::arg("progress") = py::none(), py::arg("sensor_noise") = 0.0,
       "Fits the clutch load weights to a log (Appendix A)");
 
   m.def(
       "identify_model",
       [](const py::list& logs, const std::vector<std::string>& fit, const std::vector<std::string>& bounds, const std::string& plant,
          const std::vector<std::string>& sets, double step, bool fit_offset, double sensor_noise, std::optional<std::filesystem::path> out,
-         bool force, const std::vector<std::string>& map, const std::vector<std::string>& scale, const py::object& progress, int bootstrap,
+         bool force, const std::vector<std::vector<std::string>>& log_options, const py::object& progress, int bootstrap,
          const std::vector<std::string>& profile) {
         std::vector<Log> ls;
         std::vector<std::string> names;
         for (const auto& item : logs) {
           std::string name;
-          ls.push_back(log_of(py::reinterpret_borrow<py::object>(item), name, io::parse_log_options(map, scale)));
+          ls.push_back(log_of(py::reinterpret_borrow<py::object>(item), name, log_options_of(log_options)));
           names.push_back(name);
         }
         app::IdentifyOptions o;
@@ -708,8 +721,7 @@ PYBIND11_MODULE(_core, m) {
       },
       py::arg("logs"), py::arg("fit"), py::arg("bounds") = std::vector<std::string>{}, py::arg("plant") = "thesis-appendix-a",
       py::arg("sets") = std::vector<std::string>{}, py::arg("step") = 1e-4, py::arg("fit_offset") = false, py::arg("sensor_noise") = 0.0,
-      py::arg("out") = py::none(), py::arg("force") = false, py::arg("map") = std::vector<std::string>{},
-      py::arg("scale") = std::vector<std::string>{}, py::arg("progress") = py::none(), py::arg("bootstrap") = 0,
+      py::arg("out") = py::none(), py::arg("force") = false, py::arg("log_options") = std::vector<std::vector<std::string>>{}, py::arg("progress") = py::none(), py::arg("bootstrap") = 0,
       py::arg("profile") = std::vector<std::string>{}, "Fits any of the model's keys to one or several logs (identify LOG... --fit KEY,...)");
 
   m.def(
@@ -964,13 +976,9 @@ PYBIND11_MODULE(_core, m) {
 
   m.def(
       "read_log",
-      [](const std::filesystem::path& path, const std::vector<std::string>& map, const std::vector<std::string>& scale) {
-        Log l;
-        const auto options = io::parse_log_options(map, scale);
-        {
-          py::gil_scoped_release release;
-          l = io::read_log(path, options);
-        }
+      [](const std::filesystem::path& path, const std::vector<std::vector<std::string>>& log_options) {
+        std::string name;
+        const Log l = log_of(py::str(path.string()), name, log_options_of(log_options));
         py::dict d;
         d["t_s"] = to_array(l.t);
         d["y_m"] = to_array(l.y);
@@ -986,7 +994,7 @@ PYBIND11_MODULE(_core, m) {
         if (!l.ref.empty()) d["ref_m"] = to_array(l.ref);
         return d;
       },
-      py::arg("path"), py::arg("map") = std::vector<std::string>{}, py::arg("scale") = std::vector<std::string>{},
+      py::arg("path"), py::arg("log_options") = std::vector<std::vector<std::string>>{},
       "Reads a log (CSV or .mat) into arrays, mapped, scaled and validated as observe and identify do");
 
   m.def(

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // epclutch._core.tune: `epclutch tune` for Python (epclutch.tune in python/epclutch/tuning.py).
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>

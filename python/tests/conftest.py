@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Shared fixtures: the source tree, the CLI, and a short Appendix A log."""
 import os
 import pathlib

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Python where the user works: the step-wise actuator, a Python controller in simulate, progress callbacks."""
 import numpy as np
 import pytest

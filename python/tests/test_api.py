@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The Python API against the CLI: same traces, same fits, same error messages; the GIL released."""
 import concurrent.futures
 import json

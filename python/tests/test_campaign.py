@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Campaigns from Python: every executor gives the CLI's runs.csv, byte for byte; Dask on a real
 LocalCluster of 2 worker processes on loopback; scenarios and campaigns pickle."""
 import concurrent.futures

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The figure script runs on shortened scenarios and writes every figure with its caption."""
 import subprocess
 import sys

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """epclutch.identify with fit=[...]: any keys from several logs as arrays, the ModelWarning where the
 load alone does not explain a worn clutch, and bad keys named."""
 import warnings

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """`pip install .` into a fresh environment with numpy (a venv over Debian's packages), offline and
 without build isolation, CMake underneath; the installed package runs outside the source tree and
 gives the build's results. Skipped, with a message, without pip or venv."""

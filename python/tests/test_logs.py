@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Logs in from Python: .mat files written by scipy.io.savemat (an independent writer: MATLAB v5,
 flat and in the dSpace ControlDesk layout) give the results of the same log as CSV; map and scale."""
 import numpy as np
@@ -76,3 +77,84 @@ def test_identify_from_a_scipy_mat_file_is_the_csv_fit(appendix_a_log, tmp_path)
     a = epclutch.identify(appendix_a_log)
     b = epclutch.identify(tmp_path / "alog.mat")
     assert a["theta"] == b["theta"] and a["position_rms_m"] == b["position_rms_m"]
+
+
+def _dspace(path, t_s, signals, x_data=None):
+    """A ControlDesk-layout recording: X(1) the time, Y(i) Name/Data/Unit (data may be any object)."""
+    y = np.zeros((1, len(signals)), dtype=[("Name", "O"), ("Data", "O"), ("Unit", "O")])
+    for i, (name, data, unit) in enumerate(signals):
+        y[0, i] = (name, data.reshape(1, -1) if isinstance(data, np.ndarray) and data.dtype != object else data, unit)
+    x = np.zeros((1, 1), dtype=[("Name", "O"), ("Data", "O"), ("Unit", "O")])
+    x[0, 0] = ("Time", t_s.reshape(1, -1) if x_data is None else x_data, "s")
+    scipy_io.savemat(path, {"rec": {"X": x, "Y": y}})
+
+
+def test_a_real_capture_with_signals_it_does_not_use(truck, tmp_path):
+    """Unused signals in any unit or type are skipped (a warning names those it could not use);
+    a name with commas and quotes is mapped from a dict; a gauge pressure in bar(g)."""
+    csv, t = truck
+    n = len(t["t_s"])
+    cells = np.empty((1, 3), dtype=object)
+    cells[0, 0], cells[0, 1], cells[0, 2] = "a", "b", "c"
+    pos = 'Model Root/Pos,filtered "raw" [mm]'
+    signals = [(pos, t["y_meas_m"] * 1e3, "mm"), ("In=duty", t["u_supply"] * 100.0, "%"), ("Out", t["u_exhaust"] * 100.0, "%"),
+               ("pA", t["p_a_pa"] / 1e5 - 1.01325, "bar(g)"), ("Engine speed", np.full(n, 1200.0), "rpm"),
+               ("Battery", np.full(n, 24.1), "V"), ("Coolant", np.full(n, 85.0), "°C"), ("Counts", np.arange(n, dtype=float), "counts"),
+               ("Status", cells, ""), ("Short", np.zeros(10), "-")]
+    _dspace(tmp_path / "capture.mat", t["t_s"], signals)
+    mapping = {"y_m": pos, "u_supply": "In=duty", "u_exhaust": "Out", "p_a_pa": "pA"}
+    with pytest.warns(UserWarning) as seen:
+        log = epclutch.read_log(tmp_path / "capture.mat", map=mapping)
+    text = " ".join(str(w.message) for w in seen)
+    for skipped in ("Counts", "counts", "Status", "cell array", "Short", "10 samples"):
+        assert skipped in text, (skipped, text)
+    for used_or_known in ("Engine speed", "Battery", "Coolant"):
+        assert used_or_known not in text, (used_or_known, text)
+    assert np.allclose(log["y_m"], t["y_meas_m"], rtol=0, atol=1e-15)
+    assert np.allclose(log["p_a_pa"], t["p_a_pa"], rtol=1e-12)
+    a = epclutch.observe(csv, "full-order")
+    with pytest.warns(UserWarning):
+        b = epclutch.observe(tmp_path / "capture.mat", "full-order", map=mapping)
+    assert abs(a.metrics["mean_abs_pressure_error_pa"] - b.metrics["mean_abs_pressure_error_pa"]) < 1e-6
+    # the CLI maps the same names, quoted, and prints the same warning
+    quoted = 'y_m="' + pos.replace('"', '""') + '",u_supply="In=duty",u_exhaust=Out,p_a_pa=pA'
+    r = cli("observe", tmp_path / "capture.mat", "--observer", "full-order", "--map", quoted, "--out", tmp_path / "o", "--quiet")
+    assert "warning" in r.stderr and "Status" in r.stderr
+    assert epclutch.read_csv(tmp_path / "o" / "trace.csv")["p_a_hat_pa"].tolist() == b.trace["p_a_hat_pa"].tolist()
+    # a used signal that cannot be used is refused, naming it
+    with pytest.raises(epclutch.InputError, match="cell array"):
+        epclutch.read_log(tmp_path / "capture.mat", map={**mapping, "p_a_pa": "Status"})
+    with pytest.raises(epclutch.InputError, match="counts"):
+        epclutch.read_log(tmp_path / "capture.mat", map={**mapping, "p_a_pa": "Counts"})
+    # --scale gives a unit epclutch does not know its factor
+    log = epclutch.read_log(tmp_path / "capture.mat", map={**mapping, "v_m_s": "Counts"}, scale={"v_m_s": 1e-6})
+    assert log["v_m_s"][-1] == pytest.approx((n - 1) * 1e-6)
+
+
+def test_gauge_and_offset_options(truck, tmp_path):
+    csv, t = truck
+    _dspace(tmp_path / "g.mat", t["t_s"], [("pos", t["y_meas_m"], "m"), ("in", t["u_supply"], "-"), ("out", t["u_exhaust"], "-"),
+                                           ("pA", (t["p_a_pa"] - 101325.0) / 1e5, "bar")])
+    mapping = {"y_m": "pos", "u_supply": "in", "u_exhaust": "out", "p_a_pa": "pA"}
+    log = epclutch.read_log(tmp_path / "g.mat", map=mapping, gauge=["p_a_pa"])
+    assert np.allclose(log["p_a_pa"], t["p_a_pa"], rtol=1e-12)
+    shifted = epclutch.read_log(tmp_path / "g.mat", map=mapping, gauge="p_a_pa", offset={"p_a_pa": -500.0, "y_m": 1e-4})
+    assert np.allclose(shifted["p_a_pa"], t["p_a_pa"] - 500.0, rtol=1e-12)
+    assert np.allclose(shifted["y_m"], t["y_meas_m"] + 1e-4, rtol=0, atol=1e-15)
+    with pytest.raises(epclutch.InputError, match="--gauge"):
+        epclutch.read_log(tmp_path / "g.mat", map=mapping, gauge=["y_m"])
+    # without --gauge the diagnosis says how to fix it
+    with pytest.raises(epclutch.InputError, match="--gauge p_a_pa"):
+        epclutch.observe(tmp_path / "g.mat", "full-order", map=mapping)
+
+
+def test_unexpected_mat_layouts_are_named_as_what_they_are(truck, tmp_path):
+    _, t = truck
+    cells = np.empty((1, 2), dtype=object)
+    cells[0, 0], cells[0, 1] = t["t_s"][:5], t["t_s"][5:10]
+    _dspace(tmp_path / "cellx.mat", t["t_s"], [("pos", t["y_meas_m"], "m")], x_data=cells)
+    with pytest.raises(epclutch.InputError, match="X\\(1\\).Data: the time is a 1x2 cell array"):
+        epclutch.read_log(tmp_path / "cellx.mat")
+    scipy_io.savemat(tmp_path / "nothing.mat", {"notes": "a text", "c": cells})
+    with pytest.raises(epclutch.InputError, match="holds no numeric vectors.*notes \\(a 1x6 char array.*c \\(a 1x2 cell array"):
+        epclutch.read_log(tmp_path / "nothing.mat")

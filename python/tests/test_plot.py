@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Every plot function draws a non-empty PNG of the expected size; the module's command line."""
 import struct
 import subprocess

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """epclutch report in a real browser: Debian's headless Chromium through chromedriver and selenium.
 The page loads from a file with no console errors, every plot has its traces, a zoom through
 Plotly's API changes the x-range, and a screenshot is not blank. Skipped, with a message, where

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """epclutch.tune: a tune file or a dict, the same history twice, the files of the command, bad input named."""
 import json
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `epclutch analyze` and `epclutch bound`: the stability analysis of Chapter 4 for a controller
 // preset or a scenario's switched controller, and the physical floor of a scenario.
 #include "epclutch/app/commands.hpp"

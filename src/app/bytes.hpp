@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Shared by the app floor's files, internal to it: a size in bytes for the messages ("1.2 GB"),
 // and the steps budget of a scenario.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A campaign's results: the worst runs and the summary (summary.json and the text the CLI
 // prints); runs.csv is io's (io/runs_csv.hpp).
 #include "epclutch/app/campaign.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The scenario as the commands take it (a file, a text, a preset, an actuator with --plant), with
 // the checks that need dynamics; a record as JSON (--json, fit.json).
 #include "epclutch/app/commands.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // epclutch compare: metrics side by side, the floor, the thesis's figures, the scenario diff.
 #include "epclutch/app/compare.hpp"
 

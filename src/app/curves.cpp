@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `epclutch load-curve` and the curves of the figures: the load characteristic (3.5), the valves'
 // flows over the pressure (3.17)-(3.21), the alpha ratio of (4.32).
 #include <fmt/core.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // epsilon = "auto" (the attraction level of a dual-mode controller, control/analysis.hpp):
 // remembered per controller in the process and on disk, so that a scenario run again does not
 // pay the analysis again.

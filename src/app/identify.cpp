@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `epclutch identify`: the off-line fit of the load (Appendix A) over a log, and its files.
 #include "epclutch/app/commands.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `epclutch identify LOG... --fit KEY,...`: any of the actuator's parameters from one or several
 // logs (identification/model_fit.hpp), the residuals' check of the model, and its files.
 #include <fmt/core.h>

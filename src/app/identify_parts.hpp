@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // What the two fits of `epclutch identify` share (identify.cpp: the load of Appendix A;
 // identify_model.cpp: any keys from several logs): internal to the application floor.

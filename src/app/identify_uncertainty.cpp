@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The uncertainty of `epclutch identify --fit`: each key's intervals (the Jacobian's, the
 // bootstrap's, the profile's) and whose fit.json trusts, and the files that show them:
 // profile.csv and load.csv (the fitted load with its 95 % band).

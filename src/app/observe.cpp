@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `epclutch observe`: an observer over a log (a file or named columns), checked, with its metrics
 // and its files.
 #include "epclutch/app/commands.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `epclutch presets`: every preset with its source.
 #include <fmt/core.h>
 

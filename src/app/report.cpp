@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // epclutch report RUN... --out report.html: one self-contained HTML file (plotly.js inlined) with
 // zoomable plots of the runs overlaid and their metrics.
 #include "epclutch/app/report.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The report of a campaign folder (report_parts.hpp): `epclutch report CAMPAIGN_DIR --out FILE`.
 #include <fmt/core.h>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The parts of `epclutch report` (report.cpp) shared by the report of runs, their steps'
 // verdicts (report_steps.cpp) and the report of a campaign folder (report_campaign.cpp):

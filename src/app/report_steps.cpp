@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The steps' verdicts in `epclutch report` (report_parts.hpp): markers on the position plot and
 // the "Steps" section, from each run's steps.csv.
 #include <fmt/core.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Sensitivity of a campaign's metrics to its sampled values (app/sensitivity.hpp).
 #include "epclutch/app/sensitivity.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `epclutch simulate` and `epclutch replay` (a scenario of recorded commands on a plant): the
 // work budget, the run checked for numerical trouble, its warnings, and its files.
 #include <fmt/core.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `epclutch tune` (app/tune.hpp): candidates run on a fleet, judged by the objective and the
 // constraints, moved by pagmo's CMA-ES or NLopt's Nelder-Mead.
 #include "epclutch/app/tune.hpp"

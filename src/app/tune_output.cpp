@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The files of `epclutch tune` (app/tune.hpp): history.csv, summary.json, best.toml, tune.toml.
 #include <fmt/core.h>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The Cholesky factor the Kalman filters share (kalman.cpp, unscented_kalman.cpp): internal to
 // the estimation floor.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The model step of the Kalman filters with its Jacobian (forward-mode slopes of the flow
 // functions), and the two predictions that call it (EKF: the Jacobian; UKF: the sigma points):

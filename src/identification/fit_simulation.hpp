@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The simulation inside the fits (load_fit.cpp, model_fit.cpp): the valve openings of a log, the
 // load force for ceres::Jet, and the explicit-Euler run over the log for any scalar of the state

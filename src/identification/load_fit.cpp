@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "epclutch/identification/load_fit.hpp"
 
 // GCC 12 at -O3 reports null dereferences inside Eigen's dynamic-size reductions and in

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What the residuals of a fit say (model_fit.hpp): their check against the sensor noise, the
 // ranking of the keys missing, the block bootstrap of the intervals.
 #include "epclutch/identification/model_fit.hpp"

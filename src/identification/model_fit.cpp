@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Identification of any of the actuator's parameters from logs (model_fit.hpp).
 #include "epclutch/identification/model_fit.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The machinery of the identification of any parameter (model_fit.cpp: the fit; model_check.cpp:
 // the residuals' check, the ranking of what is missing, the bootstrap): the keys' members in a

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The profile of the cost in one or two fitted keys (model_fit.hpp): the likelihood-ratio
 // interval beside the Jacobian's and the bootstrap's.
 // GCC 12 at -O3 reports null dereferences inside Eigen's dynamic-size reductions: false

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A campaign's [vary] entries: the distribution or list of one scenario key, validated.
 #include <fmt/core.h>
 

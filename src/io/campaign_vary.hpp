@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // A campaign's [vary] entries (campaign_vary.cpp): internal to the io floor.
 #include <cstdint>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The schema of every [controller] kind (control::ControllerParams), one file each in kinds/.
 // A new kind's schema file is included here.

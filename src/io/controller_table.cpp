@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The [controller] table: the kind it names and that kind's own keys, read by the kind's schema
 // (kinds/), into the scenario's controller parameters.
 #include "controller_kinds.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "epclutch/io/csv.hpp"
 #include "csv_text.hpp"
 
@@ -18,11 +19,28 @@ namespace {
 using detail::trim;
 
 
+//! The length of the UTF-8 sequence at s[i] (2 to 4) if it is a valid one, else 0.
+std::size_t utf8_sequence(std::string_view s, std::size_t i) {
+  const auto b = static_cast<unsigned char>(s[i]);
+  const std::size_t n = (b >= 0xc2 && b < 0xe0) ? 2 : (b >= 0xe0 && b < 0xf0) ? 3 : (b >= 0xf0 && b < 0xf5) ? 4 : 0;
+  if (n == 0 || i + n > s.size()) return 0;
+  for (std::size_t k = 1; k < n; ++k) {
+    if ((static_cast<unsigned char>(s[i + k]) & 0xc0) != 0x80) return 0;
+  }
+  return n;
+}
+
+//! At most 40 bytes of s, other bytes than printable ASCII and valid UTF-8 (a unit's degree sign) escaped.
 std::string printable(std::string_view s) {
   std::string out;
-  for (const char ch : s.substr(0, 40)) {
+  s = s.substr(0, 40);
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const char ch = s[i];
     const auto u = static_cast<unsigned char>(ch);
-    if (u >= 0x20 && u < 0x7f) {
+    if (const std::size_t n = u >= 0x80 ? utf8_sequence(s, i) : 0; n > 0) {
+      out += s.substr(i, n);
+      i += n - 1;
+    } else if (u >= 0x20 && u < 0x7f) {
       out += ch;
     } else {
       char buf[8];
@@ -37,36 +55,32 @@ struct NamedUnit {
   std::string_view name;
   Unit unit;
 };
+constexpr double kPsi = 6894.757293168361;
+constexpr double kAtm = kStandardAtmosphere;
 constexpr NamedUnit kUnits[] = {
     {"s", {1.0, UnitKind::Time}},        {"ms", {1e-3, UnitKind::Time}},       {"us", {1e-6, UnitKind::Time}},
     {"m", {1.0, UnitKind::Length}},      {"cm", {1e-2, UnitKind::Length}},     {"mm", {1e-3, UnitKind::Length}},
     {"um", {1e-6, UnitKind::Length}},    {"m/s", {1.0, UnitKind::Speed}},      {"mm/s", {1e-3, UnitKind::Speed}},
     {"Pa", {1.0, UnitKind::Pressure}},   {"hPa", {1e2, UnitKind::Pressure}},   {"kPa", {1e3, UnitKind::Pressure}},
     {"MPa", {1e6, UnitKind::Pressure}},  {"mbar", {1e2, UnitKind::Pressure}},  {"bar", {1e5, UnitKind::Pressure}},
-    {"psi", {6894.757293168361, UnitKind::Pressure}}, {"-", {1.0, UnitKind::Ratio}}, {"1", {1.0, UnitKind::Ratio}},
+    {"psi", {kPsi, UnitKind::Pressure}}, {"-", {1.0, UnitKind::Ratio}}, {"1", {1.0, UnitKind::Ratio}},
     {"%", {1e-2, UnitKind::Ratio}},
+    // gauge pressures: above the atmosphere
+    {"bar(g)", {1e5, UnitKind::Pressure, kAtm, true}},  {"barg", {1e5, UnitKind::Pressure, kAtm, true}},
+    {"mbar(g)", {1e2, UnitKind::Pressure, kAtm, true}}, {"kPa(g)", {1e3, UnitKind::Pressure, kAtm, true}},
+    {"kPag", {1e3, UnitKind::Pressure, kAtm, true}},    {"MPa(g)", {1e6, UnitKind::Pressure, kAtm, true}},
+    {"psi(g)", {kPsi, UnitKind::Pressure, kAtm, true}}, {"psig", {kPsi, UnitKind::Pressure, kAtm, true}},
+    // a log's other signals
+    {"rpm", {2.0 * 3.14159265358979323846 / 60.0, UnitKind::AngularSpeed}}, {"1/min", {2.0 * 3.14159265358979323846 / 60.0, UnitKind::AngularSpeed}},
+    {"rad/s", {1.0, UnitKind::AngularSpeed}}, {"Hz", {1.0, UnitKind::Frequency}}, {"kHz", {1e3, UnitKind::Frequency}},
+    {"rad", {1.0, UnitKind::Angle}}, {"deg", {3.14159265358979323846 / 180.0, UnitKind::Angle}},
+    {"\u00b0", {3.14159265358979323846 / 180.0, UnitKind::Angle}},
+    {"V", {1.0, UnitKind::Voltage}}, {"mV", {1e-3, UnitKind::Voltage}}, {"A", {1.0, UnitKind::Current}}, {"mA", {1e-3, UnitKind::Current}},
+    {"K", {1.0, UnitKind::Temperature}}, {"degC", {1.0, UnitKind::Temperature, 273.15}},
+    {"\u00b0C", {1.0, UnitKind::Temperature, 273.15}}, {"\xb0", {3.14159265358979323846 / 180.0, UnitKind::Angle}},  // Latin-1
+    {"\xb0" "C", {1.0, UnitKind::Temperature, 273.15}}, {"N", {1.0, UnitKind::Force}}, {"kN", {1e3, UnitKind::Force}},
+    {"Nm", {1.0, UnitKind::Torque}}, {"N*m", {1.0, UnitKind::Torque}}, {"N m", {1.0, UnitKind::Torque}},
 };
-
-const char* kind_name(UnitKind k) {
-  switch (k) {
-    case UnitKind::Time: return "a time";
-    case UnitKind::Length: return "a length";
-    case UnitKind::Speed: return "a speed";
-    case UnitKind::Pressure: return "a pressure";
-    case UnitKind::Ratio: return "a ratio (-, 1 or %)";
-  }
-  return "";
-}
-
-//! The kind a LOG.csv column measures.
-std::optional<UnitKind> column_kind(std::string_view name) {
-  if (name == "t_s") return UnitKind::Time;
-  if (name == "y_m" || name == "y_meas_m" || name == "ref_m") return UnitKind::Length;
-  if (name == "v_m_s") return UnitKind::Speed;
-  if (name == "p_a_pa") return UnitKind::Pressure;
-  if (name == "u_supply" || name == "u_exhaust" || name == "u") return UnitKind::Ratio;
-  return std::nullopt;
-}
 
 constexpr std::string_view kLogColumns[] = {"t_s", "y_m", "y_meas_m", "u_supply", "u_exhaust", "u", "p_a_pa", "v_m_s", "ref_m"};
 
@@ -93,6 +107,38 @@ std::string known_units() {
 
 std::span<const std::string_view> log_columns() { return kLogColumns; }
 
+namespace detail {
+const char* kind_name(UnitKind k) {
+  switch (k) {
+    case UnitKind::Time: return "a time";
+    case UnitKind::Length: return "a length";
+    case UnitKind::Speed: return "a speed";
+    case UnitKind::Pressure: return "a pressure";
+    case UnitKind::Ratio: return "a ratio (-, 1 or %)";
+    case UnitKind::AngularSpeed: return "an angular speed";
+    case UnitKind::Frequency: return "a frequency";
+    case UnitKind::Angle: return "an angle";
+    case UnitKind::Voltage: return "a voltage";
+    case UnitKind::Current: return "a current";
+    case UnitKind::Temperature: return "a temperature";
+    case UnitKind::Force: return "a force";
+    case UnitKind::Torque: return "a torque";
+  }
+  return "";
+}
+
+std::optional<UnitKind> column_kind(std::string_view name) {
+  if (name == "t_s") return UnitKind::Time;
+  if (name == "y_m" || name == "y_meas_m" || name == "ref_m") return UnitKind::Length;
+  if (name == "v_m_s") return UnitKind::Speed;
+  if (name == "p_a_pa") return UnitKind::Pressure;
+  if (name == "u_supply" || name == "u_exhaust" || name == "u") return UnitKind::Ratio;
+  return std::nullopt;
+}
+}  // namespace detail
+using detail::column_kind;
+using detail::kind_name;
+
 int CsvTable::index(const std::string& name) const noexcept {
   for (std::size_t i = 0; i < header.size(); ++i) {
     if (header[i] == name) return static_cast<int>(i);
@@ -110,7 +156,7 @@ namespace {
 //! The CSV grammar, one line at a time (a header row, then numeric rows).
 class CsvParser {
  public:
-  explicit CsvParser(const std::string& file) { t_.file = file; }
+  explicit CsvParser(const std::string& file, bool log = false) : log_(log) { t_.file = file; }
 
   //! One line without its newline; `last` is true for the text after the final newline.
   void line(std::string_view line, bool last) {
@@ -134,13 +180,27 @@ class CsvParser {
     }
     for (std::size_t i = 0; i < cells_.size(); ++i) {
       const std::string_view c = cells_[i];
+      if (i < dropped_.size() && dropped_[i]) continue;  // a log's signal that is not numbers: skipped
       double v = 0.0;
       const auto res = std::from_chars(c.data(), c.data() + c.size(), v);
+      std::string why;
       if (c.empty() || res.ec != std::errc() || res.ptr != c.data() + c.size()) {
-        throw InputError(t_.file, line_no_, 0, t_.header[i], "not a number: '" + printable(c) + "'");
+        why = "not a number: '" + printable(c) + "'";
+      } else if (!std::isfinite(v)) {
+        why = "value is not finite: '" + printable(c) + "'";
       }
-      if (!std::isfinite(v)) throw InputError(t_.file, line_no_, 0, t_.header[i], "value is not finite: '" + printable(c) + "'");
-      t_.columns[i].push_back(factors_.empty() ? v : v * factors_[i]);
+      if (!why.empty() && !log_) throw InputError(t_.file, line_no_, 0, t_.header[i], why);
+      if (!why.empty()) {
+        // in a log: the column is unusable, its values dropped (the line named if it is used)
+        t_.unusable.resize(cells_.size());
+        t_.unusable[i] = {why, line_no_};
+        dropped_.resize(cells_.size());
+        dropped_[i] = true;
+        t_.columns[i].clear();
+        t_.columns[i].shrink_to_fit();
+        continue;
+      }
+      t_.columns[i].push_back(factors_.empty() ? v : v * factors_[i].factor + factors_[i].offset);
     }
     t_.lines.push_back(line_no_);
   }
@@ -159,8 +219,10 @@ class CsvParser {
       if (c.empty()) throw InputError(t_.file, line_no, 0, "", "empty column name in the header");
       for (const char ch : c) {
         const auto u = static_cast<unsigned char>(ch);
-        if (!(std::isalnum(u) || ch == '_')) {
-          throw InputError(t_.file, line_no, 0, printable(c), "column names may hold only letters, digits and '_'");
+        // a log's signals keep the names their recorder gave them ("Pos [mm]"; --map names them)
+        if (log_ ? (u < 0x20 || u == 0x7f) : !(std::isalnum(u) || ch == '_')) {
+          throw InputError(t_.file, line_no, 0, printable(c),
+                           log_ ? "a column name holds a control character" : "column names may hold only letters, digits and '_'");
         }
       }
       if (t_.index(std::string(c)) >= 0) throw InputError(t_.file, line_no, 0, std::string(c), "duplicate column");
@@ -182,14 +244,17 @@ class CsvParser {
       any_word = true;
     }
     if (!any_word) return false;
-    std::vector<double> factors;
+    std::vector<Unit> factors;
     for (std::size_t i = 0; i < cells_.size(); ++i) {
       const auto u = parse_unit(cells_[i]);
+      const std::string why = "unknown unit '" + printable(cells_[i]) + "' in the units row (known: " + known_units() + ")";
+      if (!u && !log_) throw InputError(t_.file, line_no_, 0, t_.header[i], why);
       if (!u) {
-        throw InputError(t_.file, line_no_, 0, t_.header[i],
-                         "unknown unit '" + printable(cells_[i]) + "' in the units row (known: " + known_units() + ")");
+        // a log's signal in a unit not converted: its numbers as written, the column unusable as it is
+        t_.unusable.resize(cells_.size());
+        t_.unusable[i] = {why, line_no_};
       }
-      factors.push_back(u->factor);
+      factors.push_back(u.value_or(Unit{}));
       t_.units.emplace_back(trim(cells_[i]));
     }
     factors_ = std::move(factors);
@@ -197,7 +262,9 @@ class CsvParser {
   }
 
   CsvTable t_;
-  std::vector<double> factors_;  // of the units row
+  std::vector<Unit> factors_;  // of the units row
+  std::vector<bool> dropped_;  // a log's columns that are not numbers
+  bool log_ = false;
   long line_no_ = 0;
   bool have_header_ = false;
   std::vector<std::string_view> cells_;
@@ -217,14 +284,14 @@ CsvTable parse_csv(const std::string& text, const std::string& file) {
   return p.finish();
 }
 
-CsvTable read_csv(const std::filesystem::path& path) {
+CsvTable read_csv(const std::filesystem::path& path, bool log) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw InputError(path.string(), 0, 0, "", "is a folder, not a CSV file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string(), 0, 0, "", "cannot open file");
   // streamed in blocks, every line bounded: a huge or endless input (/dev/zero) is refused after
   // one line's worth of bytes, not after reading it all
-  CsvParser p(path.string());
+  CsvParser p(path.string(), log);
   std::string buf;
   std::vector<char> block(1 << 20);
   for (;;) {
@@ -317,10 +384,12 @@ void check_log_columns(const CsvTable& t) {
   // a unit that does not measure what the column is (y_m in bar)
   std::vector<std::string> wrong;
   for (std::size_t i = 0; i < t.units.size() && i < t.header.size(); ++i) {
+    if (i < t.unusable.size() && !t.unusable[i].why.empty()) continue;
     const auto kind = column_kind(t.header[i]);
     const auto u = parse_unit(t.units[i]);
     if (kind && u && !t.units[i].empty() && u->kind != *kind) {
-      wrong.push_back(fmt::format("{} has the unit '{}', not {}", t.header[i], t.units[i], kind_name(*kind)));
+      wrong.push_back(fmt::format("{} has the unit '{}', {}, not {} (--scale {}=FACTOR takes it to SI)", t.header[i], t.units[i],
+                                  kind_name(u->kind), kind_name(*kind), t.header[i]));
     }
   }
   if (missing.empty() && wrong.empty()) return;
@@ -339,81 +408,29 @@ void check_log_columns(const CsvTable& t) {
 }
 }  // namespace
 
-LogOptions parse_log_options(const std::vector<std::string>& map, const std::vector<std::string>& scale) {
-  LogOptions o;
-  auto pairs = [](const char* option, const std::vector<std::string>& values, auto&& add) {
-    for (const auto& v : values) {
-      std::size_t start = 0;
-      for (;;) {
-        const std::size_t comma = v.find(',', start);
-        const std::string item(trim(std::string_view(v).substr(start, comma == std::string::npos ? std::string::npos : comma - start)));
-        const std::size_t eq = item.find('=');
-        if (item.empty() || eq == std::string::npos || eq == 0 || eq + 1 == item.size()) {
-          throw InputError(option, 0, 0, echo(item.empty() ? v : item), "expected NAME=VALUE[,NAME=VALUE...]");
-        }
-        const std::string name(trim(std::string_view(item).substr(0, eq)));
-        if (std::find(std::begin(kLogColumns), std::end(kLogColumns), name) == std::end(kLogColumns)) {
-          std::string list;
-          for (const auto c : kLogColumns) list += (list.empty() ? "" : ", ") + std::string(c);
-          throw InputError(option, 0, 0, echo(item), "'" + echo(name) + "' is not a column of LOG.csv (" + list + ")");
-        }
-        add(name, std::string(trim(std::string_view(item).substr(eq + 1))), item);
-        if (comma == std::string::npos) break;
-        start = comma + 1;
-      }
-    }
-  };
-  pairs("--map", map, [&](const std::string& name, const std::string& value, const std::string& item) {
-    for (const auto& [n, v] : o.map) {
-      if (n == name) throw InputError("--map", 0, 0, echo(item), name + " is mapped twice");
-    }
-    o.map.emplace_back(name, value);
-  });
-  pairs("--scale", scale, [&](const std::string& name, const std::string& value, const std::string& item) {
-    double f = 0.0;
-    const auto res = std::from_chars(value.data(), value.data() + value.size(), f);
-    if (res.ec != std::errc() || res.ptr != value.data() + value.size() || !std::isfinite(f) || f == 0.0) {
-      throw InputError("--scale", 0, 0, echo(item), "the factor must be a finite nonzero number (y_m=1e-3 for millimetres)");
-    }
-    for (const auto& [n, v] : o.scale) {
-      if (n == name) throw InputError("--scale", 0, 0, echo(item), name + " is scaled twice");
-    }
-    o.scale.emplace_back(name, f);
-  });
-  return o;
-}
-
-void apply_log_options(CsvTable& t, const LogOptions& o) {
-  // renames first, all checked against the log as read
-  std::vector<std::string> header = t.header;
-  for (const auto& [name, from] : o.map) {
-    const int i = t.index(from);
-    if (i < 0) {
-      std::string have;
-      for (const auto& h : t.header) have += (have.empty() ? "" : ", ") + h;
-      throw InputError("--map", 0, 0, name + "=" + echo(from), fmt::format("{} has no column '{}'; it has {}", t.file, echo(from), have));
-    }
-    if (from != name && t.index(name) >= 0) {
-      throw InputError("--map", 0, 0, name + "=" + echo(from), fmt::format("{} already has a column {}", t.file, name));
-    }
-    header[static_cast<std::size_t>(i)] = name;
-  }
-  t.header = std::move(header);
-  for (const auto& [name, factor] : o.scale) {
-    const int i = t.index(name);
-    if (i < 0) throw InputError("--scale", 0, 0, fmt::format("{}={:g}", name, factor), fmt::format("{} has no column {}", t.file, name));
-    const auto k = static_cast<std::size_t>(i);
-    if (k < t.units.size() && !t.units[k].empty()) {
-      throw InputError("--scale", 0, 0, fmt::format("{}={:g}", name, factor),
-                       fmt::format("{} gives the unit of {} ('{}'): it is converted already", t.file, name, t.units[k]));
-    }
-    for (double& v : t.columns[k]) v *= factor;
-  }
-}
-
 sim::Log log_from_csv(const CsvTable& t) {
-  check_log_columns(t);
   sim::Log log;
+  log.notes = t.notes;
+  // a log's signals it cannot use: refused where LOG.csv needs them, else skipped with a note
+  std::vector<std::string> skipped;
+  for (std::size_t i = 0; i < t.unusable.size() && i < t.header.size(); ++i) {
+    const auto& [why, line] = t.unusable[i];
+    if (why.empty()) continue;
+    const bool used = std::find(std::begin(kLogColumns), std::end(kLogColumns), t.header[i]) != std::end(kLogColumns);
+    if (!used) {
+      skipped.push_back(fmt::format("'{}' ({}{})", echo(t.header[i]), line > 0 ? fmt::format("line {}: ", line) : "", why));
+      continue;
+    }
+    const bool numbers = t.columns[i].size() == t.rows();
+    throw InputError(t.file, line, 0, t.header[i],
+                     why + (numbers ? fmt::format("; --scale {}=FACTOR gives its factor to SI", t.header[i]) : std::string()));
+  }
+  if (!skipped.empty()) {
+    std::string list;
+    for (const auto& s : skipped) list += (list.empty() ? "" : ", ") + s;
+    log.notes.push_back(fmt::format("{}: skipped {} signal{} not used: {}", t.file, skipped.size(), skipped.size() == 1 ? "" : "s", list));
+  }
+  check_log_columns(t);
   log.period = check_time_column(t, "t_s", true);
   if (t.rows() < 2) throw InputError(t.file, t.lines.front(), 0, "t_s", "a log needs at least two rows");
   auto col = [&](const char* name) -> const std::vector<double>* {

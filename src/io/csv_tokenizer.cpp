@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The one CSV tokenizer (io/csv.hpp): logs, commands, references and runs.csv.
 #include <string>
 #include <string_view>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Which kinds of the [observer] and [controller] tables have which keys: the blocks each kind's
 // schema lists (kinds/), each with the kinds that list it. The reader refuses a key of another
 // kind, `--set TABLE.kind=...` drops them, the writer writes a kind's own, and `epclutch keys`

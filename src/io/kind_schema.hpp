@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // A kind's schema: the keys the parameters of one controller kind have, in blocks described once
 // and spliced into every kind that has them, and how the kind reads and writes them. Each kind's

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Whether a log is plausible for the models (sample period, units of position, time and
 // pressure, ranges): the checks `observe` and `identify` make before they run.
 #include <fmt/core.h>
@@ -64,7 +65,8 @@ std::vector<LogProblem> log_problems(const sim::Log& log, const plant::PlantPara
       } else if (pmin >= 0.0 && pmax <= 1.2 * ps / 1e3 && pmax > 0.0) {
         why += "; p_a_pa looks like kPa: give pascals (--scale p_a_pa=1e3, or a units row)";
       } else if (pmin < 0.5 * p0 && pmax <= 1.2 * ps - p0 * 0.5) {
-        why += fmt::format("; p_a_pa looks like gauge pressure: give absolute pressure (add the ambient {} Pa)", engineering(p0));
+        why += fmt::format("; p_a_pa looks like gauge pressure: give absolute pressure (--gauge p_a_pa adds the atmosphere, "
+                           "101325 Pa; a units row in bar(g) says so; or --offset p_a_pa={:g} for the model's ambient)", p0);
       }
       add("p_a_pa", why);
     }

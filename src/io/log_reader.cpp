@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Logs in: CSV (csv.cpp) or MATLAB .mat through libmatio (v5, v7 and v7.3), the column mapping
 // and scaling of --map / --scale, then LOG.csv's checks (log_from_csv).
 #include <fmt/core.h>
@@ -7,6 +8,7 @@
 #include <cstring>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -64,7 +66,7 @@ bool is_vector(const matvar_t* v) {
 }
 
 //! The values of a numeric variable whose data were read, as doubles.
-std::vector<double> values_of(const matvar_t* v, const std::string& file, const std::string& name) {
+std::vector<double> values_of(const matvar_t* v, const std::string& file, const std::string& name, bool finite = true) {
   const std::size_t n = elements(v);
   std::vector<double> out(n);
   if (v->data == nullptr && n > 0) throw InputError(file, 0, 0, name, "the variable's data could not be read");
@@ -84,20 +86,53 @@ std::vector<double> values_of(const matvar_t* v, const std::string& file, const 
     case MAT_C_UINT64: copy(static_cast<const std::uint64_t*>(v->data)); break;
     default: throw InputError(file, 0, 0, name, "is not numeric");
   }
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = 0; finite && i < n; ++i) {
     if (!std::isfinite(out[i])) throw InputError(file, static_cast<long>(i) + 1, 0, name, "value is not finite");
   }
   return out;
 }
 
-//! A char variable's text (8- or 16-bit characters; ASCII kept).
+//! What a variable is, for messages: "a 1x3 cell array", "a char array", "a 4x5 double matrix".
+std::string describe(const matvar_t* v) {
+  if (v == nullptr) return "missing";
+  std::string dims;
+  for (int i = 0; i < v->rank; ++i) dims += (i == 0 ? "" : "x") + std::to_string(v->dims[i]);
+  const char* what = "array";
+  switch (v->class_type) {
+    case MAT_C_CELL: what = "cell array"; break;
+    case MAT_C_STRUCT: what = "struct"; break;
+    case MAT_C_CHAR: what = "char array (text)"; break;
+    case MAT_C_SPARSE: what = "sparse matrix"; break;
+    case MAT_C_OBJECT: what = "object"; break;
+    case MAT_C_FUNCTION: what = "function handle"; break;
+    default:
+      if (v->isComplex != 0) what = "complex array";
+      else if (v->isLogical != 0) what = "logical array";
+      else if (is_numeric(v)) what = v->rank == 2 && (v->dims[0] == 1 || v->dims[1] == 1) ? "numeric vector" : "numeric matrix";
+  }
+  return fmt::format("a {} {}", dims, what);
+}
+
+//! A char variable's text (8-bit characters as they are, UTF-16 as UTF-8).
 std::string text_of(const matvar_t* v) {
   if (v == nullptr || v->class_type != MAT_C_CHAR || v->data == nullptr) return {};
   const std::size_t n = elements(v);
   std::string s;
   if (v->data_type == MAT_T_UINT16 || v->data_type == MAT_T_UTF16) {
     const auto* p = static_cast<const std::uint16_t*>(v->data);
-    for (std::size_t i = 0; i < n; ++i) s += p[i] < 128 ? static_cast<char>(p[i]) : '?';
+    for (std::size_t i = 0; i < n; ++i) {
+      const unsigned c = p[i];
+      if (c < 0x80) {
+        s += static_cast<char>(c);
+      } else if (c < 0x800) {
+        s += static_cast<char>(0xc0 | (c >> 6));
+        s += static_cast<char>(0x80 | (c & 0x3f));
+      } else {
+        s += static_cast<char>(0xe0 | (c >> 12));
+        s += static_cast<char>(0x80 | ((c >> 6) & 0x3f));
+        s += static_cast<char>(0x80 | (c & 0x3f));
+      }
+    }
   } else {
     const auto* p = static_cast<const char*>(v->data);
     s.assign(p, n);
@@ -133,24 +168,53 @@ CsvTable dspace_table(matvar_t* v, const std::string& file, const std::string& v
   auto field = [&](matvar_t* s, const char* name, std::size_t i) -> matvar_t* {
     return s->class_type == MAT_C_STRUCT ? Mat_VarGetStructFieldByName(s, name, i) : nullptr;
   };
+  if (x->class_type != MAT_C_STRUCT) {
+    throw InputError(file, 0, 0, var + ".X", "is " + describe(x) + ", not the struct array of the time (X(1).Data) a dSpace recording has");
+  }
+  if (y->class_type != MAT_C_STRUCT) {
+    throw InputError(file, 0, 0, var + ".Y", "is " + describe(y) + ", not the struct array of the signals (Y(i).Name, Y(i).Data) a dSpace recording has");
+  }
   matvar_t* xd = field(x, "Data", 0);
-  if (xd == nullptr || !is_vector(xd)) throw InputError(file, 0, 0, var + ".X(1).Data", "the time (a numeric vector) is missing");
+  if (xd == nullptr) throw InputError(file, 0, 0, var + ".X(1).Data", "the time (X(1).Data, a numeric vector) is missing");
+  if (!is_vector(xd)) throw InputError(file, 0, 0, var + ".X(1).Data", "the time is " + describe(xd) + ", not a numeric vector");
   const std::size_t rows = elements(xd);
   const std::size_t n = elements(y);
   bool units = false;
   for (std::size_t i = 0; i < n; ++i) units = units || field(y, "Unit", i) != nullptr;
   std::vector<std::string> unit_row;
+  // a signal is skipped, not refused, unless the log uses it (log_from_csv): its reason kept
   auto add = [&](std::string name, matvar_t* data, std::string unit, const std::string& where) {
-    if (data == nullptr || !is_vector(data)) throw InputError(file, 0, 0, where, "is not a numeric vector");
-    if (elements(data) != rows) {
-      throw InputError(file, 0, 0, where, fmt::format("has {} samples, the time {}", elements(data), rows));
+    std::string why;
+    if (data == nullptr) {
+      why = where + " is missing";
+    } else if (!is_vector(data)) {
+      why = where + " is " + describe(data) + ", not a numeric vector";
+    } else if (elements(data) != rows) {
+      why = fmt::format("{} has {} samples, the time {}", where, elements(data), rows);
     }
-    if (t.index(name) >= 0) throw InputError(file, 0, 0, where, "a second signal named '" + echo(name) + "'");
-    std::vector<double> c = values_of(data, file, name);
-    if (!unit.empty()) {
-      const auto u = parse_unit(unit);
-      if (!u) throw InputError(file, 0, 0, where, "unknown unit '" + echo(unit) + "' (known: " + known_units() + ")");
-      for (double& val : c) val *= u->factor;
+    std::optional<Unit> u;
+    if (why.empty() && !unit.empty() && !(u = parse_unit(unit))) why = fmt::format("{}: unit '{}' is not one epclutch converts", where, echo(unit));
+    if (const int same = t.index(name); same >= 0) {
+      why = fmt::format("two signals are named '{}'", echo(name));
+      t.unusable.resize(t.header.size());
+      t.unusable[static_cast<std::size_t>(same)] = {why, 0};
+      t.columns[static_cast<std::size_t>(same)].clear();
+    }
+    std::vector<double> c;
+    if (why.empty() || (data != nullptr && is_vector(data) && elements(data) == rows && t.index(name) < 0)) {
+      c = values_of(data, file, name, false);  // an unknown unit: the numbers as recorded (--scale gives their factor)
+      if (u) {
+        for (double& val : c) val = val * u->factor + u->offset;
+      }
+      const auto bad = std::find_if(c.begin(), c.end(), [](double val) { return !std::isfinite(val); });
+      if (bad != c.end()) {
+        why = fmt::format("{}: sample {} is not finite", where, bad - c.begin() + 1);
+        c.clear();
+      }
+    }
+    if (!why.empty()) {
+      t.unusable.resize(t.header.size() + 1);
+      t.unusable.back() = {why, 0};
     }
     t.header.push_back(std::move(name));
     t.columns.push_back(std::move(c));
@@ -160,9 +224,13 @@ CsvTable dspace_table(matvar_t* v, const std::string& file, const std::string& v
   for (std::size_t i = 0; i < n; ++i) {
     const std::string where = fmt::format("{}.Y({})", var, i + 1);
     std::string name = text_of(field(y, "Name", i));
-    if (name.empty()) throw InputError(file, 0, 0, where + ".Name", "the signal has no name");
+    if (name.empty()) {
+      t.notes.push_back(fmt::format("{}: skipped {}: the signal has no name", file, where));
+      continue;
+    }
     add(std::move(name), field(y, "Data", i), text_of(field(y, "Unit", i)), where + ".Data");
   }
+  if (!t.unusable.empty()) t.unusable.resize(t.header.size());
   if (units) t.units = std::move(unit_row);
   t.lines.resize(rows);
   for (std::size_t i = 0; i < rows; ++i) t.lines[i] = static_cast<long>(i) + 1;
@@ -182,7 +250,7 @@ CsvTable read_mat(const std::filesystem::path& path) {
   if (!mat) throw InputError(file, 0, 0, "", "not a MATLAB .mat file (v5, v7 or v7.3) that libmatio can read");
   // first the variables' sizes, no data
   struct Info {
-    std::string name;
+    std::string name, what;
     std::size_t rows = 0;
     bool vector = false, dspace = false;
   };
@@ -192,6 +260,7 @@ CsvTable read_mat(const std::filesystem::path& path) {
     if (!v) break;
     Info in;
     in.name = v->name != nullptr ? v->name : "";
+    in.what = describe(v.get());
     if (is_vector(v.get())) {
       in.vector = true;
       in.rows = elements(v.get());
@@ -219,7 +288,10 @@ CsvTable read_mat(const std::filesystem::path& path) {
     if (in.vector && in.rows > 1) cols.push_back(&in);
   }
   if (cols.empty()) {
-    throw InputError(file, 0, 0, "", "holds no numeric vectors: expected one per column (t_s, y_m, ...) or a dSpace recording (X, Y)");
+    std::string held;
+    for (const auto& in : infos) held += fmt::format("{}{} ({})", held.empty() ? "" : ", ", echo(in.name), in.what);
+    throw InputError(file, 0, 0, "", fmt::format("holds no numeric vectors: expected one per column (t_s, y_m, ...) or a dSpace recording "
+                                                 "(a struct with X and Y); it holds {}", held.empty() ? std::string("nothing") : held));
   }
   std::size_t rows = cols.front()->rows;
   for (const auto* c : cols) {
@@ -230,13 +302,27 @@ CsvTable read_mat(const std::filesystem::path& path) {
   check_size(file, rows, cols.size());
   CsvTable t;
   t.file = file;
+  std::string skipped;
+  for (const auto& in : infos) {
+    if (!in.vector || in.rows != rows) skipped += fmt::format("{}{} ({})", skipped.empty() ? "" : ", ", echo(in.name), in.what);
+  }
+  if (!skipped.empty()) t.notes.push_back(fmt::format("{}: skipped the variables that are no column of {} samples: {}", file, rows, skipped));
   for (const auto* c : cols) {
     if (c->rows != rows) continue;  // another length: not a column of this log
     MatVar v(Mat_VarRead(mat.get(), c->name.c_str()));
     if (!v) throw InputError(file, 0, 0, c->name, "could not be read");
     t.header.push_back(c->name);
-    t.columns.push_back(values_of(v.get(), file, c->name));
+    t.columns.push_back(values_of(v.get(), file, c->name, false));
+    auto& col = t.columns.back();
+    const auto bad = std::find_if(col.begin(), col.end(), [](double val) { return !std::isfinite(val); });
+    if (bad != col.end()) {
+      // skipped unless it is used (log_from_csv)
+      t.unusable.resize(t.header.size());
+      t.unusable.back() = {"value is not finite", bad - col.begin() + 1};
+      col.clear();
+    }
   }
+  if (!t.unusable.empty()) t.unusable.resize(t.header.size());
   t.lines.resize(rows);
   for (std::size_t i = 0; i < rows; ++i) t.lines[i] = static_cast<long>(i) + 1;
   return t;
@@ -253,7 +339,7 @@ CsvTable read_mat(const std::filesystem::path& path) {
 #endif
 
 sim::Log read_log(const std::filesystem::path& path, const LogOptions& options) {
-  CsvTable t = has_extension(path, ".mat") ? read_mat(path) : read_csv(path);
+  CsvTable t = has_extension(path, ".mat") ? read_mat(path) : read_csv(path, true);
   apply_log_options(t, options);
   return log_from_csv(t);
 }

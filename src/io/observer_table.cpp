@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The [observer] table: the kind it names and that kind's own keys, read by the kind's schema
 // (kinds/observers.hpp), and the settings of `epclutch observe`; the design models of observers
 // and controllers.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The readers of the [plant], [observer] and [controller] tables, shared by scenarios and
 // `epclutch observe`: internal to io.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The [requirements] table: the requirement every reference step is judged against (reach time,
 // by step size where given, the steady-state band of [metrics], overshoot, valve openings per

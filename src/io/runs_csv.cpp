@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // runs.csv: a campaign's table of runs, written and read back (campaign --resume).
 #include "epclutch/io/runs_csv.hpp"
 

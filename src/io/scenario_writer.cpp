@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The fully resolved scenario: every table, every key, defaults included, written from the
 // schema (schema.hpp) so that reading it back gives the same configuration bit for bit.
 #include <sstream>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The scenario schema (schema.hpp): one line per key.
 #include "requirements.hpp"
 #include "schema.hpp"

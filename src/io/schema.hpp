@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The scenario schema, written once: every numeric key of every table with its member, unit,
 // range and meaning; the names of every choice; and the other keys (arrays, names, files) with

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // steps.csv of simulate and replay: every reference step with the requirement's verdict.
 #include <charconv>
 #include <string>

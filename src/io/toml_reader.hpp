@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The validating reader of one TOML table (typed getters with ranges, unknown keys rejected,
 // messages naming file, line, column and key) and the --set overrides: internal to the io floor.

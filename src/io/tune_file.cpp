@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Tune files (io/tune.hpp): read and validated, every message naming the file, line and key.
 #include "epclutch/io/tune.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "epclutch/sim/observe.hpp"
 
 #include "epclutch/sim/log_world.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The acceptance tests' helpers: run the epclutch CLI as a user would, in a fresh folder per test.
 #include <gtest/gtest.h>

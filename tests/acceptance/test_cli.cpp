@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Acceptance tests: run the epclutch CLI as a user would, on scenario files and logs.
 #include <gtest/gtest.h>
 #include <signal.h>

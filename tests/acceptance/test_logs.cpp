@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Logs in, as a user brings them: .mat files (MATLAB v7.3 written by matio here; v5 by
 // scipy.io.savemat in python/tests/test_logs.py), the dSpace ControlDesk layout, columns under
 // other names and in other units, and a 10-million-row log in bounded memory.
@@ -238,7 +239,31 @@ TEST(Logs, MappedScaledAndUnitRowLogsAreTheSameLog) {
   std::ofstream(d / "units.csv") << "t_s,y_m,u\ns,furlong,-\n0,0,0\n0.001,0,1\n";
   bad("observe " + (d / "units.csv").string() + " --observer full-order", {"units.csv:2", "y_m", "unknown unit 'furlong'"});
   std::ofstream(d / "kind.csv") << "t_s,y_m,u\ns,bar,-\n0,0,0\n0.001,0,1\n";
-  bad("observe " + (d / "kind.csv").string() + " --observer full-order", {"kind.csv:1", "y_m has the unit 'bar', not a length"});
+  bad("observe " + (d / "kind.csv").string() + " --observer full-order", {"kind.csv:1", "y_m has the unit 'bar', a pressure, not a length"});
+  // a logger's CSV as it is: names with spaces, commas and quotes, signals of other units and a
+  // text column that no LOG.csv column uses (skipped, the unusable ones named in a warning), the
+  // pressure in bar(g); the same run as the SI log
+  {
+    std::ofstream f(d / "capture.csv");
+    f.precision(17);
+    f << "time,\"Pos,filtered \"\"raw\"\"\",in,out,pA,Engine speed,Battery,Mode,Odd\ns,mm,%,%,bar(g),rpm,V,-,furlong\n";
+    for (std::size_t i = 0; i < tt.size(); ++i) {
+      f << tt[i] << ',' << y[i] * 1e3 << ',' << us[i] * 1e2 << ',' << ue[i] * 1e2 << ',' << (pa[i] - 101325.0) * 1e-5 << ",1200,24.1,"
+        << (i % 2 == 0 ? "idle" : "run") << ",3\n";
+    }
+  }
+  const std::string capture_map = " --map 't_s=time,y_m=\"Pos,filtered \"\"raw\"\"\",u_supply=in,u_exhaust=out,p_a_pa=pA'";
+  const CliRun c = cli("observe " + (d / "capture.csv").string() + " --observer full-order --quiet --out " + (d / "o-capture").string() + capture_map, d);
+  ASSERT_EQ(c.rc, 0) << c.err;
+  EXPECT_NEAR(metric("o-capture"), metric("o-si"), 1e-6 * metric("o-si"));
+  EXPECT_NE(c.err.find("warning"), std::string::npos) << c.err;
+  for (const char* w : {"skipped 2 signals", "'Mode'", "not a number: 'idle'", "'Odd'", "furlong"}) EXPECT_NE(c.err.find(w), std::string::npos) << w << " in " << c.err;
+  EXPECT_EQ(c.err.find("Engine speed"), std::string::npos) << "a known unit is skipped without a word: " << c.err;
+  // --gauge on a bar(g) column adds the atmosphere twice: refused; a used text column names its line
+  bad("observe " + (d / "capture.csv").string() + " --observer full-order --gauge p_a_pa" + capture_map, {"--gauge", "bar(g)"});
+  bad("observe " + (d / "capture.csv").string() + " --observer full-order" + capture_map + ",ref_m=Mode", {"capture.csv:3", "ref_m", "not a number: 'idle'"});
+  bad("observe " + (d / "capture.csv").string() + " --observer full-order --map 'y_m=\"Pos'", {"--map", "not closed"});
+  bad("observe " + (d / "capture.csv").string() + " --observer full-order --gauge y_m" + capture_map, {"--gauge", "only a pressure"});
   // milliseconds and millimetres and bar in one log: three problems named at once
   std::ofstream(d / "three.csv") << "t_s,y_m,u,p_a_pa\n";
   {

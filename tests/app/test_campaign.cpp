@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The campaign runner: a run is its scenario run alone, bit for bit; threads, order and resuming
 // change nothing in runs.csv; failures are rows; the floor is computed once per plant.
 #include <gtest/gtest.h>

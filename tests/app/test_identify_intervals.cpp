@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Whose interval `identify --fit` reports for each key (identify_parts::trust): the bootstrap's
 // where it is trusted, else a profile's that does not agree with the Jacobian's, else the
 // Jacobian's; and the load's 95 % band of load.csv from the weights' covariance.

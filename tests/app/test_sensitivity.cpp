@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What drives a campaign's metrics: Spearman's rank correlation against a hand computation, the
 // binned means and the variance share of a relation made by construction, what the worst runs
 // have in common, and, on a real fleet that varies the supply pressure strongly and two other

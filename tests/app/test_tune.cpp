@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `epclutch tune`: the tune file's reading and refusals, the search space's mapping, the
 // optimisers against a dense grid on a problem whose optimum the grid finds, determinism over
 // threads, constraints (met, and none met naming the constraint), and the holdout fleet.

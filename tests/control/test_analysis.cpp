@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The stability analysis reproduces its own inputs.
 #include <gtest/gtest.h>
 

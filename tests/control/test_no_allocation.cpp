@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The real-time path allocates nothing: a replaced global operator new counts allocations over
 // many controller decisions (issue: switched controllers; extended to observers later).
 #include <gtest/gtest.h>

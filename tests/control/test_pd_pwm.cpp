@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The PD-PWM baseline: duty mapping through the inverse of (3.19), direction, deadband, derivative.
 #include <gtest/gtest.h>
 

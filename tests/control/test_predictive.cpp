@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The predictive on/off controller (control/predictive.hpp): on its own model it reaches every
 // set point with one valve opening and holds it; it commands nothing while its prediction stays
 // in the hold band; random set points and starts end within tolerance with a bounded number of

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Chapter 4 controllers against their own theory: the equilibrium (4.5), the derivatives behind
 // (4.15c), (4.17) and (4.35), V2 never increasing under the global law, V1 decreasing inside the
 // epsilon-region under the local law, the dual-mode choice (4.41), the deadband.

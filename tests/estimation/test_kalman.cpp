@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The Kalman filters on the augmented observer-design model: the Jacobian against central
 // differences of the model, convergence from the thesis's two starts on noise-free data, the
 // normalised estimation error squared (NEES) consistent with the covariance on data from the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Chapter 5 observers against their propositions: Prop. 5.2.3 (convergence of v~, m~_B, and with
 // PE of m~_A, z~), the Lyapunov functions (5.15), (5.18), (5.24) not increasing, the adaptation
 // converging to the true theta and D from the thesis's two initial conditions, the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The velocity filter s a^2 / (s + a)^2 of 4.1.1.
 #include <gtest/gtest.h>
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # The fuzz build (preset fuzz: clang, libFuzzer, ASan + UBSan): the parsers (scenario, log,
 # --set, the command line's options, campaigns, tune files) and what they validate against, without the simulation, the fit or the apps. tools/fuzz.sh runs it.
 set(root ${PROJECT_SOURCE_DIR})

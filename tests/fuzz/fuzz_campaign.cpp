@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target: the campaign file reader (parse, validate, read every configuration's base),
 // then the sampler and the scenario of a few runs with their sampled values. A campaign or an
 // io::InputError are the two allowed outcomes; anything else (another exception, a crash, a

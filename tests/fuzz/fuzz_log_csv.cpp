@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target: the CSV reader, the LOG.csv validation and its plausibility (observe, identify).
 #include <cstdint>
 #include <string>

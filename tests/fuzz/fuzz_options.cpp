@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target: the command line. The input's lines are the arguments of one command line
 // (at most 32). They go through CLI11 with options of every type the commands declare (a
 // positional, repeatable --set, --seed as text, integer --partitions, number --step, a member

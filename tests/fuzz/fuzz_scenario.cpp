@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target: the scenario TOML loader (parse + validate, no run). A valid scenario or an
 // io::InputError are the two allowed outcomes; anything else (another exception, a crash, a
 // sanitizer report) is a finding.

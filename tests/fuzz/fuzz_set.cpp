@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target: --set KEY=VALUE overrides, one per input line, applied to the main scenario.
 #include <cstdint>
 #include <sstream>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target: the tune file reader (parse, validate the objectives, senses, method,
 // parameters and constraints), then what a tuning computes from the file alone: each parameter's
 // value across its search space, each constraint's violation, the fingerprint. A tune spec or an

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Replays a fuzz target on its seed corpus (and any regression inputs) without libFuzzer, so
 // that every CTest run checks them with the project's normal compiler: argv = files or folders.
 #include <cstdint>

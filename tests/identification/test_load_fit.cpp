@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The off-line load fit of Appendix A: recovery of known weights from synthetic logs, the
 // partitioned method, starts on bounds and far off, identifiability, the Jacobian against
 // finite differences, and the coarse (equation-error) stage.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Identification of any parameter (model_fit.hpp): the keys of a worn clutch recovered from its
 // log, the residuals' diagnosis (white noise explained, structure and excess not, the sensor noise
 // estimated from the log), the check that warns when the load alone does not explain a worn

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The InputError a scenario text raises (a test failure when it raises none).
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Campaign files: what is read, and every bad file refused with its file, line and key.
 #include <gtest/gtest.h>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Strict CSV: each kind of bad log gives an InputError naming file, line and column.
 #include <fmt/core.h>
 #include <gtest/gtest.h>

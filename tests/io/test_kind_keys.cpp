@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Each kind of the [observer] and [controller] tables owns its keys: a key of another kind is
 // refused naming the kinds that have it, a missing kind or preset is refused with the choices,
 // `--set TABLE.kind=...` drops the file's keys the new kind does not have (with a note), and the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The output folder (io::OutputDir): for every situation of the target (absent, empty, a previous
 // epclutch output, one with a foreign file, a foreign folder, a symbolic link, a file, the current
 // folder), with and without --force, no foreign file is ever deleted or changed, and the result is

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Scenario validation: unknown keys, wrong types, NaN, ranges, cross-checks, --set, and the
 // resolved write-back reproducing every value.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // LuGre (3.7)/(3.8) against the normalized form (5.1)/(5.2); steady state; |z| <= 1.
 #include <gtest/gtest.h>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Spline conditions of 3.5 and (A.15)-(A.20) at every knot, f_l' against finite differences,
 // the printed xi_1 of (A.21), the exponential load (4.2).
 #include <gtest/gtest.h>

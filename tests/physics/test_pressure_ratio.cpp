@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // (3.12)-(3.16): values, continuity at r = B0 and r = 1, monotonicity, range.
 #include <gtest/gtest.h>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // (3.17)-(3.23): mean opening, valve and restriction flows, monotonicity (3.22)/(3.23).
 #include <gtest/gtest.h>
 

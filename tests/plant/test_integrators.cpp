@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Convergence orders on a smooth stretch: Euler 1, RK4 4, against DOPRI5 at tight tolerance;
 // our DOPRI5 against Boost.Odeint's.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The 5-state model (6.1): rest at y = 0, conservation of air in a closed chamber A,
 // force balance, end stops, the numerical guard.
 #include <gtest/gtest.h>

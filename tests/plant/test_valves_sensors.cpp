@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Valve delays, the opening restriction and wear counters; seeded sensor noise.
 #include <gtest/gtest.h>
 

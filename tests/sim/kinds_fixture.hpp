@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Configurations of every estimator kind and every controller kind on the main scenario, for the
 // tests that run each pair (the allocation test, the batch test).

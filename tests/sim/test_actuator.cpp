@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The actuator alone, sample by sample (sim/actuator.hpp): driven by the commands a simulate run
 // gave its valves, it is that run's plant bit for bit (one implementation checked against the
 // loop); its measurements are the run's; reset repeats a run and another seed changes the noise only.

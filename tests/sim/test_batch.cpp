@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Batched rollouts give the scalar numbers: the batched plant against plant::Plant lane by lane
 // (the two- and three-spline loads and the exponential one, the B-valued flows and PWM thresholds,
 // the deflection damping, Euler and RK4, random clutches,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The physical floor (epclutch bound): a step with constant (choked) supply flow against a linear
 // spring, whose quasi-static reach time has a closed form; the floor is below achieved errors.
 #include <gtest/gtest.h>

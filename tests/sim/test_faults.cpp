@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Fault injection and the fault monitor (issue: reliability; docs/reliability.md): every fault
 // of scenarios/faults/ is latched within its stated time, the run stays finite, the loop takes
 // the safe action; the healthy loop raises nothing in 150 s.

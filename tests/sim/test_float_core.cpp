@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The real-time core in float (a single-precision ECU) against double on the main scenario:
 // the plant in double, the full-order observer and the dual-mode controller in each scalar.
 #include <gtest/gtest.h>

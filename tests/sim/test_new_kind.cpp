@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Adding a controller kind (docs/architecture.md, "How to add a controller"): a bang-bang
 // controller with hysteresis, written here as a user would write it in its own header, with its
 // schema as its own schema file would hold it. It meets the Controller concept, names itself for

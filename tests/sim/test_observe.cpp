@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // observe and simulate run the same estimator and record it at the same instant: over the log of a
 // simulate run, observe's estimate columns equal simulate's row for row (the estimates at t_k,
 // before the update with sample k).

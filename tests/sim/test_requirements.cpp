@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The requirement each reference step is judged against ([requirements], 2.2.1 by default): the
 // verdicts on a hand-made trace whose reach times, overshoot, valve openings and pressure errors
 // are known, the run's shares, the table's reading and refusals, and `bound` naming the steps

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Robust adaptation (issue: reliability): ten minutes without excitation must leave the load
 // weights and the viscous friction of the full-order observer in a physically plausible set.
 // The set: each theta_hat_i within [0.5, 2] x its start and D_hat within [0.5, 2] x its start

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The campaign sampler: distributions checked statistically (seeded), grids exact, bounds kept,
 // and a run's values independent of which other runs are drawn.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The loop: determinism, the valve delay seen in the loop, the reference generator, and the
 // done-when check of the foundation issue (a 1.2 s replay with thesis-ch6 is physically sound).
 #include <gtest/gtest.h>

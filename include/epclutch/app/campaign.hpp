@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! `epclutch campaign`: a population of clutches (io/campaign.hpp) run configuration by
 //! configuration on the same sampled values and noise, metrics only, on threads here or task by

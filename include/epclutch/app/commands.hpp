@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! The application floor (ARCHITECTURE.md): the commands of CONTRACT.md as library calls, what
 //! the CLI (apps/epclutch) and the Python module (python/) share, so that both give the same

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! `epclutch compare RUN_A RUN_B ...`: the metrics of simulate output folders side by side (the
 //! first run is the base of the differences and ratios), the physical floor each met, the thesis's

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! `epclutch report RUN... --out report.html`: one self-contained HTML file (plotly.js from
 //! Debian's python3-plotly inlined, so it opens offline) with zoomable plots of the runs overlaid:

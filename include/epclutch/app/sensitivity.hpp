@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! What drives a campaign's metrics: for each metric and each sampled value, over one
 //! configuration's runs, the rank correlation (Spearman's), the metric's mean in equal-count bins

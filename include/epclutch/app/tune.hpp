@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! `epclutch tune`: a design tuned against a fleet (io/tune.hpp). Each candidate is the tuned
 //! campaign configuration with the parameters' values set, run on the tuning fleet (the same

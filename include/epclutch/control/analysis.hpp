@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! Stability analysis of Chapter 4 (`epclutch analyze`): the attraction level epsilon of the
 //! local controller (Remark 4.2.3, (4.20)/(4.21)), the alpha_2/lambda_2 bound (4.32) with the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! The control-design model of Section 4.1.1, (4.1)-(4.5): x_1 = y, x_2 = v, x_3 = p V(x_1),
 //!   x1dot = x2,  M x2dot = -f_l(x1) - D x2 + A x3 / V(x1) - A P_0,  x3dot = R T_0 U_max u,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! Every controller kind, and what a controller is. A controller decides on a ControlInput
 //! (the estimate, time, reference with its preview, the valve commands in flight) and says

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! Recorded valve commands played open loop (the model validation of 6.1.1, `epclutch replay`):
 //! each row held from its time until the next; rows faster than the sample period take effect

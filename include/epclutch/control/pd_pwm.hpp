@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! The production baseline (1.2, 2.2): a PD position controller on the measured position only,
 //! driving the supply or the exhaust valve with a PWM duty. The effort

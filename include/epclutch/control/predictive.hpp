@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! The predictive on/off controller (beyond the thesis; docs/model.md, "Beyond the thesis: the
 //! predictive on/off controller"): each sample it predicts the actuator model (6.1) / (5.5) from

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! Controller presets of Table 4.3 (pre-prototype and prototype tuning) over the control-design
 //! model of Table 4.2.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! The switched controllers of Chapter 4: local (backstepping CLF, 4.2), global (energy CLF,
 //! 4.3) and dual-mode (4.4), with the deadband of 4.5.3. Each sample the input u in {-1, 0, 1}

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! Every estimator kind, and what an estimator is: it gives a StateEstimate at the sample time
 //! (from the measurement, or the plant's state for the reference run), then updates on the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! A fault monitor for the ECU: plausibility of the position measurement
 //! (range, rate, stuck, noise level), command against response of the valves, and the end-stop

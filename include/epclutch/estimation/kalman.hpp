@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! Kalman filters on the observer-design model (5.5) / (6.1), augmented by the load weights theta
 //! and the viscous friction D as random walks (beyond the thesis: 5.1 rejected an EKF on the cost

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! The adaptive nonlinear observers of Chapter 5 on the observer-design model (5.5), each its own
 //! type with its own parameters:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! The estimators that are not observers: the sensors themselves (kind "none": the last finite
 //! position reading, the measured pressure and, for a controller that decides on the state, the

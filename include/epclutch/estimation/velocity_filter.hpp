@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! Velocity from the position measurement for full-state feedback (4.1.1): numerical
 //! differentiation through a second-order low-pass with both poles at -a (a = 40 rad/s),

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! Off-line estimation of the clutch load characteristic (Appendix A, Section 3.1): the weights
 //! theta of a spline basis fitted by nonlinear least squares (Ceres) to a log, on positions

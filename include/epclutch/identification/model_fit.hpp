@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! Identification of any of the actuator's parameters from one or several logs: the load weights
 //! theta, the friction, the damping, the valves' and the restriction's conductances, the

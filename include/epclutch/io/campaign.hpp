@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! Campaign files (docs/campaigns.md): a base scenario, a number of runs, a seed, the scenario
 //! keys each run varies ([vary]: distributions, lists, grids) and the configurations compared on

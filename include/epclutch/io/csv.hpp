@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! Strict CSV reading of logs, commands and references (CONTRACT.md): a header row, then numeric
 //! rows. Missing columns, non-numeric cells, NaN/Inf, ragged rows, non-increasing or irregular
@@ -24,6 +25,15 @@ struct CsvTable {
   std::vector<std::vector<double>> columns;  //!< values by column
   std::vector<long> lines;                   //!< file line of each row (1-based; a .mat log: the sample's number)
   std::vector<std::string> units;            //!< the units row as written, one per column ("" for none); empty without one
+  //! Per column, why a log's signal cannot be used as it is ("" where it can; empty: every one can):
+  //! a unit epclutch does not convert, data that are not numbers of the time's length. Such a
+  //! column has no values; a log skips it unless it is one of LOG.csv's (log_from_csv).
+  struct Unusable {
+    std::string why;  //!< "" where the column can be used
+    long line = 0;    //!< the line (a .mat log: the sample) it concerns; 0 for the whole column
+  };
+  std::vector<Unusable> unusable;
+  std::vector<std::string> notes;            //!< what reading left out of the file (a .mat's other variables)
   std::size_t rows() const noexcept { return lines.size(); }
   //! Index of a column, -1 if absent.
   int index(const std::string& name) const noexcept;
@@ -35,23 +45,31 @@ struct CsvTable {
 inline constexpr std::size_t kMaxCsvLine = 1 << 20;
 inline constexpr std::size_t kMaxCsvRows = 100'000'000;
 
-//! What a unit measures: the kind a log column must have.
-enum class UnitKind { Time, Length, Speed, Pressure, Ratio };
+//! What a unit measures: the kind a log column must have (the last ones are no LOG.csv column's:
+//! a log's other signals).
+enum class UnitKind { Time, Length, Speed, Pressure, Ratio, AngularSpeed, Frequency, Angle, Voltage, Current, Temperature, Force, Torque };
 struct Unit {
   double factor = 1.0;  //!< to SI (ms: 1e-3, bar: 1e5, %: 0.01)
   UnitKind kind = UnitKind::Ratio;
+  double offset = 0.0;  //!< added after the factor [SI]: a gauge pressure's atmosphere, degC's 273.15 K
+  bool gauge = false;   //!< a pressure above the atmosphere (bar(g), psig): offset kStandardAtmosphere
 };
+//! What a gauge pressure (bar(g), psig, --gauge) is measured above [Pa].
+inline constexpr double kStandardAtmosphere = 101325.0;
 //! A unit of a units row or of a .mat signal: s, ms, us; m, cm, mm, um; m/s, mm/s; Pa, hPa, kPa,
-//! MPa, mbar, bar, psi; -, 1 or nothing, and % for duties. Case as written (mm, not MM); none if
-//! unknown.
+//! MPa, mbar, bar, psi and their gauge forms (bar(g), barg, kPa(g), psig, ...); -, 1 or nothing,
+//! and % for duties; and the units of a log's other signals: rpm, rad/s, Hz, deg, V, mV, A, mA,
+//! degC (°C), K, N, kN, Nm. Case as written (mm, not MM); none if unknown.
 std::optional<Unit> parse_unit(std::string_view unit);
 //! The units `parse_unit` knows, for messages.
 std::string known_units();
 
 //! Parses a CSV file, streamed (memory: the values, not the text); InputError on any malformed
 //! content, on a line longer than kMaxCsvLine or more than kMaxCsvRows rows. A second row of units
-//! (every cell a unit of parse_unit, at least one not a number) converts its columns to SI.
-CsvTable read_csv(const std::filesystem::path& path);
+//! (every cell a unit of parse_unit, at least one not a number) converts its columns to SI. With
+//! `log`, a unit parse_unit does not know marks its column unusable instead (a log's signal that
+//! is skipped unless it is used).
+CsvTable read_csv(const std::filesystem::path& path, bool log = false);
 
 //! One CSV line into its fields (the one tokenizer of logs, commands, references and runs.csv):
 //! split at commas, each trimmed of spaces and tabs; RFC 4180 quotes: a field in quotes may hold
@@ -73,20 +91,31 @@ double check_time_column(const CsvTable& t, const std::string& name, bool regula
 sim::CommandSchedule read_commands(const std::filesystem::path& path);
 sim::CommandSchedule commands_from_csv(const CsvTable& t);
 
-//! How a log's columns become LOG.csv's: `map` names the log's column of a LOG.csv column
-//! (t_s=time), `scale` multiplies a column by a factor (y_m=1e-3), after any units row.
+//! How a log's columns become LOG.csv's, in this order after any units: `map` names the log's
+//! column of a LOG.csv column (t_s=time), `scale` multiplies a column by a factor (y_m=1e-3; of a
+//! column whose unit measures something else, V say, the factor takes that unit to SI), `offset`
+//! adds a value in SI (p_a_pa=1.2e3), `gauge` adds the atmosphere (kStandardAtmosphere) to a
+//! pressure measured above it.
 struct LogOptions {
   std::vector<std::pair<std::string, std::string>> map;  //!< LOG.csv name, the log's name
   std::vector<std::pair<std::string, double>> scale;     //!< LOG.csv name, factor
-  bool empty() const noexcept { return map.empty() && scale.empty(); }
+  std::vector<std::pair<std::string, double>> offset;    //!< LOG.csv name, added [SI]
+  std::vector<std::string> gauge;                        //!< LOG.csv pressure columns
+  bool empty() const noexcept { return map.empty() && scale.empty() && offset.empty() && gauge.empty(); }
 };
 //! The LOG.csv columns a log may have: t_s, y_m, y_meas_m, u_supply, u_exhaust, u, p_a_pa, v_m_s, ref_m.
 std::span<const std::string_view> log_columns();
-//! `--map` and `--scale` values: each "NAME=VALUE[,NAME=VALUE...]", repeatable. InputError naming
-//! the option: an unknown LOG.csv name, a name given twice, a factor that is not a finite nonzero number.
-LogOptions parse_log_options(const std::vector<std::string>& map, const std::vector<std::string>& scale);
-//! Renames and scales a log's table; InputError naming --map (a column the log lacks, a name the
-//! log already has) or --scale (a column that is not there, or whose unit the log gives).
+//! `--map`, `--scale`, `--offset` values: each "NAME=VALUE[,NAME=VALUE...]", repeatable; a --map
+//! VALUE in double or single quotes may hold commas, equals signs and the other quote (a doubled
+//! quote inside is one: y_m="Pos,filtered [mm]"). `--gauge`: NAME[,NAME...]. Then check_log_options.
+LogOptions parse_log_options(const std::vector<std::string>& map, const std::vector<std::string>& scale,
+                             const std::vector<std::string>& offset = {}, const std::vector<std::string>& gauge = {});
+//! InputError naming the option: an unknown LOG.csv name, a name given twice, a factor that is not
+//! a finite nonzero number, an offset that is not finite, a gauge column that is not a pressure.
+void check_log_options(const LogOptions& o);
+//! Renames, scales and offsets a log's table; InputError naming --map (a column the log lacks, a
+//! name the log already has), --scale (a column that is not there, or whose unit already gives
+//! it in SI) or --gauge (a column whose unit is a gauge one already).
 void apply_log_options(CsvTable& t, const LogOptions& o);
 
 //! A .mat log (MATLAB v5, v7 and v7.3, through libmatio): numeric vectors of one length as columns
@@ -104,6 +133,8 @@ bool mat_supported() noexcept;
 //! but outside the stroke (the observer rejects it).
 //! A log file: .mat by its extension (read_mat), else CSV; then the options, then log_from_csv.
 //! Every missing column is named at once, with the log's columns and the --map that would help.
+//! A signal that is no LOG.csv column (not mapped) is skipped whatever its unit or type; those
+//! that could not have been used are listed in the log's notes.
 sim::Log read_log(const std::filesystem::path& path, const LogOptions& options = {});
 sim::Log log_from_csv(const CsvTable& t);
 

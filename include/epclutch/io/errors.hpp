@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! Bad input (exit code 2): every message names the file, the line (and column where known) and
 //! the key. The io floor is the only one that throws it.

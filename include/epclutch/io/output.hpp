@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! Result files (CONTRACT.md): trace.csv, metrics.json, written into a temporary folder beside
 //! --out and renamed at the end, so that a failure leaves nothing partial behind.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! runs.csv, a campaign's table of runs (docs/campaigns.md): one row per run of a configuration,
 //! written and read back (`campaign --resume`) beside the CSV reader, with its tokenizer.

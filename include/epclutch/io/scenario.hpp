@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! Scenario files (CONTRACT.md): TOML read with toml++, every key validated, presets applied,
 //! `--set KEY=VALUE` overrides, and the fully resolved scenario written back so that it

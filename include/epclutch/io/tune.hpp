@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! Tune files (docs/tuning.md): a campaign and the configuration of it to tune, the fleet the
 //! candidates are judged on (its runs and seed: the same clutches and noise for every candidate)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! Chamber geometry and gas, thesis Sections 3.1, 3.3 and 5.1.1: volumes, pressure force (3.2),
 //! mass/pressure conversion (5.3)/(5.4).

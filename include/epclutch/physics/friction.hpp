@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! LuGre friction, thesis Section 3.2 (3.7)/(3.8), Appendix A (A.2)/(A.3), and its normalized
 //! form of Section 5.1.1 (5.1)/(5.2).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! Clutch load characteristic, thesis Section 3.5 (3.24)-(3.26), Appendix A (A.14)-(A.21),
 //! and the exponential load of Chapter 4 (4.2).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! Pressure-ratio functions of the orifice flow, thesis Section 3.4, (3.12)-(3.16);
 //! Appendix A (A.6)-(A.9) with the same functions (psi there is omega here).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! Valve and restriction flows, thesis Section 3.4: (3.11), (3.17)-(3.21); Appendix A (A.10)-(A.13).
 

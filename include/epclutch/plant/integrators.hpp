@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! Integrators of the plant over one step with the valve opening held (zero-order hold):
 //! explicit Euler (the thesis's, 6.1.1), classical RK4, and adaptive Dormand-Prince 5(4)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! The 5-state actuator model of Section 6.1.1 (6.1) / Appendix A (A.22)-(A.23), one function of
 //! (parameters, state, valve opening). States y, v, p_A, p_B, z; z is the normalized pre-sliding

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! The simulated actuator: model (6.1), integrator, end stops and the numerical guard.
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! Named parameter sets, each with the thesis table it comes from (`epclutch presets`).
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! The toolkit's one seed sequence. Every generator is an Rng named by (seed, stream), its state
 //! splitmix64 sequences of both (bijective: two different pairs never start alike):

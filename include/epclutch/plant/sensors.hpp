@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! Sensors of Section 2.2.4: position sampled every 1 ms (zero-order hold) with Gaussian noise of
 //! mean -0.0183 mm and variance 9.72e-3 mm^2, white or first-order coloured with the same variance;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! Valve driver: transport delays per valve (6.1.1: 2 ms supply, 3.5 ms exhaust), the optional
 //! minimum interval between openings of one valve (2.2.2), and the counters of input switches and

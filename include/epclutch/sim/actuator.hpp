@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! The simulated actuator alone, sample by sample, for a controller outside the toolkit (Python's
 //! epclutch.Actuator): the world of a configuration (world.hpp: the plant with its valves and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! One controller of any kind, chosen at run time from `control::ControllerParams`: the step API
 //! of Python's `epclutch.Controller`, so the toolkit's controller can sit on an estimator of

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! One estimator of any kind, chosen at run time from `estimation::EstimatorParams`: the step API
 //! of Python's `epclutch.Estimator` (and of `simulate(controller=fn)`, which runs the scenario's

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! Batched rollouts: several configurations of one estimator kind and one controller kind run in
 //! lockstep, their plants stepped together by BatchPlant (a SIMD lane per clutch), their worlds'

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! The plant of several clutches at once (a batch of lanes, one clutch per lane): the model (6.1)
 //! with its end stops and state check as plant::Plant, its state and parameters as a structure of

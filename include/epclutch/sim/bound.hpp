@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! The physical floor of position tracking (`epclutch bound`): for each reference step, start at
 //! rest in equilibrium at the old set point, hold the valve that moves towards the new one fully

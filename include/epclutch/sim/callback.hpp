@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! A controller outside the toolkit (a Python function, a test's lambda) as a kind the one loop
 //! runs (loop.hpp): the scenario's world (plant, valves, sensors, faults) and estimator, the

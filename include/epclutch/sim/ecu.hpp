@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! The ECU's stages of one sample (Figure 6.1): estimate -> decide -> supervise -> observe.
 //! One estimator kind and one controller kind, fixed at compile time; the fault monitor and

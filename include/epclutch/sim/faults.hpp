@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! Fault injection (CONTRACT.md [faults], docs/reliability.md): what goes wrong in the simulated
 //! world from `start` on (sensor stuck, dropout, spike, drift; a valve stuck; the supply pressure;

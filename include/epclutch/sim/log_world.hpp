@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! A log-driven world for the one loop (loop.hpp): `epclutch observe` runs an estimator over a
 //! recorded or generated log with the loop, its recorder and its recording instants, the log

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! The one staged loop (Figure 6.1): each sample
 //!   sense -> estimate -> decide -> supervise -> observe -> actuate -> (record) -> integrate,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! Metrics of a run (CONTRACT.md metrics.json), computed once, here, from the trace.
 

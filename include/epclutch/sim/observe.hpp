@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! Running an observer over a recorded or generated log (`epclutch observe`, Chapter 5).
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! What the loop keeps of each sample (its recorder policy): the full trace (CONTRACT.md
 //! trace.csv), only the columns the metrics read (campaigns), or nothing (the allocation,

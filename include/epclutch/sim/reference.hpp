@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! Position references (CONTRACT.md): the benchmark clutch sequence of Figures 2.5 / 5.1,
 //! steps, or a CSV, each held piecewise constant and repeated.

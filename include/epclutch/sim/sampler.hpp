@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! The sampler of a campaign: the values each run gives its varied scenario keys. Random
 //! distributions (uniform, normal, lognormal, each with optional bounds), lists cycled over the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! A simulation: its configuration and result; the run is the one staged loop of loop.hpp over
 //! the configuration's estimator and controller kinds, visited once per run.

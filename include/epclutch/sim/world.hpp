@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 //! The simulated world around the ECU (Figure 6.1): the plant with its valves (their delays) and
 //! sensors (their noise), the injected faults, the commands a controller gives between two

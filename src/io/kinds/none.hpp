@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The schema of [controller] kind = "none": no keys.
 #include "epclutch/control/controllers.hpp"

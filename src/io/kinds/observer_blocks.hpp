@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The blocks of [observer] keys, each described once and read into (and written from) the part
 // of a kind's parameters it sets: the observer-design model and timing (ObserverModel, theta0,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The schema of every [observer] kind (estimation::EstimatorParams): the blocks of keys each
 // has (observer_blocks.hpp), in the order they are read and written. A new estimator kind made

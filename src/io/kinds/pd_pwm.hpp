@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The schema of [controller] kind = "pd-pwm": the production PD with PWM and its deadband.
 #include "epclutch/control/pd_pwm.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The schema of [controller] kind = "predictive": its prediction model (the observer's, else the
 // plant, or a preset, a file, a table), the delays it assumes and its tuning.

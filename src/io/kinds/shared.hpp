@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Blocks of [controller] keys that several kinds share, each described once.
 #include "../kind_schema.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The schema of the switched controllers of Chapter 4, [controller] kind = "local", "global" and
 // "dual-mode": the Table 4.3 preset, the control-design model (4.1)-(4.2), the deadband and each

@@ -23,25 +23,33 @@ thesis, pred, full, rec = (json.load(open(d + "/metrics.json")) for d in sys.arg
 mm = lambda v: "%.3f mm" % (1e3 * v)
 def per_step(m):
     return "%d (%.1f/step)" % (m["valve_openings"], m["valve_openings"] / m["steps"])
+# the floor column holds bounds only (what no controller can beat on this plant and reference)
 rows = [
     ("mean |y - ref|", lambda m: mm(m["mean_abs_position_error_m"]), mm(thesis["floor_mean_abs_position_error_m"]), "0.963 mm"),
-    ("floor ratio (achieved / floor)", lambda m: "%.2f" % m["floor_ratio"], "1.00", "-"),
-    ("engagement steps meeting 2.2.1", lambda m: "%.0f %%" % (100 * m.get("engagement_steps_meeting_requirement", 0)), "100 %", "-"),
-    ("valve openings", per_step, "%d (1.0/step)" % thesis["steps"], "-"),
+    ("floor ratio (achieved / floor)", lambda m: "%.2f" % m["floor_ratio"], "-", "-"),
+    ("engagement steps meeting 2.2.1", lambda m: "%.0f %%" % (100 * m.get("engagement_steps_meeting_requirement", 0)), "-", "-"),
+    ("valve openings", per_step, "-", "-"),
     ("input switches", lambda m: "%d" % m["input_switches"], "-", "247"),
+    ("controller switches", lambda m: "%d" % m["controller_switches"] if "controller_switches" in m else "-", "-", "2163"),
     ("mean |p_A_hat - p_A|", lambda m: "%.2f kPa" % (1e-3 * m["mean_abs_pressure_error_pa"]), "-", "14.03 kPa"),
-    ("theta_hat at the end", lambda m: "[%s]" % ", ".join("%.2f" % t for t in m["theta_hat_final"]), "[3, 6]", "-"),
-    ("D_hat at the end", lambda m: "%.0f" % m["d_hat_final"], "2500", "-"),
+    ("theta_hat at the end (plant [3, 6])", lambda m: "[%s]" % ", ".join("%.2f" % t for t in m["theta_hat_final"]), "-", "-"),
+    ("D_hat at the end (plant 2500)", lambda m: "%.0f" % m["d_hat_final"], "-", "-"),
     ("real-time factor (loop)", lambda m: "%.0f" % m["realtime_factor"], "-", "-"),
 ]
 print("\nthe main job, %.0f s, seed 1 (%s)" % (thesis["duration_s"], ", ".join(sys.argv[1:5])))
-head = ("", "thesis dual-mode", "predictive", "predictive", "recommended", "physical", "thesis")
-sub = ("", "full-order obs.", "Kalman filter", "full-order obs.", "for a fleet", "floor", "Table 6.2")
-fmt = "  %-32s %-18s %-18s %-18s %-18s %-15s %s"
+print("  2.2.1: the thesis's requirement on an engagement step: reach the set point within 0.1 s, then stay within 0.2 mm")
+head = ("", "our run of the", "predictive", "predictive", "recommended", "physical", "thesis")
+sub = ("", "thesis dual-mode", "Kalman filter", "full-order obs.", "for a fleet", "floor (bound)", "Table 6.2 *")
+fmt = "  %-37s %-18s %-18s %-18s %-18s %-15s %s"
 print(fmt % head)
 print(fmt % sub)
 for name, f, floor, table in rows:
     print(fmt % (name, f(thesis), f(pred), f(full), f(rec), floor, table))
+print("\n  * Table 6.2 is the thesis's published simulation of its dual-mode design with the full-order observer: our run of the")
+print("    same design misses it (%.3f against 0.963 mm, %d against 247 input switches, %d against 2163 controller switches;" %
+      (1e3 * thesis["mean_abs_position_error_m"], thesis["input_switches"], thesis.get("controller_switches", 0)))
+print("    the computed epsilon keeps the controller global, and the thesis does not say over how long it counts:")
+print("    docs/thesis-comparison.md, Table 6.2 and its switch counts; scenarios/thesis-ch6-observer-dual-mode-relaxed.toml)")
 print("\n  recommended for a fleet (scenarios/epclutch-recommended.toml): on the 500 worn, cold, low-supply clutches of")
 print("  scenarios/campaigns/worn-cold-low-supply.toml it meets 2.2.1 on 94 % of the engagement steps at 1.4 openings per")
 print("  step, against 50 % for the predictive controller with the plain Kalman filter, 16 % for the thesis's design and")

@@ -18,6 +18,7 @@ min/max envelopes.
 from __future__ import annotations
 
 import argparse
+import copy
 import json
 import os
 import pathlib
@@ -112,11 +113,26 @@ def run_data(run: Any, name: Optional[str] = None) -> RunData:
     return RunData(name or "run", trace, sc, getattr(run, "metrics", None))
 
 
-def _runs(run: Any) -> list[RunData]:
-    """One run or several (a list or tuple of runs)."""
-    if isinstance(run, (list, tuple)):
-        return [run_data(r) for r in run]
-    return [run_data(run)]
+def _runs(run: Any, labels: Optional[Sequence[str]] = None) -> list[RunData]:
+    """One run or several (a list or tuple of runs), named by ``labels`` where given; runs of the
+    same name (two runs of one scenario) are told apart by their number."""
+    runs = [run_data(r) for r in run] if isinstance(run, (list, tuple)) else [run_data(run)]
+    if labels is not None:
+        if isinstance(labels, str):
+            labels = [labels]
+        if len(labels) != len(runs):
+            raise ValueError(f"labels: {len(labels)} for {len(runs)} run{'s' if len(runs) != 1 else ''}")
+        runs = [copy.copy(r) for r in runs]
+        for r, label in zip(runs, labels):
+            r.name = str(label)
+    else:
+        names = [r.name for r in runs]
+        if len(set(names)) < len(names):
+            runs = [copy.copy(r) for r in runs]
+            for k, r in enumerate(runs):
+                if names.count(r.name) > 1:
+                    r.name = f"{r.name} ({k + 1})"
+    return runs
 
 
 def _trace(run: Any) -> Trace:
@@ -182,12 +198,16 @@ def _zoomed(ax, t, window):
     ax.set_title(f"zoom: {window[0]:.1f}-{window[1]:.1f} s", fontsize=9)
 
 
-def _legend(ax):
+#: The legends' font size (points); every plot function takes ``legend_size`` for one figure.
+LEGEND_SIZE = 7.0
+
+
+def _legend(ax, size: Optional[float] = None):
     """Above the axis, beside the others: never on the data."""
     handles, labels = ax.get_legend_handles_labels()
     if handles:
-        ax.legend(handles, labels, loc="lower left", bbox_to_anchor=(0.0, 1.01), ncol=min(4, len(handles)), fontsize=7,
-                  frameon=False, borderaxespad=0.0)
+        ax.legend(handles, labels, loc="lower left", bbox_to_anchor=(0.0, 1.01), ncol=min(4, len(handles)),
+                  fontsize=LEGEND_SIZE if size is None else size, frameon=False, borderaxespad=0.0)
 
 
 def tolerance_band(ref: np.ndarray, zone=ENGAGE_ZONE_M, tol_engage=TOL_ENGAGE_M, tol_other=TOL_OTHER_M) -> np.ndarray:
@@ -206,11 +226,12 @@ def _colour(k: int, runs: Sequence[RunData], default: str) -> str:
     return default if len(runs) == 1 else f"C{k}"
 
 
-def position(run: Any, settings: Optional[Mapping[str, Any]] = None, title: str = "Position", ax=None) -> plt.Figure:
+def position(run: Any, settings: Optional[Mapping[str, Any]] = None, title: str = "Position", ax=None,
+             labels: Optional[Sequence[str]] = None, legend_size: Optional[float] = None) -> plt.Figure:
     """Position (true, measured, estimated, fitted where present) with the reference and the
     tolerance band of the run's own [metrics]; below, the error (an identify folder: the fit's
     residual). Several runs are overlaid; with ``ax`` the whole run is drawn into that axis."""
-    runs = _runs(run)
+    runs = _runs(run, labels)
     fig, axes, zoom = _panels(_title(title, runs), rows=1 if ax is not None else 2, ax=ax)
     t0 = runs[0].trace["t_s"]
     window = zoom_window(t0)
@@ -257,17 +278,18 @@ def position(run: Any, settings: Optional[Mapping[str, Any]] = None, title: str 
             if ae is not None:
                 ae.set_xlim(*window)
         else:
-            _legend(a)
+            _legend(a, legend_size)
             if ae is not None:
-                _legend(ae)
+                _legend(ae, legend_size)
     if ax is None:
         fig.tight_layout()
     return fig
 
 
-def pressure(run: Any, title: str = "Pressure in chamber A", ax=None) -> plt.Figure:
+def pressure(run: Any, title: str = "Pressure in chamber A", ax=None, labels: Optional[Sequence[str]] = None,
+             legend_size: Optional[float] = None) -> plt.Figure:
     """p_A (true, measured, estimated, fitted, (A.26) where present) in kPa; runs overlaid."""
-    runs = _runs(run)
+    runs = _runs(run, labels)
     fig, axes, zoom = _panels(_title(title, runs), ax=ax)
     t0 = runs[0].trace["t_s"]
     window = zoom_window(t0)
@@ -287,7 +309,7 @@ def pressure(run: Any, title: str = "Pressure in chamber A", ax=None) -> plt.Fig
         if zoom and col == 1:
             _zoomed(a, t0, window)
         else:
-            _legend(a)
+            _legend(a, legend_size)
     if ax is None:
         fig.tight_layout()
     return fig
@@ -304,9 +326,10 @@ def mode_names(runs) -> dict:
     return dict(sorted(names.items())) if names else MODES
 
 
-def valves(run: Any, title: str = "Valve input and controller mode", ax=None) -> plt.Figure:
+def valves(run: Any, title: str = "Valve input and controller mode", ax=None, labels: Optional[Sequence[str]] = None,
+           legend_size: Optional[float] = None) -> plt.Figure:
     """The valve duties (supply up, exhaust down) or the switched input u, and the controller mode."""
-    runs = _runs(run)
+    runs = _runs(run, labels)
     fig, axes, zoom = _panels(_title(title, runs), rows=1 if ax is not None else 2, ax=ax)
     t0 = runs[0].trace["t_s"]
     window = zoom_window(t0)
@@ -338,17 +361,17 @@ def valves(run: Any, title: str = "Valve input and controller mode", ax=None) ->
             if am is not None:
                 am.set_xlim(*window)
         else:
-            _legend(a)
+            _legend(a, legend_size)
     if ax is None:
         fig.tight_layout()
     return fig
 
 
 def parameters(run: Any, truth: Optional[Sequence[float]] = None, title: str = "Parameter estimates", ax=None,
-               d_truth: Optional[float] = None) -> plt.Figure:
+               d_truth: Optional[float] = None, labels: Optional[Sequence[str]] = None, legend_size: Optional[float] = None) -> plt.Figure:
     """theta_hat_i and D_hat over the run, with the plant's theta and D of the run's own resolved
     scenario dotted (``truth`` / ``d_truth`` replace them; an observe folder has no plant: none)."""
-    runs = _runs(run)
+    runs = _runs(run, labels)
     if ax is not None:
         fig, axes = ax.figure, [ax, ax.twinx()]
     else:
@@ -373,24 +396,24 @@ def parameters(run: Any, truth: Optional[Sequence[float]] = None, title: str = "
     axes[1].set_ylabel("viscous friction D [N s/m]")
     if ax is None:
         axes[1].set_xlabel("time [s]")
-        _legend(axes[0])
-        _legend(axes[1])
+        _legend(axes[0], legend_size)
+        _legend(axes[1], legend_size)
         fig.tight_layout()
     else:
         ax.set_xlabel("time [s]")
-        _legend(ax)
+        _legend(ax, legend_size)
     return fig
 
 
 def load(run: Any, basis: Optional[str] = None, theta: Optional[Sequence[float]] = None, area_a: Optional[float] = None,
          ambient: Optional[float] = None, title: str = "Clutch load characteristic", ax=None,
-         knots: Optional[Sequence[float]] = None) -> plt.Figure:
+         knots: Optional[Sequence[float]] = None, labels: Optional[Sequence[str]] = None, legend_size: Optional[float] = None) -> plt.Figure:
     """The load characteristic: the plant's f_l (its basis, knots and theta from the run's resolved
     scenario unless given), the estimate with the final theta_hat, and A_A (p_A - P_0) against y
     from the trace (the thesis's "measured" load, friction included)."""
     from . import load_curve
 
-    runs = _runs(run)
+    runs = _runs(run, labels)
     if ax is None:
         fig, ax_ = plt.subplots(figsize=SIZE, dpi=DPI)
         fig.suptitle(_title(title, runs), fontsize=11)
@@ -423,16 +446,17 @@ def load(run: Any, basis: Optional[str] = None, theta: Optional[Sequence[float]]
     ax_.set_ylabel("force [kN]")
     stroke = runs[0].plant.get("stroke_m", 0.025)
     ax_.set_xlim(0, 1e3 * stroke)
-    _legend(ax_)
+    _legend(ax_, legend_size)
     if ax is None:
         fig.tight_layout()
     return fig
 
 
-def residual(run: Any, title: str = "Residual of the fit", lags: int = 200) -> plt.Figure:
+def residual(run: Any, title: str = "Residual of the fit", lags: int = 200, labels: Optional[Sequence[str]] = None,
+             legend_size: Optional[float] = None) -> plt.Figure:
     """An identify folder's residual y_sim - y_meas over the log and its autocorrelation against
     the band white noise would stay in (+-1.96 / sqrt(n)), titled with fit.json's verdict."""
-    runs = _runs(run)
+    runs = _runs(run, labels)
     fig, (a, b) = plt.subplots(1, 2, figsize=SIZE, gridspec_kw={"width_ratios": [2, 1]})
     for k, r in enumerate(runs):
         tr = r.trace
@@ -458,7 +482,7 @@ def residual(run: Any, title: str = "Residual of the fit", lags: int = 200) -> p
     b.set_xlabel("lag [ms]")
     b.set_ylabel("autocorrelation")
     b.set_title("autocorrelation of the residual", fontsize=9)
-    b.legend(fontsize=8, loc="upper right")
+    b.legend(fontsize=LEGEND_SIZE + 1 if legend_size is None else legend_size, loc="upper right")
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     return fig
@@ -643,6 +667,7 @@ def plot_campaign(campaign_dir: os.PathLike | str) -> list[pathlib.Path]:
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
+    global LEGEND_SIZE
     ap = argparse.ArgumentParser(prog="python3 -m epclutch.plot",
                                  description="Figures of run folders: one run's into its folder, several runs overlaid")
     ap.add_argument("runs", nargs="+", help="folders written by epclutch simulate/replay/observe/identify (trace.csv), campaign (runs.csv) "
@@ -651,7 +676,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                                         "FILE.png / FILE.svg (with --figure); default: the run's folder (one run)")
     ap.add_argument("--format", choices=FORMATS, default="png", help="of the figures written into a folder (default png)")
     ap.add_argument("--figure", action="append", choices=FIGURE_KINDS, help="only this figure (repeatable)")
+    ap.add_argument("--labels", help="the runs' names in the legends, A,B,... (one per run; default: the folders' names)")
+    ap.add_argument("--legend-size", type=float, default=None, help=f"the legends' font size in points (default {LEGEND_SIZE:g})")
     a = ap.parse_args(argv)
+    if a.legend_size is not None:
+        if not a.legend_size > 0:
+            print(f"epclutch.plot: --legend-size {a.legend_size:g}: a size in points > 0", file=sys.stderr)
+            return 2
+        LEGEND_SIZE = a.legend_size
     dirs = [pathlib.Path(r) for r in a.runs]
     if len(dirs) == 1 and (dirs[0] / "runs.csv").exists() and (dirs[0] / "summary.json").exists():
         for p in plot_campaign(dirs[0]):
@@ -674,7 +706,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     from . import InputError
 
     try:
-        figs = figures_of([r for d in dirs for r in _folder_runs(d)])
+        runs = [r for d in dirs for r in _folder_runs(d)]
+        if a.labels is not None:
+            names = [x.strip() for x in a.labels.split(",")]
+            if len(names) != len(runs):
+                print(f"epclutch.plot: --labels {a.labels}: {len(names)} names for {len(runs)} runs", file=sys.stderr)
+                return 2
+            runs = _runs(runs, names)
+        figs = figures_of(runs)
         if len(dirs) == 1:
             figs.update(identify_figures(dirs[0]))
     except InputError as e:

@@ -167,8 +167,43 @@ def test_ax_and_several_runs(src, tmp_path):
     assert r.returncode == 0 and png_size(tmp_path / "p.png") == (W, H)
     bad = subprocess.run(cmd + ["--out", str(tmp_path / "p.png")], capture_output=True, text=True)
     assert bad.returncode == 2 and "--figure" in bad.stderr
+    r = subprocess.run(cmd + ["--out", str(tmp_path / "l.svg"), "--figure", "pressure", "--labels", "new,worn", "--legend-size", "9"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    svg = (tmp_path / "l.svg").read_text()
+    assert "new: " in svg and "worn: " in svg
+    bad = subprocess.run(cmd + ["--out", str(tmp_path / "l.svg"), "--labels", "one"], capture_output=True, text=True)
+    assert bad.returncode == 2 and "--labels" in bad.stderr
     bad = subprocess.run(cmd, capture_output=True, text=True)
     assert bad.returncode == 2 and "--out" in bad.stderr
+
+
+def test_labels_legend_size_and_one_colour_per_run(src):
+    """Two runs of one scenario are told apart; labels= names them; each run keeps its colour in
+    every panel; legend_size sets the legend's font."""
+    a = epclutch.simulate(src / "scenarios/thesis-ch6-observer-dual-mode.toml", ["reference.repeat=1"])
+    b = epclutch.simulate(src / "scenarios/thesis-ch6-observer-dual-mode.toml", ["reference.repeat=1", "plant.theta=[3.0,6.5]"])
+    fig = plot.position([a, b])
+    names = {l.get_label().split(":")[0] for l in fig.axes[0].get_lines() if ":" in l.get_label()}
+    assert len(names) == 2, names
+    plt.close(fig)
+    fig = plot.position([a, b], labels=["new clutch", "worn clutch"], legend_size=11)
+    colours = {}
+    for ax in fig.axes:
+        for line in ax.get_lines():
+            label = line.get_label()
+            if label.startswith(("new clutch: ", "worn clutch: ")):
+                colours.setdefault(label.split(":")[0], set()).add(line.get_color())
+    assert set(colours) == {"new clutch", "worn clutch"}
+    assert all(len(c) == 1 for c in colours.values()) and colours["new clutch"] != colours["worn clutch"], colours
+    legend = fig.axes[0].get_legend()
+    assert legend is not None and legend.get_texts()[0].get_fontsize() == 11
+    plt.close(fig)
+    fig = plot.pressure([a, b], labels=("one", "two"))
+    assert {l.get_label().split(":")[0] for l in fig.axes[0].get_lines() if ":" in l.get_label()} == {"one", "two"}
+    plt.close(fig)
+    with pytest.raises(ValueError, match="labels"):
+        plot.valves([a, b], labels=["only one"])
 
 
 def test_tolerance_band_is_the_metrics_rule():

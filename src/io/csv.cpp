@@ -272,8 +272,8 @@ class CsvParser {
 };
 }  // namespace
 
-CsvTable parse_csv(const std::string& text, const std::string& file) {
-  CsvParser p(file);
+CsvTable parse_csv(const std::string& text, const std::string& file, bool log) {
+  CsvParser p(file, log);
   std::size_t pos = 0;
   while (pos <= text.size()) {
     const std::size_t nl = text.find('\n', pos);

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "../../apps/epclutch/options.hpp"
+#include "epclutch/io/csv.hpp"
 #include "epclutch/io/errors.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -63,6 +64,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (const auto& a : args) {
     try {
       (void)epclutch::cli::parse_numbers("--theta0", a);
+    } catch (const epclutch::io::InputError&) {
+    }
+    // each argument as every log option's value (quoted names, factors, offsets, gauges)
+    try {
+      (void)epclutch::io::parse_log_options({a}, {}, {}, {});
+    } catch (const epclutch::io::InputError&) {
+    }
+    try {
+      (void)epclutch::io::parse_log_options({}, {a}, {a}, {a});
     } catch (const epclutch::io::InputError&) {
     }
   }

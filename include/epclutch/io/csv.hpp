@@ -79,8 +79,8 @@ void split_csv_line(std::string_view line, std::vector<std::string_view>& cells,
 //! A field as split_csv_line reads it back: quoted where it holds a comma, a quote, a line break
 //! or leading or trailing spaces.
 std::string csv_field(std::string_view s);
-//! Parses CSV text (the file name is used in messages).
-CsvTable parse_csv(const std::string& text, const std::string& file);
+//! Parses CSV text (the file name is used in messages); `log` as for read_csv.
+CsvTable parse_csv(const std::string& text, const std::string& file, bool log = false);
 
 //! Checks the time column: strictly increasing and, if `regular`, at a fixed period (each interval
 //! within 1e-6 of the period plus the rounding of stamps that large, so that epoch stamps work).

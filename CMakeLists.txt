@@ -136,6 +136,8 @@ epclutch_floor(epclutch_io
     src/io/steps_csv.cpp
   PUBLIC epclutch_sim
   PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt)
+# scenarios by name (io::find_input_file): the source tree's, after EPCLUTCH_SCENARIOS_PATH
+target_compile_definitions(epclutch_io PRIVATE EPCLUTCH_SCENARIOS_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 # the commands (app): the library users and the front-ends link
 epclutch_floor(epclutch
   SOURCES

@@ -27,7 +27,12 @@ from typing import Any, Callable, Iterable, Mapping, Optional, Sequence, Union
 import numpy as np
 
 from . import _core
+from .__main__ import scenarios_path as _scenarios_path
 from ._core import InputError, Scenario, SimulationFailure
+
+# scenarios by name (simulate("thesis-ch6-observer-dual-mode")): the installed package's own first
+if _scenarios_path():
+    os.environ["EPCLUTCH_SCENARIOS_PATH"] = _scenarios_path()
 from .campaigns import CampaignResult, campaign
 from .tuning import TuneResult, tune
 

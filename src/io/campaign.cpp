@@ -296,7 +296,8 @@ Campaign read_campaign_text(const std::string& text, const std::string& file, co
   return c;
 }
 
-Campaign read_campaign(const std::filesystem::path& path, const std::vector<std::string>& overrides) {
+Campaign read_campaign(const std::filesystem::path& given, const std::vector<std::string>& overrides) {
+  const std::filesystem::path path = find_input_file(given);
   const std::string text = read_bounded(path, "campaign file", path.string(), 0, "");
   return read_campaign_text(text, path.string(), overrides);
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <algorithm>
 #include <array>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <set>
@@ -362,8 +363,45 @@ std::string detail::scenario_file_text(const std::filesystem::path& path) {
   return text;
 }
 
-Scenario read_scenario(const std::filesystem::path& path, const std::vector<std::string>& overrides,
+std::vector<std::filesystem::path> scenario_folders() {
+  std::vector<std::filesystem::path> out;
+  if (const char* env = std::getenv("EPCLUTCH_SCENARIOS_PATH"); env != nullptr) {
+    std::string_view rest(env);
+    while (!rest.empty()) {
+      const auto colon = rest.find(':');
+      const std::string_view dir = rest.substr(0, colon);
+      if (!dir.empty()) out.emplace_back(std::string(dir));
+      if (colon == std::string_view::npos) break;
+      rest.remove_prefix(colon + 1);
+    }
+  }
+#ifdef EPCLUTCH_SCENARIOS_DIR
+  std::error_code ec;
+  if (std::filesystem::is_directory(EPCLUTCH_SCENARIOS_DIR, ec)) out.emplace_back(EPCLUTCH_SCENARIOS_DIR);
+#endif
+  return out;
+}
+
+std::filesystem::path find_input_file(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (path.empty() || path.is_absolute() || std::filesystem::exists(path, ec)) return path;
+  for (const auto& dir : scenario_folders()) {
+    for (const auto& candidate : {dir / path, dir / std::filesystem::path(path.string() + ".toml")}) {
+      if (std::filesystem::is_regular_file(candidate, ec)) return candidate;
+    }
+  }
+  return path;
+}
+
+Scenario read_scenario(const std::filesystem::path& given, const std::vector<std::string>& overrides,
                        std::optional<std::uint64_t> seed) {
+  const std::filesystem::path path = find_input_file(given);
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec) && !given.is_absolute()) {
+    std::string dirs;
+    for (const auto& d : scenario_folders()) dirs += (dirs.empty() ? "" : ", ") + d.string();
+    throw InputError(given.string(), 0, 0, "", "cannot open scenario file" + (dirs.empty() ? std::string() : ", nor find a scenario of that name in " + dirs));
+  }
   return read_scenario_text(scenario_file_text(path), path.string(), overrides, seed);
 }
 

@@ -278,7 +278,8 @@ std::string TuneSpec::fingerprint() const {
   return fmt::format("{:016x}", h);
 }
 
-TuneSpec read_tune(const std::filesystem::path& path, const std::vector<std::string>& overrides) {
+TuneSpec read_tune(const std::filesystem::path& given, const std::vector<std::string>& overrides) {
+  const std::filesystem::path path = find_input_file(given);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string(), 0, 0, "", "tune file not found");
   std::string text;

@@ -64,7 +64,16 @@ inline constexpr double kMaxDuration = 1e6;
 //! The largest scenario file read (a scenario is a few KiB).
 inline constexpr std::size_t kMaxScenarioBytes = std::size_t{16} << 20;
 
-//! Reads and validates a scenario (at most kMaxScenarioBytes). `overrides` are "KEY=VALUE" strings applied before
+//! The folders a scenario, campaign or tune file is found in by its name: each of
+//! EPCLUTCH_SCENARIOS_PATH (':'-separated; the pip-installed package sets its own scenarios),
+//! then the scenarios/ of the source tree this build was made from, where it exists.
+std::vector<std::filesystem::path> scenario_folders();
+//! `path` itself where it exists (or is absolute); else, a name such as
+//! "thesis-ch6-observer-dual-mode" or "campaigns/worn-cold-low-supply" (with or without .toml),
+//! the first file of that name in scenario_folders(); else `path` (its reader names it missing).
+std::filesystem::path find_input_file(const std::filesystem::path& path);
+
+//! Reads and validates a scenario (at most kMaxScenarioBytes), found by find_input_file. `overrides` are "KEY=VALUE" strings applied before
 //! validation (VALUE is a TOML value; a bare word is taken as a string). `seed` overrides
 //! simulation.seed. Throws InputError. The checks that need dynamics are not run here: a
 //! dual-mode epsilon = "auto" is left NaN and the plant step is not probed; app::load_scenario

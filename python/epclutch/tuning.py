@@ -79,7 +79,7 @@ def tune(path_or_dict: Union[PathLike, Mapping[str, Any]], overrides: Iterable[s
     if isinstance(path_or_dict, Mapping):
         text, file = tune_toml(path_or_dict), os.path.join(os.getcwd(), "<dict>")
     else:
-        file = os.fspath(path_or_dict)
+        file = _core.find_input_file(os.fspath(path_or_dict))  # a path, or a name under the scenarios ("tuning/NAME")
         try:
             with open(file, encoding="utf-8") as f:
                 text = f.read()

@@ -998,6 +998,10 @@ PYBIND11_MODULE(_core, m) {
       "Reads a log (CSV or .mat) into arrays, mapped, scaled and validated as observe and identify do");
 
   m.def(
+      "find_input_file", [](const std::filesystem::path& path) { return io::find_input_file(path).string(); }, py::arg("path"),
+      "A scenario, campaign or tune file by its path, or by its name in the scenario folders (io::find_input_file)");
+
+  m.def(
       "read_csv",
       [](const std::filesystem::path& path) {
         io::CsvTable t;

@@ -87,3 +87,6 @@ def test_the_installed_package_has_the_command_and_the_scenarios_by_name(src, tm
     assert out.returncode == 0, out.stderr
     got = json.loads(out.stdout)
     assert got["file"].startswith(str(venv_dir)) and got["file"].endswith("scenarios/thesis-ch6-observer-dual-mode.toml"), got
+    # tune and campaign files by name too (epclutch.tune reads its file in Python)
+    found = run(py, "-c", "import epclutch; print(epclutch._core.find_input_file('tuning/pd-pwm-error-against-openings'))")
+    assert found.stdout.strip().startswith(str(venv_dir)) and found.stdout.strip().endswith(".toml"), found.stdout + found.stderr

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// epclutch load-curve --basis NAME [--theta a,b,...] [--from M --to M --step M]
+// epclutch load-curve --basis NAME [--theta a,b,...] [--knots a,b,...] [--from M --to M --step M]
 // Prints CSV y_m,phi_1..phi_n,f_l_N on a grid.
 
 #include <fmt/core.h>
@@ -17,7 +17,7 @@ namespace epclutch::cli {
 namespace {
 struct Args {
   std::string basis;
-  std::string theta;
+  std::string theta, knots;
   double from = 0.0, to = 0.025, step = 1e-4;
 };
 
@@ -35,13 +35,14 @@ std::function<int()> register_load_curve(CLI::App& app) {
       ->required()
       ->check(CLI::IsMember({"thesis-ch3", "appendix-a", "exponential"}));
   c->add_option("--theta", a->theta, "Weights a,b,... (default: the preset's)");
+  c->add_option("--knots", a->knots, "The basis's knots a,b,... [m] (default: the thesis's; e.g. shifted, Figure 3.3)");
   c->add_option("--from", a->from, "First position [m]");
   c->add_option("--to", a->to, "Last position [m]");
   c->add_option("--step", a->step, "Grid step [m]");
   return [a, c]() -> int {
     if (!c->parsed()) return -1;
     const std::vector<double> th = parse_numbers("--theta", a->theta);
-    const auto curve = app::load_curve(a->basis, th, a->from, a->to, a->step);
+    const auto curve = app::load_curve(a->basis, th, a->from, a->to, a->step, parse_numbers("--knots", a->knots));
     std::string out;
     for (std::size_t i = 0; i < curve.names.size(); ++i) {
       if (i > 0) out += ',';

@@ -166,6 +166,16 @@ def _line(ax, t, y, *args, step: bool = False, **kw):
     return ax.plot(tt, yy, *args, **kw)
 
 
+def reference_period(r: "RunData") -> float:
+    """The length of one cycle of the run's reference: a steps or csv reference's ``length_s``, the
+    clutch sequence's 2.5 s; SEQUENCE_S where the run does not say (a log)."""
+    ref = r.scenario.get("reference", {}) if isinstance(r.scenario, dict) else {}
+    length = ref.get("length_s")
+    if isinstance(length, (int, float)) and length > 0:
+        return float(length)
+    return SEQUENCE_S
+
+
 def zoom_window(t: np.ndarray, length: float = SEQUENCE_S) -> tuple[float, float]:
     """The last whole clutch sequence of the run (the first one if the run is shorter than two)."""
     end = float(t[-1])
@@ -234,7 +244,7 @@ def position(run: Any, settings: Optional[Mapping[str, Any]] = None, title: str 
     runs = _runs(run, labels)
     fig, axes, zoom = _panels(_title(title, runs), rows=1 if ax is not None else 2, ax=ax)
     t0 = runs[0].trace["t_s"]
-    window = zoom_window(t0)
+    window = zoom_window(t0, reference_period(runs[0]))
     for col in range(axes.shape[1]):
         a = axes[0][col]
         ae = axes[1][col] if axes.shape[0] > 1 else None
@@ -292,7 +302,7 @@ def pressure(run: Any, title: str = "Pressure in chamber A", ax=None, labels: Op
     runs = _runs(run, labels)
     fig, axes, zoom = _panels(_title(title, runs), ax=ax)
     t0 = runs[0].trace["t_s"]
-    window = zoom_window(t0)
+    window = zoom_window(t0, reference_period(runs[0]))
     series = (("p_a_meas_pa", "measured", "tab:gray", "-", 0.5), ("p_a_pa", "p_A", "tab:blue", "-", 1.0),
               ("p_a_hat_pa", "estimate", "tab:orange", "--", 0.9), ("p_a_sim_pa", "fitted simulation", "tab:red", "--", 0.9),
               ("p_a_est_pa", "(A.26) estimate", "tab:purple", ":", 0.9), ("p_b_pa", "p_B", "tab:green", "-", 0.6))
@@ -332,7 +342,7 @@ def valves(run: Any, title: str = "Valve input and controller mode", ax=None, la
     runs = _runs(run, labels)
     fig, axes, zoom = _panels(_title(title, runs), rows=1 if ax is not None else 2, ax=ax)
     t0 = runs[0].trace["t_s"]
-    window = zoom_window(t0)
+    window = zoom_window(t0, reference_period(runs[0]))
     for col in range(axes.shape[1]):
         a = axes[0][col]
         am = axes[1][col] if axes.shape[0] > 1 else None

@@ -206,6 +206,22 @@ def test_labels_legend_size_and_one_colour_per_run(src):
         plot.valves([a, b], labels=["only one"])
 
 
+def test_the_zoom_is_one_cycle_of_the_runs_own_reference(src, tmp_path):
+    """A steps reference of 4 s cycles zooms on a 4 s cycle, the clutch sequence on 2.5 s."""
+    run = epclutch.simulate(src / "scenarios/thesis-ch4-pd-pwm.toml",
+                            ["reference.kind=steps", "reference.steps=[[0.0, 0.004], [2.0, 0.012]]", "reference.length_s=4.0",
+                             "reference.repeat=3"], out=tmp_path / "steps")
+    r = plot.run_data(tmp_path / "steps")
+    assert plot.reference_period(r) == 4.0
+    fig = plot.position(tmp_path / "steps")
+    lo, hi = fig.axes[1].get_xlim()
+    assert hi - lo == pytest.approx(4.0), (lo, hi)
+    plt.close(fig)
+    assert plot.reference_period(plot.run_data(run)) == 4.0
+    clutch = epclutch.simulate(src / "scenarios/thesis-ch4-pd-pwm.toml", ["reference.repeat=3"])
+    assert plot.reference_period(plot.run_data(clutch)) == plot.SEQUENCE_S
+
+
 def test_tolerance_band_is_the_metrics_rule():
     """The plots' band is the C++ rule: the zone's ends included, the scenario's own settings honoured."""
     ref = np.array([0.0, 0.003, 0.005, 0.008, 0.0081, 0.02])

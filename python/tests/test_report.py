@@ -51,6 +51,7 @@ def test_the_report_is_one_self_contained_file(report):
     assert "Plotly.newPlot" in html and "plotly.js v" in html
     for table in ('id="metrics"', 'id="differences"'):
         assert table in html
+        assert html.index('class="plot"') < html.index(table), "the plots come before the tables"
     # the title names both runs and the headline metrics
     assert re.search(r"<b>thesis</b>.*mean \|e\| [0-9.]+ mm", html) and re.search(r"<b>ours</b>.*floor ratio", html)
     # 20 s at 1 ms is 20 001 samples a series: drawn as envelopes of at most 6000 points

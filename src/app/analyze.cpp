@@ -25,41 +25,42 @@ using namespace io;
 namespace {
 //! The analysis of a switched controller's gains and model; the thesis's figures where `preset`
 //! names the controller preset it is (unchanged).
-Analysis analyze_params(const control::SwitchedControllerParams& p, const std::string& name, const std::string& preset) {
+Analysis analyze_params(const control::SwitchedControllerParams& p, const std::string& name, const std::string& preset, double stroke) {
   Analysis a;
   a.preset = name;
+  a.stroke = stroke;
   a.attraction_thesis = a.attraction_with_printed_beta1 = a.beta1_printed = std::numeric_limits<double>::quiet_NaN();
   for (const auto& info : control::controller_presets()) {
     if (info.name == preset) a.beta1_printed = info.beta1_printed;
   }
   const auto t0 = std::chrono::steady_clock::now();
-  a.attraction = control::attraction_level(p);
+  a.attraction = control::attraction_level(p, 0.0, stroke);
   a.evaluations = a.attraction.evaluations;
   if (!preset.empty()) {
     auto printed = p;
     printed.local.beta1 = a.beta1_printed;
-    const auto eps_printed = control::attraction_level(printed);
+    const auto eps_printed = control::attraction_level(printed, 0.0, stroke);
     a.attraction_with_printed_beta1 = eps_printed.epsilon;
     a.evaluations += eps_printed.evaluations;
     a.attraction_thesis = preset == "pre-prototype" ? 9.7e-7 : 4.5e-7;
   }
-  a.alpha_bound = control::alpha_ratio_bound(p.model);
-  a.ml_bound = control::ml_bound(p.model);
+  a.alpha_bound = control::alpha_ratio_bound(p.model, stroke);
+  a.ml_bound = control::ml_bound(p.model, stroke);
   a.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   a.alpha_ratio = p.global.alpha2 / p.global.lambda2;
   // M_l of (4.27) is the exponential load's (4.2); a spline load has none (its steepest slope is reported)
   a.ml = p.model.load.basis.kind() == physics::LoadBasisKind::Exponential ? p.model.load.basis.exponential_params().m
                                                                            : std::numeric_limits<double>::quiet_NaN();
-  for (int i = 0; i <= 250; ++i) a.load_slope_max = std::max(a.load_slope_max, p.model.load.force_slope(1e-4 * i));
+  for (int i = 0; i <= 250; ++i) a.load_slope_max = std::max(a.load_slope_max, p.model.load.force_slope(stroke * i / 250.0));
   a.beta1_used = p.local.beta1;
   // the design needs alpha_1 = beta_1 k^2: the printed beta_1 of a preset, else the one in force
   const double beta1 = preset.empty() ? p.local.beta1 : a.beta1_printed;
   a.alpha1_equals_beta1_k2 = std::abs(p.local.alpha1 - beta1 * p.local.k * p.local.k) <= 1e-9 * p.local.alpha1;
   a.method =
       "epsilon: min of V1 on the boundary |a(xi)| = R T0 Umax over rays from xi = 0 (first crossing by march + "
-      "bisection), multistart (400 directions x 26 references) + Nelder-Mead over (direction, x1*); alpha bound: min of "
-      "the right-hand side of (4.32) on a 201 x 201 grid of (x1, x1*) in [0, 25 mm]^2 refined by Nelder-Mead, L'Hospital "
-      "limit on the diagonal";
+      "bisection), multistart (400 directions x 26 references) + Nelder-Mead over (direction, x1*); alpha bound: min of " +
+      fmt::format("the right-hand side of (4.32) on a 201 x 201 grid of (x1, x1*) in [0, {:g} mm]^2 (the stroke) refined by "
+                  "Nelder-Mead, L'Hospital limit on the diagonal", 1e3 * stroke);
   return a;
 }
 }  // namespace
@@ -67,7 +68,7 @@ Analysis analyze_params(const control::SwitchedControllerParams& p, const std::s
 Analysis analyze(const std::string& preset) {
   const auto p = control::controller_preset(preset);
   if (!p) throw InputError("--preset", 0, 0, preset, "unknown controller preset (pre-prototype, prototype)");
-  return analyze_params(*p, preset, preset);
+  return analyze_params(*p, preset, preset, 0.025);  // the thesis's actuator
 }
 
 Analysis analyze(const Scenario& s) {
@@ -89,13 +90,14 @@ Analysis analyze(const Scenario& s) {
                          p->model.load.basis.kind() == physics::LoadBasisKind::Exponential &&
                          preset->model.mass == p->model.mass && preset->model.supply_pressure == p->model.supply_pressure &&
                          preset->model.conductance == p->model.conductance && preset->model.volume0 == p->model.volume0;
-  return analyze_params(*p, where, as_preset ? s.controller_preset : "");
+  return analyze_params(*p, where, as_preset ? s.controller_preset : "", s.config.plant.stroke);
 }
 
 Record Analysis::record() const {
   const auto& xi = attraction.xi_worst;
   return {{"preset", {preset}},
           {"attraction_level", {attraction.epsilon}},
+          {"stroke_m", {stroke}},
           {"attraction_level_thesis", {attraction_thesis}},
           {"attraction_level_with_printed_beta1", {attraction_with_printed_beta1}},
           {"attraction_reference_worst_m", {attraction.x1s_worst}},

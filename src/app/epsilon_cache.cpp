@@ -81,7 +81,8 @@ void write_cached(const std::filesystem::path& file, const std::string& key, dou
 double auto_epsilon(const Scenario& s, const control::DualModeControllerParams& dm) {
   // the key: the resolved controller (its gains and design model, epsilon left out), the range of
   // references and the build of the analysis
-  constexpr double x1s_min = 0.0, x1s_max = 0.025;  // the analysis's range of references, in the key and in the call
+  // the analysis's range of references, the actuator's stroke: in the key and in the call
+  const double x1s_min = 0.0, x1s_max = s.config.plant.stroke;
   const std::string key = fmt::format("{}\nx1s {} {}\nbuild {}\n", io::controller_key(s), x1s_min, x1s_max, control::analysis_build());
   static std::mutex m;
   static std::map<std::string, double> memory;

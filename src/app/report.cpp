@@ -347,6 +347,8 @@ Report build_report(const std::vector<std::filesystem::path>& folders, std::size
                         html_escape(runs[k].headline));
   }
   body += "</ul>\n";
+  rep.lead = std::move(body);
+  body.clear();
   if (!cmp.rows.empty()) {
     body += "<h2>Metrics</h2>\n<table id=\"metrics\"><tr><th>metric</th>";
     for (const auto& r : runs) body += "<th>" + html_escape(r.name) + "</th>";
@@ -393,9 +395,11 @@ std::string report_html(const Report& r, const std::string& plotly) {
        "vertical-align:middle}table.steps td:last-child,table.worst td:last-child{text-align:left}</style>\n";
   // the library inlined: the page opens offline
   h += "<script>\n" + plotly + "\n</script>\n</head>\n<body>\n";
-  h += "<h1>" + html_escape(r.title) + "</h1>\n" + r.body;
+  // the plots first, the tables below them
+  h += "<h1>" + html_escape(r.title) + "</h1>\n" + r.lead;
   h += "<h2>Plots</h2>\n<p>Drag to zoom, double-click to reset; long runs are drawn as min/max envelopes.</p>\n";
   for (const auto& [id, title] : r.figures) h += "<div class=\"plot\" id=\"" + id + "\" title=\"" + html_escape(title) + "\"></div>\n";
+  h += r.body;
   json specs = json::object();
   for (const auto& [id, title] : r.figures) specs[id] = r.specs.at(id);
   std::string data = specs.dump();

@@ -59,6 +59,15 @@ TEST(Cli, LoadCurvePrintsBasisAndForce) {
   EXPECT_NE(r.out.find("0.01,"), std::string::npos);
   const std::string last = r.out.substr(r.out.rfind('\n', r.out.size() - 2) + 1);
   EXPECT_NEAR(std::stod(last.substr(last.rfind(',') + 1)), 3725.0, 1e-9) << r.out;  // 4 * 400 + 5 * 425 beyond 8 mm
+  // the basis over other knots (an actuator of another stroke, Figure 3.3's shifted knots)
+  const CliRun k = cli("load-curve --basis thesis-ch3 --theta 4,5 --knots 0,0.002,0.008 --from 0.005 --to 0.0051 --step 0.001", d);
+  const CliRun k0 = cli("load-curve --basis thesis-ch3 --theta 4,5 --from 0.005 --to 0.0051 --step 0.001", d);
+  ASSERT_EQ(k.rc, 0) << k.err;
+  EXPECT_EQ(k.out.substr(0, k.out.find('\n')), "y_m,phi_1,phi_2,f_l_N");
+  EXPECT_NE(k.out, k0.out) << "the knots change the basis";
+  const CliRun kb = cli("load-curve --basis thesis-ch3 --knots 0.001,0.0005,0.007", d);
+  EXPECT_EQ(kb.rc, 2);
+  EXPECT_NE(kb.err.find("--knots"), std::string::npos) << kb.err;
   EXPECT_EQ(cli("load-curve --basis appendix-a --theta 1,2", d).rc, 2);
   EXPECT_EQ(cli("load-curve --basis nonsense", d).rc, 2);
   const CliRun e = cli("load-curve --basis exponential", d);
@@ -1023,6 +1032,14 @@ TEST(Cli, AnalyzeTakesAScenarioWithItsOwnGains) {
   EXPECT_NE(own.out.find("\"attraction_level_thesis\": null"), std::string::npos) << own.out;
   const auto text = cli("analyze " + sc + " --set controller.k=300.0", d);
   EXPECT_NE(text.out.find("the controller of " + sc), std::string::npos) << text.out;
+  // the analysis covers the actuator's own stroke: a 32 mm actuator is analysed over [0, 32 mm]
+  EXPECT_EQ(number(same.out, "stroke_m"), 0.025);
+  const auto long_stroke = cli("analyze " + sc + " --set plant.stroke_m=0.032 --json", d);
+  ASSERT_EQ(long_stroke.rc, 0) << long_stroke.err;
+  EXPECT_EQ(number(long_stroke.out, "stroke_m"), 0.032);
+  EXPECT_NE(long_stroke.out.find("[0, 32 mm]"), std::string::npos) << long_stroke.out;
+  // a wider range of references can only lower the worst case (epsilon is a minimum over them)
+  EXPECT_LE(number(long_stroke.out, "attraction_level"), number(same.out, "attraction_level"));
   // a controller without the analysis is named
   const auto pd = cli("analyze " + kSrc + "/scenarios/thesis-ch4-pd-pwm.toml", d);
   EXPECT_EQ(pd.rc, 2);

@@ -137,6 +137,7 @@ std::string to_json(const Record& r);
 //! `epclutch analyze --preset NAME`: the stability analysis of Chapter 4.
 struct Analysis {
   std::string preset;                             //!< the preset, or the scenario file
+  double stroke = 0.025;                          //!< the range of positions and references analysed: the actuator's stroke [m]
   control::AttractionLevel attraction{};          //!< epsilon of Remark 4.2.3 with its worst reference and boundary point
   double attraction_thesis = 0.0;                 //!< the thesis's epsilon
   double attraction_with_printed_beta1 = 0.0;     //!< epsilon with Table 4.3's printed beta_1

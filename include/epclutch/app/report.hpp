@@ -25,7 +25,8 @@ std::vector<std::size_t> envelope(const std::vector<double>& t, const std::vecto
 
 struct Report {
   std::string title;
-  std::string body;                                      //!< the runs, the metrics table, the differences (HTML)
+  std::string lead;                                      //!< above the plots: the runs with their colours and headlines (HTML)
+  std::string body;                                      //!< below the plots: the metrics table, the differences, the steps (HTML)
   std::vector<std::pair<std::string, std::string>> figures;  //!< element id, title, in page order
   std::map<std::string, nlohmann::ordered_json> specs;   //!< id -> {data, layout} for Plotly.newPlot
 };

@@ -127,6 +127,7 @@ epclutch_floor(epclutch_io
     src/io/observer_table.cpp
     src/io/controller_table.cpp
     src/io/scenario.cpp
+    src/io/load_table.cpp
     src/io/scenario_writer.cpp
     src/io/campaign.cpp
     src/io/campaign_vary.cpp

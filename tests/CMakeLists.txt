@@ -23,6 +23,7 @@ add_executable(epclutch_tests
   sim/test_batch.cpp
   io/test_csv.cpp
   io/test_scenario.cpp
+  io/test_load_table.cpp
   io/test_kind_keys.cpp
   io/test_output.cpp
   io/test_campaign.cpp

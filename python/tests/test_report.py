@@ -52,11 +52,17 @@ def test_the_report_is_one_self_contained_file(report):
     for table in ('id="metrics"', 'id="differences"'):
         assert table in html
         assert html.index('class="plot"') < html.index(table), "the plots come before the tables"
+    # the metrics in engineering units: a position error in mm, a pressure error in kPa
+    assert re.search(r"<td>mean_abs_position_error_m</td><td>[0-9.]+ mm</td>", html), "position error in mm"
+    assert re.search(r"<td>mean_abs_pressure_error_pa</td><td>[0-9.]+ kPa</td>", html), "pressure error in kPa"
     # the title names both runs and the headline metrics
     assert re.search(r"<b>thesis</b>.*mean \|e\| [0-9.]+ mm", html) and re.search(r"<b>ours</b>.*floor ratio", html)
     # 20 s at 1 ms is 20 001 samples a series: drawn as envelopes of at most 6000 points
-    n = [len(m.split(",")) for m in re.findall(r'"mode":"lines","name":"[^"]*","x":\[([^\]]*)\]', html)]
+    n = [len(m.split(",")) for m in re.findall(r'"mode":"lines","name":"(?![^"]*of the plant)[^"]*","x":\[([^\]]*)\]', html)]
     assert n and max(n) <= 6000 and min(n) > 10
+    # the truth beside the estimates: the plant's theta and D, where the run has them
+    for truth in ("thesis: theta_1 of the plant", "thesis: theta_2 of the plant", "thesis: D of the plant (right axis)"):
+        assert truth in html, truth
 
 
 def test_the_report_in_headless_chromium(report, tmp_path):

@@ -200,6 +200,17 @@ std::string metric_text(double v) {
   return fmt::format("{:.5g}", v);
 }
 
+std::string metric_text(std::string_view name, double v) {
+  if (std::isnan(v)) return "-";
+  auto ends = [&](std::string_view suffix) { return name.size() > suffix.size() && name.substr(name.size() - suffix.size()) == suffix; };
+  if (ends("_m_s")) return fmt::format("{:.4g} mm/s", 1e3 * v);
+  if (ends("_m")) return fmt::format("{:.4g} mm", 1e3 * v);
+  if (ends("_pa")) return fmt::format("{:.4g} kPa", 1e-3 * v);
+  if (ends("_s")) return std::abs(v) < 1.0 ? fmt::format("{:.4g} ms", 1e3 * v) : fmt::format("{:.4g} s", v);
+  if (ends("_n")) return fmt::format("{:.4g} N", v);
+  return metric_text(v);
+}
+
 Comparison compare_runs(const std::vector<std::filesystem::path>& folders, std::size_t at_least) {
   namespace fs = std::filesystem;
   if (folders.size() < std::max<std::size_t>(1, at_least)) {

@@ -295,10 +295,28 @@ Report build_report(const std::vector<std::filesystem::path>& folders, std::size
         l["yaxis"] = "y2";
         data.push_back(std::move(l));
       }
+      // the truth where the run has one (a simulate run's plant): thin grey lines at its theta and D
+      if (r.scenario && !t->empty()) {
+        const auto& p = r.scenario->config.plant;
+        auto truth = [&](double v, const std::string& what, bool right) {
+          json l = {{"type", "scatter"}, {"mode", "lines"}, {"name", r.name + ": " + what}, {"x", {t->front(), t->back()}}, {"y", {v, v}},
+                    {"line", {{"color", kColours[k % 8]}, {"width", 0.8}, {"dash", "longdashdot"}}}, {"opacity", 0.6}};
+          if (right) l["yaxis"] = "y2";
+          data.push_back(std::move(l));
+        };
+        for (int i = 1; i <= p.load.basis.size(); ++i) {
+          if (col(r.trace, fmt::format("theta_hat_{}", i).c_str()) != nullptr) {
+            truth(p.load.theta[static_cast<std::size_t>(i - 1)], fmt::format("theta_{} of the plant", i), false);
+          }
+        }
+        if (col(r.trace, "d_hat") != nullptr) truth(p.friction.viscous, "D of the plant (right axis)", true);
+      }
     }
     if (!data.empty()) {
-      figure("estimates", "Parameter estimates theta_hat and D_hat", "theta_hat [-]", std::move(data));
-      rep.specs["estimates"]["layout"]["yaxis2"] = {{"title", {{"text", "D_hat [N s/m]"}}}, {"overlaying", "y"}, {"side", "right"}};
+      figure("estimates", "Parameter estimates theta_hat and D_hat, the plant's dash-dotted", "theta_hat [-]", std::move(data));
+      // the right axis's title clear of its ticks
+      rep.specs["estimates"]["layout"]["yaxis2"] = {{"title", {{"text", "D_hat [N s/m]"}, {"standoff", 12}}}, {"overlaying", "y"},
+                                                    {"side", "right"}, {"automargin", true}};
     }
   }
   // the load: the plant's f_l(y) and, with an adaptive estimate, the final estimate's
@@ -357,11 +375,12 @@ Report build_report(const std::vector<std::filesystem::path>& folders, std::size
     body += "</tr>\n";
     for (const auto& row : cmp.rows) {
       body += "<tr><td>" + html_escape(row.metric) + "</td>";
-      for (const double v : row.values) body += "<td>" + metric_text(v) + "</td>";
+      // engineering units (mm, kPa, ms) by the metric's SI suffix
+      for (const double v : row.values) body += "<td>" + metric_text(row.metric, v) + "</td>";
       if (thesis) {
         std::string t;
         for (const double v : row.thesis) {
-          if (!std::isnan(v)) t = metric_text(v) + " (" + row.thesis_source + ")";
+          if (!std::isnan(v)) t = metric_text(row.metric, v) + " (" + row.thesis_source + ")";
         }
         body += "<td>" + html_escape(t) + "</td>";
       }

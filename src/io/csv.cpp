@@ -8,6 +8,7 @@
 #include <charconv>
 #include <limits>
 #include <cmath>
+#include <numbers>
 #include <fstream>
 #include <sstream>
 
@@ -15,9 +16,7 @@
 
 namespace epclutch::io {
 namespace {
-
 using detail::trim;
-
 
 //! The length of the UTF-8 sequence at s[i] (2 to 4) if it is a valid one, else 0.
 std::size_t utf8_sequence(std::string_view s, std::size_t i) {
@@ -56,6 +55,8 @@ struct NamedUnit {
   Unit unit;
 };
 constexpr double kPsi = 6894.757293168361;
+constexpr double kRpm = 2.0 * std::numbers::pi / 60.0;
+constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kAtm = kStandardAtmosphere;
 constexpr NamedUnit kUnits[] = {
     {"s", {1.0, UnitKind::Time}},        {"ms", {1e-3, UnitKind::Time}},       {"us", {1e-6, UnitKind::Time}},
@@ -64,20 +65,17 @@ constexpr NamedUnit kUnits[] = {
     {"Pa", {1.0, UnitKind::Pressure}},   {"hPa", {1e2, UnitKind::Pressure}},   {"kPa", {1e3, UnitKind::Pressure}},
     {"MPa", {1e6, UnitKind::Pressure}},  {"mbar", {1e2, UnitKind::Pressure}},  {"bar", {1e5, UnitKind::Pressure}},
     {"psi", {kPsi, UnitKind::Pressure}}, {"-", {1.0, UnitKind::Ratio}}, {"1", {1.0, UnitKind::Ratio}},
-    {"%", {1e-2, UnitKind::Ratio}},
-    // gauge pressures: above the atmosphere
+    {"%", {1e-2, UnitKind::Ratio}},  // then the gauge pressures (above the atmosphere) and a log's other signals
     {"bar(g)", {1e5, UnitKind::Pressure, kAtm, true}},  {"barg", {1e5, UnitKind::Pressure, kAtm, true}},
     {"mbar(g)", {1e2, UnitKind::Pressure, kAtm, true}}, {"kPa(g)", {1e3, UnitKind::Pressure, kAtm, true}},
     {"kPag", {1e3, UnitKind::Pressure, kAtm, true}},    {"MPa(g)", {1e6, UnitKind::Pressure, kAtm, true}},
     {"psi(g)", {kPsi, UnitKind::Pressure, kAtm, true}}, {"psig", {kPsi, UnitKind::Pressure, kAtm, true}},
-    // a log's other signals
-    {"rpm", {2.0 * 3.14159265358979323846 / 60.0, UnitKind::AngularSpeed}}, {"1/min", {2.0 * 3.14159265358979323846 / 60.0, UnitKind::AngularSpeed}},
+    {"rpm", {kRpm, UnitKind::AngularSpeed}}, {"1/min", {kRpm, UnitKind::AngularSpeed}},
     {"rad/s", {1.0, UnitKind::AngularSpeed}}, {"Hz", {1.0, UnitKind::Frequency}}, {"kHz", {1e3, UnitKind::Frequency}},
-    {"rad", {1.0, UnitKind::Angle}}, {"deg", {3.14159265358979323846 / 180.0, UnitKind::Angle}},
-    {"\u00b0", {3.14159265358979323846 / 180.0, UnitKind::Angle}},
+    {"rad", {1.0, UnitKind::Angle}}, {"deg", {kDeg, UnitKind::Angle}}, {"\u00b0", {kDeg, UnitKind::Angle}},
     {"V", {1.0, UnitKind::Voltage}}, {"mV", {1e-3, UnitKind::Voltage}}, {"A", {1.0, UnitKind::Current}}, {"mA", {1e-3, UnitKind::Current}},
     {"K", {1.0, UnitKind::Temperature}}, {"degC", {1.0, UnitKind::Temperature, 273.15}},
-    {"\u00b0C", {1.0, UnitKind::Temperature, 273.15}}, {"\xb0", {3.14159265358979323846 / 180.0, UnitKind::Angle}},  // Latin-1
+    {"\u00b0C", {1.0, UnitKind::Temperature, 273.15}}, {"\xb0", {kDeg, UnitKind::Angle}},  // Latin-1
     {"\xb0" "C", {1.0, UnitKind::Temperature, 273.15}}, {"N", {1.0, UnitKind::Force}}, {"kN", {1e3, UnitKind::Force}},
     {"Nm", {1.0, UnitKind::Torque}}, {"N*m", {1.0, UnitKind::Torque}}, {"N m", {1.0, UnitKind::Torque}},
 };
@@ -101,7 +99,10 @@ std::optional<Unit> parse_unit(std::string_view unit) {
 
 std::string known_units() {
   std::string out;
-  for (const auto& u : kUnits) out += (out.empty() ? "" : ", ") + std::string(u.name);
+  for (const auto& u : kUnits) {
+    if (u.name.front() == '\xb0') continue;  // the Latin-1 spellings of the degree sign: listed in UTF-8
+    out += (out.empty() ? "" : ", ") + std::string(u.name);
+  }
   return out;
 }
 
@@ -397,7 +398,7 @@ void check_log_columns(const CsvTable& t) {
   if (!missing.empty()) {
     std::string list, have;
     for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
-    for (const auto& h : t.header) have += (have.empty() ? "" : ", ") + h;
+    for (const auto& h : t.header) have += (have.empty() ? "" : ", ") + echo(csv_field(h));  // quoted where a name holds a comma
     msg = fmt::format("{} missing: {}; the log has {} (name its columns with --map, e.g. --map t_s={},y_m=...)",
                       missing.size() == 1 ? "a required column is" : "required columns are", list, have,
                       t.header.empty() ? std::string("time") : t.header.front());

@@ -151,7 +151,7 @@ void apply_log_options(CsvTable& t, const LogOptions& o) {
     const int i = t.index(from);
     if (i < 0) {
       std::string have;
-      for (const auto& h : t.header) have += (have.empty() ? "" : ", ") + echo(h);
+      for (const auto& h : t.header) have += (have.empty() ? "" : ", ") + echo(csv_field(h));
       throw InputError("--map", 0, 0, name + "=" + echo(from), fmt::format("{} has no column '{}'; it has {}", t.file, echo(from), have));
     }
     if (from != name && t.index(name) >= 0) {

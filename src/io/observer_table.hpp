@@ -19,6 +19,11 @@ std::string scenario_file_text(const std::filesystem::path& path);
 //! s.plant_preset and s.config.integrator, with the cross-checks.
 void read_plant(Reader r, Scenario& s);
 
+//! plant.load_table = [[y_m, f_n], ...] or load_table_file = "FILE.csv" (y_m,f_n): a measured
+//! release-force table fitted to the basis in force, its weights replacing theta, a note in s.notes
+//! saying how well (load_table.cpp).
+void read_load_table(Reader& r, Scenario& s, plant::PlantParams& p);
+
 //! The load basis of a name the reader has already checked against the list.
 physics::LoadBasisKind basis_kind(const Reader& r, const std::string& key, const std::string& s);
 

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "epclutch/io/scenario.hpp"
 
+#include <fmt/core.h>
+
 #include <cmath>
 #include <algorithm>
 #include <array>
@@ -73,6 +75,7 @@ void detail::read_plant(Reader r, Scenario& s) {
     p.load.theta = {};
     std::copy(th->begin(), th->end(), p.load.theta.begin());
   }
+  detail::read_load_table(r, s, p);
 
   // integrator
   if (auto ig = schema::read_choice(r, "integrator", schema::kIntegrators)) c.integrator.kind = static_cast<plant::Integrator>(*ig);

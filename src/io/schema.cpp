@@ -373,6 +373,8 @@ const std::vector<Table>& tables() {
         {"load_basis", "name", "the load model; its defaults come with it"},
         {"load_knots_m", "array of numbers", "knots of a spline basis (3.25), (A.14)"},
         {"theta", "array of numbers", "the load weights, one per basis function"},
+        {"load_table", "[[y_m, f_n], ...]", "a measured release-force table, fitted to the basis (theta >= 0); replaces theta"},
+        {"load_table_file", "file", "the same as a CSV y_m,f_n (a units row allowed), relative to the scenario"},
         {"integrator", "name", "the plant's integration method"}}},
       {"valves", {{"preset", "name", "a valve set (Tables 2.1/2.2); without one the delays of 6.1.1"}}},
       {"sensors",

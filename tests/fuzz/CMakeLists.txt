@@ -4,7 +4,7 @@
 set(root ${PROJECT_SOURCE_DIR})
 add_library(epclutch_fuzzlib STATIC
   ${root}/src/sim/reference.cpp ${root}/src/io/errors.cpp ${root}/src/io/csv.cpp ${root}/src/io/log_options.cpp ${root}/src/io/csv_tokenizer.cpp ${root}/src/io/log_plausibility.cpp
-  ${root}/apps/epclutch/options.cpp ${root}/src/io/toml_reader.cpp ${root}/src/io/schema.cpp ${root}/src/io/requirements.cpp ${root}/src/io/kind_keys.cpp ${root}/src/io/observer_table.cpp ${root}/src/io/controller_table.cpp ${root}/src/io/scenario.cpp ${root}/src/io/scenario_writer.cpp
+  ${root}/apps/epclutch/options.cpp ${root}/src/io/toml_reader.cpp ${root}/src/io/schema.cpp ${root}/src/io/requirements.cpp ${root}/src/io/kind_keys.cpp ${root}/src/io/observer_table.cpp ${root}/src/io/controller_table.cpp ${root}/src/io/scenario.cpp ${root}/src/io/load_table.cpp ${root}/src/io/scenario_writer.cpp
   ${root}/src/io/campaign.cpp ${root}/src/io/campaign_vary.cpp ${root}/src/io/tune_file.cpp ${root}/src/sim/sampler.cpp)
 target_include_directories(epclutch_fuzzlib PUBLIC ${root}/include)
 target_link_libraries(epclutch_fuzzlib PUBLIC epclutch_core Eigen3::Eigen Boost::headers tomlplusplus::tomlplusplus fmt::fmt CLI11::CLI11)

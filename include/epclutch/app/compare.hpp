@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "epclutch/app/commands.hpp"
@@ -29,6 +30,9 @@ std::filesystem::path scenarios_dir();
 
 //! A number as compare and report print it: an integer as such, else 5 significant digits, "-" for NaN.
 std::string metric_text(double v);
+//! A metric's value in engineering units by its name's SI suffix: _m in mm, _m_s in mm/s, _pa in
+//! kPa, _s in ms (s from 1 s on), _n in N; others as metric_text(v).
+std::string metric_text(std::string_view name, double v);
 //! A file's text ("" when it cannot be read).
 std::string read_text(const std::filesystem::path& p);
 

@@ -64,6 +64,17 @@ inline constexpr double kMaxDuration = 1e6;
 //! The largest scenario file read (a scenario is a few KiB).
 inline constexpr std::size_t kMaxScenarioBytes = std::size_t{16} << 20;
 
+//! A measured release-force table fitted to a load basis: the non-negative least-squares weights
+//! (monotone where every basis function is, (3.22)/(3.23)), the rms and the largest error [N] and
+//! where that is [m]. plant.load_table / load_table_file of a scenario.
+struct LoadTableFit {
+  std::array<double, physics::kMaxBasisFunctions> theta{};
+  double rms = 0.0, max_error = 0.0, at = 0.0;
+};
+LoadTableFit fit_load_table(const physics::LoadBasis& basis, const std::vector<double>& y, const std::vector<double>& f);
+//! The note a scenario carries of the fit (its weights and errors).
+std::string load_table_note(const physics::LoadBasis& basis, const LoadTableFit& fit, std::size_t points);
+
 //! The folders a scenario, campaign or tune file is found in by its name: each of
 //! EPCLUTCH_SCENARIOS_PATH (':'-separated; the pip-installed package sets its own scenarios),
 //! then the scenarios/ of the source tree this build was made from, where it exists.

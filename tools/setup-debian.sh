@@ -10,7 +10,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev librapidcheck-dev libceres-dev
   pybind11-dev python3-dev python3-numpy python3-matplotlib python3-pytest python3-scipy python3-distributed
   clang libclang-rt-14-dev valgrind
-  libmatio-dev python3-plotly chromium chromium-driver python3-selenium python3-setuptools python3-pip
+  libmatio-dev python3-plotly chromium chromium-driver python3-selenium python3-setuptools python3-pip python3-venv
   libpagmo-dev libnlopt-cxx-dev libxsimd-dev
 )
 

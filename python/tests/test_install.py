@@ -25,7 +25,9 @@ def test_pip_install_into_a_venv_and_run_outside_the_source_tree(src, tmp_path):
     env["EPCLUTCH_BUILD_DIR"] = str(build)
     env["PIP_NO_INDEX"] = "1"
     venv_dir = tmp_path / "venv"
-    subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv_dir)], check=True)
+    made = subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv_dir)], capture_output=True, text=True)
+    if made.returncode != 0:
+        pytest.skip(f"python3 -m venv fails ({made.stderr.strip()[-200:]}; apt-get install python3-venv)")
     py = venv_dir / "bin" / "python"
     r = subprocess.run([str(py), "-m", "pip", "install", "--no-build-isolation", "--no-index", "--no-deps", str(src)],
                        capture_output=True, text=True, env=env, cwd=tmp_path)
@@ -56,7 +58,9 @@ def test_the_installed_package_has_the_command_and_the_scenarios_by_name(src, tm
     env["EPCLUTCH_BUILD_DIR"] = str(build)
     env["PIP_NO_INDEX"] = "1"
     venv_dir = tmp_path / "venv"
-    subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv_dir)], check=True)
+    made = subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv_dir)], capture_output=True, text=True)
+    if made.returncode != 0:
+        pytest.skip(f"python3 -m venv fails ({made.stderr.strip()[-200:]}; apt-get install python3-venv)")
     py, exe = venv_dir / "bin" / "python", venv_dir / "bin" / "epclutch"
     r = subprocess.run([str(py), "-m", "pip", "install", "--no-build-isolation", "--no-index", "--no-deps", str(src)],
                        capture_output=True, text=True, env=env, cwd=tmp_path)

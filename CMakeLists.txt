@@ -73,6 +73,7 @@ find_package(fmt 9 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Ceres 2.1 REQUIRED)
+find_package(ZLIB REQUIRED)  # the report's samples, deflated
 # .mat logs (MATLAB v5, v7, v7.3) through Debian's libmatio-dev; without it .mat logs are refused
 find_package(PkgConfig)
 if(PkgConfig_FOUND)
@@ -159,10 +160,12 @@ epclutch_floor(epclutch
     src/app/report.cpp
     src/app/report_campaign.cpp
     src/app/report_steps.cpp
+    src/app/report_samples.cpp
     src/app/tune.cpp
     src/app/tune_output.cpp
+    src/app/ecu_config.cpp
   PUBLIC epclutch_io epclutch_analysis epclutch_identification
-  PRIVATE nlohmann_json::nlohmann_json fmt::fmt Ceres::ceres)
+  PRIVATE nlohmann_json::nlohmann_json fmt::fmt Ceres::ceres ZLIB::ZLIB)
 # the optimisers of `epclutch tune`: pagmo (CMA-ES) and NLopt (Nelder-Mead), Debian's
 # libpagmo-dev and libnlopt-cxx-dev; a build without one refuses its method with that name
 # The sanitizer build leaves pagmo out: its CMA-ES holds Eigen matrices that libpagmo allocates

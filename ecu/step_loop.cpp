@@ -3,6 +3,8 @@
 // the dual-mode controller of Chapter 6 (or, with EPCLUTCH_ECU_PREDICTIVE, the predictive on/off
 // controller; with EPCLUTCH_ECU_EKF, the extended Kalman filter for the observer), built once
 // from the presets, then one step per 1 ms tick. The I/O is volatile memory standing in for the ADC and the valve drivers.
+// With EPCLUTCH_ECU_CONFIG, the ECU of a header `epclutch ecu-config` wrote (ecu_params.hpp: the
+// recommended design), its fault monitor included, its parameters constants in flash.
 #include "epclutch/control/presets.hpp"
 #include "epclutch/estimation/kalman.hpp"
 #include "epclutch/kinds.hpp"
@@ -16,7 +18,29 @@ volatile double g_supply = 0.0, g_exhaust = 0.0;
 volatile unsigned g_tick = 0;         // incremented by the 1 kHz timer interrupt
 }  // namespace
 
-#ifndef EPCLUTCH_ECU_EMPTY
+#if defined(EPCLUTCH_ECU_CONFIG)
+#include EPCLUTCH_ECU_CONFIG
+
+int main() {
+#ifdef EPCLUTCH_ECU_FLOAT
+  ecu_params::Ecu<float> ecu(ecu_params::kEstimator, ecu_params::kController, ecu_params::kSupervision, ecu_params::kInitialPosition);
+#else
+  ecu_params::Ecu<> ecu(ecu_params::kEstimator, ecu_params::kController, ecu_params::kSupervision, ecu_params::kInitialPosition);
+#endif
+  unsigned last = 0;
+  for (;;) {
+    while (g_tick == last) {
+    }
+    last = g_tick;
+    epclutch::Measurement m;
+    m.t = ecu_params::kSamplePeriod * last;
+    m.y = g_position_m;
+    const epclutch::ControlDecision d = ecu.step(m, g_reference_m);
+    g_supply = d.duties.supply;
+    g_exhaust = d.duties.exhaust;
+  }
+}
+#elif !defined(EPCLUTCH_ECU_EMPTY)
 using namespace epclutch;
 #ifdef EPCLUTCH_ECU_EKF
 using ObserverParams = estimation::ExtendedKalmanFilterParams;

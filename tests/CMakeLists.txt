@@ -30,6 +30,7 @@ add_executable(epclutch_tests
   app/test_campaign.cpp
   app/test_sensitivity.cpp
   app/test_tune.cpp
+  app/test_ecu_config.cpp
   app/test_identify_intervals.cpp
   control/test_switched.cpp
   control/test_analysis.cpp
@@ -57,7 +58,7 @@ target_compile_definitions(epclutch_alloc_tests PRIVATE EPCLUTCH_SOURCE_DIR="${P
 gtest_discover_tests(epclutch_alloc_tests DISCOVERY_TIMEOUT 60)
 
 if(EPCLUTCH_BUILD_APPS)
-  add_executable(epclutch_acceptance acceptance/test_cli.cpp acceptance/test_logs.cpp)
+  add_executable(epclutch_acceptance acceptance/test_cli.cpp acceptance/test_logs.cpp acceptance/test_ecu.cpp)
   target_link_libraries(epclutch_acceptance PRIVATE epclutch::epclutch epclutch_warnings GTest::gtest_main)
   if(MATIO_FOUND)  # the .mat tests write v7.3 and v5 files with matio itself
     target_link_libraries(epclutch_acceptance PRIVATE PkgConfig::MATIO)
@@ -67,6 +68,36 @@ if(EPCLUTCH_BUILD_APPS)
     EPCLUTCH_CLI="$<TARGET_FILE:epclutch_cli>" EPCLUTCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(epclutch_acceptance epclutch_cli)
   gtest_discover_tests(epclutch_acceptance DISCOVERY_TIMEOUT 60 PROPERTIES LABELS acceptance)
+endif()
+
+# The ECU program on the host (ecu/replay.cpp) built with headers `epclutch ecu-config` wrote: the
+# one the ECU example builds with (ecu/ecu_params.hpp, the recommended design; checked to be what
+# ecu-config writes now) and one written at build time for the thesis's Chapter 6 design. Each
+# gives the commands, modes and estimates of simulate's trace of its scenario, bit for bit.
+if(EPCLUTCH_BUILD_APPS)
+  set(ecu_thesis_header ${CMAKE_CURRENT_BINARY_DIR}/ecu_params_thesis_ch6.hpp)
+  add_custom_command(OUTPUT ${ecu_thesis_header}
+                     COMMAND epclutch_cli ecu-config ${PROJECT_SOURCE_DIR}/scenarios/thesis-ch6-observer-dual-mode.toml --out ${ecu_thesis_header}
+                     DEPENDS epclutch_cli ${PROJECT_SOURCE_DIR}/scenarios/thesis-ch6-observer-dual-mode.toml
+                     COMMENT "epclutch ecu-config thesis-ch6-observer-dual-mode")
+  foreach(design thesis recommended)
+    add_executable(ecu_replay_${design} ${PROJECT_SOURCE_DIR}/ecu/replay.cpp)
+    target_link_libraries(ecu_replay_${design} PRIVATE epclutch::epclutch epclutch_warnings)
+  endforeach()
+  target_sources(ecu_replay_thesis PRIVATE ${ecu_thesis_header})
+  target_compile_definitions(ecu_replay_thesis PRIVATE EPCLUTCH_ECU_CONFIG="${ecu_thesis_header}")
+  target_compile_definitions(ecu_replay_recommended PRIVATE EPCLUTCH_ECU_CONFIG="${PROJECT_SOURCE_DIR}/ecu/ecu_params.hpp")
+  foreach(row "thesis;thesis-ch6-observer-dual-mode" "recommended;epclutch-recommended")
+    list(GET row 0 design)
+    list(GET row 1 scenario)
+    set(run ${CMAKE_CURRENT_BINARY_DIR}/ecu_replay_${design}_run)
+    add_test(NAME ecu.replay.${design}
+             COMMAND sh -c "rm -rf '${run}' && '$<TARGET_FILE:epclutch_cli>' simulate '${PROJECT_SOURCE_DIR}/scenarios/${scenario}.toml' --out '${run}' --quiet && '$<TARGET_FILE:ecu_replay_${design}>' '${run}/trace.csv'")
+    set_tests_properties(ecu.replay.${design} PROPERTIES LABELS acceptance TIMEOUT 300)
+  endforeach()
+  add_test(NAME ecu.config.current
+           COMMAND sh -c "'$<TARGET_FILE:epclutch_cli>' ecu-config '${PROJECT_SOURCE_DIR}/scenarios/epclutch-recommended.toml' --out '${CMAKE_CURRENT_BINARY_DIR}/ecu_params_now.hpp' && cmp '${CMAKE_CURRENT_BINARY_DIR}/ecu_params_now.hpp' '${PROJECT_SOURCE_DIR}/ecu/ecu_params.hpp' || { echo 'ecu/ecu_params.hpp is not what ecu-config writes now: epclutch ecu-config scenarios/epclutch-recommended.toml --out ecu/ecu_params.hpp'; exit 1; }")
+  set_tests_properties(ecu.config.current PROPERTIES LABELS acceptance)
 endif()
 
 # The fuzz targets' seed corpus (and every regression input) replayed with the normal compiler

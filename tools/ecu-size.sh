@@ -17,12 +17,13 @@ status=0
 for row in "dual-mode double ecu_step_loop 65536" "dual-mode float ecu_step_loop_float 65536" \
            "predictive double ecu_step_loop_predictive 65536" "predictive float ecu_step_loop_predictive_float 65536" \
            "dual-mode+ekf double ecu_step_loop_ekf 65536" "dual-mode+ekf float ecu_step_loop_ekf_float 65536" \
-           "predictive+ekf float ecu_step_loop_predictive_ekf_float 65536"; do
+           "predictive+ekf float ecu_step_loop_predictive_ekf_float 65536" \
+           "ecu-config(recommended,monitor) float ecu_step_loop_config_float 65536"; do
   read -r ctrl scalar name limit <<<"$row"
   elf=build/cortex-m4/ecu/$name.elf
   read -r text data bss _ < <(arm-none-eabi-size "$elf" | awk 'NR == 2 {print $1, $2, $3}')
   flash=$(( text + data - btext - bdata ))
-  echo "ecu ($ctrl, $scalar): controller + observer step (construction from the presets included): .text $(( text - btext )) B, .data $(( data - bdata )) B, flash $flash B (target < $limit), .bss $bss B"
+  echo "ecu ($ctrl, $scalar): controller + observer step (its construction included): .text $(( text - btext )) B, .data $(( data - bdata )) B, flash $flash B (target < $limit), .bss $bss B"
   [ "$flash" -lt "$limit" ] || status=1
 done
 exit $status

@@ -5,13 +5,16 @@
 tools/spdx.py [--fix] [ROOT]: lists the tracked C++, Python, shell and CMake files without
 `SPDX-License-Identifier: Apache-2.0` in their first three lines and exits 1 if there are any;
 with --fix adds the line (after a #! line) and exits 0; outside a git checkout exits 77 (skipped). Scenario, data and documentation files
-are not source files and carry none.
+are not source files and carry none; nor do the files a command writes (GENERATED).
 """
 import os
 import subprocess
 import sys
 
 TAG = "SPDX-License-Identifier: Apache-2.0"
+# written by a program of the project, not by hand: its output carries no license of ours (a
+# user's ecu-config header is the user's); the test ecu.config.current keeps this one current
+GENERATED = {"ecu/ecu_params.hpp"}
 
 
 def comment(path: str) -> str | None:
@@ -34,7 +37,7 @@ def main(argv: list[str]) -> int:
     files = listed.stdout.split("\n")
     missing = []
     for rel in files:
-        line = comment(rel) if rel else None
+        line = comment(rel) if rel and rel not in GENERATED else None
         path = os.path.join(root, rel)
         if line is None or not os.path.isfile(path):
             continue

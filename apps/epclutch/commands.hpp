@@ -25,6 +25,7 @@ std::function<int()> register_campaign(CLI::App& app);
 std::function<int()> register_tune(CLI::App& app);
 std::function<int()> register_compare(CLI::App& app);
 std::function<int()> register_report(CLI::App& app);
+std::function<int()> register_ecu_config(CLI::App& app);
 
 //! How the commands that read a log (observe, identify) take its columns: --map, --scale,
 //! --offset, --gauge (io::LogOptions).

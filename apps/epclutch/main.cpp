@@ -73,6 +73,7 @@ int main(int argc, char** argv) {
       epclutch::cli::register_tune(app),
       epclutch::cli::register_compare(app),
       epclutch::cli::register_report(app),
+      epclutch::cli::register_ecu_config(app),
   };
   if (const std::string unknown = argc > 1 ? unknown_subcommand(app, argv[1]) : ""; !unknown.empty()) {
     fmt::print(stderr, "epclutch: {}\n", unknown);

@@ -38,7 +38,7 @@ from .tuning import TuneResult, tune
 
 __all__ = [
     "InputError", "SimulationFailure", "Scenario", "Run", "Estimator", "load_scenario", "parse_scenario", "simulate", "replay", "compare", "report",
-    "observe", "identify", "analyze", "bound", "load_curve", "flow_curves", "alpha_ratio_curve", "presets", "read_log",
+    "observe", "identify", "analyze", "bound", "ecu_config", "load_curve", "flow_curves", "alpha_ratio_curve", "presets", "read_log",
     "read_csv", "campaign", "CampaignResult", "tune", "TuneResult", "Actuator", "Controller", "ModelWarning",
 ]
 
@@ -368,6 +368,26 @@ def bound(scenario: Union[Scenario, PathLike], overrides: Iterable[str] = (), pl
     elif not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario, overrides)
     return _core.bound(scenario)
+
+
+def ecu_config(scenario: Union[Scenario, PathLike], overrides: Iterable[str] = (), format: str = "cpp",
+               namespace: str = "ecu_params", out: Optional[PathLike] = None) -> str:
+    """``epclutch ecu-config``: the scenario's ECU configuration (estimator, controller, models,
+    delays, limits, fault monitor) as a C++ header of constexpr structures, or as JSON
+    (``format="json"``); the text, also written to ``out`` where given (docs/ecu.md)."""
+    if format not in ("cpp", "json"):
+        raise InputError(f"format: '{format}' is not cpp or json")
+    if not namespace.isidentifier() or not namespace.isascii():
+        raise InputError(f"namespace: '{namespace}' is not a C++ identifier")
+    if not isinstance(scenario, Scenario):
+        scenario = load_scenario(scenario, overrides)
+    text = _core.ecu_config(scenario, format, namespace)
+    if out is not None:
+        tmp = os.fspath(out) + ".partial"
+        with open(tmp, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(tmp, out)
+    return text
 
 
 def load_curve(basis: str, theta: Optional[Sequence[float]] = None, start: float = 0.0, stop: float = 0.025,

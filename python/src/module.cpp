@@ -26,6 +26,7 @@
 
 #include "epclutch/app/campaign.hpp"
 #include "epclutch/app/commands.hpp"
+#include "epclutch/app/ecu_config.hpp"
 #include "epclutch/control/controllers.hpp"
 #include "epclutch/kinds.hpp"
 #include "epclutch/app/compare.hpp"
@@ -935,6 +936,19 @@ PYBIND11_MODULE(_core, m) {
         return record_dict(b.record());
       },
       py::arg("scenario"), "The physical floor of tracking (the keys of bound --json)");
+
+  m.def(
+      "ecu_config",
+      [](const io::Scenario& s, const std::string& format, const std::string& name_space, const std::string& name) {
+        app::EcuConfigOptions o;
+        o.format = format == "json" ? app::EcuConfigFormat::Json : app::EcuConfigFormat::Cpp;
+        o.name_space = name_space;
+        o.scenario = name.empty() ? std::filesystem::path(s.file).stem().string() : name;
+        o.generator = "epclutch (Python)";
+        return app::ecu_config(s, o);
+      },
+      py::arg("scenario"), py::arg("format") = "cpp", py::arg("namespace") = "ecu_params", py::arg("name") = "",
+      "The ECU configuration of a scenario (epclutch ecu-config): the C++ header's or the JSON's text");
 
   m.def(
       "load_curve",

@@ -261,3 +261,23 @@ def test_your_own_actuator_from_python_is_the_clis(src, tmp_path):
     c = json.loads(cli("analyze", sc, "--set", "controller.k=500", "--json").stdout)
     assert a["attraction_level"] == c["attraction_level"] > 0
     assert a["attraction_level_thesis"] is None  # not the preset's gains: no thesis figure
+
+
+def test_ecu_config_is_the_clis(src, tmp_path):
+    # the JSON of the Python call holds the CLI's values (the generator line aside)
+    text = epclutch.ecu_config(src / "scenarios/epclutch-recommended.toml", ["controller.band_m=0.25e-3"], format="json",
+                               out=tmp_path / "cfg.json")
+    ours = json.loads(text)
+    assert json.loads((tmp_path / "cfg.json").read_text()) == ours
+    cli("ecu-config", str(src / "scenarios/epclutch-recommended.toml"), "--set", "controller.band_m=0.25e-3", "--out", str(tmp_path / "cli.json"))
+    theirs = json.loads((tmp_path / "cli.json").read_text())
+    for d in (ours, theirs):
+        d.pop("generator")
+    assert ours == theirs
+    assert ours["controller"]["params"]["settings"]["band"] == 0.25e-3
+    header = epclutch.ecu_config("thesis-ch6-observer-dual-mode", namespace="truck_a")
+    assert "namespace truck_a {" in header and "DualModeControllerParams" in header
+    with pytest.raises(epclutch.InputError, match="namespace"):
+        epclutch.ecu_config("thesis-ch6-observer-dual-mode", namespace="9lives")
+    with pytest.raises(epclutch.InputError, match="observer.kind"):
+        epclutch.ecu_config("thesis-ch6-observer-dual-mode", ['observer.kind="true-state"'])

@@ -58,7 +58,7 @@ def test_the_report_is_one_self_contained_file(report):
     # the title names both runs and the headline metrics
     assert re.search(r"<b>thesis</b>.*mean \|e\| [0-9.]+ mm", html) and re.search(r"<b>ours</b>.*floor ratio", html)
     # 20 s at 1 ms is 20 001 samples a series: drawn as envelopes of at most 6000 points
-    n = [len(m.split(",")) for m in re.findall(r'"mode":"lines","name":"(?![^"]*of the plant)[^"]*","x":\[([^\]]*)\]', html)]
+    n = [len(m.split(",")) for m in re.findall(r'"mode":"lines","name":"(?![^"]*(?:of the plant|steps meeting|steps failing))[^"]*","x":\[([^\]]*)\]', html)]
     assert n and max(n) <= 6000 and min(n) > 10
     # the truth beside the estimates: the plant's theta and D, where the run has them
     for truth in ("thesis: theta_1 of the plant", "thesis: theta_2 of the plant", "thesis: D of the plant (right axis)"):
@@ -88,6 +88,43 @@ def test_the_report_in_headless_chromium(report, tmp_path):
     colours = np.unique((img.reshape(-1, 3) * 255).astype(np.uint8), axis=0)
     ink = np.mean(img.sum(axis=2) < 2.9)  # not white
     assert len(colours) > 20 and ink > 0.01, f"blank screenshot: {len(colours)} colours, {ink:.3%} ink"
+
+
+ZOOM = """
+const done = arguments[arguments.length - 1];
+const el = document.getElementById('position');
+const count = (a, b) => { const tr = el.data.find(t => t.name === 'thesis: y'); const i = tr.x.map((x, k) => [x, tr.y[k]]).filter(p => p[0] >= a && p[0] <= b); return i; };
+const inView = count(5.0, 5.05).length, whole = el.data.find(t => t.name === 'thesis: y').x.length;
+const step = (change, then) => { const before = window.epclutchRedraws || 0; Plotly.relayout(el, change);
+  const wait = () => (window.epclutchRedraws || 0) > before ? then() : setTimeout(wait, 20); wait(); };
+step({'xaxis.range': [5.0, 5.05]}, () => { const zoomed = count(5.0, 5.05);
+  step({'xaxis.autorange': true}, () => done([inView, zoomed, whole, el.data.find(t => t.name === 'thesis: y').x.length,
+                                              performance.getEntriesByType('resource').map(e => e.name)])); });
+"""
+
+
+def test_a_zoom_is_redrawn_from_every_sample_in_view(report):
+    d = browser()
+    try:
+        d.get(report.as_uri())
+        d.set_script_timeout(30)
+        before, zoomed, whole, reset, fetched = d.execute_async_script(ZOOM)
+        errors = [e for e in d.get_log("browser") if e["level"] == "SEVERE"]
+    finally:
+        d.quit()
+    assert not errors, errors
+    assert not fetched, f"the page fetched {fetched}"
+    # 50 ms of a 1 ms trace: the envelope of the whole run has a few points there, the zoom all 51
+    assert before < 45 <= len(zoomed), (before, len(zoomed))
+    # the samples are the trace's (float32 in the page)
+    import csv
+    with open(report.parent / "thesis" / "trace.csv") as f:
+        rows = [(float(r["t_s"]), float(r["y_m"])) for r in csv.DictReader(f) if 5.0 <= float(r["t_s"]) <= 5.05]
+    assert len(zoomed) == len(rows)
+    for (t, y), (tz, yz) in zip(rows, zoomed):
+        assert abs(tz - t) < 1e-9 and abs(yz - 1e3 * y) <= 1e-6 * max(1.0, abs(1e3 * y)), (t, y, tz, yz)
+    # a reset draws the whole run's envelope again
+    assert reset == whole
 
 
 def test_compare_and_report_from_python(report, tmp_path):
@@ -145,3 +182,33 @@ def test_a_campaign_folders_report_shows_what_drives_its_runs(src, tmp_path):
     # a campaign folder is reported alone
     r = cli("report", tmp_path / "c", tmp_path / "c", "--out", tmp_path / "two.html", check=False)
     assert r.returncode == 2 and "is a campaign folder: report it alone" in r.stderr
+
+
+def test_the_steps_are_overlaid_from_their_start_against_the_requirement(report):
+    import csv
+    import json as json_
+    html = report.read_text()
+    figures = json_.loads(re.search(r"const EPCLUTCH_FIGURES = (\{.*\});\n", html).group(1).replace("<\\/", "</"))
+    steps = figures["steps"]
+    with open(report.parent / "thesis" / "steps.csv") as f:
+        rows = [r for r in csv.DictReader(f) if r["judged"] == "1"]
+    met = [r for r in rows if r["meets"] == "1"]
+    failed = [r for r in rows if r["meets"] == "0"]
+    by = {t["name"]: t for t in steps["data"]}
+    good, bad = by[f"thesis: {len(met)} steps meeting"], by[f"thesis: {len(failed)} steps failing"]
+    assert good["line"]["color"] == "#2ca02c" and bad["line"]["color"] == "#d62728"
+    # each step apart (a gap), from 0 ms, the distance to its target along the step: the trace's
+    # position at the step's start and 100 ms later (to 0.1 um)
+    with open(report.parent / "thesis" / "trace.csv") as f:
+        y = {round(float(r["t_s"]), 6): float(r["y_m"]) for r in csv.DictReader(f)}
+    for trace, chosen in ((good, met), (bad, failed)):
+        starts = [0] + [i + 1 for i, x in enumerate(trace["x"]) if x is None][:-1]
+        assert len(starts) == len(chosen)
+        for at, r in zip(starts, chosen):
+            t0, to, sign = float(r["t_start_s"]), float(r["to_m"]), 1.0 if float(r["to_m"]) >= float(r["from_m"]) else -1.0
+            for k in (0, 100):
+                assert trace["x"][at + k] == float(k)
+                assert abs(trace["y"][at + k] - 1e3 * sign * (y[round(t0 + 1e-3 * k, 6)] - to)) < 1e-4, (r, k)
+            assert trace["y"][at] < 0.0  # every step starts short of its target
+    # the requirement's reach time marked
+    assert steps["layout"]["annotations"][0]["text"] == "required reach 100 ms"

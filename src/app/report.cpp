@@ -97,16 +97,20 @@ const std::vector<double>* col(const io::CsvTable& t, const char* name) {
   return i < 0 ? nullptr : &t.columns[static_cast<std::size_t>(i)];
 }
 
+//! A series drawn as its envelope; where that leaves samples out, every sample into `store`, for
+//! the page to redraw a zoom from.
 json line(const RunData& r, std::size_t run, const std::vector<double>& t, const std::vector<double>& y, const std::string& what,
-          double scale, const char* dash, std::size_t max_points) {
+          double scale, const char* dash, std::size_t max_points, SampleStore& store) {
   const auto keep = envelope(t, y, max_points);
   json xs = json::array(), ys = json::array();
   for (const std::size_t i : keep) {
     xs.push_back(t[i]);
     ys.push_back(y[i] * scale);
   }
-  return {{"type", "scatter"}, {"mode", "lines"}, {"name", r.name + ": " + what}, {"x", std::move(xs)}, {"y", std::move(ys)},
-          {"line", {{"color", kColours[run % 8]}, {"width", 1.2}, {"dash", dash}}}};
+  json l = {{"type", "scatter"}, {"mode", "lines"}, {"name", r.name + ": " + what}, {"x", std::move(xs)}, {"y", std::move(ys)},
+            {"line", {{"color", kColours[run % 8]}, {"width", 1.2}, {"dash", dash}}}};
+  if (keep.size() < std::min(t.size(), y.size())) l["meta"] = {{"full", {{"t", store.time(run, t)}, {"y", store.series(y, scale)}}}};
+  return l;
 }
 
 }  // namespace
@@ -195,6 +199,8 @@ Report build_report(const std::vector<std::filesystem::path>& folders, std::size
   for (const auto& r : runs) names += (names.empty() ? "" : " vs ") + r.name;
 
   Report rep;
+  rep.max_points = max_points;
+  SampleStore samples;
   auto figure = [&](const std::string& id, const std::string& title, const std::string& y, json data) {
     if (data.empty()) return;
     rep.figures.push_back({id, title});
@@ -216,8 +222,8 @@ Report build_report(const std::vector<std::filesystem::path>& folders, std::size
           lo[i] = (*ref)[i] - tol;
           hi[i] = (*ref)[i] + tol;
         }
-        json a = line(r, k, *t, lo, "tolerance band", 1e3, "solid", max_points);
-        json b = line(r, k, *t, hi, "tolerance band", 1e3, "solid", max_points);
+        json a = line(r, k, *t, lo, "tolerance band", 1e3, "solid", max_points, samples);
+        json b = line(r, k, *t, hi, "tolerance band", 1e3, "solid", max_points, samples);
         a["line"] = {{"width", 0}, {"color", "rgba(120,120,120,0.3)"}};
         a["showlegend"] = false;
         b["line"] = {{"width", 0}, {"color", "rgba(120,120,120,0.3)"}};
@@ -226,13 +232,30 @@ Report build_report(const std::vector<std::filesystem::path>& folders, std::size
         data.push_back(std::move(a));
         data.push_back(std::move(b));
       }
-      if (ref != nullptr) data.push_back(line(r, k, *t, *ref, "reference", 1e3, "dot", max_points));
-      if (const auto* y = col(r.trace, "y_m")) data.push_back(line(r, k, *t, *y, "y", 1e3, "solid", max_points));
-      else if (const auto* ym = col(r.trace, "y_meas_m")) data.push_back(line(r, k, *t, *ym, "y measured", 1e3, "solid", max_points));
-      if (const auto* ys = col(r.trace, "y_sim_m")) data.push_back(line(r, k, *t, *ys, "y simulated (fit)", 1e3, "dash", max_points));
+      if (ref != nullptr) data.push_back(line(r, k, *t, *ref, "reference", 1e3, "dot", max_points, samples));
+      if (const auto* y = col(r.trace, "y_m")) data.push_back(line(r, k, *t, *y, "y", 1e3, "solid", max_points, samples));
+      else if (const auto* ym = col(r.trace, "y_meas_m")) data.push_back(line(r, k, *t, *ym, "y measured", 1e3, "solid", max_points, samples));
+      if (const auto* ys = col(r.trace, "y_sim_m")) data.push_back(line(r, k, *t, *ys, "y simulated (fit)", 1e3, "dash", max_points, samples));
       for (auto& m : step_markers(r.name, k, steps[k])) data.push_back(std::move(m));
     }
     figure("position", "Position and reference (tolerance band; each judged step's verdict at its start)", "y [mm]", std::move(data));
+  }
+  // every judged step from its start, against the requirement
+  {
+    json data = json::array();
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      const auto* t = col(runs[k].trace, "t_s");
+      const auto* y = col(runs[k].trace, "y_m") != nullptr ? col(runs[k].trace, "y_m") : col(runs[k].trace, "y_meas_m");
+      if (t == nullptr || y == nullptr) continue;
+      for (auto& o : step_overlays(runs[k].name, k, steps[k], *t, *y)) data.push_back(std::move(o));
+    }
+    figure("steps", "Each judged step from its start: green meets the requirement, red fails it", "distance to the target along the step [mm]",
+           std::move(data));
+    if (rep.specs.count("steps") != 0) {
+      auto& l = rep.specs["steps"]["layout"];
+      l["xaxis"]["title"]["text"] = "time since the step [ms]";
+      mark_required_reach(l, steps[0]);
+    }
   }
   // pressure with its estimate
   {
@@ -241,10 +264,10 @@ Report build_report(const std::vector<std::filesystem::path>& folders, std::size
       const auto& r = runs[k];
       const auto* t = col(r.trace, "t_s");
       if (t == nullptr) continue;
-      if (const auto* p = col(r.trace, "p_a_pa")) data.push_back(line(r, k, *t, *p, "p_A", 1e-3, "solid", max_points));
-      if (const auto* p = col(r.trace, "p_a_meas_pa")) data.push_back(line(r, k, *t, *p, "p_A measured", 1e-3, "solid", max_points));
-      if (const auto* p = col(r.trace, "p_a_hat_pa")) data.push_back(line(r, k, *t, *p, "p_A estimate", 1e-3, "dash", max_points));
-      if (const auto* p = col(r.trace, "p_a_sim_pa")) data.push_back(line(r, k, *t, *p, "p_A simulated (fit)", 1e-3, "dash", max_points));
+      if (const auto* p = col(r.trace, "p_a_pa")) data.push_back(line(r, k, *t, *p, "p_A", 1e-3, "solid", max_points, samples));
+      if (const auto* p = col(r.trace, "p_a_meas_pa")) data.push_back(line(r, k, *t, *p, "p_A measured", 1e-3, "solid", max_points, samples));
+      if (const auto* p = col(r.trace, "p_a_hat_pa")) data.push_back(line(r, k, *t, *p, "p_A estimate", 1e-3, "dash", max_points, samples));
+      if (const auto* p = col(r.trace, "p_a_sim_pa")) data.push_back(line(r, k, *t, *p, "p_A simulated (fit)", 1e-3, "dash", max_points, samples));
     }
     figure("pressure", "Chamber pressure p_A and its estimate", "p_A [kPa]", std::move(data));
   }
@@ -255,11 +278,11 @@ Report build_report(const std::vector<std::filesystem::path>& folders, std::size
       const auto& r = runs[k];
       const auto* t = col(r.trace, "t_s");
       if (t == nullptr) continue;
-      if (const auto* u = col(r.trace, "u_supply")) data.push_back(line(r, k, *t, *u, "supply duty", 1.0, "solid", max_points));
+      if (const auto* u = col(r.trace, "u_supply")) data.push_back(line(r, k, *t, *u, "supply duty", 1.0, "solid", max_points, samples));
       if (const auto* u = col(r.trace, "u_exhaust")) {
         std::vector<double> neg(u->size());
         for (std::size_t i = 0; i < u->size(); ++i) neg[i] = -(*u)[i];
-        data.push_back(line(r, k, *t, neg, "exhaust duty (drawn negative)", 1.0, "dot", max_points));
+        data.push_back(line(r, k, *t, neg, "exhaust duty (drawn negative)", 1.0, "dot", max_points, samples));
       }
     }
     figure("valves", "Valve commands", "duty [-]", std::move(data));
@@ -272,7 +295,7 @@ Report build_report(const std::vector<std::filesystem::path>& folders, std::size
       const auto& r = runs[k];
       const auto* t = col(r.trace, "t_s");
       const auto* m = col(r.trace, "mode");
-      if (t != nullptr && m != nullptr) data.push_back(line(r, k, *t, *m, "mode", 1.0, "solid", max_points));
+      if (t != nullptr && m != nullptr) data.push_back(line(r, k, *t, *m, "mode", 1.0, "solid", max_points, samples));
       mode_legend.insert(r.modes.begin(), r.modes.end());
     }
     std::string legend;
@@ -288,10 +311,10 @@ Report build_report(const std::vector<std::filesystem::path>& folders, std::size
       if (t == nullptr) continue;
       for (int i = 1; i <= 4; ++i) {
         const std::string name = fmt::format("theta_hat_{}", i);
-        if (const auto* th = col(r.trace, name.c_str())) data.push_back(line(r, k, *t, *th, name, 1.0, i == 1 ? "solid" : "dash", max_points));
+        if (const auto* th = col(r.trace, name.c_str())) data.push_back(line(r, k, *t, *th, name, 1.0, i == 1 ? "solid" : "dash", max_points, samples));
       }
       if (const auto* d = col(r.trace, "d_hat")) {
-        json l = line(r, k, *t, *d, "D_hat [N s/m] (right axis)", 1.0, "dot", max_points);
+        json l = line(r, k, *t, *d, "D_hat [N s/m] (right axis)", 1.0, "dot", max_points, samples);
         l["yaxis"] = "y2";
         data.push_back(std::move(l));
       }
@@ -400,6 +423,7 @@ Report build_report(const std::vector<std::filesystem::path>& folders, std::size
     }
   }
   body += steps_section(run_names, steps);
+  rep.samples = samples.blobs();
   rep.title = "epclutch report: " + names;
   rep.body = std::move(body);
   return rep;
@@ -416,7 +440,8 @@ std::string report_html(const Report& r, const std::string& plotly) {
   h += "<script>\n" + plotly + "\n</script>\n</head>\n<body>\n";
   // the plots first, the tables below them
   h += "<h1>" + html_escape(r.title) + "</h1>\n" + r.lead;
-  h += "<h2>Plots</h2>\n<p>Drag to zoom, double-click to reset; long runs are drawn as min/max envelopes.</p>\n";
+  h += "<h2>Plots</h2>\n<p>Drag to zoom, double-click to reset; long runs are drawn as min/max envelopes, and a zoom is redrawn "
+       "from every sample in view.</p>\n";
   for (const auto& [id, title] : r.figures) h += "<div class=\"plot\" id=\"" + id + "\" title=\"" + html_escape(title) + "\"></div>\n";
   h += r.body;
   json specs = json::object();
@@ -424,9 +449,11 @@ std::string report_html(const Report& r, const std::string& plotly) {
   std::string data = specs.dump();
   // "</" cannot end the script early
   for (std::size_t at = 0; (at = data.find("</", at)) != std::string::npos; at += 3) data.replace(at, 2, "<\\/");
-  h += "<script>\nconst EPCLUTCH_FIGURES = " + data + ";\n"
+  // every sample of the envelopes, base64 (no "</" in it), redrawn on zoom
+  h += "<script>\nconst EPCLUTCH_SAMPLES = " + r.samples.dump() + ";\n" + zoom_script(r.max_points) +
+       "const EPCLUTCH_FIGURES = " + data + ";\n"
        "for (const [id, f] of Object.entries(EPCLUTCH_FIGURES)) {\n"
-       "  Plotly.newPlot(id, f.data, f.layout, {responsive: true, displaylogo: false});\n"
+       "  Plotly.newPlot(id, f.data, f.layout, {responsive: true, displaylogo: false}).then(() => epclutchZoom(id));\n"
        "}\n</script>\n</body>\n</html>\n";
   return h;
 }

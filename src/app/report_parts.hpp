@@ -17,6 +17,23 @@ using json = nlohmann::ordered_json;
 
 inline constexpr const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf"};
 
+//! Every sample of the report's series, for the page to redraw a zoom at full resolution
+//! (report_samples.cpp): a run's times once, each series' values (times its scale) once.
+class SampleStore {
+ public:
+  //! The id of run `run`'s times (stored on the first call).
+  std::string time(std::size_t run, const std::vector<double>& t);
+  //! The id of a series' values times `scale`.
+  std::string series(const std::vector<double>& y, double scale);
+  const nlohmann::json& blobs() const noexcept { return blobs_; }
+
+ private:
+  nlohmann::json blobs_ = nlohmann::json::object();
+};
+//! The page's script that redraws each series with "meta.full" from EPCLUTCH_SAMPLES on a zoom
+//! (epclutchZoom(id) per plot).
+std::string zoom_script(std::size_t max_points);
+
 //! A plot's layout: its title, the axes' titles, the legend below.
 json layout(const std::string& title, const std::string& x, const std::string& y);
 std::string html_escape(std::string_view s);
@@ -35,6 +52,15 @@ TextTable read_text_table(const std::filesystem::path& path);
 //! Each judged step of a run's steps.csv as a marker on the position plot: a circle where it met
 //! the requirement, a cross where it did not, its hover text the criterion missed.
 json step_markers(const std::string& run_name, std::size_t run, const TextTable& steps);
+//! Each judged step of a run overlaid from its start (x: ms since the step, y: the distance to
+//! its target in the direction of the step, mm: every step starts at minus its size and ends near
+//! 0, an overshoot above it), `window` long or to the next step; green where it met the
+//! requirement, red where not (two traces, the steps apart by gaps), the run's dash.
+json step_overlays(const std::string& run_name, std::size_t run, const TextTable& steps, const std::vector<double>& t,
+                   const std::vector<double>& y, double window = 0.3);
+//! A dotted line at the reach time the steps are judged by, on the overlays' layout `l` (where
+//! one reach time holds for every judged step).
+void mark_required_reach(json& l, const TextTable& steps);
 //! The "Steps" section: per run the judged steps, how many met the requirement, the failures by
 //! criterion, and the failed steps (the first `rows`) with their figures.
 std::string steps_section(const std::vector<std::string>& run_names, const std::vector<TextTable>& steps, std::size_t rows = 40);

@@ -6,7 +6,9 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <algorithm>
 #include <map>
+#include <set>
 
 #include "epclutch/app/compare.hpp"
 #include "epclutch/io/csv.hpp"
@@ -88,6 +90,54 @@ json step_markers(const std::string& run_name, std::size_t run, const TextTable&
                    {"legendgroup", "steps" + std::to_string(run)}});
   }
   return out;
+}
+
+json step_overlays(const std::string& run_name, std::size_t run, const TextTable& steps, const std::vector<double>& t,
+                   const std::vector<double>& y, double window) {
+  const int t0 = steps.index("t_start_s"), from = steps.index("from_m"), to = steps.index("to_m"), judged = steps.index("judged"),
+            meets = steps.index("meets");
+  json out = json::array();
+  if (t0 < 0 || from < 0 || to < 0 || judged < 0 || meets < 0 || t.empty() || y.size() != t.size()) return out;
+  static constexpr const char* kDashes[] = {"solid", "dot", "dash", "longdash", "dashdot"};
+  for (const bool met : {false, true}) {  // the meeting ones drawn over the failing ones
+    json xs = json::array(), ys = json::array();
+    long n = 0;
+    for (std::size_t k = 0; k < steps.rows.size(); ++k) {
+      const auto& row = steps.rows[k];
+      if (steps.number(row, judged) != 1.0 || (steps.number(row, meets) == 1.0) != met) continue;
+      const double start = steps.number(row, t0), target = steps.number(row, to), dir = target >= steps.number(row, from) ? 1.0 : -1.0;
+      double end = start + window;
+      if (k + 1 < steps.rows.size()) end = std::min(end, steps.number(steps.rows[k + 1], t0));
+      const auto first = static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), start - 1e-9) - t.begin());
+      for (std::size_t i = first; i < t.size() && t[i] < end - 1e-9; ++i) {
+        // to 1 us and 0.1 um: the page's text stays short
+        xs.push_back(std::round(1e6 * (t[i] - start)) / 1e3);
+        ys.push_back(std::round(1e7 * dir * (y[i] - target)) / 1e4);
+      }
+      xs.push_back(nullptr);  // a gap before the next step
+      ys.push_back(nullptr);
+      ++n;
+    }
+    if (n == 0) continue;
+    out.push_back({{"type", "scatter"}, {"mode", "lines"}, {"name", fmt::format("{}: {} step{} {}", run_name, n, n == 1 ? "" : "s", met ? "meeting" : "failing")},
+                   {"x", std::move(xs)}, {"y", std::move(ys)}, {"connectgaps", false}, {"opacity", met ? 0.45 : 0.7},
+                   {"line", {{"color", met ? "#2ca02c" : "#d62728"}, {"width", 1.0}, {"dash", kDashes[run % 5]}}}});
+  }
+  return out;
+}
+
+void mark_required_reach(json& l, const TextTable& steps) {
+  std::set<double> required;
+  const int rr = steps.index("required_reach_time_s"), judged = steps.index("judged");
+  for (const auto& row : steps.rows) {
+    if (rr >= 0 && judged >= 0 && steps.number(row, judged) == 1.0) required.insert(steps.number(row, rr));
+  }
+  if (required.size() != 1 || !std::isfinite(*required.begin())) return;
+  const double x = 1e3 * *required.begin();
+  l["shapes"] = json::array({{{"type", "line"}, {"xref", "x"}, {"yref", "paper"}, {"x0", x}, {"x1", x}, {"y0", 0}, {"y1", 1},
+                              {"line", {{"color", "#555"}, {"width", 1}, {"dash", "dot"}}}}});
+  l["annotations"] = json::array({{{"x", x}, {"y", 1}, {"xref", "x"}, {"yref", "paper"}, {"text", fmt::format("required reach {:.0f} ms", x)},
+                                   {"showarrow", false}, {"xanchor", "left"}, {"yanchor", "top"}}});
 }
 
 std::string steps_section(const std::vector<std::string>& run_names, const std::vector<TextTable>& steps, std::size_t rows) {

@@ -217,7 +217,7 @@ TEST(Cli, UnstableStepIsRefusedBeforeTheRun) {
 
 TEST(Cli, HelpOnEveryCommand) {
   const auto d = work_dir();
-  for (const char* c : {"", "simulate ", "replay ", "load-curve ", "presets ", "analyze ", "observe ", "bound "}) {
+  for (const char* c : {"", "simulate ", "replay ", "load-curve ", "presets ", "analyze ", "observe ", "bound ", "ecu-config "}) {
     const CliRun r = cli(std::string(c) + "--help", d);
     EXPECT_EQ(r.rc, 0) << c;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << c;

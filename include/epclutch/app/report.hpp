@@ -29,6 +29,10 @@ struct Report {
   std::string body;                                      //!< below the plots: the metrics table, the differences, the steps (HTML)
   std::vector<std::pair<std::string, std::string>> figures;  //!< element id, title, in page order
   std::map<std::string, nlohmann::ordered_json> specs;   //!< id -> {data, layout} for Plotly.newPlot
+  //! Every sample of the series drawn as envelopes (id -> packed values; report_samples.cpp),
+  //! which the page redraws a zoom from; and the most points a series is drawn with.
+  nlohmann::json samples = nlohmann::json::object();
+  std::size_t max_points = 6000;
 };
 //! The report of the run folders (each with trace.csv; metrics.json and scenario.toml where the
 //! run wrote them). InputError naming a folder that is not a run or has no trace.

@@ -72,6 +72,21 @@ enum class LoadBasisKind { ThesisCh3, AppendixA, Exponential };
 //! Appendix A, or the exponential load of (4.2) as a one-element basis (phi_1 = f_l, theta = [1]).
 class LoadBasis {
  public:
+  //! Everything a basis holds: what `epclutch ecu-config` writes, so that a basis is a constant
+  //! expression on the target (its splines computed on the host, none at start-up).
+  struct Parts {
+    LoadBasisKind kind = LoadBasisKind::ThesisCh3;
+    int n = 0;        //!< basis functions
+    int n_knots = 0;  //!< knots used of `knots`
+    std::array<double, 4> knots{};
+    std::array<PiecewisePolynomial, kMaxBasisFunctions> fn{};
+    ExponentialLoadParams exp{};
+  };
+  LoadBasis() = default;
+  //! The basis of `parts()` (of a basis built by the functions below): the same basis, bit for bit.
+  constexpr explicit LoadBasis(const Parts& p) noexcept : kind_(p.kind), n_(p.n), n_knots_(p.n_knots), knots_(p.knots), fn_(p.fn), exp_(p.exp) {}
+  Parts parts() const noexcept { return {kind_, n_, n_knots_, knots_, fn_, exp_}; }
+
   //! Two B-splines of 3.5, (3.25)/(3.26): knots t1 < t2 < t3 (default 0, 0.5, 8 mm);
   //! phi_1 rises to `magnitude` (400) at t2 with zero slope; phi_2 is linear with slope
   //! `slope` (1e5, THESIS-NOTES.md) on [t1, t2), quadratic to zero slope at t3.

@@ -17,7 +17,7 @@ namespace epclutch::cli {
 namespace {
 struct Args {
   std::string basis;
-  std::string theta, knots;
+  std::string theta, knots, table;
   double from = 0.0, to = 0.025, step = 1e-4;
 };
 
@@ -36,13 +36,15 @@ std::function<int()> register_load_curve(CLI::App& app) {
       ->check(CLI::IsMember({"thesis-ch3", "appendix-a", "exponential"}));
   c->add_option("--theta", a->theta, "Weights a,b,... (default: the preset's)");
   c->add_option("--knots", a->knots, "The basis's knots a,b,... [m] (default: the thesis's; e.g. shifted, Figure 3.3)");
+  c->add_option("--table", a->table, "A measured release-force table, CSV y_m,f_n: the weights fitted to it (the fit printed to stderr)");
   c->add_option("--from", a->from, "First position [m]");
   c->add_option("--to", a->to, "Last position [m]");
   c->add_option("--step", a->step, "Grid step [m]");
   return [a, c]() -> int {
     if (!c->parsed()) return -1;
     const std::vector<double> th = parse_numbers("--theta", a->theta);
-    const auto curve = app::load_curve(a->basis, th, a->from, a->to, a->step, parse_numbers("--knots", a->knots));
+    const auto curve = app::load_curve(a->basis, th, a->from, a->to, a->step, parse_numbers("--knots", a->knots), a->table);
+    if (!curve.note.empty()) fmt::print(stderr, "epclutch: {}\n", curve.note);
     std::string out;
     for (std::size_t i = 0; i < curve.names.size(); ++i) {
       if (i > 0) out += ',';

@@ -391,10 +391,12 @@ def ecu_config(scenario: Union[Scenario, PathLike], overrides: Iterable[str] = (
 
 
 def load_curve(basis: str, theta: Optional[Sequence[float]] = None, start: float = 0.0, stop: float = 0.025,
-               step: float = 1e-4, knots: Optional[Sequence[float]] = None) -> dict[str, np.ndarray]:
-    """``epclutch load-curve``: y_m, phi_1..phi_n, f_l_N of a basis on a grid (other knots [m] optional)."""
+               step: float = 1e-4, knots: Optional[Sequence[float]] = None, table: Optional[PathLike] = None) -> dict[str, Any]:
+    """``epclutch load-curve``: y_m, phi_1..phi_n, f_l_N of a basis on a grid (other knots [m]
+    optional); ``table``: a release-force CSV (y_m,f_n) whose fit gives the weights, its fit in
+    ``"note"``."""
     return _core.load_curve(basis, [] if theta is None else [float(x) for x in theta], start, stop, step,
-                            [] if knots is None else [float(x) for x in knots])
+                            [] if knots is None else [float(x) for x in knots], "" if table is None else os.fspath(table))
 
 
 def flow_curves(plant: str, pressures: Sequence[float]) -> dict[str, np.ndarray]:

@@ -953,12 +953,15 @@ PYBIND11_MODULE(_core, m) {
   m.def(
       "load_curve",
       [](const std::string& basis, const std::vector<double>& theta, double start, double stop, double step,
-         const std::vector<double>& knots) {
-        const auto c = app::load_curve(basis, theta, start, stop, step, knots);
-        return columns_dict(c.names, c.columns);
+         const std::vector<double>& knots, const std::string& table) {
+        const auto c = app::load_curve(basis, theta, start, stop, step, knots, table);
+        py::dict d = columns_dict(c.names, c.columns);
+        if (!c.note.empty()) d["note"] = c.note;
+        return d;
       },
       py::arg("basis"), py::arg("theta") = std::vector<double>{}, py::arg("start") = 0.0, py::arg("stop") = 0.025,
-      py::arg("step") = 1e-4, py::arg("knots") = std::vector<double>{}, "A load basis and f_l on a grid: y_m, phi_1.., f_l_N");
+      py::arg("step") = 1e-4, py::arg("knots") = std::vector<double>{}, py::arg("table") = std::string(),
+      "A load basis and f_l on a grid: y_m, phi_1.., f_l_N (with a table: the weights fitted to it, and its note)");
 
   m.def(
       "flow_curves",

@@ -8,7 +8,9 @@
 
 #include "epclutch/app/commands.hpp"
 #include "epclutch/control/presets.hpp"
+#include "epclutch/io/csv.hpp"
 #include "epclutch/io/errors.hpp"
+#include "epclutch/io/scenario.hpp"
 #include "epclutch/physics/valve_flow.hpp"
 #include "epclutch/plant/plant.hpp"
 #include "epclutch/plant/presets.hpp"
@@ -18,7 +20,7 @@ namespace epclutch::app {
 using namespace io;
 
 LoadCurve load_curve(const std::string& basis, const std::vector<double>& theta, double from, double to, double step,
-                     const std::vector<double>& knots) {
+                     const std::vector<double>& knots, const std::filesystem::path& table) {
   const auto named = physics::LoadBasis::kind_of(basis);
   if (!named) throw InputError("--basis", 0, 0, basis, "expected thesis-ch3, appendix-a or exponential");
   const physics::LoadBasisKind kind = *named;
@@ -38,9 +40,27 @@ LoadCurve load_curve(const std::string& basis, const std::vector<double>& theta,
     }
     std::copy(theta.begin(), theta.end(), m.theta.begin());
   }
+  std::string note;
+  if (!table.empty()) {
+    if (!theta.empty()) throw InputError("--table", 0, 0, "theta", "the weights are fitted to the table: give --theta or --table, not both");
+    const io::CsvTable t = io::read_csv(table);
+    const auto& ys = t.columns[static_cast<std::size_t>(t.require("y_m"))];
+    const auto& fs = t.columns[static_cast<std::size_t>(t.require("f_n"))];
+    for (std::size_t i = 0; i < t.rows(); ++i) {
+      if (!(ys[i] >= 0.0)) throw InputError(table.string(), t.lines[i], 0, "y_m", "positions must be >= 0");
+      if (i > 0 && !(ys[i] > ys[i - 1])) throw InputError(table.string(), t.lines[i], 0, "y_m", "positions must increase strictly");
+    }
+    if (ys.size() < static_cast<std::size_t>(n)) {
+      throw InputError(table.string(), 0, 0, "y_m", fmt::format("{} points for the {} weights of the basis {}: give at least as many", ys.size(), n, basis));
+    }
+    const io::LoadTableFit fit = io::fit_load_table(m.basis, ys, fs);
+    m.theta = fit.theta;
+    note = table.string() + ": " + io::load_table_note(m.basis, fit, ys.size());
+  }
   if (!std::isfinite(from) || !std::isfinite(to) || !(to >= from)) throw InputError("--from/--to", 0, 0, "range", "need finite --from <= --to");
   if (!(step > 0.0) || (to - from) / step > 1e7) throw InputError("--step", 0, 0, "step", "must be > 0 and give at most 1e7 points");
   LoadCurve c;
+  c.note = std::move(note);
   c.names.emplace_back("y_m");
   for (int i = 1; i <= n; ++i) c.names.push_back(fmt::format("phi_{}", i));
   c.names.emplace_back("f_l_N");

@@ -73,6 +73,26 @@ TEST(Cli, LoadCurvePrintsBasisAndForce) {
   const CliRun e = cli("load-curve --basis exponential", d);
   EXPECT_EQ(e.rc, 0);
   EXPECT_EQ(e.out.substr(0, e.out.find('\n')), "y_m,phi_1,f_l_N");
+  // a measured table (the basis's own curve at theta = (3, 7), sampled every 0.5 mm): its fit
+  // gives that curve back, and the note says the weights
+  const CliRun g = cli("load-curve --basis thesis-ch3 --theta 3,7 --from 0 --to 0.02 --step 0.0005", d);
+  ASSERT_EQ(g.rc, 0) << g.err;
+  std::string table = g.out;
+  table.replace(0, table.find('\n'), "y_m,phi_1,phi_2,f_n");
+  write(d / "table.csv", table);
+  const CliRun t = cli("load-curve --basis thesis-ch3 --table " + (d / "table.csv").string() + " --from 0 --to 0.02 --step 0.0005", d);
+  ASSERT_EQ(t.rc, 0) << t.err;
+  EXPECT_NE(t.err.find("theta"), std::string::npos) << t.err;
+  const auto fitted = epclutch::io::parse_csv(t.out, "fitted"), truth = epclutch::io::parse_csv(g.out, "truth");
+  const auto& ff = fitted.columns[static_cast<std::size_t>(fitted.require("f_l_N"))];
+  const auto& ft = truth.columns[static_cast<std::size_t>(truth.require("f_l_N"))];
+  ASSERT_EQ(ff.size(), ft.size());
+  for (std::size_t i = 0; i < ff.size(); ++i) EXPECT_NEAR(ff[i], ft[i], 1e-6 * (1.0 + std::abs(ft[i]))) << i;
+  EXPECT_EQ(cli("load-curve --basis thesis-ch3 --theta 3,7 --table " + (d / "table.csv").string(), d).rc, 2);
+  write(d / "bad.csv", "y_m,f_n\n0.002,10\n0.001,20\n0.003,30\n");
+  const CliRun b = cli("load-curve --basis thesis-ch3 --table " + (d / "bad.csv").string(), d);
+  EXPECT_EQ(b.rc, 2);
+  EXPECT_NE(b.err.find("bad.csv:3"), std::string::npos) << b.err;
 }
 
 TEST(Cli, ReplayWithThesisCh6IsPhysicallySoundAndReproducible) {

@@ -179,11 +179,13 @@ BoundReport bound(const Scenario& s, const std::string& name);
 struct LoadCurve {
   std::vector<std::string> names;
   std::vector<std::vector<double>> columns;
+  std::string note;  //!< with a table: its fit (the weights, the rms and largest error)
 };
 //! `knots` empty for the thesis's knots, else the basis's knots [m] (e.g. shifted for the
-//! Multiple Model Scheme of Figure 3.3).
+//! Multiple Model Scheme of Figure 3.3). `table`: a measured release-force table (CSV y_m,f_n)
+//! whose fit to the basis gives the weights (as plant.load_table_file; not with `theta`).
 LoadCurve load_curve(const std::string& basis, const std::vector<double>& theta, double from, double to, double step,
-                     const std::vector<double>& knots = {});
+                     const std::vector<double>& knots = {}, const std::filesystem::path& table = {});
 
 //! The flows of Figure 3.1 for a plant preset on a pressure grid: w_v(p, u = 1), w_v(p, u = -1)
 //! (3.18) and w_r(p) (3.21) [kg/s]. Columns p_pa, w_v_supply_kg_s, w_v_exhaust_kg_s, w_r_kg_s.

@@ -11,7 +11,7 @@
 #include "epclutch/app/commands.hpp"
 #include "epclutch/app/ecu_config.hpp"
 #include "epclutch/io/errors.hpp"
-#include "epclutch/io/output.hpp"
+#include "epclutch/io/atomic_file.hpp"
 
 namespace epclutch::cli {
 namespace {
@@ -55,16 +55,9 @@ std::function<int()> register_ecu_config(CLI::App& app) {
       fmt::print("{}", text);
       return 0;
     }
-    // the whole file or none: written beside it, then renamed over it
-    const std::filesystem::path out(a->out), tmp = out.string() + ".partial";
-    try {
-      io::write_text_file(tmp, text);
-      std::filesystem::rename(tmp, out);
-    } catch (...) {
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      throw;
-    }
+    std::error_code ec;
+    if (std::filesystem::is_directory(a->out, ec)) throw io::InputError("--out", 0, 0, a->out, "is a folder: give the file's name (ecu_params.hpp)");
+    io::write_file_atomically(a->out, text);  // the whole file or none
     return 0;
   };
 }

@@ -383,10 +383,17 @@ def ecu_config(scenario: Union[Scenario, PathLike], overrides: Iterable[str] = (
         scenario = load_scenario(scenario, overrides)
     text = _core.ecu_config(scenario, format, namespace)
     if out is not None:
-        tmp = os.fspath(out) + ".partial"
-        with open(tmp, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.replace(tmp, out)
+        import tempfile
+        folder, name = os.path.split(os.path.abspath(os.fspath(out)))
+        fd, tmp = tempfile.mkstemp(prefix=f".{name}.tmp.", dir=folder)  # a name of its own per call
+        try:
+            with os.fdopen(fd, "w", encoding="utf-8") as f:
+                f.write(text)
+            os.replace(tmp, out)
+        except BaseException:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+            raise
     return text
 
 

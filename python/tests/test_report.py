@@ -212,3 +212,21 @@ def test_the_steps_are_overlaid_from_their_start_against_the_requirement(report)
             assert trace["y"][at] < 0.0  # every step starts short of its target
     # the requirement's reach time marked
     assert steps["layout"]["annotations"][0]["text"] == "required reach 100 ms"
+
+
+def test_two_threads_reporting_to_one_file_each_leave_a_whole_page(report, tmp_path):
+    import concurrent.futures
+    import epclutch
+    d = report.parent
+    out = tmp_path / "same.html"
+    pages = {}
+    for name in ("thesis", "ours"):
+        epclutch.report([d / name], tmp_path / f"{name}.html")
+        pages[name] = (tmp_path / f"{name}.html").read_bytes()
+    with concurrent.futures.ThreadPoolExecutor(2) as pool:
+        for _ in range(6):
+            a = pool.submit(epclutch.report, [d / "thesis"], out, force=True)
+            b = pool.submit(epclutch.report, [d / "ours"], out, force=True)
+            a.result(), b.result()  # neither fails
+            assert out.read_bytes() in pages.values(), "a page mixed from two reports"
+    assert not [p for p in os.listdir(tmp_path) if ".tmp." in p], os.listdir(tmp_path)

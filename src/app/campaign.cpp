@@ -21,6 +21,29 @@
 #include "epclutch/sim/metrics.hpp"
 
 namespace epclutch::app {
+namespace {
+//! Up to `count` threads of `worker` into `threads`, as many as the system starts (the workers
+//! share the tasks: fewer threads only take longer); never std::terminate for a thread refused.
+template <class W>
+void start_threads(std::vector<std::thread>& threads, int count, W& worker) {
+  try {
+    threads.reserve(static_cast<std::size_t>(std::max(0, count)));
+    for (int j = 0; j < count; ++j) threads.emplace_back(worker);
+  } catch (const std::exception&) {
+  }
+}
+//! One thread of `worker` into `t`; false where the system does not start it.
+template <class W>
+bool start_threads(std::thread& t, W& worker) {
+  try {
+    t = std::thread(worker);
+    return true;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+}  // namespace
+
 
 using io::InputError;
 
@@ -119,9 +142,9 @@ CampaignRunner::CampaignRunner(io::Campaign c, bool check, const std::function<v
   const long cores = jobs_wanted > 0 ? jobs_wanted : static_cast<long>(std::thread::hardware_concurrency());
   const int jobs = static_cast<int>(std::clamp<long>(cores, 1, std::max(1L, n / 16)));
   std::vector<std::thread> threads;
-  for (int j = 1; j < jobs; ++j) threads.emplace_back(worker);
-  if (progress) {
-    std::thread last(worker);
+  start_threads(threads, jobs - 1, worker);
+  std::thread last;
+  if (progress && start_threads(last, worker)) {
     while (done.load() < n && next.load() < std::min(n, first_bad.load())) {
       progress(done.load(), n);
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -280,10 +303,10 @@ std::vector<CampaignRow> run_campaign(const CampaignRunner& r, std::vector<Campa
     worker();
   } else {
     std::vector<std::thread> threads;
-    for (int j = 1; j < jobs; ++j) threads.emplace_back(worker);
-    if (o.progress) {
+    start_threads(threads, jobs - 1, worker);
+    std::thread last;
+    if (o.progress && start_threads(last, worker)) {
       // the calling thread reports; the workers run
-      std::thread last(worker);
       while (finished.load() < static_cast<long>(todo.size()) && !abort.load() && !(o.stop != nullptr && o.stop->load() != 0)) {
         o.progress(already + finished.load(), n, failed_before + failed.load());
         std::this_thread::sleep_for(std::chrono::milliseconds(100));

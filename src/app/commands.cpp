@@ -102,8 +102,9 @@ Scenario scenario_from_plant_preset(const std::string& preset, const std::vector
 }
 
 bool names_a_file(const std::string& plant) {
+  // a folder is not an actuator: one named like a preset does not shadow the preset
   std::error_code ec;
-  return plant.find(".toml") != std::string::npos || std::filesystem::exists(plant, ec);
+  return plant.find(".toml") != std::string::npos || std::filesystem::is_regular_file(plant, ec);
 }
 
 Scenario actuator_scenario(const std::string& plant, const std::vector<std::string>& overrides) {

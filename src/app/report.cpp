@@ -17,6 +17,7 @@
 #include <sstream>
 
 #include "epclutch/app/compare.hpp"
+#include "epclutch/io/atomic_file.hpp"
 #include "epclutch/io/csv.hpp"
 #include "epclutch/io/errors.hpp"
 #include "epclutch/io/scenario.hpp"
@@ -464,6 +465,18 @@ void write_report(const std::vector<std::filesystem::path>& folders, const std::
   std::error_code ec;
   if (fs::is_directory(out, ec)) throw InputError("--out", 0, 0, out.string(), "is a folder: give the report's file name (report.html)");
   if (fs::exists(out, ec) && !force) throw InputError("--out", 0, 0, out.string(), "exists; pass --force to replace it");
+  if (fs::exists(out, ec)) {
+    // --force replaces a report, not a device or what the report reads
+    if (!fs::is_regular_file(out, ec)) throw InputError("--out", 0, 0, out.string(), "is not a regular file: --force replaces only a file");
+    for (const auto& f : folders) {
+      for (const char* n : {"trace.csv", "metrics.json", "steps.csv", "scenario.toml", "fit.json", "model.toml", "runs.csv", "summary.json",
+                            "sensitivity.json"}) {
+        if (fs::equivalent(out, f / n, ec)) {
+          throw InputError("--out", 0, 0, out.string(), fmt::format("is the {} of {}: the report does not replace what it reads", n, f.string()));
+        }
+      }
+    }
+  }
   const fs::path js = plotly_js();
   if (js.empty()) {
     throw InputError("report", 0, 0, "plotly.js",
@@ -471,22 +484,8 @@ void write_report(const std::vector<std::filesystem::path>& folders, const std::
   }
   const Report r = build_report(folders, max_points);
   const std::string html = report_html(r, read_text(js));
-  // whole or not at all: a temporary file beside the target, renamed
-  const fs::path tmp = out.parent_path() / (out.filename().string() + fmt::format(".tmp.{}", ::getpid()));
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    f << html;
-    f.close();
-    if (!f) {
-      fs::remove(tmp, ec);
-      throw io::SimulationFailure("cannot write " + out.string() + ": " + std::strerror(errno) + "; nothing was written");
-    }
-  }
-  fs::rename(tmp, out, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw io::SimulationFailure("cannot write " + out.string() + ": " + ec.message() + "; nothing was written");
-  }
+  // whole or not at all, under a temporary name of its own (two calls to one file do not mix)
+  io::write_file_atomically(out, html);
 }
 
 }  // namespace epclutch::app

@@ -9,6 +9,8 @@
 #include <thread>
 #include <vector>
 
+#include "epclutch/parallel.hpp"
+
 namespace epclutch::control {
 namespace {
 
@@ -130,14 +132,9 @@ template <class F>
 void for_each_index(int n, int threads, const RayProblem& state, long& evaluations, F&& f) {
   threads = std::max(1, std::min(threads, n));
   std::vector<RayProblem> states(static_cast<std::size_t>(threads), state);
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) {
-    pool.emplace_back([&, t] {
-      for (int i = t; i < n; i += threads) f(states[static_cast<std::size_t>(t)], i);
-    });
-  }
-  for (int i = 0; i < n; i += threads) f(states[0], i);
-  for (auto& th : pool) th.join();
+  run_shares(threads, [&](int t) {
+    for (int i = t; i < n; i += threads) f(states[static_cast<std::size_t>(t)], i);
+  });
   for (const auto& s : states) evaluations += s.evaluations;
 }
 }  // namespace

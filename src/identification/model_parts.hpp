@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "epclutch/identification/model_fit.hpp"
+#include "epclutch/parallel.hpp"
 #include "fit_simulation.hpp"
 
 namespace epclutch::identification::model_parts {
@@ -72,13 +73,9 @@ std::vector<detail::Openings> openings_of(const plant::PlantParams& model, const
 template <class F>
 void on_threads(int n, int threads, F&& f) {
   threads = std::max(1, std::min(threads, n));
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t) {
-    pool.emplace_back([&, t] {
-      for (int i = t; i < n; i += threads) f(i);
-    });
-  }
-  for (auto& th : pool) th.join();
+  run_shares(threads, [&](int t) {
+    for (int i = t; i < n; i += threads) f(i);
+  });
 }
 
 //! The model with every constant of scalar T.

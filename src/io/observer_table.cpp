@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <iterator>
 #include <sstream>
 #include <type_traits>
 #include <variant>
@@ -18,6 +19,19 @@
 
 namespace epclutch::io {
 namespace detail {
+
+void check_scenario_tables(const toml::table& doc, const std::string& file) {
+  static constexpr std::string_view kTables[] = {"plant",   "valves",       "sensors", "observer",  "controller",
+                                                 "reference", "metrics", "requirements", "faults", "simulation"};
+  for (const auto& [k, v] : doc) {
+    if (std::find(std::begin(kTables), std::end(kTables), k.str()) != std::end(kTables)) continue;
+    std::string expected;
+    for (auto t : kTables) expected += (expected.empty() ? "" : ", ") + std::string(t);
+    const auto& at = k.source().begin.line > 0 ? k.source() : v.source();
+    throw InputError(file, static_cast<long>(at.begin.line), static_cast<long>(at.begin.column), std::string(k.str()),
+                     "unknown table of a scenario file; expected one of " + expected);
+  }
+}
 
 plant::PlantParams read_design_model(Reader& r, std::string_view key, const plant::PlantParams& fallback, std::string& name,
                                      std::string& preset) {
@@ -52,6 +66,7 @@ plant::PlantParams read_design_model(Reader& r, std::string_view key, const plan
   if (!exists && !v.ends_with(".toml")) r.fail(key, "unknown value \"" + echo(v) + "\"; expected " + expected);
   if (!exists) r.fail(key, "no such scenario file " + path.string());
   const toml::table doc = parse_toml(scenario_file_text(path), path.string());
+  check_scenario_tables(doc, path.string());
   const toml::node* plant_table = doc.get("plant");
   if (plant_table == nullptr || !plant_table->is_table()) r.fail(key, path.string() + " has no [plant] table to take the model from");
   Context ctx;

@@ -30,6 +30,11 @@ physics::LoadBasisKind basis_kind(const Reader& r, const std::string& key, const
 //! The [controller] table (controller_table.cpp): its kind and that kind's keys into s.config.controller.
 void read_controller(Reader r, Scenario& s);
 
+//! The tables a scenario file may hold; a file read for a part of it (a --plant actuator, a
+//! design model, model.toml) is refused, naming file, line and table, for any other top-level key
+//! (a misspelt [valve] read as no valves at all, silently).
+void check_scenario_tables(const toml::table& doc, const std::string& file);
+
 //! A design model key (observer.model, controller.model): a plant preset; "plant" (`fallback`,
 //! the scenario's plant); a scenario file whose [plant] table is the model (relative to the
 //! scenario's folder); or a table of [plant] keys. `name` receives the preset, "" for the

@@ -17,11 +17,14 @@
 #include <mutex>
 #include <fstream>
 #include <sys/resource.h>
+#include <sstream>
 #include <thread>
 #include <vector>
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "epclutch/io/errors.hpp"
+#include "epclutch/parallel.hpp"
 
 namespace epclutch::io {
 
@@ -127,6 +130,47 @@ std::string replace_refusal(const fs::path& dir, const std::vector<fs::path>& in
 }
 
 bool process_alive(long pid) { return pid > 0 && (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM); }
+
+//! When process pid started (clock ticks since boot: /proc/PID/stat, field 22); -1 where unknown.
+long long process_start(long pid) {
+  std::ifstream f("/proc/" + std::to_string(pid) + "/stat");
+  std::string line;
+  std::getline(f, line);
+  const auto close = line.rfind(')');  // the command name may hold spaces and parentheses
+  if (close == std::string::npos) return -1;
+  std::istringstream in(line.substr(close + 1));
+  std::string field;
+  for (int i = 3; i < 22 && (in >> field); ++i) {
+  }
+  long long start = -1;
+  return in >> start ? start : -1;
+}
+
+std::string host_name() {
+  char b[256] = {};
+  if (::gethostname(b, sizeof b - 1) != 0) return "?";
+  return b;
+}
+
+//! What a lock records of its writer: pid, start time and host.
+std::string lock_record() { return fmt::format("{} {} {}\n", ::getpid(), process_start(::getpid()), host_name()); }
+
+//! Whether the writer a lock records still runs. A pid alive with another start time is another
+//! process (the pid reused): stale. A lock of another host cannot be checked: held. A lock of an
+//! older version (the pid alone) is held only by a live epclutch or Python process.
+bool lock_held(const std::string& record, long& pid, std::string& host) {
+  std::istringstream in(record);
+  long long start = -2;
+  in >> pid >> start >> host;
+  if (!host.empty() && host != host_name()) return true;
+  if (!process_alive(pid)) return false;
+  if (start >= 0) return process_start(pid) == start;
+  std::ifstream cmd("/proc/" + std::to_string(pid) + "/cmdline");
+  char buf[4096] = {};
+  cmd.read(buf, sizeof buf - 1);
+  const std::string c(buf, static_cast<std::size_t>(std::max<std::streamsize>(0, cmd.gcount())));
+  return c.find("epclutch") != std::string::npos || c.find("python") != std::string::npos;
+}
 
 // What an interrupted process removes: the temporary folder and the lock of every OutputDir alive.
 // Fixed slots of plain characters, so that the signal handler reads them without allocating.
@@ -271,7 +315,7 @@ OutputDir::OutputDir(std::filesystem::path target, bool force, const std::vector
   for (int attempt = 0; attempt < 2 && !locked_; ++attempt) {
     const int fd = ::open(lock_.c_str(), O_CREAT | O_EXCL | O_WRONLY, 0644);
     if (fd >= 0) {
-      const std::string pid = std::to_string(::getpid()) + "\n";
+      const std::string pid = lock_record();
       const bool ok = ::write(fd, pid.data(), pid.size()) == static_cast<ssize_t>(pid.size());
       ::close(fd);
       if (!ok) throw InputError(lock_.string(), 0, 0, "--out", "cannot write the lock file");
@@ -281,10 +325,13 @@ OutputDir::OutputDir(std::filesystem::path target, bool force, const std::vector
     }
     if (errno != EEXIST) throw InputError(lock_.string(), 0, 0, "--out", std::string("cannot create the lock file: ") + std::strerror(errno));
     long other = 0;
-    std::ifstream(lock_) >> other;
-    if (process_alive(other)) {
+    std::string host, record;
+    std::getline(std::ifstream(lock_), record);
+    if (lock_held(record, other, host)) {
       throw InputError(target_.string(), 0, 0, "--out",
-                       "another epclutch run (pid " + std::to_string(other) + ") is writing this folder; wait for it or choose another --out");
+                       "another epclutch run (pid " + std::to_string(other) + (host.empty() || host == host_name() ? "" : " on " + host) +
+                           ") is writing this folder; wait for it or choose another --out (or remove " + lock_.string() +
+                           " if it is not running)");
     }
     fs::remove(lock_, ec);  // its writer is gone: take the lock over
   }
@@ -365,12 +412,10 @@ void write_trace_csv(std::ostream& out, const sim::Trace& t, unsigned threads) {
   const unsigned hw = threads > 0 ? threads : std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
   const std::size_t blocks = n < 20000 ? 1 : hw;
   std::vector<std::string> text(blocks);
-  std::vector<std::thread> workers;
-  for (std::size_t b = 1; b < blocks; ++b) {
-    workers.emplace_back([&, b] { text[b] = format_rows(t, n * b / blocks, n * (b + 1) / blocks); });
-  }
-  text[0] = format_rows(t, 0, n / blocks);
-  for (auto& w : workers) w.join();
+  run_shares(static_cast<int>(blocks), [&](int i) {
+    const auto b = static_cast<std::size_t>(i);
+    text[b] = format_rows(t, n * b / blocks, n * (b + 1) / blocks);
+  });
   for (const auto& s : text) out.write(s.data(), static_cast<std::streamsize>(s.size()));
 }
 

@@ -413,6 +413,7 @@ Scenario read_actuator(const std::filesystem::path& path, const std::vector<std:
   ctx.file = path.string();
   ctx.dir = path.parent_path();
   const toml::table file = parse_toml(scenario_file_text(path), path.string());
+  check_scenario_tables(file, path.string());
   toml::table doc;
   for (const char* t : {"plant", "valves"}) {
     if (const toml::node* n = file.get(t)) doc.insert_or_assign(t, *n);

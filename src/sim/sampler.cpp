@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "epclutch/checked.hpp"
 #include "epclutch/plant/seeds.hpp"
 
 namespace epclutch::sim {
@@ -17,7 +18,7 @@ std::size_t VariedKey::dimension() const noexcept {
 long grid_points(const std::vector<VariedKey>& keys) noexcept {
   long n = 1;
   for (const auto& k : keys) {
-    if (k.kind == VariedKey::Kind::List && k.grid) n *= static_cast<long>(k.values.size());
+    if (k.kind == VariedKey::Kind::List && k.grid) n = saturating_mul(n, std::max(1L, static_cast<long>(k.values.size())));
   }
   return n;
 }

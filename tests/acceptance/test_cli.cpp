@@ -1188,6 +1188,16 @@ TEST(Cli, YourOwnActuatorInObserveIdentifyAndBound) {
   expect_bad_input(cli("observe " + log + " --observer full-order --set observer.model=" + (d / "noplant.toml").string() + " --out " +
                            out.string(), d), out, "observer.model", "no [plant] table");
   expect_bad_input(cli("identify " + log + " --set observer.l_v=1 --out " + out.string(), d), out, "--set", "observer.l_v");
+  // a misspelt table in an actuator or a model file is refused as in a scenario (it was read as
+  // no valves at all: the default delays, silently); a folder named like a preset does not shadow it
+  write(d / "typo.toml", "[plant]\npreset = \"thesis-ch5\"\n[valve]\nsupply_delay_s = 0.05\n");
+  expect_bad_input(cli("observe " + log + " --observer full-order --plant " + (d / "typo.toml").string() + " --out " + out.string(), d), out,
+                   "typo.toml:3", "valve");
+  expect_bad_input(cli("observe " + log + " --observer full-order --set observer.model=" + (d / "typo.toml").string() + " --out " +
+                           out.string(), d), out, "typo.toml:3", "valve");
+  fs::create_directories(d / "thesis-ch5");
+  const CliRun shadow = cli("bound " + kSrc + "/scenarios/thesis-ch6-observer-dual-mode.toml --plant thesis-ch5", d, "cd '" + d.string() + "' && ");
+  EXPECT_EQ(shadow.rc, 0) << shadow.err;
 }
 
 // A scenario's observer (and predictive controller) may take its model from another scenario
@@ -1256,6 +1266,15 @@ TEST(Cli, CompareShowsTheMetricsTheThesisFiguresAndTheScenarioDiff) {
   const CliRun folder = cli("report " + (d / "thesis").string() + " --out " + d.string(), d);
   EXPECT_EQ(folder.rc, 2);
   EXPECT_NE(folder.err.find("is a folder"), std::string::npos) << folder.err;
+  // --force replaces a report, never what it reads nor a device
+  const auto trace = slurp(d / "thesis" / "trace.csv");
+  const CliRun own = cli("report " + (d / "thesis").string() + " --out " + (d / "thesis" / "trace.csv").string() + " --force", d);
+  EXPECT_EQ(own.rc, 2) << own.err;
+  EXPECT_NE(own.err.find("does not replace what it reads"), std::string::npos) << own.err;
+  EXPECT_TRUE(slurp(d / "thesis" / "trace.csv") == trace);
+  const CliRun dev = cli("report " + (d / "thesis").string() + " --out /dev/null --force", d);
+  EXPECT_EQ(dev.rc, 2) << dev.err;
+  EXPECT_NE(dev.err.find("not a regular file"), std::string::npos) << dev.err;
   fs::create_directories(d / "empty");
   const CliRun none = cli("compare " + (d / "thesis").string() + " " + (d / "empty").string(), d);
   EXPECT_EQ(none.rc, 2);

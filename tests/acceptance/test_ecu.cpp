@@ -42,7 +42,7 @@ TEST(Cli, EcuConfigWritesTheHeaderAndTheJsonOfAScenario) {
   // the same file again: replaced whole, no partial file left
   ASSERT_EQ(cli("ecu-config " + kSrc + "/scenarios/epclutch-recommended.toml --format cpp --out " + (d / "cfg.json").string(), d).rc, 0);
   EXPECT_NE(read(d / "cfg.json").find("#pragma once"), std::string::npos);
-  EXPECT_FALSE(fs::exists(d / "cfg.json.partial"));
+  for (const auto& e : fs::directory_iterator(d)) EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
 }
 
 TEST(Cli, EcuConfigRefusesWhatCannotRunOnAnEcuAndWritesNothing) {
@@ -57,6 +57,13 @@ TEST(Cli, EcuConfigRefusesWhatCannotRunOnAnEcuAndWritesNothing) {
     EXPECT_EQ(r.rc, 2) << c.args << ": " << r.err;
     EXPECT_NE(r.err.find(c.key), std::string::npos) << c.args << ": " << r.err;
     EXPECT_FALSE(fs::exists(d / "x.hpp")) << c.args;
-    EXPECT_FALSE(fs::exists(d / "x.hpp.partial")) << c.args;
+    for (const auto& e : fs::directory_iterator(d)) EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
   }
+}
+
+TEST(Cli, EcuConfigToAFolderIsRefused) {
+  const auto d = work_dir();
+  const CliRun r = cli("ecu-config thesis-ch6-observer-dual-mode --out " + d.string(), d);
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_NE(r.err.find("is a folder"), std::string::npos) << r.err;
 }

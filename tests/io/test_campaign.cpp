@@ -2,6 +2,8 @@
 // Campaign files: what is read, and every bad file refused with its file, line and key.
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <string>
 
@@ -133,8 +135,17 @@ TEST(Campaign, BadFilesNameTheFileLineAndKey) {
       {kHead + "[vary]\n\"plant.mass_kg\" = { values = [9.0, 10.0] }\n[[compare]]\nname = \"a\"\nset = [\"plant.mass_kg=10.0\"]\n", "compare.set",
        "varied", 7},
   };
-  for (const auto& c : cases) {
-    SCOPED_TRACE(c.text);
+  // a grid of 2^64 points (8 keys of 256 values): its size wrapped to 0 and a run divided by it
+  std::string grid = kHead + "[vary]\n";
+  for (const char* key : {"mass_kg", "area_a_m2", "area_b_m2", "volume_a0_m3", "volume_b0_m3", "temperature_k", "density_kg_m3", "coulomb_friction_n"}) {
+    grid += fmt::format("\"plant.{}\" = {{ grid = true, values = [", key);
+    for (int i = 0; i < 256; ++i) grid += fmt::format("{}{}", i == 0 ? "" : ", ", 1.0 + 1e-3 * i);
+    grid += "] }\n";
+  }
+  std::vector<Case> all = cases;
+  all.push_back({grid, "vary", "more points than a campaign may have runs", 3});
+  for (const auto& c : all) {
+    SCOPED_TRACE(c.text.substr(0, 300));
     const auto r = refusal(c.text);
     EXPECT_EQ(r.file, kFile);
     EXPECT_EQ(r.key, c.key) << r.message;

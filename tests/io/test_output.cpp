@@ -8,6 +8,7 @@
 
 #include <unistd.h>
 
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -15,6 +16,7 @@
 
 #include "epclutch/io/errors.hpp"
 #include "epclutch/io/output.hpp"
+#include "epclutch/parallel.hpp"
 #include "epclutch/control/controllers.hpp"
 #include "epclutch/kinds.hpp"
 
@@ -131,6 +133,38 @@ TEST(OutputDir, OneWriterAtATime) {
   // a lock left by a process that is gone is taken over
   write(d / ".out2.lock", "999999999\n");
   EXPECT_TRUE(run(d / "out2", false));
+  // a lock naming a live process that is not its writer (pid 1, another start time; or pid 1 in
+  // a lock of the pid alone, not an epclutch process) is stale: it blocked the folder for ever
+  char host[256] = {};
+  ::gethostname(host, sizeof host - 1);
+  write(d / ".out3.lock", std::string("1 123456789 ") + host + "\n");
+  EXPECT_TRUE(run(d / "out3", false));
+  write(d / ".out4.lock", "1\n");
+  EXPECT_TRUE(run(d / "out4", false));
+  // a lock of this very process, with its start time: held
+  std::ifstream stat("/proc/self/stat");
+  std::string line;
+  std::getline(stat, line);
+  std::istringstream in(line.substr(line.rfind(')') + 1));
+  std::string field;
+  for (int i = 3; i < 22; ++i) in >> field;
+  long long start = 0;
+  in >> start;
+  write(d / ".out5.lock", std::to_string(::getpid()) + " " + std::to_string(start) + " " + host + "\n");
+  try {
+    OutputDir held(d / "out5", false);
+    FAIL() << "a live writer's lock was taken over";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("another epclutch run (pid " + std::to_string(::getpid()) + ")"), std::string::npos) << e.what();
+  }
+  // and one of another host cannot be checked: held, naming the host
+  write(d / ".out6.lock", "1 5 another-host\n");
+  try {
+    OutputDir held(d / "out6", false);
+    FAIL() << "another host's lock was taken over";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("on another-host"), std::string::npos) << e.what();
+  }
 }
 
 // A property over random output-folder histories: each step sets up a situation of the target
@@ -228,4 +262,26 @@ TEST(MetricsJson, NamesTheModeCodesOfTheRunsController) {
   const auto pred = *kind_by_name<control::ControllerParams>("predictive");
   EXPECT_EQ(nlohmann::json::parse(io::metrics_json(m, modes_of(pred)))["modes"]["5"], "predictive");
   EXPECT_FALSE(nlohmann::json::parse(io::metrics_json(m)).contains("modes"));  // observe: no controller
+}
+
+// Work on threads ends in the caller's exception, never in std::terminate: a std::bad_alloc in
+// a worker (the trace's formatting threads, the attraction analysis, the fit) was uncaught there
+// and aborted the process (exit 134), leaving the lock and the temporary folder.
+TEST(Parallel, AnExceptionOfAnyShareIsTheCallersOnceAllHaveJoined) {
+  std::atomic<int> ran{0};
+  EXPECT_THROW(epclutch::run_shares(4,
+                                    [&](int t) {
+                                      ++ran;
+                                      if (t == 2) throw std::bad_alloc();
+                                    }),
+               std::bad_alloc);
+  EXPECT_EQ(ran.load(), 4) << "every share ran, the others were joined";
+  try {
+    epclutch::run_shares(3, [](int t) {
+      if (t >= 1) throw std::runtime_error(std::to_string(t));
+    });
+    FAIL() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "1") << "the first share's";
+  }
 }

@@ -26,7 +26,8 @@ struct VariedKey {
   std::size_t dimension() const noexcept;
 };
 
-//! The number of grid points: the product of the grid lists' lengths (1 without grid).
+//! The number of grid points: the product of the grid lists' lengths (1 without grid; LONG_MAX
+//! where the product does not fit a long: checked.hpp).
 long grid_points(const std::vector<VariedKey>& keys) noexcept;
 
 //! The values of run `run` (0-based): one vector per key, in the order of `keys`. Lists cycle

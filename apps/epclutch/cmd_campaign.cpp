@@ -12,6 +12,7 @@
 #include <sstream>
 #include <thread>
 
+#include "epclutch/io/terminal.hpp"
 #include "commands.hpp"
 #include "epclutch/app/campaign.hpp"
 #include "epclutch/app/compare.hpp"
@@ -88,7 +89,7 @@ std::function<int()> register_campaign(CLI::App& app) {
     const int jobs = a->jobs > 0 ? a->jobs : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
     const app::CampaignRunner runner(std::move(campaign), true, check_progress, jobs);
     if (tty && tasks > 200) fmt::print(stderr, "\r{:60}\r", "");
-    for (const auto& note : runner.notes()) fmt::print(stderr, "epclutch: warning: {}\n", note);
+    for (const auto& note : runner.notes()) fmt::print(stderr, "epclutch: warning: {}\n", epclutch::io::terminal_safe(note));
     app::CampaignRunOptions o;
     o.jobs = jobs;
     o.batch = a->batch;

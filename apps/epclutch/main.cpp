@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "epclutch/io/terminal.hpp"
 #include "commands.hpp"
 #include "epclutch/io/errors.hpp"
 #include "epclutch/io/output.hpp"
@@ -88,7 +89,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    fmt::print(stderr, "epclutch: {}\n", e.what());
+    fmt::print(stderr, "epclutch: {}\n", epclutch::io::terminal_safe(e.what()));
     return 2;
   }
   try {
@@ -97,10 +98,10 @@ int main(int argc, char** argv) {
       if (rc >= 0) return rc;
     }
   } catch (const epclutch::io::InputError& e) {
-    fmt::print(stderr, "epclutch: {}\n", e.what());
+    fmt::print(stderr, "epclutch: {}\n", epclutch::io::terminal_safe(e.what()));
     return 2;
   } catch (const epclutch::io::SimulationFailure& e) {
-    fmt::print(stderr, "epclutch: {}\n", e.what());
+    fmt::print(stderr, "epclutch: {}\n", epclutch::io::terminal_safe(e.what()));
     return 1;
   } catch (const std::filesystem::filesystem_error& e) {
     // a path the system refused (permissions, a vanished folder): the path and the reason

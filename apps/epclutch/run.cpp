@@ -13,6 +13,7 @@
 #include "epclutch/app/commands.hpp"
 #include "epclutch/io/csv.hpp"
 #include "epclutch/io/errors.hpp"
+#include "epclutch/io/terminal.hpp"
 
 namespace epclutch::cli {
 
@@ -26,7 +27,7 @@ void add_log_options(CLI::App* c, LogArgs& a) {
 
 Log read_log_warned(const std::string& file, const LogArgs& a) {
   Log log = io::read_log(file, io::parse_log_options(a.map, a.scale, a.offset, a.gauge));
-  for (const auto& note : log.notes) fmt::print(stderr, "epclutch: warning: {}\n", note);
+  for (const auto& note : log.notes) fmt::print(stderr, "epclutch: warning: {}\n", epclutch::io::terminal_safe(note));
   return log;
 }
 
@@ -61,7 +62,7 @@ int run_scenario(const io::Scenario& s, const RunOptions& o) {
   }
   const app::SimulateOutput r = app::simulate(s, request);
   if (shown) fmt::print(stderr, "\r{}: [{}] 100.0 %{:12}\n", o.command, std::string(30, '#'), "");
-  for (const auto& w : r.warnings) fmt::print(stderr, "epclutch: warning: {}\n", w);
+  for (const auto& w : r.warnings) fmt::print(stderr, "epclutch: warning: {}\n", epclutch::io::terminal_safe(w));
   if (!o.quiet) {
     fmt::print("{}: {} samples, {:.3g} s simulated in {:.3g} s (real-time factor {:.0f}) -> {}\n", o.command,
                r.result.trace.rows(), r.metrics.duration_s, r.result.wall_time, r.metrics.realtime_factor, o.out.string());

@@ -230,3 +230,46 @@ def test_two_threads_reporting_to_one_file_each_leave_a_whole_page(report, tmp_p
             a.result(), b.result()  # neither fails
             assert out.read_bytes() in pages.values(), "a page mixed from two reports"
     assert not [p for p in os.listdir(tmp_path) if ".tmp." in p], os.listdir(tmp_path)
+
+
+def test_hostile_run_names_are_text_fetch_nothing_and_hide_no_plot(report, tmp_path):
+    # a folder name that opened an HTML comment inside the script (every plot blank), and one of
+    # Plotly's pseudo-HTML whose style fetched a URL from the "offline" page
+    import http.server
+    import threading
+    hits = []
+
+    class Count(http.server.BaseHTTPRequestHandler):
+        def do_GET(self):  # noqa: N802
+            hits.append(self.path)
+            self.send_response(204)
+            self.end_headers()
+
+        def log_message(self, *args):
+            pass
+
+    server = http.server.HTTPServer(("127.0.0.1", 0), Count)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    port = server.server_address[1]
+    names = ["b<!--<script>", f'<span style="background:url(http:127.0.0.1:{port}?x)">s', "<b>bold</b>".replace("/", "")]
+    for n in names:
+        shutil.copytree(report.parent / "thesis", tmp_path / n)
+    out = tmp_path / "hostile.html"
+    cli("report", *[tmp_path / n for n in names], "--out", out)
+    d = browser()
+    try:
+        d.get(out.as_uri())
+        d.set_script_timeout(20)
+        plots = d.execute_async_script("const done = arguments[arguments.length - 1]; setTimeout(() => done("
+                                       "Array.from(document.querySelectorAll('div.plot[id]')).map(e => [e.id, e.data ? e.data.length : 0])), 1500);")
+        legend = d.execute_script("return Array.from(document.querySelectorAll('#position .legendtext')).map(e => e.textContent)")
+        errors = [e for e in d.get_log("browser") if e["level"] == "SEVERE"]
+    finally:
+        d.quit()
+        server.shutdown()
+    assert plots and all(n > 0 for _, n in plots), f"a plot hidden: {plots}"
+    assert not errors, errors
+    assert not hits, f"the page fetched {hits}"
+    # the names shown as they are, markup and all
+    for n in names:
+        assert any(t.startswith(n + ":") for t in legend), (n, legend[:6])

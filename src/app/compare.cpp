@@ -2,6 +2,8 @@
 // epclutch compare: metrics side by side, the floor, the thesis's figures, the scenario diff.
 #include "epclutch/app/compare.hpp"
 
+#include "epclutch/io/terminal.hpp"
+
 #include <fmt/core.h>
 #include <fmt/format.h>
 
@@ -368,7 +370,7 @@ std::string Comparison::text() const {
       out += "\n";
     }
   }
-  return out;
+  return io::terminal_safe(out);  // names and values as text, never a terminal's escape sequence
 }
 
 }  // namespace epclutch::app

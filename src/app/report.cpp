@@ -447,12 +447,10 @@ std::string report_html(const Report& r, const std::string& plotly) {
   h += r.body;
   json specs = json::object();
   for (const auto& [id, title] : r.figures) specs[id] = r.specs.at(id);
-  std::string data = specs.dump();
-  // "</" cannot end the script early
-  for (std::size_t at = 0; (at = data.find("</", at)) != std::string::npos; at += 3) data.replace(at, 2, "<\\/");
-  // every sample of the envelopes, base64 (no "</" in it), redrawn on zoom
+  escape_plotly_text(specs);  // a run's name is text, never markup
+  // every sample of the envelopes (base64), redrawn on zoom; no '<' reaches the HTML parser
   h += "<script>\nconst EPCLUTCH_SAMPLES = " + r.samples.dump() + ";\n" + zoom_script(r.max_points) +
-       "const EPCLUTCH_FIGURES = " + data + ";\n"
+       "const EPCLUTCH_FIGURES = " + script_json(specs) + ";\n"
        "for (const [id, f] of Object.entries(EPCLUTCH_FIGURES)) {\n"
        "  Plotly.newPlot(id, f.data, f.layout, {responsive: true, displaylogo: false}).then(() => epclutchZoom(id));\n"
        "}\n</script>\n</body>\n</html>\n";

@@ -30,6 +30,11 @@ class SampleStore {
  private:
   nlohmann::json blobs_ = nlohmann::json::object();
 };
+//! Every text Plotly draws (trace names, hover texts, titles) escaped as HTML entities: Plotly
+//! reads its strings as pseudo-HTML (<b>, <a href>, <span style>), and a run folder's name may be
+//! anything. The figures' JSON for a <script>: every '<' written \u003c.
+void escape_plotly_text(json& j);
+std::string script_json(const json& j);
 //! The page's script that redraws each series with "meta.full" from EPCLUTCH_SAMPLES on a zoom
 //! (epclutchZoom(id) per plot).
 std::string zoom_script(std::size_t max_points);

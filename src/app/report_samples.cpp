@@ -76,6 +76,60 @@ std::string SampleStore::series(const std::vector<double>& y, double scale) {
   return id;
 }
 
+namespace {
+//! Text for Plotly's pseudo-HTML: no tag can open ('<' and '>' as entities, and '&'); Plotly
+//! decodes these three, not &quot;.
+std::string plotly_escape(const std::string& s) {
+  std::string o;
+  for (const char c : s) {
+    if (c == '<') o += "&lt;";
+    else if (c == '>') o += "&gt;";
+    else if (c == '&') o += "&amp;";
+    else o += c;
+  }
+  return o;
+}
+}  // namespace
+
+void escape_plotly_text(json& j) {
+  static constexpr std::string_view kText[] = {"name", "text", "hovertext", "title", "legendgrouptitle"};
+  auto is_text = [](std::string_view key) {
+    for (const auto k : kText) {
+      if (k == key) return true;
+    }
+    return false;
+  };
+  if (j.is_object()) {
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      if (is_text(it.key()) && it->is_string()) {
+        *it = plotly_escape(it->get<std::string>());
+      } else if (is_text(it.key()) && it->is_array()) {
+        for (auto& e : *it) {
+          if (e.is_string()) e = plotly_escape(e.get<std::string>());
+        }
+      } else {
+        escape_plotly_text(*it);
+      }
+    }
+  } else if (j.is_array()) {
+    for (auto& e : j) escape_plotly_text(e);
+  }
+}
+
+std::string script_json(const json& j) {
+  std::string s = j.dump();
+  std::string out;
+  out.reserve(s.size());
+  for (const char c : s) {
+    if (c == '<') {
+      out += "\\u003c";  // inside a JSON string (the only place '<' can be): "</script>" and "<!--" cannot reach the HTML parser
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
 std::string zoom_script(std::size_t max_points) {
   // On a zoom, each series with "meta.full" is redrawn from every sample in the visible range (a
   // min/max envelope of them where more than max_points are visible); on a reset, the whole

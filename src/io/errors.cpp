@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "epclutch/io/errors.hpp"
+#include "epclutch/io/terminal.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -63,5 +64,31 @@ InputError::InputError(std::string file, long line, long column, std::string key
       column_(column),
       key_(std::move(key)),
       message_(message) {}
+
+}  // namespace epclutch::io
+
+namespace epclutch::io {
+
+std::string terminal_safe(std::string_view s) {
+  std::string out;
+  out.reserve(s.size());
+  static constexpr char kHex[] = "0123456789abcdef";
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    if ((c < 0x20 && c != '\n' && c != '\t') || c == 0x7f) {
+      out += "\\x";
+      out += kHex[c >> 4];
+      out += kHex[c & 15];
+    } else if (c == 0xc2 && i + 1 < s.size() && static_cast<unsigned char>(s[i + 1]) >= 0x80 && static_cast<unsigned char>(s[i + 1]) <= 0x9f) {
+      const auto d = static_cast<unsigned char>(s[++i]);
+      out += "\\u00";
+      out += kHex[d >> 4];
+      out += kHex[d & 15];
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  return out;
+}
 
 }  // namespace epclutch::io

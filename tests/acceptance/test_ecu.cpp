@@ -67,3 +67,22 @@ TEST(Cli, EcuConfigToAFolderIsRefused) {
   EXPECT_EQ(r.rc, 2) << r.err;
   EXPECT_NE(r.err.find("is a folder"), std::string::npos) << r.err;
 }
+
+// A run folder's name reaches the terminal as text: an escape sequence in it (the window title
+// rewritten, the screen cleared) is shown escaped.
+TEST(Cli, ControlCharactersInNamesReachTheTerminalEscaped) {
+  const auto d = work_dir();
+  const fs::path a = d / "run\x1b]0;pwned\x07", b = d / "plain";
+  const std::string sc = kSrc + "/scenarios/thesis-ch4-pd-pwm.toml";
+  ASSERT_EQ(cli("simulate " + sc + " --quiet --set simulation.duration_s=0.5 --out '" + a.string() + "'", d).rc, 0);
+  ASSERT_EQ(cli("simulate " + sc + " --quiet --set simulation.duration_s=0.5 --out " + b.string(), d).rc, 0);
+  const CliRun r = cli("compare '" + a.string() + "' " + b.string(), d);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_EQ(r.out.find('\x1b'), std::string::npos);
+  EXPECT_EQ(r.out.find('\x07'), std::string::npos);
+  EXPECT_NE(r.out.find("run\\x1b]0;pwned\\x07"), std::string::npos) << r.out;
+  // and in an error message
+  const CliRun e = cli("compare '" + a.string() + "' '" + (d / "none\x1b[2J").string() + "'", d);
+  EXPECT_EQ(e.rc, 2);
+  EXPECT_EQ(e.err.find('\x1b'), std::string::npos) << e.err;
+}

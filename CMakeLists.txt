@@ -136,6 +136,7 @@ epclutch_floor(epclutch_io
     src/io/runs_csv.cpp
     src/io/output.cpp
     src/io/atomic_file.cpp
+    src/io/campaign_journal.cpp
     src/io/steps_csv.cpp
   PUBLIC epclutch_sim
   PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt)

@@ -16,6 +16,7 @@
 #include "commands.hpp"
 #include "epclutch/app/campaign.hpp"
 #include "epclutch/app/compare.hpp"
+#include "epclutch/io/campaign_journal.hpp"
 #include "epclutch/io/errors.hpp"
 #include "epclutch/io/output.hpp"
 #include "run.hpp"
@@ -32,14 +33,35 @@ struct CampaignArgs {
   bool force = false, resume = false, quiet = false;
 };
 
-//! The rows a stopped campaign left in `out` (--resume), checked to be this campaign's.
+std::vector<app::CampaignRow> folder_rows(const io::Campaign& c, const std::filesystem::path& summary, const std::filesystem::path& runs,
+                                          const std::filesystem::path& out);
+
+//! The rows a stopped campaign left in `out` (--resume): its runs.csv and its journal (what a
+//! killed campaign finished), each checked to be this campaign's.
 std::vector<app::CampaignRow> resumed_rows(const io::Campaign& c, const std::filesystem::path& out) {
   std::error_code ec;
   const auto summary = out / "summary.json";
   const auto runs = out / "runs.csv";
+  const auto journal = io::CampaignJournal::path_of(out);
+  std::vector<app::CampaignRow> rows;
+  if (std::filesystem::exists(journal, ec)) rows = io::CampaignJournal::read(c, c.fingerprint(), journal);
   if (!std::filesystem::exists(summary, ec) || !std::filesystem::exists(runs, ec)) {
-    throw io::InputError("--resume", 0, 0, out.string(), "holds no campaign to resume (no summary.json and runs.csv)");
+    if (std::filesystem::exists(journal, ec)) return rows;
+    throw io::InputError("--resume", 0, 0, out.string(), "holds no campaign to resume (no summary.json and runs.csv, no journal)");
   }
+  std::vector<app::CampaignRow> written = folder_rows(c, summary, runs, out);
+  // the folder's rows, then the journal's that it lacks (a run is in one or both)
+  const auto nc = static_cast<long>(c.configurations.size());
+  std::vector<char> have(static_cast<std::size_t>(c.runs * nc), 0);
+  for (const auto& r : written) have[static_cast<std::size_t>(r.run * nc + r.config)] = 1;
+  for (auto& r : rows) {
+    if (have[static_cast<std::size_t>(r.run * nc + r.config)] == 0) written.push_back(std::move(r));
+  }
+  return written;
+}
+
+std::vector<app::CampaignRow> folder_rows(const io::Campaign& c, const std::filesystem::path& summary, const std::filesystem::path& runs,
+                                          const std::filesystem::path& out) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(app::read_text(summary));
@@ -75,10 +97,19 @@ std::function<int()> register_campaign(CLI::App& app) {
     const auto start = std::chrono::steady_clock::now();
     io::Campaign campaign = io::read_campaign(a->campaign, with_requirements(a->requirements, a->sets));
     std::vector<app::CampaignRow> done;
-    if (a->resume) done = resumed_rows(campaign, a->out);
+    const auto journal_path = io::CampaignJournal::path_of(a->out);
+    std::error_code jec;
+    if (a->resume) {
+      done = resumed_rows(campaign, a->out);
+    } else if (std::filesystem::exists(journal_path, jec) && !a->force) {
+      throw io::InputError("--out", 0, 0, a->out.string(),
+                           "has the journal of a stopped campaign (" + journal_path.string() +
+                               "): continue it with --resume, or pass --force to start again");
+    }
     std::vector<std::filesystem::path> inputs = {a->campaign};
     for (const auto& conf : campaign.configurations) inputs.push_back(conf.base);
     io::OutputDir out(a->out, a->force || a->resume, inputs);  // a bad --out fails before the runs
+    if (!a->resume) std::filesystem::remove(journal_path, jec);   // --force: a stopped campaign's journal goes
     const bool tty = !a->quiet && ::isatty(STDERR_FILENO) != 0;
     const long tasks = campaign.runs * static_cast<long>(campaign.configurations.size());
     std::atomic<int> stop{0};
@@ -94,6 +125,9 @@ std::function<int()> register_campaign(CLI::App& app) {
     o.jobs = jobs;
     o.batch = a->batch;
     o.stop = &stop;
+    // every finished row into the journal at once: a campaign killed keeps what it finished
+    io::CampaignJournal journal(runner.campaign(), runner.campaign().fingerprint(), journal_path);
+    o.on_row = [&journal](const app::CampaignRow& r) { journal.append(r); };
     const long before = static_cast<long>(done.size());
     bool shown = false;
     const auto run_start = std::chrono::steady_clock::now();  // the time left from the runs' own pace
@@ -111,6 +145,7 @@ std::function<int()> register_campaign(CLI::App& app) {
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     io::defer_interrupts(nullptr);  // writing: a signal now removes the unfinished folder
     app::write_campaign(runner, rows, complete, complete ? a->keep_traces : 0, wall, out);
+    journal.remove();  // the folder has every row now
     const io::Campaign& cp = runner.campaign();
     if (!a->quiet) {
       fmt::print("campaign: {} of {} runs x {} configurations done in {} -> {}\n", rows.size() / cp.configurations.size(), cp.runs,

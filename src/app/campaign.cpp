@@ -269,7 +269,7 @@ std::vector<CampaignRow> run_campaign(const CampaignRunner& r, std::vector<Campa
   std::atomic<long> next{0}, finished{0}, failed{0};
   std::atomic<bool> abort{false};
   std::exception_ptr error;
-  std::mutex error_mutex;
+  std::mutex error_mutex, row_mutex;
   auto worker = [&] {
     for (;;) {
       if (abort.load() || (o.stop != nullptr && o.stop->load() != 0)) return;
@@ -286,6 +286,10 @@ std::vector<CampaignRow> run_campaign(const CampaignRunner& r, std::vector<Campa
           for (std::size_t j = 0; j < item.size(); ++j) out[item[j]] = std::move(rows[j]);
         }
         for (const std::size_t i : item) failed.fetch_add(out[i]->status != "ok" ? 1 : 0);
+        if (o.on_row) {
+          const std::lock_guard<std::mutex> lock(row_mutex);
+          for (const std::size_t i : item) o.on_row(*out[i]);
+        }
       } catch (...) {
         const std::lock_guard<std::mutex> lock(error_mutex);
         if (!error) error = std::current_exception();

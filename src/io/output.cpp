@@ -336,6 +336,12 @@ OutputDir::OutputDir(std::filesystem::path target, bool force, const std::vector
     fs::remove(lock_, ec);  // its writer is gone: take the lock over
   }
   if (!locked_) throw InputError(lock_.string(), 0, 0, "--out", "cannot take the lock");
+  // with the lock held no other writer of this target runs: a temporary folder of its name is
+  // what a killed one left (kill -9 runs no cleanup)
+  for (const auto& e : fs::directory_iterator(parent, ec)) {
+    const std::string n = e.path().filename().string();
+    if (n.rfind("." + name + ".tmp.", 0) == 0 && e.is_directory(ec) && !e.is_symlink(ec)) fs::remove_all(e.path(), ec);
+  }
   std::string pattern = (parent / ("." + name + ".tmp.XXXXXX")).string();
   if (::mkdtemp(pattern.data()) == nullptr) {
     const std::string why = std::strerror(errno);

@@ -941,6 +941,55 @@ TEST(Cli, AnInterruptedCampaignKeepsWhatIsDoneAndResumesToTheUninterruptedRunsCs
   EXPECT_NE(other.err.find("another campaign"), std::string::npos) << other.err;
 }
 
+// A campaign killed (kill -9: no handler runs, as with the OOM killer or a crash) loses none of
+// the rows it finished: they are in its journal, and --resume continues from there to the
+// uninterrupted runs.csv. A journal cut in the middle of a line is read up to it.
+TEST(Cli, AKilledCampaignResumesFromItsJournalToTheUninterruptedRunsCsv) {
+  const auto d = work_dir();
+  write(d / "c.toml", campaign_text("", 300, 1.0));
+  const auto whole = cli("campaign " + (d / "c.toml").string() + " --jobs 2 --quiet --out " + (d / "whole").string(), d);
+  ASSERT_EQ(whole.rc, 0) << whole.err;
+  EXPECT_FALSE(fs::exists(d / ".whole.journal")) << "the journal goes once the folder is written";
+  const std::string part = (d / "part").string();
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string c = (d / "c.toml").string(), err = (d / "stderr.txt").string();
+    std::freopen(err.c_str(), "w", stderr);
+    ::execl(EPCLUTCH_CLI, EPCLUTCH_CLI, "campaign", c.c_str(), "--jobs", "1", "--quiet", "--out", part.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  ::usleep(900000);
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  ASSERT_FALSE(fs::exists(part)) << "killed before it wrote its folder";
+  const std::string journal = slurp(d / ".part.journal");
+  const auto lines = std::count(journal.begin(), journal.end(), '\n');
+  ASSERT_GT(lines, 1) << "no row in the journal";
+  EXPECT_LT(lines, 601) << "the kill came after the end";
+  // a new campaign into the folder without --resume would lose them: refused
+  const auto fresh = cli("campaign " + (d / "c.toml").string() + " --quiet --out " + part, d);
+  EXPECT_EQ(fresh.rc, 2);
+  EXPECT_NE(fresh.err.find("--resume"), std::string::npos) << fresh.err;
+  // the last line cut short, as a kill in the middle of a write leaves it
+  write(d / ".part.journal", journal.substr(0, journal.size() - 7));
+  const auto resumed = cli("campaign " + (d / "c.toml").string() + " --jobs 2 --quiet --resume --out " + part, d);
+  ASSERT_EQ(resumed.rc, 0) << resumed.err;
+  EXPECT_EQ(slurp(d / "part" / "runs.csv"), slurp(d / "whole" / "runs.csv"));
+  EXPECT_FALSE(fs::exists(d / ".part.journal"));
+  for (const auto& e : fs::directory_iterator(d)) {
+    EXPECT_EQ(e.path().filename().string().find(".part.tmp."), std::string::npos) << "the killed run's temporary folder is left: " << e.path();
+  }
+  // another campaign's journal is refused, naming it
+  write(d / ".other.journal", journal);
+  write(d / "o.toml", campaign_text("", 301, 1.0));
+  const auto other = cli("campaign " + (d / "o.toml").string() + " --resume --out " + (d / "other").string(), d);
+  EXPECT_EQ(other.rc, 2);
+  EXPECT_NE(other.err.find(".other.journal:1"), std::string::npos) << other.err;
+}
+
 // A tuning stopped by a signal keeps its history; --resume runs only the candidates not done and
 // ends with the uninterrupted history.csv and summary.
 TEST(Cli, AnInterruptedTuningKeepsItsHistoryAndResumesToTheUninterruptedOne) {

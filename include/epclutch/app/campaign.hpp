@@ -88,6 +88,9 @@ struct CampaignRunOptions {
   int batch = 1;
   std::function<void(long done, long total, long failed)> progress;  //!< from the calling thread, about 10 times a second
   const std::atomic<int>* stop = nullptr;               //!< non-zero: take no new task (what is done is returned)
+  //! Each row as it is made (one call at a time, from the thread that made it): the journal of
+  //! `epclutch campaign`, which survives kill -9 (io::CampaignJournal).
+  std::function<void(const CampaignRow&)> on_row;
 };
 
 //! Runs every task not already in `done` (a resumed campaign's rows); returns all rows, sorted

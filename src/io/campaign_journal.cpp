@@ -18,11 +18,17 @@ namespace {
 
 constexpr const char* kFormat = "epclutch-campaign-journal";
 
+//! A JSON string's text; throws where the value is not a string.
+std::string text_of(const nlohmann::json& j) {
+  const auto* s = j.get_ptr<const nlohmann::json::string_t*>();
+  if (s == nullptr) throw std::invalid_argument("not text");
+  return *s;
+}
+
 // numbers as their shortest round-trip text (NaN and the infinities too), read back by strtod
 std::string number(double v) { return fmt::format("{}", v); }
 double number(const nlohmann::json& j) {
-  if (!j.is_string()) throw std::invalid_argument("not a number");
-  const std::string s = j.get<std::string>();
+  const std::string s = text_of(j);
   char* end = nullptr;
   const double v = std::strtod(s.c_str(), &end);
   if (s.empty() || *end != '\0') throw std::invalid_argument("not a number");
@@ -48,7 +54,7 @@ CampaignRow row_of(const Campaign& c, const nlohmann::json& j) {
   CampaignRow r;
   r.run = j.at("run").get<long>();
   if (r.run < 0 || r.run >= c.runs) throw std::invalid_argument("run out of range");
-  const std::string name = j.at("configuration").get<std::string>();
+  const std::string name = text_of(j.at("configuration"));
   r.config = -1;
   for (std::size_t k = 0; k < c.configurations.size(); ++k) {
     if (c.configurations[k].name == name) r.config = static_cast<int>(k);
@@ -63,10 +69,10 @@ CampaignRow row_of(const Campaign& c, const nlohmann::json& j) {
     if (v.size() != c.vary[i].dimension()) throw std::invalid_argument("values");
     r.values.push_back(std::move(v));
   }
-  r.status = j.at("status").get<std::string>();
+  r.status = text_of(j.at("status"));
   if (r.status != "ok" && r.status != "failed") throw std::invalid_argument("status");
-  r.reason = j.at("reason").get<std::string>();
-  for (const auto& m : j.at("metrics")) r.metrics.emplace_back(m.at(0).get<std::string>(), number(m.at(1)));
+  r.reason = text_of(j.at("reason"));
+  for (const auto& m : j.at("metrics")) r.metrics.emplace_back(text_of(m.at(0)), number(m.at(1)));
   return r;
 }
 
@@ -88,6 +94,7 @@ std::vector<CampaignRow> CampaignJournal::read(const Campaign& c, const std::str
   std::string text(size, '\0');
   in.read(text.data(), static_cast<std::streamsize>(size));
   std::vector<CampaignRow> rows;
+  std::vector<char> seen(static_cast<std::size_t>(c.runs) * c.configurations.size(), 0);
   std::size_t at = 0;
   long line = 0;
   while (at < text.size()) {
@@ -112,9 +119,9 @@ std::vector<CampaignRow> CampaignJournal::read(const Campaign& c, const std::str
     try {
       if (j.is_discarded() || !whole) throw std::invalid_argument("cut short");
       CampaignRow r = row_of(c, j);
-      bool twice = false;  // a row written twice counts once
-      for (const auto& q : rows) twice = twice || (q.run == r.run && q.config == r.config);
-      if (!twice) rows.push_back(std::move(r));
+      const auto task = static_cast<std::size_t>(r.run) * c.configurations.size() + static_cast<std::size_t>(r.config);
+      if (seen[task] == 0) rows.push_back(std::move(r));  // a row written twice counts once
+      seen[task] = 1;
     } catch (const std::exception&) {
       if (last) break;  // the line a killed campaign was writing: its run is run again
       throw InputError(path.string(), line, 0, "", "is not a row of this campaign's journal: resume only the campaign that wrote it");

@@ -959,11 +959,17 @@ TEST(Cli, AKilledCampaignResumesFromItsJournalToTheUninterruptedRunsCsv) {
     ::execl(EPCLUTCH_CLI, EPCLUTCH_CLI, "campaign", c.c_str(), "--jobs", "1", "--quiet", "--out", part.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
-  ::usleep(900000);
+  // killed once a few rows are in the journal (the check phase takes its time first, longer under
+  // the sanitizers): polled, not a fixed sleep
+  const auto rows_in = [&] {
+    const std::string j = fs::exists(d / ".part.journal") ? slurp(d / ".part.journal") : std::string();
+    return std::count(j.begin(), j.end(), '\n') - 1;
+  };
+  for (int i = 0; i < 12000 && rows_in() < 3; ++i) ::usleep(5000);
   ::kill(pid, SIGKILL);
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
-  ASSERT_TRUE(WIFSIGNALED(status));
+  ASSERT_TRUE(WIFSIGNALED(status)) << "it ended before the kill: " << slurp(d / "stderr.txt");
   ASSERT_FALSE(fs::exists(part)) << "killed before it wrote its folder";
   const std::string journal = slurp(d / ".part.journal");
   const auto lines = std::count(journal.begin(), journal.end(), '\n');

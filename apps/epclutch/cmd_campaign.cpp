@@ -126,7 +126,7 @@ std::function<int()> register_campaign(CLI::App& app) {
     o.batch = a->batch;
     o.stop = &stop;
     // every finished row into the journal at once: a campaign killed keeps what it finished
-    io::CampaignJournal journal(runner.campaign(), runner.campaign().fingerprint(), journal_path);
+    io::CampaignJournal journal(runner.campaign(), runner.campaign().fingerprint(), journal_path, done);
     o.on_row = [&journal](const app::CampaignRow& r) { journal.append(r); };
     const long before = static_cast<long>(done.size());
     bool shown = false;

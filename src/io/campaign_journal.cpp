@@ -5,12 +5,12 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "epclutch/io/atomic_file.hpp"
 #include "epclutch/io/errors.hpp"
 
 namespace epclutch::io {
@@ -131,20 +131,17 @@ std::vector<CampaignRow> CampaignJournal::read(const Campaign& c, const std::str
   return rows;
 }
 
-CampaignJournal::CampaignJournal(const Campaign& c, std::string fingerprint, std::filesystem::path path) : c_(c), path_(std::move(path)) {
-  std::error_code ec;
-  const bool exists = std::filesystem::exists(path_, ec);
-  std::vector<CampaignRow> kept;
-  if (exists) kept = read(c, fingerprint, path_);
-  // written again whole (the header and the rows kept): a line cut short does not stay in it
-  f_ = std::fopen(path_.c_str(), "wb");
-  if (f_ == nullptr) throw SimulationFailure("cannot write the campaign's journal " + path_.string() + ": " + std::strerror(errno));
+CampaignJournal::CampaignJournal(const Campaign& c, const std::string& fingerprint, std::filesystem::path path,
+                                 const std::vector<CampaignRow>& rows)
+    : c_(c), path_(std::move(path)) {
+  // written again whole, then renamed over the old one (a kill in between leaves the old one), and
+  // kept open for appending: a line cut short does not stay in it
   const nlohmann::json head = {{"format", kFormat}, {"version", 1}, {"fingerprint", fingerprint}};
   std::string text = head.dump() + "\n";
-  for (const auto& r : kept) text += row_json(c_, r).dump() + "\n";
-  if (std::fwrite(text.data(), 1, text.size(), f_) != text.size() || std::fflush(f_) != 0) {
-    throw SimulationFailure("cannot write the campaign's journal " + path_.string() + ": " + std::strerror(errno));
-  }
+  for (const auto& r : rows) text += row_json(c_, r).dump() + "\n";
+  write_file_atomically(path_, text);
+  f_ = std::fopen(path_.c_str(), "ab");
+  if (f_ == nullptr) throw SimulationFailure("cannot write the campaign's journal " + path_.string() + ": " + std::strerror(errno));
 }
 
 CampaignJournal::~CampaignJournal() {

@@ -24,9 +24,9 @@ class CampaignJournal {
   //! or a line other than the last is not a row of this campaign.
   static std::vector<CampaignRow> read(const Campaign& c, const std::string& fingerprint, const std::filesystem::path& path);
 
-  //! Opens the journal for appending: a new one (its header line first) or, where `path` holds
-  //! this campaign's journal, after its last whole line.
-  CampaignJournal(const Campaign& c, std::string fingerprint, std::filesystem::path path);
+  //! Starts the journal at `path` (replacing what is there) with its header line and `rows`, the
+  //! rows a resumed campaign has already (its folder's and its old journal's, read by the caller).
+  CampaignJournal(const Campaign& c, const std::string& fingerprint, std::filesystem::path path, const std::vector<CampaignRow>& rows);
   CampaignJournal(const CampaignJournal&) = delete;
   CampaignJournal& operator=(const CampaignJournal&) = delete;
   ~CampaignJournal();
